@@ -1,0 +1,168 @@
+//! The linear collision of AD98 eq. 1, written in its eigenbasis: every mode relaxes as
+//! `m_k* = m_k^eq + gamma_k (m_k - m_k^eq)` with `gamma_k = 1 + lambda_k`.
+//!
+//! Eigenvalue groups: shear `lambda` (all five traceless stress modes, so the viscosity is
+//! isotropic; eq. 3), bulk, odd and even ghosts. Each is stable for `-2 < lambda < 0`;
+//! `lambda = -1` resets a mode to equilibrium, `lambda < -1` over-relaxes.
+
+use super::Lattice;
+use super::forcing::add_stress_source;
+use super::lanes::Num;
+use crate::error::{Result, check_open};
+
+/// The collision eigenvalues (AD98's `lambda` and its bulk and ghost siblings).
+///
+/// ```
+/// use lbmd::lattice::{CollisionParams, D3Q18};
+/// let c = CollisionParams::new(-1.75).with_bulk(-1.0);
+/// assert!((c.shear_viscosity() - 1.0 / 42.0).abs() < 1e-15);
+/// assert!((c.bulk_viscosity::<D3Q18>() - 1.0 / 36.0).abs() < 1e-15);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CollisionParams {
+    /// Shear eigenvalue `lambda` of eq. 3, `-2 < lambda < 0`.
+    pub shear: f64,
+    /// Bulk eigenvalue, `-2 < lambda_b < 0`.
+    pub bulk: f64,
+    /// Eigenvalue of the odd (third-moment) ghosts; -1 (Ladd, AD98) projects them out.
+    pub odd_ghost: f64,
+    /// Eigenvalue of the even (fourth-moment) ghosts; -1 projects them out.
+    pub even_ghost: f64,
+}
+
+impl CollisionParams {
+    /// Shear eigenvalue `shear`; bulk and ghosts at -1.
+    pub fn new(shear: f64) -> Self {
+        CollisionParams { shear, bulk: -1.0, odd_ghost: -1.0, even_ghost: -1.0 }
+    }
+
+    /// From the kinematic shear and bulk viscosities in lattice units (`a^2 / tau`).
+    pub fn from_viscosities<L: Lattice>(nu: f64, nu_bulk: f64) -> Result<Self> {
+        let c = CollisionParams::new(shear_eigenvalue(nu)).with_bulk(bulk_eigenvalue::<L>(nu_bulk));
+        c.validate()?;
+        Ok(c)
+    }
+
+    /// The same with bulk eigenvalue `bulk`.
+    pub fn with_bulk(self, bulk: f64) -> Self {
+        CollisionParams { bulk, ..self }
+    }
+
+    /// The same with ghost eigenvalues `odd` and `even`.
+    pub fn with_ghosts(self, odd: f64, even: f64) -> Self {
+        CollisionParams { odd_ghost: odd, even_ghost: even, ..self }
+    }
+
+    /// Kinematic shear viscosity (eq. 3), lattice units.
+    pub fn shear_viscosity(&self) -> f64 {
+        shear_viscosity(self.shear)
+    }
+
+    /// Kinematic bulk viscosity on lattice `L`, lattice units.
+    pub fn bulk_viscosity<L: Lattice>(&self) -> f64 {
+        bulk_viscosity::<L>(self.bulk)
+    }
+
+    /// Refuses any eigenvalue outside the stable range `(-2, 0)`.
+    pub fn validate(&self) -> Result<()> {
+        check_open("shear eigenvalue lambda", self.shear, -2.0, 0.0)?;
+        check_open("bulk eigenvalue lambda_bulk", self.bulk, -2.0, 0.0)?;
+        check_open("odd ghost eigenvalue", self.odd_ghost, -2.0, 0.0)?;
+        check_open("even ghost eigenvalue", self.even_ghost, -2.0, 0.0)?;
+        Ok(())
+    }
+}
+
+/// AD98 eq. 3: `nu = -(2/lambda + 1)/6`, on both lattices (the fourth moment of `B_q` is 1/3
+/// on both, which is what sets the viscosity; `c_s^2` does not).
+pub fn shear_viscosity(lambda: f64) -> f64 {
+    -(2.0 / lambda + 1.0) / 6.0
+}
+
+/// The inverse of [`shear_viscosity`]: `lambda = -2 / (6 nu + 1)`.
+pub fn shear_eigenvalue(nu: f64) -> f64 {
+    -2.0 / (6.0 * nu + 1.0)
+}
+
+/// Bulk viscosity `nu_b = -[(5 kappa - 3 c_s^2)/3] (1/lambda_b + 1/2)`:
+/// `-(1/36)(2/lambda_b + 1)` on D3Q18, `-(1/9)(2/lambda_b + 1)` on D3Q19.
+pub fn bulk_viscosity<L: Lattice>(lambda_b: f64) -> f64 {
+    -bulk_factor::<L>() * (1.0 / lambda_b + 0.5)
+}
+
+/// The inverse of [`bulk_viscosity`].
+pub fn bulk_eigenvalue<L: Lattice>(nu_bulk: f64) -> f64 {
+    -1.0 / (nu_bulk / bulk_factor::<L>() + 0.5)
+}
+
+fn bulk_factor<L: Lattice>() -> f64 {
+    (5.0 / 3.0 - 3.0 * L::CS2) / 3.0
+}
+
+/// The per-step constants of the collision: `gamma = 1 + lambda` per group and the noise
+/// amplitude of every slot (zero where no noise is drawn).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Relaxation {
+    pub shear: f64,
+    pub bulk: f64,
+    pub odd: f64,
+    pub even: f64,
+    /// `sqrt(kT b_k (1 - gamma_k^2) / c_s^2)`: times `sqrt(rho)` and a unit variate.
+    pub amplitude: [f64; 19],
+}
+
+/// One collision in mode space of the (pre-collision) populations `f`, in place, with the force
+/// density `force` of this step and unit random variates `rnd`. Returns the density.
+///
+/// `NOISE`: 0 none, 1 the five shear modes (AD98 eqs. 4-7), 2 every non-conserved slot 4..=18.
+#[inline(always)]
+pub(crate) fn collide<L: Lattice, T: Num, const NOISE: u8, const FORCE: bool>(
+    f: &mut [T; 19],
+    force: [T; 3],
+    rnd: &[T; 16],
+    r: &Relaxation,
+) -> T {
+    let mut m = L::to_modes(f);
+    let rho = m[0];
+    let inv_rho = T::splat(1.0) / rho;
+    let half = T::splat(0.5);
+    let (ux, uy, uz) = if FORCE {
+        (
+            (m[1] + half * force[0]) * inv_rho,
+            (m[2] + half * force[1]) * inv_rho,
+            (m[3] + half * force[2]) * inv_rho,
+        )
+    } else {
+        (m[1] * inv_rho, m[2] * inv_rho, m[3] * inv_rho)
+    };
+    // Equilibrium stress modes: Pi^eq - rho c_s^2 I = rho u u.
+    let (rx, ry, rz) = (rho * ux, rho * uy, rho * uz);
+    let (pxx, pyy, pzz) = (rx * ux, ry * uy, rz * uz);
+    let two = T::splat(2.0);
+    let eq = [pxx + pyy + pzz, pxx - pyy, pxx + pyy - two * pzz, rx * uy, rx * uz, ry * uz];
+    let (gb, gs) = (T::splat(r.bulk), T::splat(r.shear));
+    m[4] = eq[0] + gb * (m[4] - eq[0]);
+    for k in 5..10 {
+        m[k] = eq[k - 4] + gs * (m[k] - eq[k - 4]);
+    }
+    if FORCE {
+        add_stress_source(&mut m, [ux, uy, uz], force, r);
+    }
+    let (go, ge) = (T::splat(r.odd), T::splat(r.even));
+    for mk in &mut m[10..16] {
+        *mk = go * *mk;
+    }
+    for mk in &mut m[16..19] {
+        *mk = ge * *mk;
+    }
+    if NOISE > 0 {
+        let s = rho.sqrt();
+        let first = if NOISE == 1 { 5 } else { 4 };
+        let last = if NOISE == 1 { 10 } else { 19 };
+        for k in first..last {
+            m[k] = m[k] + s * T::splat(r.amplitude[k]) * rnd[k - first];
+        }
+    }
+    L::from_modes(&m, f);
+    rho
+}

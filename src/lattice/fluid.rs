@@ -1,0 +1,392 @@
+//! [`Fluid`]: a periodic box of lattice-Boltzmann nodes and its time step.
+
+use std::marker::PhantomData;
+
+use rand::SeedableRng;
+use rand_distr::{Distribution, StandardNormal};
+use rand_xoshiro::Xoshiro256PlusPlus;
+
+use super::collision::{CollisionParams, Relaxation, shear_eigenvalue};
+use super::equilibrium::equilibrium;
+use super::modes::ModeGroup;
+use super::noise::{Noise, relaxation};
+use super::stream_collide::{self, PlaneSummary, StepInput, source};
+use super::Lattice;
+use crate::error::{Error, Result, check_non_negative, check_positive};
+use crate::units::Units;
+
+/// Largest box: global cell ids must fit the noise counter (2^40 cells).
+const MAX_CELLS: usize = 1 << 40;
+
+/// Largest relative thermal spread of a population, `sqrt(kT / (c_s^2 rho w_min))`: beyond it
+/// populations are negative most of the time and the fluid is no longer a fluid.
+pub const MAX_THERMAL_SPREAD: f64 = 0.5;
+
+/// Everything that defines a fluid, in lattice units (`a = tau = mu = 1`).
+///
+/// ```
+/// use lbmd::lattice::{CollisionParams, D3Q19, Fluid, FluidParams, Noise};
+/// let p = FluidParams::new([8, 8, 8], CollisionParams::new(-1.0))
+///     .with_density(1.0)
+///     .with_temperature(1e-4, Noise::AllModes)
+///     .with_seed(7);
+/// let mut fluid = Fluid::<D3Q19>::new(p).unwrap();
+/// fluid.run(10).unwrap();
+/// assert!((fluid.total_mass() - 512.0).abs() < 1e-10);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FluidParams {
+    /// Nodes along x, y, z (each >= 1; any size, odd ones too).
+    pub size: [usize; 3],
+    /// Mean density `rho` (mass per node), > 0.
+    pub density: f64,
+    /// Temperature `k_B T` (energy), >= 0. Zero means no noise, whatever `noise` says.
+    pub kt: f64,
+    /// Collision eigenvalues.
+    pub collision: CollisionParams,
+    /// Which modes are thermalised.
+    pub noise: Noise,
+    /// Seed of the noise (and of [`Fluid::thermalize`] when asked for).
+    pub seed: u64,
+}
+
+impl FluidParams {
+    /// A deterministic fluid of density 1.
+    pub fn new(size: [usize; 3], collision: CollisionParams) -> Self {
+        FluidParams { size, density: 1.0, kt: 0.0, collision, noise: Noise::None, seed: 0 }
+    }
+
+    /// From physical parameters: kinematic viscosity `nu`, density `rho` and `kT` in the
+    /// user's units, converted with `units`; the shear eigenvalue follows from eq. 3 and must
+    /// be in its stable range.
+    pub fn from_physical(units: &Units, size: [usize; 3], nu: f64, rho: f64, kt: f64) -> Result<Self> {
+        let nu_lat = check_positive("kinematic viscosity nu", units.viscosity_to_lattice(nu))?;
+        let collision = CollisionParams::new(shear_eigenvalue(nu_lat));
+        collision.validate()?;
+        Ok(FluidParams::new(size, collision)
+            .with_density(units.density_to_lattice(rho))
+            .with_temperature(units.energy_to_lattice(kt), Noise::AllModes))
+    }
+
+    /// The same with density `rho`.
+    pub fn with_density(self, rho: f64) -> Self {
+        FluidParams { density: rho, ..self }
+    }
+
+    /// The same with temperature `kt` and noise model `noise`.
+    pub fn with_temperature(self, kt: f64, noise: Noise) -> Self {
+        FluidParams { kt, noise, ..self }
+    }
+
+    /// The same with seed `seed`.
+    pub fn with_seed(self, seed: u64) -> Self {
+        FluidParams { seed, ..self }
+    }
+
+    /// Refuses anything outside its valid range; see each field.
+    pub fn validate<L: Lattice>(&self) -> Result<()> {
+        for (name, n) in ["nx", "ny", "nz"].into_iter().zip(self.size) {
+            if n == 0 {
+                return Err(Error::invalid(name, n, "at least 1 node"));
+            }
+        }
+        let cells = self.size.iter().try_fold(1usize, |a, &n| a.checked_mul(n));
+        if cells.is_none_or(|c| c > MAX_CELLS) {
+            return Err(Error::invalid("nx*ny*nz", format!("{:?}", self.size), "at most 2^40 nodes"));
+        }
+        check_positive("density rho", self.density)?;
+        check_non_negative("temperature kT", self.kt)?;
+        self.collision.validate()?;
+        let w_min = L::WEIGHTS.iter().copied().fold(f64::INFINITY, f64::min);
+        let kt_max = MAX_THERMAL_SPREAD * MAX_THERMAL_SPREAD * L::CS2 * self.density * w_min;
+        if self.kt > kt_max {
+            return Err(Error::invalid(
+                "temperature kT",
+                self.kt,
+                format!(
+                    "kT <= {kt_max:.3e} on {} at rho = {} (thermal spread of a population <= {MAX_THERMAL_SPREAD})",
+                    L::NAME,
+                    self.density
+                ),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// A periodic lattice-Boltzmann fluid on lattice `L` (AD98 eqs. 1-7).
+///
+/// One array of populations stepped in place by a fused stream-and-collide kernel (AA pattern),
+/// parallel over planes. Forces go into a force-density field ([`Fluid::add_force_density`])
+/// that the next step applies and then clears (back to the external field, if one is set).
+#[derive(Debug, Clone)]
+pub struct Fluid<L: Lattice> {
+    params: FluidParams,
+    relax: Relaxation,
+    /// `pops[q * n + cell]`.
+    pops: Vec<f64>,
+    /// True when the last step was an even step (populations stored swapped, see
+    /// [`stream_collide`]).
+    after_even: bool,
+    force: [Vec<f64>; 3],
+    /// Whether `force` holds anything non-zero (else the force-free kernel runs).
+    force_pending: bool,
+    external_force: Option<[Vec<f64>; 3]>,
+    planes: Vec<PlaneSummary>,
+    steps: u64,
+    _lattice: PhantomData<L>,
+}
+
+impl<L: Lattice> Fluid<L> {
+    /// A fluid at rest at the mean density, after validating `params`.
+    pub fn new(params: FluidParams) -> Result<Self> {
+        params.validate::<L>()?;
+        let n = params.size.iter().product::<usize>();
+        let mut fluid = Fluid {
+            relax: relaxation::<L>(&params.collision, params.kt, params.noise),
+            params,
+            pops: vec![0.0; L::Q * n],
+            after_even: false,
+            force: [vec![0.0; n], vec![0.0; n], vec![0.0; n]],
+            force_pending: false,
+            external_force: None,
+            planes: vec![PlaneSummary::default(); params.size[2]],
+            steps: 0,
+            _lattice: PhantomData,
+        };
+        let rho = params.density;
+        fluid.set_equilibrium(|_| (rho, [0.0; 3]))?;
+        Ok(fluid)
+    }
+
+    /// The parameters it was built with.
+    pub fn params(&self) -> &FluidParams {
+        &self.params
+    }
+    /// Nodes along x, y, z.
+    pub fn size(&self) -> [usize; 3] {
+        self.params.size
+    }
+    /// Number of nodes.
+    pub fn n_cells(&self) -> usize {
+        self.pops.len() / L::Q
+    }
+    /// Steps taken so far.
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+    /// Linear index of node `(x, y, z)`: `x + nx (y + ny z)`.
+    pub fn cell(&self, x: usize, y: usize, z: usize) -> usize {
+        let [nx, ny, _] = self.params.size;
+        x + nx * (y + ny * z)
+    }
+    /// Coordinates of node `cell`.
+    pub fn coords(&self, cell: usize) -> [usize; 3] {
+        let [nx, ny, _] = self.params.size;
+        [cell % nx, (cell / nx) % ny, cell / (nx * ny)]
+    }
+
+    /// The populations of node `cell` at the start of the next step (streamed, pre-collision).
+    pub fn populations(&self, cell: usize) -> L::Populations {
+        let mut p = L::Populations::default();
+        for (q, v) in p.as_mut().iter_mut().enumerate() {
+            *v = self.pops[source::<L>(self.params.size, cell, q, self.after_even)];
+        }
+        p
+    }
+
+    /// Overwrites the populations of node `cell` (no check: a state is what the user makes it).
+    pub fn set_populations(&mut self, cell: usize, n: &L::Populations) {
+        for (q, &v) in n.as_ref().iter().enumerate() {
+            self.pops[source::<L>(self.params.size, cell, q, self.after_even)] = v;
+        }
+    }
+
+    /// Sets every node to the equilibrium of eq. 2 at `(rho, u) = state([x, y, z])`.
+    /// Refuses a non-positive or non-finite density and `|u| >= c_s`.
+    pub fn set_equilibrium(&mut self, state: impl Fn([usize; 3]) -> (f64, [f64; 3])) -> Result<()> {
+        for cell in 0..self.n_cells() {
+            let (rho, u) = state(self.coords(cell));
+            check_positive("density rho", rho)?;
+            let u2 = u.iter().map(|v| v * v).sum::<f64>();
+            if !(u2 < L::CS2) {
+                return Err(Error::invalid("velocity |u|", u2.sqrt(), format!("|u| < c_s = {:.4}", L::CS2.sqrt())));
+            }
+            self.set_populations(cell, &equilibrium::<L>(rho, u));
+        }
+        Ok(())
+    }
+
+    /// Draws a thermal state at the fluid's `kT`: every mode of every node is Gaussian with the
+    /// stationary variance `(kT / c_s^2) rho b_k` of all-mode noise, then the mean density and
+    /// the total momentum are set back to `rho` and zero. Uses `seed` (a xoshiro256++ stream).
+    pub fn thermalize(&mut self, seed: u64) {
+        let n = self.n_cells();
+        let rho = self.params.density;
+        let mu = self.params.kt / L::CS2;
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+        let mut modes = vec![[0.0f64; 19]; n];
+        for m in &mut modes {
+            for mode in L::MODES {
+                let g: f64 = StandardNormal.sample(&mut rng);
+                m[mode.slot] = (mu * rho * mode.norm).sqrt() * g;
+            }
+        }
+        // Remove the mean of the conserved modes (mass slot 0, momentum slots 1..=3).
+        for slot in 0..4 {
+            let mean = modes.iter().map(|m| m[slot]).sum::<f64>() / n as f64;
+            modes.iter_mut().for_each(|m| m[slot] -= mean);
+        }
+        for (cell, m) in modes.iter().enumerate() {
+            let mut p = equilibrium::<L>(rho, [0.0; 3]);
+            for (i, v) in p.as_mut().iter_mut().enumerate() {
+                let c = L::VELOCITIES[i];
+                let e: f64 = L::MODES
+                    .iter()
+                    .map(|mode| super::modes::polynomial(mode.slot, c, L::CS2) * m[mode.slot] / mode.norm)
+                    .sum();
+                *v += L::WEIGHTS[i] * e;
+            }
+            self.set_populations(cell, &p);
+        }
+    }
+
+    /// Density of node `cell` (mass per node).
+    pub fn density(&self, cell: usize) -> f64 {
+        self.populations(cell).as_ref().iter().sum()
+    }
+
+    /// Raw momentum density `j = sum_i n_i c_i` of node `cell` (without the half force).
+    pub fn momentum_density(&self, cell: usize) -> [f64; 3] {
+        let p = self.populations(cell);
+        let mut j = [0.0; 3];
+        for (i, v) in p.as_ref().iter().enumerate() {
+            for a in 0..3 {
+                j[a] += v * L::VELOCITIES[i][a] as f64;
+            }
+        }
+        j
+    }
+
+    /// The observed velocity `u = (j + f/2) / rho` of node `cell`, with `f` the force density
+    /// the next step applies (see [`crate::lattice::forcing`]).
+    pub fn velocity(&self, cell: usize) -> [f64; 3] {
+        let rho = self.density(cell);
+        let j = self.momentum_density(cell);
+        std::array::from_fn(|a| (j[a] + 0.5 * self.force[a][cell]) / rho)
+    }
+
+    /// Momentum flux `Pi = sum_i n_i c_i c_i` of node `cell` as `[xx, yy, zz, xy, xz, yz]`
+    /// (pre-collision; the equilibrium part is `rho c_s^2 I + rho u u`).
+    pub fn stress(&self, cell: usize) -> [f64; 6] {
+        let p = self.populations(cell);
+        let mut s = [0.0; 6];
+        for (i, v) in p.as_ref().iter().enumerate() {
+            let c = L::VELOCITIES[i].map(f64::from);
+            let pairs = [(0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2)];
+            for (k, (a, b)) in pairs.into_iter().enumerate() {
+                s[k] += v * c[a] * c[b];
+            }
+        }
+        s
+    }
+
+    /// Total mass `sum_nodes rho`, summed node by node in index order.
+    pub fn total_mass(&self) -> f64 {
+        (0..self.n_cells()).map(|c| self.density(c)).sum()
+    }
+
+    /// Total raw momentum `sum_nodes j` (without the pending half force), in index order.
+    pub fn total_momentum(&self) -> [f64; 3] {
+        let mut p = [0.0; 3];
+        for cell in 0..self.n_cells() {
+            let j = self.momentum_density(cell);
+            (0..3).for_each(|a| p[a] += j[a]);
+        }
+        p
+    }
+
+    /// Adds `f` to the force density of node `cell` for the next step (momentum per node per
+    /// step). The step applies it with second-order accuracy and then clears it.
+    pub fn add_force_density(&mut self, cell: usize, f: [f64; 3]) {
+        for a in 0..3 {
+            self.force[a][cell] += f[a];
+        }
+        self.force_pending = true;
+    }
+
+    /// The force density the next step will apply at node `cell`.
+    pub fn force_density(&self, cell: usize) -> [f64; 3] {
+        std::array::from_fn(|a| self.force[a][cell])
+    }
+
+    /// Sets a persistent external force density `g([x, y, z])` (for example a Kolmogorov or
+    /// gravity-like body force): it is applied every step, on top of what is added per step.
+    /// Refuses non-finite values.
+    pub fn set_external_force_density(&mut self, g: impl Fn([usize; 3]) -> [f64; 3]) -> Result<()> {
+        let n = self.n_cells();
+        let mut ext = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
+        for cell in 0..n {
+            let v = g(self.coords(cell));
+            if v.iter().any(|x| !x.is_finite()) {
+                return Err(Error::invalid("external force density", format!("{v:?}"), "finite values"));
+            }
+            (0..3).for_each(|a| ext[a][cell] = v[a]);
+        }
+        for a in 0..3 {
+            let added: Vec<f64> = self.force[a].iter().zip(&ext[a]).map(|(f, e)| f + e).collect();
+            self.force[a] = added;
+        }
+        self.force_pending = true;
+        self.external_force = Some(ext);
+        Ok(())
+    }
+
+    /// One LB step: stream, collide (with noise and the pending force) and clear the force.
+    /// Fails with [`Error::NonFinite`] when the state turned NaN or infinite and with
+    /// [`Error::NegativeDensity`] when a node's density reached zero or below (both checked on
+    /// the way, at no extra pass over memory).
+    pub fn step(&mut self) -> Result<()> {
+        let forced = self.force_pending;
+        let input = StepInput {
+            size: self.params.size,
+            relax: &self.relax,
+            key: crate::rng::key(self.params.seed),
+            step: self.steps,
+            force: forced.then(|| [&self.force[0][..], &self.force[1][..], &self.force[2][..]]),
+        };
+        let even = !self.after_even;
+        let noise = self.params.noise.effective(self.params.kt);
+        stream_collide::step::<L>(&mut self.pops, even, noise, &input, &mut self.planes);
+        self.after_even = even;
+        self.steps += 1;
+        if forced {
+            match &self.external_force {
+                Some(ext) => (0..3).for_each(|a| self.force[a].copy_from_slice(&ext[a])),
+                None => {
+                    self.force.iter_mut().for_each(|f| f.fill(0.0));
+                    self.force_pending = false;
+                }
+            }
+        }
+        let mass = self.planes.iter().map(|p| p.mass).sum::<f64>();
+        let min_density = self.planes.iter().map(|p| p.min_density).fold(f64::INFINITY, f64::min);
+        if !mass.is_finite() {
+            Err(Error::NonFinite { step: self.steps, field: "fluid density" })
+        } else if min_density <= 0.0 {
+            Err(Error::NegativeDensity { step: self.steps, density: min_density })
+        } else {
+            Ok(())
+        }
+    }
+
+    /// `steps` steps; stops at the first non-finite state.
+    pub fn run(&mut self, steps: u64) -> Result<()> {
+        (0..steps).try_for_each(|_| self.step())
+    }
+
+    /// Slot numbers of the modes in `group` (for observables).
+    pub fn mode_slots(group: ModeGroup) -> impl Iterator<Item = usize> {
+        L::MODES.iter().filter(move |m| m.group == group).map(|m| m.slot)
+    }
+}

@@ -1,0 +1,65 @@
+//! The fluctuating lattice-Boltzmann fluid (AD98 section 2.1).
+//!
+//! - [`D3Q18`] (the paper's) and [`D3Q19`] behind one [`Lattice`] trait;
+//! - the equilibrium of eq. 2 with public coefficients ([`equilibrium`]);
+//! - a linear collision given by its eigenvalues ([`CollisionParams`], eq. 3);
+//! - body forces applied with second-order accuracy ([`forcing`]);
+//! - thermal noise ([`Noise`]: none, the stress noise of eqs. 4-7, or all modes);
+//! - [`Fluid`]: a periodic box stepped by one fused stream-and-collide kernel.
+
+mod collision;
+mod equilibrium;
+mod fluid;
+pub mod forcing;
+mod lanes;
+mod modes;
+mod noise;
+mod stream_collide;
+mod velocities;
+
+pub use collision::{
+    CollisionParams, bulk_eigenvalue, bulk_viscosity, shear_eigenvalue, shear_viscosity,
+};
+pub use equilibrium::{EquilibriumCoefficients, coefficients, equilibrium};
+pub use fluid::{Fluid, FluidParams};
+pub use modes::{Mode, ModeGroup, polynomial};
+pub use noise::Noise;
+pub use velocities::{D3Q18, D3Q19};
+
+pub(crate) mod sealed {
+    use super::lanes::Num;
+
+    /// The kernel's side of a lattice: the factorised mode transforms.
+    pub trait Kernel {
+        /// Populations (first `Q` entries) -> the 19 mode slots.
+        fn to_modes<T: Num>(f: &[T; 19]) -> [T; 19];
+        /// Mode slots -> populations (first `Q` entries).
+        fn from_modes<T: Num>(m: &[T; 19], f: &mut [T; 19]);
+    }
+}
+
+/// A velocity set with its equilibrium and mode basis. Implemented by [`D3Q18`] and [`D3Q19`]
+/// (sealed: the kernel is specialised for these two).
+pub trait Lattice:
+    sealed::Kernel + Copy + Default + std::fmt::Debug + Send + Sync + 'static
+{
+    /// Number of velocities.
+    const Q: usize;
+    /// "D3Q18" or "D3Q19".
+    const NAME: &'static str;
+    /// The velocities `c_i` (lattice units).
+    const VELOCITIES: &'static [[i32; 3]];
+    /// `OPPOSITE[i]` is the index of `-c_i`.
+    const OPPOSITE: &'static [usize];
+    /// The weights `w_i` (`= A_q` of eq. 2): the rest-state populations per unit density and the
+    /// metric of the mode basis.
+    const WEIGHTS: &'static [f64];
+    /// Speed of sound squared, `c_s^2`, lattice units.
+    const CS2: f64;
+    /// The coefficients `A_q..D_q` of eq. 2, one entry per speed shell.
+    const COEFFICIENTS: &'static [EquilibriumCoefficients];
+    /// The mode basis in which the collision is diagonal.
+    const MODES: &'static [Mode];
+    /// One node's populations, `[f64; Q]`.
+    type Populations: Copy + Default + std::fmt::Debug + AsRef<[f64]> + AsMut<[f64]>;
+}

@@ -1,0 +1,65 @@
+//! Thermal fluctuations of the fluid.
+//!
+//! After relaxation, mode `k` gains an independent zero-mean `xi_k` with
+//! `Var xi_k = (kT / c_s^2) rho b_k (1 - gamma_k^2)` (Adhikari et al. 2005; Duenweg, Schiller &
+//! Ladd 2007), `rho` the local density, `b_k` the mode's norm. On the five shear modes this is
+//! exactly the random stress of AD98 eqs. 4-7 with Ladd's amplitude `A = 2 eta kT lambda^2`
+//! (eq. 7); on every non-conserved mode it makes every wavelength carry `kT`.
+//!
+//! Each variate is a pure function of (seed, step, global cell id): see [`crate::rng`].
+
+use super::Lattice;
+use super::collision::{CollisionParams, Relaxation};
+use super::modes::ModeGroup;
+
+/// Which modes are thermalised.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Noise {
+    /// Deterministic fluid.
+    #[default]
+    None,
+    /// AD98 eqs. 4-7: random stress on the five shear modes only. Long transverse waves get
+    /// `kT`; sound and short waves stay colder (see `docs/validation.md`).
+    Stress,
+    /// Every non-conserved mode (stress, bulk and ghosts): every Fourier mode carries `kT`.
+    AllModes,
+}
+
+impl Noise {
+    /// The kernel's noise switch: what actually runs at temperature `kt` (`kT = 0` draws nothing).
+    pub(crate) fn effective(self, kt: f64) -> u8 {
+        match self {
+            _ if kt == 0.0 => 0,
+            Noise::None => 0,
+            Noise::Stress => 1,
+            Noise::AllModes => 2,
+        }
+    }
+}
+
+/// The collision constants of lattice `L` at temperature `kt` with noise `noise`.
+pub(crate) fn relaxation<L: Lattice>(c: &CollisionParams, kt: f64, noise: Noise) -> Relaxation {
+    let kind = noise.effective(kt);
+    let mut amplitude = [0.0; 19];
+    for mode in L::MODES {
+        let lambda = match mode.group {
+            ModeGroup::Mass | ModeGroup::Momentum => continue,
+            ModeGroup::Shear => c.shear,
+            ModeGroup::Bulk if kind == 2 => c.bulk,
+            ModeGroup::OddGhost if kind == 2 => c.odd_ghost,
+            ModeGroup::EvenGhost if kind == 2 => c.even_ghost,
+            _ => continue,
+        };
+        if kind > 0 {
+            let gamma = 1.0 + lambda;
+            amplitude[mode.slot] = (kt / L::CS2 * mode.norm * (1.0 - gamma * gamma)).sqrt();
+        }
+    }
+    Relaxation {
+        shear: 1.0 + c.shear,
+        bulk: 1.0 + c.bulk,
+        odd: 1.0 + c.odd_ghost,
+        even: 1.0 + c.even_ghost,
+        amplitude,
+    }
+}

@@ -1,0 +1,31 @@
+//! # lbmd
+//!
+//! Polymers in a solvent, after Ahlrichs & Duenweg (Int. J. Mod. Phys. C 9, 1429 (1998),
+//! "AD98" below; equation numbers refer to it): a fluctuating lattice-Boltzmann fluid.
+//!
+//! - The fluid ([`lattice`]): populations `n_i` on a periodic D3Q18 or D3Q19 lattice relax
+//!   towards the equilibrium of eq. 2 by a linear collision given by its eigenvalues
+//!   (shear `lambda`, with `nu = -(2/lambda + 1)/6`, eq. 3; bulk; kinetic "ghost" modes), with
+//!   thermal noise on the stress (eqs. 4-7) or on every non-conserved mode.
+//! - Lattice units throughout: `a = tau = mu = 1`; [`units::Units`] converts.
+//!
+//! ```
+//! use lbmd::lattice::{CollisionParams, D3Q19, Fluid, FluidParams};
+//! // A shear wave decays with the viscosity of eq. 3.
+//! let mut fluid = Fluid::<D3Q19>::new(FluidParams::new([16, 1, 1], CollisionParams::new(-1.0))).unwrap();
+//! let k = 2.0 * std::f64::consts::PI / 16.0;
+//! fluid.set_equilibrium(|[x, _, _]| (1.0, [0.0, 1e-3 * (k * x as f64).sin(), 0.0])).unwrap();
+//! fluid.run(100).unwrap();
+//! let u = fluid.velocity(fluid.cell(4, 0, 0))[1]; // x = 4: sin(k x) = 1
+//! let nu = 1.0 / 6.0;
+//! assert!((u / 1e-3 - (-nu * k * k * 100.0).exp()).abs() < 1e-2);
+//! ```
+#![warn(missing_docs)]
+
+pub mod error;
+pub mod lattice;
+pub mod observables;
+pub mod rng;
+pub mod units;
+
+pub use error::{Error, Result};

@@ -1,0 +1,103 @@
+//! Counter-based random numbers: every noise value is a pure function of
+//! (seed, step, global id, stream), so results do not depend on the thread count or on the
+//! order of the loops, and a restart needs only the step counter.
+//!
+//! The generator is Philox4x32-10 (Salmon et al., SC'11), the one ESPResSo and lbmpy use.
+//! Noise is drawn as uniform variates with mean exactly zero and unit variance: for
+//! Langevin-type noise only the first two moments matter (Duenweg & Paul 1991).
+
+/// Which consumer a random number belongs to; part of the counter, so streams never overlap.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(u32)]
+pub enum Stream {
+    /// Thermal noise of the fluid's non-conserved modes (key: global cell id).
+    FluidModes = 0,
+    /// Random forces on beads (key: bead id).
+    Beads = 1,
+}
+
+/// The Philox4x32-10 block function: 128-bit counter, 64-bit key, 128 random bits out.
+#[inline(always)]
+pub fn philox4x32(ctr: [u32; 4], key: [u32; 2]) -> [u32; 4] {
+    const M0: u64 = 0xD251_1F53;
+    const M1: u64 = 0xCD9E_8D57;
+    const W0: u32 = 0x9E37_79B9;
+    const W1: u32 = 0xBB67_AE85;
+    let [mut c0, mut c1, mut c2, mut c3] = ctr;
+    let [mut k0, mut k1] = key;
+    for round in 0..10 {
+        if round > 0 {
+            k0 = k0.wrapping_add(W0);
+            k1 = k1.wrapping_add(W1);
+        }
+        let p0 = M0 * c0 as u64;
+        let p1 = M1 * c2 as u64;
+        let (hi0, lo0) = ((p0 >> 32) as u32, p0 as u32);
+        let (hi1, lo1) = ((p1 >> 32) as u32, p1 as u32);
+        c0 = hi1 ^ c1 ^ k0;
+        c1 = lo1;
+        c2 = hi0 ^ c3 ^ k1;
+        c3 = lo0;
+    }
+    [c0, c1, c2, c3]
+}
+
+/// The key for a given seed.
+#[inline(always)]
+pub fn key(seed: u64) -> [u32; 2] {
+    [seed as u32, (seed >> 32) as u32]
+}
+
+/// Four values for (`stream`, `block`, `id`, `step`): block `b` of the id's draw this step.
+#[inline(always)]
+pub fn block(key: [u32; 2], stream: Stream, block: u32, id: u64, step: u64) -> [u32; 4] {
+    debug_assert!(id < 1 << 40 && block < 1 << 16);
+    let hi = ((id >> 32) as u32) | ((stream as u32) << 8) | (block << 16);
+    philox4x32([id as u32, hi, step as u32, (step >> 32) as u32], key)
+}
+
+/// Uniform on (-sqrt(3), sqrt(3)), symmetric about zero (so the mean over the 2^32 values is
+/// exactly zero) with unit variance (to 2^-64).
+#[inline(always)]
+pub fn unit_uniform(x: u32) -> f64 {
+    const SCALE: f64 = 1.732_050_807_568_877_2 / 4_294_967_296.0; // sqrt(3) / 2^32
+    (2 * x as i64 - 0xFFFF_FFFF) as f64 * SCALE
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn philox_known_answers() {
+        // Random123's kat_vectors for philox4x32_10.
+        assert_eq!(philox4x32([0; 4], [0; 2]), [0x6627e8d5, 0xe169c58d, 0xbc57ac4c, 0x9b00dbd8]);
+        assert_eq!(
+            philox4x32([u32::MAX; 4], [u32::MAX; 2]),
+            [0x408f276d, 0x41c83b0e, 0xa20bc7c6, 0x6d5451fd]
+        );
+        assert_eq!(
+            philox4x32([0x243f6a88, 0x85a308d3, 0x13198a2e, 0x03707344], [0xa4093822, 0x299f31d0]),
+            [0xd16cfe09, 0x94fdcceb, 0x5001e420, 0x24126ea1]
+        );
+    }
+
+    #[test]
+    fn uniform_has_zero_mean_unit_variance() {
+        assert_eq!(unit_uniform(0) + unit_uniform(u32::MAX), 0.0);
+        let k = key(42);
+        let (mut s, mut s2, n) = (0.0, 0.0, 200_000u64);
+        for i in 0..n / 4 {
+            for x in block(k, Stream::FluidModes, 0, i, 7) {
+                let u = unit_uniform(x);
+                s += u;
+                s2 += u * u;
+            }
+        }
+        let mean = s / n as f64;
+        let var = s2 / n as f64 - mean * mean;
+        // Standard errors: 1/sqrt(n) for the mean, sqrt(0.8/n) for the variance of a uniform.
+        assert!(mean.abs() < 4.0 / (n as f64).sqrt(), "mean {mean}");
+        assert!((var - 1.0).abs() < 4.0 * (0.8 / n as f64).sqrt(), "var {var}");
+    }
+}

@@ -1,8 +1,17 @@
 use lbmd::lattice::*;
+use std::time::Instant;
+fn bench<L: Lattice>(n: usize, noise: Noise) {
+    let p = FluidParams::new([n, n, n], CollisionParams::new(-1.5)).with_temperature(1e-5, noise);
+    let mut f = Fluid::<L>::new(p).unwrap();
+    f.run(2).unwrap();
+    let mut v = vec![];
+    for _ in 0..5 { let t = Instant::now(); let s = 4 * (128 * 128 * 128 / (n * n * n)).max(1); f.run(s as u64).unwrap(); v.push((n*n*n*s) as f64 / t.elapsed().as_secs_f64() / 1e6); }
+    v.sort_by(|a,b| a.partial_cmp(b).unwrap());
+    println!("{} {n} {:?}: median {:.1} MLUPS {:?}", L::NAME, noise, v[2], v);
+}
 fn main() {
-    let p = FluidParams::new([8, 8, 1], CollisionParams::new(-1.99).with_bulk(-1.99));
-    let mut f = Fluid::<D3Q18>::new(p).unwrap();
-    let k = std::f64::consts::PI / 4.0;
-    f.set_external_force_density(|[x, y, _]| [0.01 * (k * y as f64).sin(), 0.01 * (k * x as f64).sin(), 0.0]).unwrap();
-    for i in 0..20 { let r = f.run(100); println!("{i} {:?} {:?} {}", r, f.velocity(0), f.density(0)); if r.is_err() {break} }
+    let threads: usize = std::env::args().nth(1).map(|s| s.parse().unwrap()).unwrap_or(1);
+    rayon::ThreadPoolBuilder::new().num_threads(threads).build_global().unwrap();
+    for noise in [Noise::None, Noise::Stress, Noise::AllModes] { bench::<D3Q19>(128, noise); }
+
 }

@@ -23,23 +23,28 @@ pub fn philox4x32(ctr: [u32; 4], key: [u32; 2]) -> [u32; 4] {
     const M1: u64 = 0xCD9E_8D57;
     const W0: u32 = 0x9E37_79B9;
     const W1: u32 = 0xBB67_AE85;
-    let [mut c0, mut c1, mut c2, mut c3] = ctr;
-    let [mut k0, mut k1] = key;
-    for round in 0..10 {
-        if round > 0 {
-            k0 = k0.wrapping_add(W0);
-            k1 = k1.wrapping_add(W1);
-        }
-        let p0 = M0 * c0 as u64;
-        let p1 = M1 * c2 as u64;
-        let (hi0, lo0) = ((p0 >> 32) as u32, p0 as u32);
-        let (hi1, lo1) = ((p1 >> 32) as u32, p1 as u32);
-        c0 = hi1 ^ c1 ^ k0;
-        c1 = lo1;
-        c2 = hi0 ^ c3 ^ k1;
-        c3 = lo0;
+    #[inline(always)]
+    fn round(c: [u32; 4], k: [u32; 2]) -> [u32; 4] {
+        let p0 = M0 * c[0] as u64;
+        let p1 = M1 * c[2] as u64;
+        [(p1 >> 32) as u32 ^ c[1] ^ k[0], p1 as u32, (p0 >> 32) as u32 ^ c[3] ^ k[1], p0 as u32]
     }
-    [c0, c1, c2, c3]
+    #[inline(always)]
+    fn bump(k: [u32; 2]) -> [u32; 2] {
+        [k[0].wrapping_add(W0), k[1].wrapping_add(W1)]
+    }
+    // Ten rounds, written out so that the compiler vectorises the caller's loop over cells.
+    let k1 = bump(key);
+    let k2 = bump(k1);
+    let k3 = bump(k2);
+    let k4 = bump(k3);
+    let k5 = bump(k4);
+    let k6 = bump(k5);
+    let k7 = bump(k6);
+    let k8 = bump(k7);
+    let k9 = bump(k8);
+    let c = round(round(round(round(round(ctr, key), k1), k2), k3), k4);
+    round(round(round(round(round(c, k5), k6), k7), k8), k9)
 }
 
 /// The key for a given seed.

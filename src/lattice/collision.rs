@@ -7,7 +7,6 @@
 
 use super::Lattice;
 use super::forcing::add_stress_source;
-use super::lanes::Num;
 use crate::error::{Result, check_open};
 
 /// The collision eigenvalues (AD98's `lambda` and its bulk and ghost siblings).
@@ -116,16 +115,16 @@ pub(crate) struct Relaxation {
 ///
 /// `NOISE`: 0 none, 1 the five shear modes (AD98 eqs. 4-7), 2 every non-conserved slot 4..=18.
 #[inline(always)]
-pub(crate) fn collide<L: Lattice, T: Num, const NOISE: u8, const FORCE: bool>(
-    f: &mut [T; 19],
-    force: [T; 3],
-    rnd: &[T; 16],
+pub(crate) fn collide<L: Lattice, const NOISE: u8, const FORCE: bool>(
+    f: &mut [f64; 19],
+    force: [f64; 3],
+    rnd: &[f64; 16],
     r: &Relaxation,
-) -> T {
+) -> f64 {
     let mut m = L::to_modes(f);
     let rho = m[0];
-    let inv_rho = T::splat(1.0) / rho;
-    let half = T::splat(0.5);
+    let inv_rho = (1.0) / rho;
+    let half = 0.5;
     let (ux, uy, uz) = if FORCE {
         (
             (m[1] + half * force[0]) * inv_rho,
@@ -138,9 +137,9 @@ pub(crate) fn collide<L: Lattice, T: Num, const NOISE: u8, const FORCE: bool>(
     // Equilibrium stress modes: Pi^eq - rho c_s^2 I = rho u u.
     let (rx, ry, rz) = (rho * ux, rho * uy, rho * uz);
     let (pxx, pyy, pzz) = (rx * ux, ry * uy, rz * uz);
-    let two = T::splat(2.0);
+    let two = 2.0;
     let eq = [pxx + pyy + pzz, pxx - pyy, pxx + pyy - two * pzz, rx * uy, rx * uz, ry * uz];
-    let (gb, gs) = (T::splat(r.bulk), T::splat(r.shear));
+    let (gb, gs) = ((r.bulk), (r.shear));
     m[4] = eq[0] + gb * (m[4] - eq[0]);
     for k in 5..10 {
         m[k] = eq[k - 4] + gs * (m[k] - eq[k - 4]);
@@ -148,7 +147,7 @@ pub(crate) fn collide<L: Lattice, T: Num, const NOISE: u8, const FORCE: bool>(
     if FORCE {
         add_stress_source(&mut m, [ux, uy, uz], force, r);
     }
-    let (go, ge) = (T::splat(r.odd), T::splat(r.even));
+    let (go, ge) = ((r.odd), (r.even));
     for mk in &mut m[10..16] {
         *mk = go * *mk;
     }
@@ -160,7 +159,7 @@ pub(crate) fn collide<L: Lattice, T: Num, const NOISE: u8, const FORCE: bool>(
         let first = if NOISE == 1 { 5 } else { 4 };
         let last = if NOISE == 1 { 10 } else { 19 };
         for k in first..last {
-            m[k] = m[k] + s * T::splat(r.amplitude[k]) * rnd[k - first];
+            m[k] = m[k] + s * (r.amplitude[k]) * rnd[k - first];
         }
     }
     L::from_modes(&m, f);

@@ -17,21 +17,20 @@
 //! uniform force from rest, `u_obs = (t + 1/2) f / rho` after `t` steps.
 
 use super::collision::Relaxation;
-use super::lanes::Num;
 
 /// Step 4 above, in mode space (slots 4..=9), together with step 3 (slots 1..=3).
 #[inline(always)]
-pub(crate) fn add_stress_source<T: Num>(m: &mut [T; 19], u: [T; 3], f: [T; 3], r: &Relaxation) {
-    let cs = T::splat(1.0 + r.shear);
-    let cb = T::splat(1.0 + r.bulk);
-    let half_cs = T::splat(0.5 * (1.0 + r.shear));
+pub(crate) fn add_stress_source(m: &mut [f64; 19], u: [f64; 3], f: [f64; 3], r: &Relaxation) {
+    let cs = 1.0 + r.shear;
+    let cb = 1.0 + r.bulk;
+    let half_cs = 0.5 * (1.0 + r.shear);
     let (xx, yy, zz) = (u[0] * f[0], u[1] * f[1], u[2] * f[2]);
     m[1] = m[1] + f[0];
     m[2] = m[2] + f[1];
     m[3] = m[3] + f[2];
     m[4] = m[4] + cb * (xx + yy + zz);
     m[5] = m[5] + cs * (xx - yy);
-    m[6] = m[6] + cs * (xx + yy - T::splat(2.0) * zz);
+    m[6] = m[6] + cs * (xx + yy - (2.0) * zz);
     m[7] = m[7] + half_cs * (u[0] * f[1] + u[1] * f[0]);
     m[8] = m[8] + half_cs * (u[0] * f[2] + u[2] * f[0]);
     m[9] = m[9] + half_cs * (u[1] * f[2] + u[2] * f[1]);

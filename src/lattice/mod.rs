@@ -11,7 +11,6 @@ mod collision;
 mod equilibrium;
 mod fluid;
 pub mod forcing;
-mod lanes;
 mod modes;
 mod noise;
 mod stream_collide;
@@ -27,14 +26,13 @@ pub use noise::Noise;
 pub use velocities::{D3Q18, D3Q19};
 
 pub(crate) mod sealed {
-    use super::lanes::Num;
-
+    
     /// The kernel's side of a lattice: the factorised mode transforms.
     pub trait Kernel {
         /// Populations (first `Q` entries) -> the 19 mode slots.
-        fn to_modes<T: Num>(f: &[T; 19]) -> [T; 19];
+        fn to_modes(f: &[f64; 19]) -> [f64; 19];
         /// Mode slots -> populations (first `Q` entries).
-        fn from_modes<T: Num>(m: &[T; 19], f: &mut [T; 19]);
+        fn from_modes(m: &[f64; 19], f: &mut [f64; 19]);
     }
 }
 

@@ -6,7 +6,6 @@
 //! so `n_i = w_i sum_k e_k(c_i) m_k / b_k`. Every lattice uses the same 19 slots; D3Q18 has no
 //! slot 16 (the `c^4` ghost needs a third speed shell).
 
-use super::lanes::Num;
 
 /// What a mode is, physically: conserved, hydrodynamic stress, or kinetic ("ghost").
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -72,7 +71,7 @@ pub fn polynomial(slot: usize, c: [i32; 3], cs2: f64) -> f64 {
 /// differences. `REST` adds the rest population at index 0; `e4q1`, `e4q2` are the bulk row on
 /// the two moving shells (`c^2 - 3 c_s^2`). Slot 16 is zero without a rest population.
 #[inline(always)]
-pub(crate) fn to_modes<T: Num, const REST: bool>(f: &[T; 19], e4q1: f64, e4q2: f64) -> [T; 19] {
+pub(crate) fn to_modes<const REST: bool>(f: &[f64; 19], e4q1: f64, e4q2: f64) -> [f64; 19] {
     let s = REST as usize;
     let pair = |p: usize| (f[s + 2 * p] + f[s + 2 * p + 1], f[s + 2 * p] - f[s + 2 * p + 1]);
     let (sx, dx) = pair(0);
@@ -84,7 +83,7 @@ pub(crate) fn to_modes<T: Num, const REST: bool>(f: &[T; 19], e4q1: f64, e4q2: f
     let (sd, dd) = pair(6); // (1,0,-1)
     let (se, de) = pair(7); // (0,1,1)
     let (sf, df) = pair(8); // (0,1,-1)
-    let two = T::splat(2.0);
+    let two = 2.0;
     let q1 = sx + sy + sz;
     let ab = sa + sb;
     let cdef = sc + sd + se + sf;
@@ -94,14 +93,14 @@ pub(crate) fn to_modes<T: Num, const REST: bool>(f: &[T; 19], e4q1: f64, e4q2: f
     let jx = dx + da + db + dc + dd;
     let jy = dy + da - db + de + df;
     let jz = dz + dc - dd + de - df;
-    let zero = T::splat(0.0);
+    let zero = 0.0;
     let (m0, m4, m16) = if REST {
         let f0 = f[0];
         (f0 + q1 + q2, q2 - f0, f0 - two * q1 + q2)
     } else {
-        (q1 + q2, T::splat(e4q1) * q1 + T::splat(e4q2) * q2, zero)
+        (q1 + q2, (e4q1) * q1 + (e4q2) * q2, zero)
     };
-    let three = T::splat(3.0);
+    let three = 3.0;
     [
         m0,
         jx,
@@ -128,18 +127,18 @@ pub(crate) fn to_modes<T: Num, const REST: bool>(f: &[T; 19], e4q1: f64, e4q2: f
 /// Modes -> populations, `n_i = w_i sum_k e_k(c_i) m_k / b_k`, factorised like [`to_modes`].
 /// `inv_norm[k] = 1 / b_k` (zero for an absent slot), `w = [rest, shell 1, shell 2]`.
 #[inline(always)]
-pub(crate) fn from_modes<T: Num, const REST: bool>(
-    m: &[T; 19],
-    f: &mut [T; 19],
+pub(crate) fn from_modes<const REST: bool>(
+    m: &[f64; 19],
+    f: &mut [f64; 19],
     inv_norm: &[f64; 19],
     e4q1: f64,
     e4q2: f64,
     w: &[f64; 3],
 ) {
-    let mm: [T; 19] = std::array::from_fn(|k| m[k] * T::splat(inv_norm[k]));
-    let two = T::splat(2.0);
-    let base1 = mm[0] + T::splat(e4q1) * mm[4] - two * mm[16];
-    let base2 = mm[0] + T::splat(e4q2) * mm[4] + mm[16];
+    let mm: [f64; 19] = std::array::from_fn(|k| m[k] * (inv_norm[k]));
+    let two = 2.0;
+    let base1 = mm[0] + (e4q1) * mm[4] - two * mm[16];
+    let base2 = mm[0] + (e4q2) * mm[4] + mm[16];
     let ex = base1 + mm[5] + mm[6] - mm[17] - mm[18];
     let ey = base1 - mm[5] + mm[6] + mm[17] - mm[18];
     let ez = base1 - two * mm[6] + two * mm[18];
@@ -159,10 +158,10 @@ pub(crate) fn from_modes<T: Num, const REST: bool>(
     let of = mm[2] - mm[3] + mm[11] - mm[12] - mm[14] + mm[15];
     let s = REST as usize;
     if REST {
-        f[0] = T::splat(w[0]) * (mm[0] - mm[4] + mm[16]);
+        f[0] = (w[0]) * (mm[0] - mm[4] + mm[16]);
     }
-    let (w1, w2) = (T::splat(w[1]), T::splat(w[2]));
-    let mut put = |p: usize, w: T, e: T, o: T| {
+    let (w1, w2) = ((w[1]), (w[2]));
+    let mut put = |p: usize, w: f64, e: f64, o: f64| {
         f[s + 2 * p] = w * (e + o);
         f[s + 2 * p + 1] = w * (e - o);
     };

@@ -16,10 +16,10 @@
 
 use super::Lattice;
 use super::collision::{Relaxation, collide};
-use super::lanes::{Lanes, Num};
 use crate::rng::{self, Stream};
 
-/// SIMD width in cells along x (eight doubles fill one AVX-512 register).
+/// Cells per chunk along x: each chunk's collision is one loop over its cells that the
+/// compiler vectorises (eight doubles fill an AVX-512 register).
 const W: usize = 8;
 
 /// Everything one step needs besides the populations.
@@ -74,6 +74,32 @@ struct Shared(*mut f64);
 unsafe impl Send for Shared {}
 unsafe impl Sync for Shared {}
 
+impl Shared {
+    /// `W` consecutive values from `i` as one vector load.
+    ///
+    /// # Safety
+    /// `i + W` must be in bounds and no other task may write these values (module docs).
+    #[inline(always)]
+    unsafe fn load(self, i: usize) -> [f64; W] {
+        unsafe { self.0.add(i).cast::<[f64; W]>().read_unaligned() }
+    }
+    /// `W` consecutive values at `i` as one vector store. Safety as [`Shared::load`].
+    #[inline(always)]
+    unsafe fn store(self, i: usize, v: [f64; W]) {
+        unsafe { self.0.add(i).cast::<[f64; W]>().write_unaligned(v) }
+    }
+    /// One value. Safety as [`Shared::load`].
+    #[inline(always)]
+    unsafe fn get(self, i: usize) -> f64 {
+        unsafe { *self.0.add(i) }
+    }
+    /// One value. Safety as [`Shared::load`].
+    #[inline(always)]
+    unsafe fn set(self, i: usize, v: f64) {
+        unsafe { *self.0.add(i) = v }
+    }
+}
+
 /// What a step learns about each plane on the way: its pre-collision mass (summed in a fixed
 /// order, so it is identical for any thread count) and its smallest node density.
 #[derive(Debug, Clone, Copy, Default)]
@@ -82,26 +108,40 @@ pub(crate) struct PlaneSummary {
     pub min_density: f64,
 }
 
-impl PlaneSummary {
-    #[inline(always)]
-    fn add<T: Num>(&mut self, rho: T) {
-        self.mass += rho.sum_lanes();
-        self.min_density = self.min_density.min(rho.min_lane());
-    }
+/// Per-lane running sums of a plane (independent lanes keep the adds off one dependency chain).
+struct Accumulator {
+    mass: [f64; W],
+    min: [f64; W],
+}
+
+impl Accumulator {
     fn new() -> Self {
-        PlaneSummary { mass: 0.0, min_density: f64::INFINITY }
+        Accumulator { mass: [0.0; W], min: [f64::INFINITY; W] }
+    }
+    #[inline(always)]
+    fn add<const LANES: usize>(&mut self, rho: &[f64; LANES]) {
+        for l in 0..LANES {
+            self.mass[l] += rho[l];
+            self.min[l] = self.min[l].min(rho[l]);
+        }
+    }
+    fn finish(self) -> PlaneSummary {
+        PlaneSummary {
+            mass: self.mass.iter().sum(),
+            min_density: self.min.iter().copied().fold(f64::INFINITY, f64::min),
+        }
     }
 }
 
 /// One step over all planes; `planes[z]` receives the summary of plane `z`.
-pub(crate) fn step<L: Lattice>(pops: &mut [f64], even: bool, noise: u8, input: &StepInput, plane_mass: &mut [PlaneSummary]) {
+pub(crate) fn step<L: Lattice>(pops: &mut [f64], even: bool, noise: u8, input: &StepInput, planes: &mut [PlaneSummary]) {
     match (noise, input.force.is_some()) {
-        (0, false) => run::<L, 0, false>(pops, even, input, plane_mass),
-        (0, true) => run::<L, 0, true>(pops, even, input, plane_mass),
-        (1, false) => run::<L, 1, false>(pops, even, input, plane_mass),
-        (1, true) => run::<L, 1, true>(pops, even, input, plane_mass),
-        (_, false) => run::<L, 2, false>(pops, even, input, plane_mass),
-        (_, true) => run::<L, 2, true>(pops, even, input, plane_mass),
+        (0, false) => run::<L, 0, false>(pops, even, input, planes),
+        (0, true) => run::<L, 0, true>(pops, even, input, planes),
+        (1, false) => run::<L, 1, false>(pops, even, input, planes),
+        (1, true) => run::<L, 1, true>(pops, even, input, planes),
+        (_, false) => run::<L, 2, false>(pops, even, input, planes),
+        (_, true) => run::<L, 2, true>(pops, even, input, planes),
     }
 }
 
@@ -109,11 +149,11 @@ fn run<L: Lattice, const NOISE: u8, const FORCE: bool>(
     pops: &mut [f64],
     even: bool,
     input: &StepInput,
-    plane_mass: &mut [PlaneSummary],
+    planes: &mut [PlaneSummary],
 ) {
     let [nx, ny, nz] = input.size;
     assert_eq!(pops.len(), L::Q * nx * ny * nz);
-    assert_eq!(plane_mass.len(), nz);
+    assert_eq!(planes.len(), nz);
     let shared = Shared(pops.as_mut_ptr());
     let plane = |z: usize| {
         let sh = shared;
@@ -126,96 +166,100 @@ fn run<L: Lattice, const NOISE: u8, const FORCE: bool>(
     #[cfg(feature = "parallel")]
     {
         use rayon::prelude::*;
-        plane_mass.par_iter_mut().enumerate().for_each(|(z, m)| *m = plane(z));
+        planes.par_iter_mut().enumerate().for_each(|(z, m)| *m = plane(z));
     }
     #[cfg(not(feature = "parallel"))]
-    for (z, m) in plane_mass.iter_mut().enumerate() {
+    for (z, m) in planes.iter_mut().enumerate() {
         *m = plane(z);
     }
 }
 
-/// Unit variates for the cells `cell0 .. cell0 + T::LANES`: 4 per Philox block.
+/// Unit variates for the non-conserved modes of the cells `cell0 .. cell0 + LANES`, as
+/// `u[k][lane]`: 4 per Philox block, 2 blocks for the stress modes, 4 for all modes.
 #[inline(always)]
-fn variates<T: Num, const NOISE: u8>(input: &StepInput, cell0: usize) -> [T; 16] {
+fn variates<const NOISE: u8, const LANES: usize>(input: &StepInput, cell0: usize) -> [[f64; W]; 16] {
+    let mut u = [[0.0; W]; 16];
     let blocks = if NOISE == 1 { 2 } else { 4 };
-    let mut u = [[0.0f64; W]; 16];
-    for l in 0..T::LANES {
-        for b in 0..blocks {
+    for b in 0..blocks {
+        for l in 0..LANES {
             let r = rng::block(input.key, Stream::FluidModes, b as u32, (cell0 + l) as u64, input.step);
             for j in 0..4 {
                 u[4 * b + j][l] = rng::unit_uniform(r[j]);
             }
         }
     }
-    std::array::from_fn(|k| T::load(&u[k]))
+    u
 }
 
-/// Collides the cells `cell0 ..` whose populations are already in `f`.
+/// Collides the first `LANES` cells of a chunk, `cell0 ..`, whose populations are in
+/// `f[q][lane]`; one flat loop over the cells, vectorised by the compiler. Returns the
+/// pre-collision densities.
 #[inline(always)]
-fn collide_cells<L: Lattice, T: Num, const NOISE: u8, const FORCE: bool>(
-    f: &mut [T; 19],
+fn collide_chunk<L: Lattice, const NOISE: u8, const FORCE: bool, const LANES: usize>(
+    f: &mut [[f64; W]; 19],
     cell0: usize,
     input: &StepInput,
-) -> T {
-    let zero = T::splat(0.0);
-    let force = match input.force {
-        Some(fd) if FORCE => [T::load(&fd[0][cell0..]), T::load(&fd[1][cell0..]), T::load(&fd[2][cell0..])],
-        _ => [zero; 3],
+) -> [f64; LANES] {
+    let zero = [0.0; LANES];
+    let (fx, fy, fz) = match input.force {
+        Some(fd) if FORCE => {
+            let part = |a: usize| -> [f64; LANES] { fd[a][cell0..cell0 + LANES].try_into().expect("LANES cells") };
+            (part(0), part(1), part(2))
+        }
+        _ => (zero, zero, zero),
     };
-    let rnd = if NOISE > 0 { variates::<T, NOISE>(input, cell0) } else { [zero; 16] };
-    collide::<L, T, NOISE, FORCE>(f, force, &rnd, input.relax)
+    let u = if NOISE > 0 { variates::<NOISE, LANES>(input, cell0) } else { [[0.0; W]; 16] };
+    let mut rho = zero;
+    for l in 0..LANES {
+        let mut p = [0.0; 19];
+        for q in 0..L::Q {
+            p[q] = f[q][l];
+        }
+        let rnd: [f64; 16] = std::array::from_fn(|k| u[k][l]);
+        rho[l] = collide::<L, NOISE, FORCE>(&mut p, [fx[l], fy[l], fz[l]], &rnd, input.relax);
+        for q in 0..L::Q {
+            f[q][l] = p[q];
+        }
+    }
+    rho
 }
 
 fn even_plane<L: Lattice, const NOISE: u8, const FORCE: bool>(sh: Shared, z: usize, input: &StepInput) -> PlaneSummary {
     let [nx, ny, nz] = input.size;
     let n = nx * ny * nz;
     let (start, end) = (z * nx * ny, (z + 1) * nx * ny);
-    let chunk = |cell0: usize| -> Lanes<W> {
-        let mut f = [Lanes::<W>::splat(0.0); 19];
-        for (q, fq) in f.iter_mut().enumerate().take(L::Q) {
-            // SAFETY: cells cell0..cell0+W of this plane belong to this task (module docs).
-            *fq = Lanes::load(unsafe { std::slice::from_raw_parts(sh.0.add(q * n + cell0), W) });
-        }
-        let rho = collide_cells::<L, Lanes<W>, NOISE, FORCE>(&mut f, cell0, input);
-        for (q, fq) in f.iter().enumerate().take(L::Q) {
-            let dst = L::OPPOSITE[q] * n + cell0;
-            for l in 0..W {
-                // SAFETY: as above.
-                unsafe { *sh.0.add(dst + l) = fq.0[l] };
-            }
-        }
-        rho
-    };
-    let single = |cell: usize| -> f64 {
-        let mut f = [0.0f64; 19];
-        for (q, fq) in f.iter_mut().enumerate().take(L::Q) {
-            // SAFETY: as above.
-            *fq = unsafe { *sh.0.add(q * n + cell) };
-        }
-        let rho = collide_cells::<L, f64, NOISE, FORCE>(&mut f, cell, input);
-        for (q, fq) in f.iter().enumerate().take(L::Q) {
-            // SAFETY: as above.
-            unsafe { *sh.0.add(L::OPPOSITE[q] * n + cell) = *fq };
-        }
-        rho
-    };
-    let mut sum = PlaneSummary::new();
+    let mut sum = Accumulator::new();
+    let mut f = [[0.0; W]; 19];
     let mut cell = start;
+    // SAFETY (all accesses): cells of this plane belong to this task (module docs), in bounds.
     while cell + W <= end {
-        sum.add(chunk(cell));
+        for q in 0..L::Q {
+            f[q] = unsafe { sh.load(q * n + cell) };
+        }
+        sum.add(&collide_chunk::<L, NOISE, FORCE, W>(&mut f, cell, input));
+        for q in 0..L::Q {
+            unsafe { sh.store(L::OPPOSITE[q] * n + cell, f[q]) };
+        }
         cell += W;
     }
     while cell < end {
-        sum.add(single(cell));
+        for q in 0..L::Q {
+            f[q][0] = unsafe { sh.get(q * n + cell) };
+        }
+        sum.add(&collide_chunk::<L, NOISE, FORCE, 1>(&mut f, cell, input));
+        for q in 0..L::Q {
+            unsafe { sh.set(L::OPPOSITE[q] * n + cell, f[q][0]) };
+        }
         cell += 1;
     }
-    sum
+    sum.finish()
 }
 
 fn odd_plane<L: Lattice, const NOISE: u8, const FORCE: bool>(sh: Shared, z: usize, input: &StepInput) -> PlaneSummary {
     let [nx, ny, nz] = input.size;
     let n = nx * ny * nz;
-    let mut sum = PlaneSummary::new();
+    let mut sum = Accumulator::new();
+    let mut f = [[0.0; W]; 19];
     for y in 0..ny {
         // Row starts of the source (x - c) and destination (x + c) rows of every velocity.
         let mut src = [0usize; 19];
@@ -227,61 +271,48 @@ fn odd_plane<L: Lattice, const NOISE: u8, const FORCE: bool>(sh: Shared, z: usiz
             dst[q] = q * n + row(c[1], c[2]);
         }
         let cell_row = (y + ny * z) * nx;
-        // Chunk at x0 with T::LANES cells; `contiguous` when no lane wraps around in x.
-        let chunk = |x0: usize, contiguous: bool, f: &mut [Lanes<W>; 19]| -> Lanes<W> {
-            for q in 0..L::Q {
-                let cx = L::VELOCITIES[q][0];
-                f[q] = if contiguous {
-                    let s = (src[q] as isize + x0 as isize - cx as isize) as usize;
-                    // SAFETY: node-disjoint access, module docs.
-                    Lanes::load(unsafe { std::slice::from_raw_parts(sh.0.add(s), W) })
-                } else {
-                    // SAFETY: as above.
-                    Lanes::from_fn(|l| unsafe { *sh.0.add(src[q] + wrap(x0 + l, -cx, nx)) })
-                };
-            }
-            let rho = collide_cells::<L, Lanes<W>, NOISE, FORCE>(f, cell_row + x0, input);
-            for q in 0..L::Q {
-                let cx = L::VELOCITIES[q][0];
-                for l in 0..W {
-                    let d = if contiguous {
-                        (dst[q] as isize + (x0 + l) as isize + cx as isize) as usize
-                    } else {
-                        dst[q] + wrap(x0 + l, cx, nx)
-                    };
-                    // SAFETY: as above.
-                    unsafe { *sh.0.add(d) = f[q].0[l] };
-                }
-            }
-            rho
-        };
-        let single = |x: usize| -> f64 {
-            let mut f = [0.0f64; 19];
-            for q in 0..L::Q {
-                let cx = L::VELOCITIES[q][0];
-                // SAFETY: as above.
-                f[q] = unsafe { *sh.0.add(src[q] + wrap(x, -cx, nx)) };
-            }
-            let rho = collide_cells::<L, f64, NOISE, FORCE>(&mut f, cell_row + x, input);
-            for q in 0..L::Q {
-                let cx = L::VELOCITIES[q][0];
-                // SAFETY: as above.
-                unsafe { *sh.0.add(dst[q] + wrap(x, cx, nx)) = f[q] };
-            }
-            rho
-        };
-        let mut f = [Lanes::<W>::splat(0.0); 19];
+        let cx = |q: usize| L::VELOCITIES[q][0];
+        // SAFETY (all accesses): node-disjoint (module docs); in bounds because the
+        // contiguous chunks have 1 <= x and x + W < nx, and all others wrap.
         let mut x = 0;
         while x + W <= nx {
-            sum.add(chunk(x, x >= 1 && x + W < nx, &mut f));
+            if x >= 1 && x + W < nx {
+                for q in 0..L::Q {
+                    f[q] = unsafe { sh.load((src[q] + x).wrapping_add_signed(-cx(q) as isize)) };
+                }
+                sum.add(&collide_chunk::<L, NOISE, FORCE, W>(&mut f, cell_row + x, input));
+                for q in 0..L::Q {
+                    unsafe { sh.store((dst[q] + x).wrapping_add_signed(cx(q) as isize), f[q]) };
+                }
+            } else {
+                // A chunk at a periodic x edge: lane l reads x + l - c_x, wrapped.
+                let xs: [[usize; W]; 3] = std::array::from_fn(|d| std::array::from_fn(|l| wrap(x + l, d as i32 - 1, nx)));
+                for q in 0..L::Q {
+                    let from = &xs[(1 - cx(q)) as usize];
+                    f[q] = std::array::from_fn(|l| unsafe { sh.get(src[q] + from[l]) });
+                }
+                sum.add(&collide_chunk::<L, NOISE, FORCE, W>(&mut f, cell_row + x, input));
+                for q in 0..L::Q {
+                    let to = &xs[(1 + cx(q)) as usize];
+                    for l in 0..W {
+                        unsafe { sh.set(dst[q] + to[l], f[q][l]) };
+                    }
+                }
+            }
             x += W;
         }
         while x < nx {
-            sum.add(single(x));
+            for q in 0..L::Q {
+                f[q][0] = unsafe { sh.get(src[q] + wrap(x, -cx(q), nx)) };
+            }
+            sum.add(&collide_chunk::<L, NOISE, FORCE, 1>(&mut f, cell_row + x, input));
+            for q in 0..L::Q {
+                unsafe { sh.set(dst[q] + wrap(x, cx(q), nx), f[q][0]) };
+            }
             x += 1;
         }
     }
-    sum
+    sum.finish()
 }
 
 #[cfg(test)]

@@ -6,7 +6,6 @@
 use super::equilibrium::EquilibriumCoefficients;
 use super::modes::{Mode, ModeGroup, from_modes, to_modes};
 use super::{Lattice, sealed};
-use crate::lattice::lanes::Num;
 
 /// The 18 moving velocities shared by both lattices, opposite pairs adjacent.
 const MOVING: [[i32; 3]; 18] = [
@@ -123,23 +122,23 @@ const Q18_MODES: [Mode; 18] = {
 
 impl sealed::Kernel for D3Q18 {
     #[inline(always)]
-    fn to_modes<T: Num>(f: &[T; 19]) -> [T; 19] {
-        to_modes::<T, false>(f, -0.5, 0.5)
+    fn to_modes(f: &[f64; 19]) -> [f64; 19] {
+        to_modes::<false>(f, -0.5, 0.5)
     }
     #[inline(always)]
-    fn from_modes<T: Num>(m: &[T; 19], f: &mut [T; 19]) {
-        from_modes::<T, false>(m, f, &Q18_INV_NORMS, -0.5, 0.5, &[0.0, 1.0 / 12.0, 1.0 / 24.0])
+    fn from_modes(m: &[f64; 19], f: &mut [f64; 19]) {
+        from_modes::<false>(m, f, &Q18_INV_NORMS, -0.5, 0.5, &[0.0, 1.0 / 12.0, 1.0 / 24.0])
     }
 }
 
 impl sealed::Kernel for D3Q19 {
     #[inline(always)]
-    fn to_modes<T: Num>(f: &[T; 19]) -> [T; 19] {
-        to_modes::<T, true>(f, 0.0, 1.0)
+    fn to_modes(f: &[f64; 19]) -> [f64; 19] {
+        to_modes::<true>(f, 0.0, 1.0)
     }
     #[inline(always)]
-    fn from_modes<T: Num>(m: &[T; 19], f: &mut [T; 19]) {
-        from_modes::<T, true>(m, f, &Q19_INV_NORMS, 0.0, 1.0, &[1.0 / 3.0, 1.0 / 18.0, 1.0 / 36.0])
+    fn from_modes(m: &[f64; 19], f: &mut [f64; 19]) {
+        from_modes::<true>(m, f, &Q19_INV_NORMS, 0.0, 1.0, &[1.0 / 3.0, 1.0 / 18.0, 1.0 / 36.0])
     }
 }
 

@@ -27,5 +27,6 @@ pub mod lattice;
 pub mod observables;
 pub mod rng;
 pub mod units;
+pub mod validation;
 
 pub use error::{Error, Result};

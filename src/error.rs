@@ -32,6 +32,33 @@ pub enum Error {
         /// The smallest density found.
         density: f64,
     },
+    /// A bond reached the end of its range (a FENE bond at or past `R0`): the time step is too
+    /// large or the beads were placed too far apart.
+    #[error("bond {bond} ({i}-{j}) has length {length:.4} at step {step}, at or beyond its range: the run was stopped")]
+    BondBroken {
+        /// The step at which it was found.
+        step: u64,
+        /// Index of the bond in the topology.
+        bond: usize,
+        /// First bead.
+        i: usize,
+        /// Second bead.
+        j: usize,
+        /// Its length.
+        length: f64,
+    },
+    /// Two beads so close that their pair force is not finite.
+    #[error("beads {i} and {j} overlap (distance {distance:.3e}) at step {step}: the pair force is not finite")]
+    Overlap {
+        /// The step at which it was found.
+        step: u64,
+        /// First bead.
+        i: usize,
+        /// Second bead.
+        j: usize,
+        /// Their distance.
+        distance: f64,
+    },
     /// A buffer handed in has the wrong length.
     #[error("{name} has length {got}, expected {expected}")]
     LengthMismatch {
@@ -56,27 +83,15 @@ impl Error {
 
 /// Checks `lo < value < hi` (open interval, so NaN fails too).
 pub(crate) fn check_open(name: &'static str, value: f64, lo: f64, hi: f64) -> Result<f64> {
-    if value > lo && value < hi {
-        Ok(value)
-    } else {
-        Err(Error::invalid(name, value, format!("{lo} < {name} < {hi}")))
-    }
+    if value > lo && value < hi { Ok(value) } else { Err(Error::invalid(name, value, format!("{lo} < {name} < {hi}"))) }
 }
 
 /// Checks `value > 0` and finite.
 pub(crate) fn check_positive(name: &'static str, value: f64) -> Result<f64> {
-    if value > 0.0 && value.is_finite() {
-        Ok(value)
-    } else {
-        Err(Error::invalid(name, value, "a finite number > 0"))
-    }
+    if value > 0.0 && value.is_finite() { Ok(value) } else { Err(Error::invalid(name, value, "a finite number > 0")) }
 }
 
 /// Checks `value >= 0` and finite.
 pub(crate) fn check_non_negative(name: &'static str, value: f64) -> Result<f64> {
-    if value >= 0.0 && value.is_finite() {
-        Ok(value)
-    } else {
-        Err(Error::invalid(name, value, "a finite number >= 0"))
-    }
+    if value >= 0.0 && value.is_finite() { Ok(value) } else { Err(Error::invalid(name, value, "a finite number >= 0")) }
 }

@@ -21,10 +21,13 @@
 //! assert!((u / 1e-3 - (-nu * k * k * 100.0).exp()).abs() < 1e-2);
 //! ```
 #![warn(missing_docs)]
+// Index loops over lattice directions and components read like the formulas they implement.
+#![allow(clippy::needless_range_loop)]
 
 pub mod error;
 pub mod lattice;
 pub mod observables;
+pub mod particles;
 pub mod rng;
 pub mod units;
 pub mod validation;

@@ -124,7 +124,12 @@ pub struct KolmogorovFlow {
 
 /// Steady flow under the body force `f_y = f0 sin(k x)` (periodic, no walls), run for
 /// `e_folds` viscous times `1 / (nu k^2)`.
-pub fn kolmogorov_flow<L: Lattice>(collision: CollisionParams, length: usize, f0: f64, e_folds: f64) -> Result<KolmogorovFlow> {
+pub fn kolmogorov_flow<L: Lattice>(
+    collision: CollisionParams,
+    length: usize,
+    f0: f64,
+    e_folds: f64,
+) -> Result<KolmogorovFlow> {
     let k = 2.0 * PI / length as f64;
     let nu = collision.shear_viscosity();
     let mut fluid = Fluid::<L>::new(FluidParams::new([length, 1, 1], collision))?;
@@ -162,6 +167,16 @@ pub struct SpectrumPoint {
     pub transverse: BlockAverage,
     /// Longitudinal spectrum.
     pub longitudinal: BlockAverage,
+}
+
+/// The exact equipartition factor of the node-averaged `rho u_a^2 / kT` under all-mode noise
+/// in a periodic box with total momentum zero and, along even axes, the staggered momentum at
+/// zero (as [`Fluid::thermalize`] leaves it): per component `1 - 1/N - [L_a even]/N`, averaged
+/// over the three components. The density variance carries `1 - 1/N`.
+pub fn equipartition_factor(size: [usize; 3]) -> f64 {
+    let n = size.iter().product::<usize>() as f64;
+    let even = size.iter().filter(|&&l| l % 2 == 0).count() as f64;
+    1.0 - 1.0 / n - even / (3.0 * n)
 }
 
 /// Samples a thermal fluid (started with [`Fluid::thermalize`]) every `every` steps, `samples`

@@ -126,11 +126,7 @@ pub(crate) fn collide<L: Lattice, const NOISE: u8, const FORCE: bool>(
     let inv_rho = (1.0) / rho;
     let half = 0.5;
     let (ux, uy, uz) = if FORCE {
-        (
-            (m[1] + half * force[0]) * inv_rho,
-            (m[2] + half * force[1]) * inv_rho,
-            (m[3] + half * force[2]) * inv_rho,
-        )
+        ((m[1] + half * force[0]) * inv_rho, (m[2] + half * force[1]) * inv_rho, (m[3] + half * force[2]) * inv_rho)
     } else {
         (m[1] * inv_rho, m[2] * inv_rho, m[3] * inv_rho)
     };
@@ -149,17 +145,17 @@ pub(crate) fn collide<L: Lattice, const NOISE: u8, const FORCE: bool>(
     }
     let (go, ge) = ((r.odd), (r.even));
     for mk in &mut m[10..16] {
-        *mk = go * *mk;
+        *mk *= go;
     }
     for mk in &mut m[16..19] {
-        *mk = ge * *mk;
+        *mk *= ge;
     }
     if NOISE > 0 {
         let s = rho.sqrt();
         let first = if NOISE == 1 { 5 } else { 4 };
         let last = if NOISE == 1 { 10 } else { 19 };
         for k in first..last {
-            m[k] = m[k] + s * (r.amplitude[k]) * rnd[k - first];
+            m[k] += s * (r.amplitude[k]) * rnd[k - first];
         }
     }
     L::from_modes(&m, f);

@@ -6,12 +6,12 @@ use rand::SeedableRng;
 use rand_distr::{Distribution, StandardNormal};
 use rand_xoshiro::Xoshiro256PlusPlus;
 
+use super::Lattice;
 use super::collision::{CollisionParams, Relaxation, shear_eigenvalue};
 use super::equilibrium::equilibrium;
 use super::modes::ModeGroup;
 use super::noise::{Noise, relaxation};
 use super::stream_collide::{self, PlaneSummary, StepInput, source};
-use super::Lattice;
 use crate::error::{Error, Result, check_non_negative, check_positive};
 use crate::units::Units;
 
@@ -209,7 +209,7 @@ impl<L: Lattice> Fluid<L> {
             let (rho, u) = state(self.coords(cell));
             check_positive("density rho", rho)?;
             let u2 = u.iter().map(|v| v * v).sum::<f64>();
-            if !(u2 < L::CS2) {
+            if u2.is_nan() || u2 >= L::CS2 {
                 return Err(Error::invalid("velocity |u|", u2.sqrt(), format!("|u| < c_s = {:.4}", L::CS2.sqrt())));
             }
             self.set_populations(cell, &equilibrium::<L>(rho, u));
@@ -218,8 +218,9 @@ impl<L: Lattice> Fluid<L> {
     }
 
     /// Draws a thermal state at the fluid's `kT`: every mode of every node is Gaussian with the
-    /// stationary variance `(kT / c_s^2) rho b_k` of all-mode noise, then the mean density and
-    /// the total momentum are set back to `rho` and zero. Uses `seed` (a xoshiro256++ stream).
+    /// stationary variance `(kT / c_s^2) rho b_k` of all-mode noise, then the mean density, the
+    /// total momentum and (along even axes) the staggered momentum are set to `rho`, zero and
+    /// zero. Uses `seed` (a xoshiro256++ stream).
     pub fn thermalize(&mut self, seed: u64) {
         let n = self.n_cells();
         let rho = self.params.density;
@@ -232,10 +233,18 @@ impl<L: Lattice> Fluid<L> {
                 m[mode.slot] = (mu * rho * mode.norm).sqrt() * g;
             }
         }
-        // Remove the mean of the conserved modes (mass slot 0, momentum slots 1..=3).
+        // Remove the mean of the conserved modes (mass slot 0, momentum slots 1..=3) and, along
+        // an even axis a, the staggered momentum sum_r (-1)^(r_a) j_a(r): the step only flips
+        // its sign (docs/validation.md), so it never thermalises and starts at zero.
+        let coords: Vec<[usize; 3]> = (0..n).map(|c| self.coords(c)).collect();
         for slot in 0..4 {
             let mean = modes.iter().map(|m| m[slot]).sum::<f64>() / n as f64;
             modes.iter_mut().for_each(|m| m[slot] -= mean);
+            if slot > 0 && self.params.size[slot - 1].is_multiple_of(2) {
+                let sign = |c: &[usize; 3]| if c[slot - 1].is_multiple_of(2) { 1.0 } else { -1.0 };
+                let stag = modes.iter().zip(&coords).map(|(m, c)| sign(c) * m[slot]).sum::<f64>() / n as f64;
+                modes.iter_mut().zip(&coords).for_each(|(m, c)| m[slot] -= sign(c) * stag);
+            }
         }
         for (cell, m) in modes.iter().enumerate() {
             let mut p = equilibrium::<L>(rho, [0.0; 3]);

@@ -25,13 +25,13 @@ pub(crate) fn add_stress_source(m: &mut [f64; 19], u: [f64; 3], f: [f64; 3], r: 
     let cb = 1.0 + r.bulk;
     let half_cs = 0.5 * (1.0 + r.shear);
     let (xx, yy, zz) = (u[0] * f[0], u[1] * f[1], u[2] * f[2]);
-    m[1] = m[1] + f[0];
-    m[2] = m[2] + f[1];
-    m[3] = m[3] + f[2];
-    m[4] = m[4] + cb * (xx + yy + zz);
-    m[5] = m[5] + cs * (xx - yy);
-    m[6] = m[6] + cs * (xx + yy - (2.0) * zz);
-    m[7] = m[7] + half_cs * (u[0] * f[1] + u[1] * f[0]);
-    m[8] = m[8] + half_cs * (u[0] * f[2] + u[2] * f[0]);
-    m[9] = m[9] + half_cs * (u[1] * f[2] + u[2] * f[1]);
+    m[1] += f[0];
+    m[2] += f[1];
+    m[3] += f[2];
+    m[4] += cb * (xx + yy + zz);
+    m[5] += cs * (xx - yy);
+    m[6] += cs * (xx + yy - (2.0) * zz);
+    m[7] += half_cs * (u[0] * f[1] + u[1] * f[0]);
+    m[8] += half_cs * (u[0] * f[2] + u[2] * f[0]);
+    m[9] += half_cs * (u[1] * f[2] + u[2] * f[1]);
 }

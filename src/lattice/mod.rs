@@ -16,9 +16,7 @@ mod noise;
 mod stream_collide;
 mod velocities;
 
-pub use collision::{
-    CollisionParams, bulk_eigenvalue, bulk_viscosity, shear_eigenvalue, shear_viscosity,
-};
+pub use collision::{CollisionParams, bulk_eigenvalue, bulk_viscosity, shear_eigenvalue, shear_viscosity};
 pub use equilibrium::{EquilibriumCoefficients, coefficients, equilibrium};
 pub use fluid::{Fluid, FluidParams};
 pub use modes::{Mode, ModeGroup, polynomial};
@@ -26,7 +24,7 @@ pub use noise::Noise;
 pub use velocities::{D3Q18, D3Q19};
 
 pub(crate) mod sealed {
-    
+
     /// The kernel's side of a lattice: the factorised mode transforms.
     pub trait Kernel {
         /// Populations (first `Q` entries) -> the 19 mode slots.
@@ -38,9 +36,7 @@ pub(crate) mod sealed {
 
 /// A velocity set with its equilibrium and mode basis. Implemented by [`D3Q18`] and [`D3Q19`]
 /// (sealed: the kernel is specialised for these two).
-pub trait Lattice:
-    sealed::Kernel + Copy + Default + std::fmt::Debug + Send + Sync + 'static
-{
+pub trait Lattice: sealed::Kernel + Copy + Default + std::fmt::Debug + Send + Sync + 'static {
     /// Number of velocities.
     const Q: usize;
     /// "D3Q18" or "D3Q19".

@@ -6,7 +6,6 @@
 //! so `n_i = w_i sum_k e_k(c_i) m_k / b_k`. Every lattice uses the same 19 slots; D3Q18 has no
 //! slot 16 (the `c^4` ghost needs a third speed shell).
 
-
 /// What a mode is, physically: conserved, hydrodynamic stress, or kinetic ("ghost").
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ModeGroup {

@@ -55,11 +55,5 @@ pub(crate) fn relaxation<L: Lattice>(c: &CollisionParams, kt: f64, noise: Noise)
             amplitude[mode.slot] = (kt / L::CS2 * mode.norm * (1.0 - gamma * gamma)).sqrt();
         }
     }
-    Relaxation {
-        shear: 1.0 + c.shear,
-        bulk: 1.0 + c.bulk,
-        odd: 1.0 + c.odd_ghost,
-        even: 1.0 + c.even_ghost,
-        amplitude,
-    }
+    Relaxation { shear: 1.0 + c.shear, bulk: 1.0 + c.bulk, odd: 1.0 + c.odd_ghost, even: 1.0 + c.even_ghost, amplitude }
 }

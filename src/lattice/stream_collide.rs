@@ -134,7 +134,13 @@ impl Accumulator {
 }
 
 /// One step over all planes; `planes[z]` receives the summary of plane `z`.
-pub(crate) fn step<L: Lattice>(pops: &mut [f64], even: bool, noise: u8, input: &StepInput, planes: &mut [PlaneSummary]) {
+pub(crate) fn step<L: Lattice>(
+    pops: &mut [f64],
+    even: bool,
+    noise: u8,
+    input: &StepInput,
+    planes: &mut [PlaneSummary],
+) {
     match (noise, input.force.is_some()) {
         (0, false) => run::<L, 0, false>(pops, even, input, planes),
         (0, true) => run::<L, 0, true>(pops, even, input, planes),
@@ -157,11 +163,7 @@ fn run<L: Lattice, const NOISE: u8, const FORCE: bool>(
     let shared = Shared(pops.as_mut_ptr());
     let plane = |z: usize| {
         let sh = shared;
-        if even {
-            even_plane::<L, NOISE, FORCE>(sh, z, input)
-        } else {
-            odd_plane::<L, NOISE, FORCE>(sh, z, input)
-        }
+        if even { even_plane::<L, NOISE, FORCE>(sh, z, input) } else { odd_plane::<L, NOISE, FORCE>(sh, z, input) }
     };
     #[cfg(feature = "parallel")]
     {
@@ -286,7 +288,8 @@ fn odd_plane<L: Lattice, const NOISE: u8, const FORCE: bool>(sh: Shared, z: usiz
                 }
             } else {
                 // A chunk at a periodic x edge: lane l reads x + l - c_x, wrapped.
-                let xs: [[usize; W]; 3] = std::array::from_fn(|d| std::array::from_fn(|l| wrap(x + l, d as i32 - 1, nx)));
+                let xs: [[usize; W]; 3] =
+                    std::array::from_fn(|d| std::array::from_fn(|l| wrap(x + l, d as i32 - 1, nx)));
                 for q in 0..L::Q {
                     let from = &xs[(1 - cx(q)) as usize];
                     f[q] = std::array::from_fn(|l| unsafe { sh.get(src[q] + from[l]) });

@@ -32,9 +32,7 @@ pub fn momentum_mode<L: Lattice>(fluid: &Fluid<L>, n: [i32; 3]) -> [Complex<f64>
     let mut out = [Complex::new(0.0, 0.0); 3];
     for cell in 0..fluid.n_cells() {
         let r = fluid.coords(cell);
-        let phase: f64 = (0..3)
-            .map(|a| -2.0 * std::f64::consts::PI * n[a] as f64 * r[a] as f64 / size[a] as f64)
-            .sum();
+        let phase: f64 = (0..3).map(|a| -2.0 * std::f64::consts::PI * n[a] as f64 * r[a] as f64 / size[a] as f64).sum();
         let e = Complex::new(phase.cos(), phase.sin());
         let rho = fluid.density(cell);
         let u = fluid.velocity(cell);

@@ -23,8 +23,7 @@ pub struct BlockAverage {
 pub fn block_average(samples: &[f64], blocks: usize) -> BlockAverage {
     assert!(blocks >= 2 && samples.len() >= blocks, "need >= 2 blocks of >= 1 sample");
     let len = samples.len() / blocks;
-    let means: Vec<f64> =
-        samples.chunks_exact(len).take(blocks).map(|b| b.iter().sum::<f64>() / len as f64).collect();
+    let means: Vec<f64> = samples.chunks_exact(len).take(blocks).map(|b| b.iter().sum::<f64>() / len as f64).collect();
     let mean = means.iter().sum::<f64>() / blocks as f64;
     let var = means.iter().map(|m| (m - mean).powi(2)).sum::<f64>() / (blocks - 1) as f64;
     BlockAverage { mean, error: (var / blocks as f64).sqrt() }

@@ -124,9 +124,8 @@ fn collision_relaxes_modes<L: Lattice>() {
     let mut n = L::Populations::default();
     n.as_mut().copy_from_slice(&pops);
     f.set_populations(0, &n);
-    let mode = |p: &[f64], slot: usize| -> f64 {
-        (0..L::Q).map(|i| polynomial(slot, L::VELOCITIES[i], L::CS2) * p[i]).sum()
-    };
+    let mode =
+        |p: &[f64], slot: usize| -> f64 { (0..L::Q).map(|i| polynomial(slot, L::VELOCITIES[i], L::CS2) * p[i]).sum() };
     let (rho, j) = node_moments(&f);
     let eq = equilibrium::<L>(rho, j.map(|v| v / rho));
     f.step().unwrap();

@@ -3,7 +3,7 @@
 
 use lbmd::lattice::{CollisionParams, FluidParams, Lattice, Noise};
 use lbmd::observables::BlockAverage;
-use lbmd::validation::thermal_equilibrium;
+use lbmd::validation::{equipartition_factor, thermal_equilibrium};
 
 use crate::both_lattices;
 
@@ -26,10 +26,22 @@ fn all_modes<L: Lattice>() {
         let p = FluidParams::new([5, 5, 5], c).with_temperature(1e-5, Noise::AllModes).with_seed(11 + i as u64);
         let r = thermal_equilibrium::<L>(p, 50, 4000, 5, 20).unwrap();
         let want = 1.0 - 1.0 / 125.0;
+        assert_eq!(equipartition_factor([5, 5, 5]), want);
         assert_within(&format!("{} {c:?}: kT per node", L::NAME), r.kt_node_ratio, want);
         assert_within(&format!("{} {c:?}: density variance", L::NAME), r.density_var_ratio, want);
     }
 }
+
+/// An even box: the staggered momentum never thermalises, one more 1/N per even axis.
+fn even_box<L: Lattice>() {
+    let p =
+        FluidParams::new([4, 4, 3], CollisionParams::new(-1.2)).with_temperature(1e-5, Noise::AllModes).with_seed(8);
+    let r = thermal_equilibrium::<L>(p, 50, 4000, 5, 20).unwrap();
+    let want = equipartition_factor([4, 4, 3]);
+    assert!((want - (1.0 - 1.0 / 48.0 - 2.0 / 144.0)).abs() < 1e-15);
+    assert_within(&format!("{}: kT per node, even box", L::NAME), r.kt_node_ratio, want);
+}
+both_lattices!(even_box_keeps_staggered_momentum_cold, even_box);
 both_lattices!(all_mode_noise_gives_equipartition, all_modes);
 
 /// AD98 stress noise: only the long-wavelength limits are fixed by theory,

@@ -1,6 +1,8 @@
 //! The crate's integration tests: one binary, one module per topic.
+#![allow(clippy::needless_range_loop)]
 
 mod common;
 mod lattice_basics;
 mod lattice_hydro;
 mod lattice_thermal;
+mod particles_basics;

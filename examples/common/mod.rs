@@ -1,0 +1,244 @@
+//! The examples' common interface (`../shared/DESIGN.md`): shared flag names with the paper's
+//! defaults, `--help` with units, and the outputs every run writes into `--out`: CSV series,
+//! a PNG plot and `summary.json`.
+
+#![allow(dead_code)] // each example uses the part it needs
+
+use std::collections::BTreeMap;
+use std::fmt::Display;
+use std::path::{Path, PathBuf};
+use std::str::FromStr;
+
+use lbmd::lattice::{CollisionParams, Noise};
+use plotters::prelude::*;
+use serde_json::{Value, json};
+
+/// Command-line flags `--name value`; each `get` documents one for `--help`.
+pub struct Args {
+    given: BTreeMap<String, String>,
+    help: Vec<String>,
+    used: Vec<String>,
+    about: &'static str,
+    summary: BTreeMap<String, Value>,
+}
+
+impl Args {
+    /// Parses `std::env::args()`.
+    pub fn parse(about: &'static str) -> Self {
+        let mut given = BTreeMap::new();
+        let mut it = std::env::args().skip(1);
+        while let Some(a) = it.next() {
+            let Some(name) = a.strip_prefix("--") else {
+                fail(format!("unexpected argument {a:?} (flags are --name value)"))
+            };
+            let value = if name == "help" {
+                String::new()
+            } else {
+                it.next().unwrap_or_else(|| fail(format!("--{name} needs a value")))
+            };
+            given.insert(name.to_string(), value);
+        }
+        Args { given, help: vec![], used: vec![], about, summary: BTreeMap::new() }
+    }
+
+    /// Flag `--name` (default `default`), documented as `doc`; recorded in `summary.json`.
+    pub fn get<T: FromStr + Display + Clone>(&mut self, name: &str, default: T, doc: &str) -> T
+    where
+        T::Err: Display,
+    {
+        self.help.push(format!("  --{name:<14} {doc} [default: {default}]"));
+        self.used.push(name.to_string());
+        let v = match self.given.get(name) {
+            Some(s) => s.parse().unwrap_or_else(|e| fail(format!("--{name} {s:?}: {e}"))),
+            None => default,
+        };
+        let shown = v.to_string();
+        self.summary.insert(
+            format!("param_{}", name.replace('-', "_")),
+            shown.parse::<f64>().map_or(json!(shown), |x| json!(x)),
+        );
+        v
+    }
+
+    /// The shared `--lattice`.
+    pub fn lattice(&mut self) -> String {
+        let l = self.get("lattice", "d3q18".to_string(), "d3q18 | d3q19");
+        if l != "d3q18" && l != "d3q19" {
+            fail(format!("--lattice {l}: valid are d3q18, d3q19"));
+        }
+        l
+    }
+
+    /// The shared collision flags `--lambda`, `--lambda-bulk`, `--lambda-ghost`.
+    pub fn collision(&mut self, lambda: f64) -> CollisionParams {
+        let l = self.get("lambda", lambda, "shear eigenvalue, -2 < lambda < 0 (nu = -(2/lambda + 1)/6, eq. 3)");
+        let b = self.get("lambda-bulk", -1.0, "bulk eigenvalue, -2 < lambda_bulk < 0");
+        let g = self.get("lambda-ghost", -1.0, "kinetic (ghost) mode eigenvalue, -2 < lambda_ghost < 0");
+        CollisionParams::new(l).with_bulk(b).with_ghosts(g, g)
+    }
+
+    /// The shared `--noise`.
+    pub fn noise(&mut self, default: &str) -> Noise {
+        match self.get("noise", default.to_string(), "none | stress (AD98 eqs. 4-7) | all-modes").as_str() {
+            "none" => Noise::None,
+            "stress" => Noise::Stress,
+            "all-modes" => Noise::AllModes,
+            other => fail(format!("--noise {other}: valid are none, stress, all-modes")),
+        }
+    }
+
+    /// The shared `--threads` (0: all cores); sets up the thread pool.
+    pub fn threads(&mut self) {
+        let n: usize = self.get("threads", 0, "worker threads (0: one per core)");
+        rayon::ThreadPoolBuilder::new().num_threads(n).build_global().expect("thread pool set up once");
+    }
+
+    /// Ends parsing: prints `--help` and exits, or refuses unknown flags; returns `--out`
+    /// (created).
+    pub fn finish(&mut self, example: &str) -> PathBuf {
+        let out: String = self.get("out", format!("out/{example}"), "output folder (CSV, PNG, summary.json)");
+        if self.given.contains_key("help") {
+            println!("{}\n\nUsage: cargo run --release --example {example} -- [flags]\n", self.about);
+            println!("{}", self.help.join("\n"));
+            std::process::exit(0);
+        }
+        for k in self.given.keys() {
+            if !self.used.contains(k) {
+                fail(format!("unknown flag --{k}; --help lists the valid ones"));
+            }
+        }
+        let out = PathBuf::from(out);
+        std::fs::create_dir_all(&out).unwrap_or_else(|e| fail(format!("cannot create {}: {e}", out.display())));
+        out
+    }
+
+    /// Adds a headline number to `summary.json`.
+    pub fn report(&mut self, key: &str, value: f64) {
+        self.summary.insert(key.to_string(), json!(value));
+    }
+
+    /// Writes `summary.json` (parameters and headline numbers) and prints it.
+    pub fn write_summary(&self, out: &Path) {
+        let text = serde_json::to_string_pretty(&self.summary).expect("plain numbers and strings");
+        std::fs::write(out.join("summary.json"), &text).unwrap_or_else(|e| fail(format!("summary.json: {e}")));
+        println!("{text}");
+    }
+}
+
+/// Prints `msg` and exits with status 2.
+pub fn fail(msg: impl Display) -> ! {
+    eprintln!("error: {msg}");
+    std::process::exit(2)
+}
+
+/// Writes a CSV file: a header naming columns and units, then one row per entry.
+pub fn write_csv(path: &Path, header: &str, rows: impl IntoIterator<Item = Vec<f64>>) {
+    let mut s = String::from(header);
+    s.push('\n');
+    for r in rows {
+        let cells: Vec<String> = r.iter().map(|v| format!("{v:.10e}")).collect();
+        s.push_str(&cells.join(","));
+        s.push('\n');
+    }
+    std::fs::write(path, s).unwrap_or_else(|e| fail(format!("{}: {e}", path.display())));
+}
+
+/// One curve of a plot: a name, points, and whether to draw it as a line or as markers.
+pub struct Curve {
+    pub name: String,
+    pub points: Vec<(f64, f64)>,
+    pub markers: bool,
+}
+
+impl Curve {
+    pub fn line(name: impl Into<String>, points: Vec<(f64, f64)>) -> Self {
+        Curve { name: name.into(), points, markers: false }
+    }
+    pub fn markers(name: impl Into<String>, points: Vec<(f64, f64)>) -> Self {
+        Curve { name: name.into(), points, markers: true }
+    }
+}
+
+/// Draws `curves` into a PNG with axis labels; `log_y` plots the y axis logarithmically
+/// (non-positive values are left out).
+pub fn plot(path: &Path, title: &str, x_label: &str, y_label: &str, curves: &[Curve], log_y: bool) {
+    static FONT: std::sync::Once = std::sync::Once::new();
+    FONT.call_once(|| {
+        plotters::style::register_font("sans-serif", FontStyle::Normal, include_bytes!("assets/DejaVuSans.ttf"))
+            .unwrap_or_else(|_| fail("bundled font unreadable"));
+    });
+    let pts = || {
+        curves
+            .iter()
+            .flat_map(|c| c.points.iter())
+            .filter(|p| p.0.is_finite() && p.1.is_finite() && (!log_y || p.1 > 0.0))
+    };
+    let (x0, x1) = pts().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p.0), b.max(p.0)));
+    let (y0, y1) = pts().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p.1), b.max(p.1)));
+    let pad = |a: f64, b: f64| if b > a { (b - a) * 0.05 } else { a.abs().max(1.0) * 0.05 };
+    let (x0, x1) = (x0 - pad(x0, x1), x1 + pad(x0, x1));
+    let root = BitMapBackend::new(path, (900, 600)).into_drawing_area();
+    root.fill(&WHITE).expect("draw");
+    let mut b = ChartBuilder::on(&root);
+    b.caption(title, ("sans-serif", 22)).margin(15).x_label_area_size(45).y_label_area_size(80);
+    let colors = [BLUE, RED, BLACK, GREEN, MAGENTA, CYAN];
+    macro_rules! draw {
+        ($chart:expr) => {{
+            let mut chart = $chart;
+            chart
+                .configure_mesh()
+                .x_desc(x_label)
+                .y_desc(y_label)
+                .label_style(("sans-serif", 15))
+                .x_label_formatter(&|v| tick(*v))
+                .y_label_formatter(&|v| tick(*v))
+                .draw()
+                .expect("draw");
+            for (i, c) in curves.iter().enumerate() {
+                let color = colors[i % colors.len()];
+                let data: Vec<(f64, f64)> = c
+                    .points
+                    .iter()
+                    .copied()
+                    .filter(|p| p.0.is_finite() && p.1.is_finite() && (!log_y || p.1 > 0.0))
+                    .collect();
+                if c.markers {
+                    chart
+                        .draw_series(data.iter().map(|&p| Circle::new(p, 3, color.filled())))
+                        .expect("draw")
+                        .label(&c.name)
+                        .legend(move |(x, y)| Circle::new((x + 10, y), 3, color.filled()));
+                } else {
+                    chart
+                        .draw_series(LineSeries::new(data, color.stroke_width(2)))
+                        .expect("draw")
+                        .label(&c.name)
+                        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+                }
+            }
+            chart
+                .configure_series_labels()
+                .background_style(WHITE.mix(0.8))
+                .border_style(BLACK)
+                .label_font(("sans-serif", 15))
+                .draw()
+                .expect("draw");
+        }};
+    }
+    if log_y {
+        draw!(b.build_cartesian_2d(x0..x1, (y0 * 0.8..y1 * 1.25).log_scale()).expect("axes"));
+    } else {
+        let (y0, y1) = (y0 - pad(y0, y1), y1 + pad(y0, y1));
+        draw!(b.build_cartesian_2d(x0..x1, y0..y1).expect("axes"));
+    }
+    root.present().unwrap_or_else(|e| fail(format!("{}: {e}", path.display())));
+}
+
+/// A short tick label: plain for moderate values, scientific otherwise.
+fn tick(v: f64) -> String {
+    let a = v.abs();
+    if a < 1e-12 {
+        return "0".into();
+    }
+    if a == 0.0 || (1e-2..1e4).contains(&a) { format!("{}", (v * 1e3).round() / 1e3) } else { format!("{v:.1e}") }
+}

@@ -1,0 +1,151 @@
+//! [`ForceField`]: pair potentials per type pair and bonds -> forces and potential energy.
+
+use super::{BondPotential, CellList, PairPotential, Particles, Topology};
+use crate::error::{Error, Result};
+
+/// How often each part of the force computation ran: a scene pays only for what it has.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct ForceStats {
+    /// Cell-list builds (zero in a scene without pair potentials).
+    pub cell_list_builds: u64,
+    /// Passes of the bond loop (zero in a scene without bonds).
+    pub bond_loops: u64,
+}
+
+/// Pair potentials `P` per pair of bead types and bonds with potential `B`.
+///
+/// ```
+/// use lbmd::particles::{Fene, ForceField, LennardJones, Particles, SimBox, Topology};
+/// use nalgebra::Vector3;
+/// let mut p = Particles::new(SimBox::cubic(10.0).unwrap());
+/// p.add(Vector3::new(1.0, 1.0, 1.0), Vector3::zeros(), 1.0, 0).unwrap();
+/// p.add(Vector3::new(2.0, 1.0, 1.0), Vector3::zeros(), 1.0, 0).unwrap();
+/// let mut ff = ForceField::new(1)
+///     .with_pair(0, 0, LennardJones::wca(1.0, 1.0).unwrap())
+///     .with_bonds(Topology::linear_chain(0, 2), Fene::kremer_grest());
+/// let energy = ff.compute(&mut p, 0).unwrap();
+/// assert!(energy > 0.0 && p.forces()[0].x > 0.0); // FENE beats WCA at r = 1: bead 0 pulled to +x
+/// ```
+pub struct ForceField<P, B> {
+    n_types: usize,
+    pairs: Vec<Option<P>>,
+    cutoff: f64,
+    topology: Topology,
+    bond: Option<B>,
+    cells: Option<CellList>,
+    stats: ForceStats,
+}
+
+impl<P: PairPotential, B: BondPotential> ForceField<P, B> {
+    /// No interactions between beads of `n_types` types.
+    pub fn new(n_types: usize) -> Self {
+        ForceField {
+            n_types,
+            pairs: (0..n_types * n_types).map(|_| None).collect(),
+            cutoff: 0.0,
+            topology: Topology::new(),
+            bond: None,
+            cells: None,
+            stats: ForceStats::default(),
+        }
+    }
+
+    /// Pair potential `p` between types `a` and `b` (both orders).
+    pub fn with_pair(mut self, a: usize, b: usize, p: P) -> Self
+    where
+        P: Clone,
+    {
+        assert!(a < self.n_types && b < self.n_types, "bead type out of range 0..{}", self.n_types);
+        self.cutoff = self.cutoff.max(p.cutoff());
+        self.pairs[a * self.n_types + b] = Some(p.clone());
+        self.pairs[b * self.n_types + a] = Some(p);
+        self.cells = None;
+        self
+    }
+
+    /// Bonds `topology`, each with potential `bond`.
+    pub fn with_bonds(mut self, topology: Topology, bond: B) -> Self {
+        self.topology = topology;
+        self.bond = Some(bond);
+        self
+    }
+
+    /// The bonds.
+    pub fn topology(&self) -> &Topology {
+        &self.topology
+    }
+
+    /// Counters of what ran.
+    pub fn stats(&self) -> ForceStats {
+        self.stats
+    }
+
+    /// Largest pair cut-off (zero without pair potentials).
+    pub fn cutoff(&self) -> f64 {
+        self.cutoff
+    }
+
+    /// Sets the forces on `particles` (overwriting them) and returns the potential energy.
+    /// `step` only labels errors: a bond at or past its range ([`Error::BondBroken`]), a pair
+    /// so close that its force is not finite ([`Error::Overlap`]), a box below twice the
+    /// cut-off, or a bead type without an entry.
+    pub fn compute(&mut self, particles: &mut Particles, step: u64) -> Result<f64> {
+        particles.forces_mut().iter_mut().for_each(|f| *f = nalgebra::Vector3::zeros());
+        let mut energy = 0.0;
+        if self.pairs.iter().any(Option::is_some) {
+            energy += self.pair_forces(particles, step)?;
+        }
+        if let (Some(bond), false) = (&self.bond, self.topology.is_empty()) {
+            self.stats.bond_loops += 1;
+            let simbox = *particles.simbox();
+            for (k, b) in self.topology.bonds().iter().enumerate() {
+                let r = simbox.minimum_image(&particles.positions()[b.i], &particles.positions()[b.j]);
+                let r2 = r.norm_squared();
+                let Some((u, fr)) = bond.energy_force(r2) else {
+                    return Err(Error::BondBroken { step, bond: k, i: b.i, j: b.j, length: r2.sqrt() });
+                };
+                energy += u;
+                let f = r * fr;
+                let forces = particles.forces_mut();
+                forces[b.i] += f;
+                forces[b.j] -= f;
+            }
+        }
+        Ok(energy)
+    }
+
+    fn pair_forces(&mut self, particles: &mut Particles, step: u64) -> Result<f64> {
+        let simbox = *particles.simbox();
+        if self.cells.is_none() {
+            self.cells = Some(CellList::new(&simbox, self.cutoff)?);
+        }
+        let Some(cells) = self.cells.as_mut() else { unreachable!("built above") };
+        cells.build(particles.positions(), &simbox);
+        self.stats.cell_list_builds += 1;
+        let nt = self.n_types;
+        if let Some(&t) = particles.kinds().iter().find(|&&t| t as usize >= nt) {
+            return Err(Error::invalid("bead type", t, format!("0..{nt} (the force field's types)")));
+        }
+        let (mut energy, mut bad) = (0.0, None);
+        let kinds = particles.kinds().to_vec();
+        let pos = particles.positions().to_vec();
+        let forces = particles.forces_mut();
+        cells.for_each_pair(&pos, &simbox, |i, j, r, r2| {
+            if let Some(p) = &self.pairs[kinds[i] as usize * nt + kinds[j] as usize]
+                && r2 < p.cutoff() * p.cutoff()
+            {
+                let (u, fr) = p.energy_force(r2);
+                if !(u.is_finite() && fr.is_finite()) {
+                    bad.get_or_insert((i, j, r2.sqrt()));
+                }
+                energy += u;
+                forces[i] += r * fr;
+                forces[j] -= r * fr;
+            }
+        });
+        match bad {
+            Some((i, j, distance)) => Err(Error::Overlap { step, i, j, distance }),
+            None => Ok(energy),
+        }
+    }
+}

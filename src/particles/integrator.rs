@@ -1,0 +1,40 @@
+//! Velocity Verlet (AD98 eq. 8), split so that a coupling can insert its force at the right
+//! place:
+//! 1. half kick `V += F dt / (2m)`; 2. drift `R += V dt`; 3. forces at the new positions
+//!    (a coupling adds its own here); 4. half kick.
+
+use super::{BondPotential, ForceField, Langevin, PairPotential, Particles};
+use crate::error::Result;
+
+/// `V += F dt / (2 m)` for every bead.
+pub fn half_kick(p: &mut Particles, dt: f64) {
+    let h = 0.5 * dt;
+    let (f, m) = (p.forces().to_vec(), p.masses().to_vec());
+    for ((v, f), m) in p.velocities_mut().iter_mut().zip(&f).zip(&m) {
+        *v += f * (h / m);
+    }
+}
+
+/// One full step of plain MD (no fluid): optional Langevin half step, half kick, drift,
+/// forces, half kick, Langevin half step (the OBABO splitting, exact in the velocities for a
+/// free bead). The forces must be current when it is called (run [`ForceField::compute`]
+/// once before the first step). Returns the potential energy at the new positions.
+pub fn step<P: PairPotential, B: BondPotential>(
+    p: &mut Particles,
+    ff: &mut ForceField<P, B>,
+    dt: f64,
+    thermostat: Option<&Langevin>,
+    step: u64,
+) -> Result<f64> {
+    if let Some(t) = thermostat {
+        t.half_step(p, dt, 2 * step);
+    }
+    half_kick(p, dt);
+    p.drift(dt);
+    let energy = ff.compute(p, step + 1)?;
+    half_kick(p, dt);
+    if let Some(t) = thermostat {
+        t.half_step(p, dt, 2 * step + 1);
+    }
+    Ok(energy)
+}

@@ -1,0 +1,162 @@
+//! [`Particles`]: beads as a structure of arrays.
+
+use nalgebra::Vector3;
+
+use super::SimBox;
+use crate::error::{Error, Result, check_positive};
+
+/// Beads in a periodic box: positions folded into the box with image counters (so the
+/// unwrapped trajectory never jumps), velocities, forces, masses and types, one array each.
+///
+/// ```
+/// use lbmd::particles::{Particles, SimBox};
+/// use nalgebra::Vector3;
+/// let mut p = Particles::new(SimBox::cubic(5.0).unwrap());
+/// let i = p.add(Vector3::new(6.0, 1.0, 1.0), Vector3::zeros(), 1.0, 0).unwrap();
+/// assert_eq!(p.positions()[i].x, 1.0);
+/// assert_eq!(p.unwrapped(i).x, 6.0);
+/// ```
+#[derive(Debug, Clone)]
+pub struct Particles {
+    simbox: SimBox,
+    pos: Vec<Vector3<f64>>,
+    image: Vec<[i32; 3]>,
+    vel: Vec<Vector3<f64>>,
+    force: Vec<Vector3<f64>>,
+    mass: Vec<f64>,
+    kind: Vec<u32>,
+}
+
+impl Particles {
+    /// No beads in `simbox`.
+    pub fn new(simbox: SimBox) -> Self {
+        Particles { simbox, pos: vec![], image: vec![], vel: vec![], force: vec![], mass: vec![], kind: vec![] }
+    }
+
+    /// Adds a bead at (unwrapped) position `x` with velocity `v`, mass `m > 0` and type `kind`;
+    /// returns its index.
+    pub fn add(&mut self, x: Vector3<f64>, v: Vector3<f64>, m: f64, kind: u32) -> Result<usize> {
+        check_positive("bead mass", m)?;
+        if !x.iter().chain(v.iter()).all(|c| c.is_finite()) {
+            return Err(Error::invalid("bead position/velocity", format!("{x:?} / {v:?}"), "finite values"));
+        }
+        let (folded, image) = self.simbox.wrap(x);
+        self.pos.push(folded);
+        self.image.push(image);
+        self.vel.push(v);
+        self.force.push(Vector3::zeros());
+        self.mass.push(m);
+        self.kind.push(kind);
+        Ok(self.pos.len() - 1)
+    }
+
+    /// Removes bead `i`; later beads move down by one index (see [`super::Topology::remove_particle`]).
+    pub fn remove(&mut self, i: usize) {
+        self.pos.remove(i);
+        self.image.remove(i);
+        self.vel.remove(i);
+        self.force.remove(i);
+        self.mass.remove(i);
+        self.kind.remove(i);
+    }
+
+    /// Number of beads.
+    pub fn len(&self) -> usize {
+        self.pos.len()
+    }
+    /// Whether there are none.
+    pub fn is_empty(&self) -> bool {
+        self.pos.is_empty()
+    }
+    /// The box.
+    pub fn simbox(&self) -> &SimBox {
+        &self.simbox
+    }
+    /// Positions folded into the box.
+    pub fn positions(&self) -> &[Vector3<f64>] {
+        &self.pos
+    }
+    /// Image counters: unwrapped = folded + image * L.
+    pub fn images(&self) -> &[[i32; 3]] {
+        &self.image
+    }
+    /// The unwrapped position of bead `i`.
+    pub fn unwrapped(&self, i: usize) -> Vector3<f64> {
+        let l = self.simbox.length();
+        self.pos[i]
+            + Vector3::new(
+                self.image[i][0] as f64 * l[0],
+                self.image[i][1] as f64 * l[1],
+                self.image[i][2] as f64 * l[2],
+            )
+    }
+    /// Velocities.
+    pub fn velocities(&self) -> &[Vector3<f64>] {
+        &self.vel
+    }
+    /// Velocities, to set.
+    pub fn velocities_mut(&mut self) -> &mut [Vector3<f64>] {
+        &mut self.vel
+    }
+    /// Forces of the last force evaluation.
+    pub fn forces(&self) -> &[Vector3<f64>] {
+        &self.force
+    }
+    /// Forces, for force fields and couplings to add to.
+    pub fn forces_mut(&mut self) -> &mut [Vector3<f64>] {
+        &mut self.force
+    }
+    /// Masses.
+    pub fn masses(&self) -> &[f64] {
+        &self.mass
+    }
+    /// Types.
+    pub fn kinds(&self) -> &[u32] {
+        &self.kind
+    }
+
+    /// Moves every bead by `v dt` (the drift of velocity Verlet), refolding into the box.
+    pub fn drift(&mut self, dt: f64) {
+        for i in 0..self.pos.len() {
+            let (folded, shift) = self.simbox.wrap(self.pos[i] + self.vel[i] * dt);
+            self.pos[i] = folded;
+            for a in 0..3 {
+                self.image[i][a] += shift[a];
+            }
+        }
+    }
+
+    /// Kinetic energy `sum m v^2 / 2`.
+    pub fn kinetic_energy(&self) -> f64 {
+        self.vel.iter().zip(&self.mass).map(|(v, m)| 0.5 * m * v.norm_squared()).sum()
+    }
+
+    /// Kinetic temperature `2 E_kin / (3 N)` (all 3N velocity components counted).
+    pub fn temperature(&self) -> f64 {
+        2.0 * self.kinetic_energy() / (3.0 * self.len() as f64)
+    }
+
+    /// Total momentum `sum m v`.
+    pub fn total_momentum(&self) -> Vector3<f64> {
+        self.vel.iter().zip(&self.mass).map(|(v, m)| v * *m).sum()
+    }
+
+    /// Squared radius of gyration of beads `range` (unwrapped), `(1/N) sum |r_i - r_cm|^2`.
+    pub fn radius_of_gyration_sq(&self, range: std::ops::Range<usize>) -> f64 {
+        let n = range.len() as f64;
+        let r: Vec<Vector3<f64>> = range.map(|i| self.unwrapped(i)).collect();
+        let cm = r.iter().sum::<Vector3<f64>>() / n;
+        r.iter().map(|x| (x - cm).norm_squared()).sum::<f64>() / n
+    }
+
+    /// End-to-end vector `r_last - r_first` of beads `first..=last` (unwrapped).
+    pub fn end_to_end(&self, first: usize, last: usize) -> Vector3<f64> {
+        self.unwrapped(last) - self.unwrapped(first)
+    }
+
+    /// Mean square displacement of all beads from `reference` (unwrapped positions taken
+    /// earlier with [`Particles::unwrapped`]): unaffected by periodic folding.
+    pub fn mean_square_displacement(&self, reference: &[Vector3<f64>]) -> f64 {
+        (0..self.len()).map(|i| (self.unwrapped(i) - reference[i]).norm_squared()).sum::<f64>() / self.len() as f64
+    }
+}

@@ -1,0 +1,65 @@
+//! Langevin thermostat for scenes with beads but no fluid.
+
+use super::Particles;
+use crate::error::{Result, check_non_negative, check_positive};
+use crate::rng::{self, Stream};
+
+/// Friction `zeta` and random force at temperature `kT`, applied as the exact
+/// Ornstein-Uhlenbeck update of the velocities over half a step,
+/// `V <- c V + sqrt((1 - c^2) kT / m) xi`, `c = exp(-zeta dt / (2 m))`, before and after each
+/// velocity-Verlet step (OBABO). Gaussian `xi` from Philox keyed by (seed, step, bead).
+///
+/// ```
+/// use lbmd::particles::Langevin;
+/// assert!(Langevin::new(1.0, 0.5, 7).is_ok());
+/// assert!(Langevin::new(-1.0, 0.5, 7).is_err());
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Langevin {
+    kt: f64,
+    zeta: f64,
+    seed: u64,
+}
+
+impl Langevin {
+    /// Temperature `kt >= 0`, friction `zeta > 0` (mass / time), noise seed.
+    pub fn new(kt: f64, zeta: f64, seed: u64) -> Result<Self> {
+        Ok(Langevin {
+            kt: check_non_negative("temperature kT", kt)?,
+            zeta: check_positive("friction zeta", zeta)?,
+            seed,
+        })
+    }
+
+    /// The OU update over `dt / 2`; `counter` numbers the half steps.
+    pub fn half_step(&self, p: &mut Particles, dt: f64, counter: u64) {
+        let key = rng::key(self.seed);
+        let m = p.masses().to_vec();
+        for (i, v) in p.velocities_mut().iter_mut().enumerate() {
+            let c = (-self.zeta * dt / (2.0 * m[i])).exp();
+            *v *= c;
+            if self.kt > 0.0 {
+                let s = ((1.0 - c * c) * self.kt / m[i]).sqrt();
+                let g = gaussians(key, i as u64, counter);
+                for a in 0..3 {
+                    v[a] += s * g[a];
+                }
+            }
+        }
+    }
+}
+
+/// Three standard normal variates (Box-Muller) for bead `id` at `counter`.
+fn gaussians(key: [u32; 2], id: u64, counter: u64) -> [f64; 3] {
+    let a = rng::block(key, Stream::Beads, 0, id, counter);
+    let b = rng::block(key, Stream::Beads, 1, id, counter);
+    let open = |x: u32| (x as f64 + 0.5) / 4_294_967_296.0;
+    let pair = |u1: u32, u2: u32| {
+        let r = (-2.0 * open(u1).ln()).sqrt();
+        let t = 2.0 * std::f64::consts::PI * open(u2);
+        (r * t.cos(), r * t.sin())
+    };
+    let (g0, g1) = pair(a[0], a[1]);
+    let (g2, _) = pair(b[0], b[1]);
+    [g0, g1, g2]
+}

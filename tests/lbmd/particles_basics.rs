@@ -1,0 +1,242 @@
+//! Beads: potentials, neighbour search, integrator, thermostat, bad input.
+
+use lbmd::Error;
+use lbmd::particles::{
+    BondPotential, CellList, Fene, ForceField, Harmonic, KremerGrest, Langevin, LennardJones, PairPotential, Particles,
+    SimBox, Topology, integrator,
+};
+use nalgebra::Vector3;
+use proptest::prelude::*;
+
+/// `F/r` is minus the derivative of `U` by `r`, divided by `r`: central differences.
+fn check_gradient(u: impl Fn(f64) -> f64, fr: f64, r: f64) -> Result<(), TestCaseError> {
+    let h = 1e-6 * r;
+    let du = (u(r + h) - u(r - h)) / (2.0 * h);
+    let want = -du / r;
+    prop_assert!((fr - want).abs() <= 1e-6 * want.abs().max(1.0), "F/r = {fr}, -dU/dr / r = {want} at r = {r}");
+    Ok(())
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(300))]
+
+    #[test]
+    fn pair_forces_are_minus_energy_gradients(eps in 0.1f64..3.0, sigma in 0.5f64..2.0, rc in 1.0f64..3.0, x in 0.85f64..0.999) {
+        for p in [LennardJones::new(eps, sigma, rc * sigma).unwrap(), LennardJones::wca(eps, sigma).unwrap()] {
+            let r = x * p.cutoff();
+            prop_assume!(r > 0.8 * sigma);
+            let (_, fr) = p.energy_force(r * r);
+            check_gradient(|s| p.energy_force(s * s).0, fr, r)?;
+        }
+    }
+
+    #[test]
+    fn bond_forces_are_minus_energy_gradients(k in 1.0f64..50.0, r0 in 1.0f64..2.0, x in 0.05f64..0.98) {
+        let fene = Fene::new(k, r0).unwrap();
+        let r = x * r0;
+        let (_, fr) = fene.energy_force(r * r).unwrap();
+        check_gradient(|s| fene.energy_force(s * s).unwrap().0, fr, r)?;
+        let h = Harmonic::new(k, r0).unwrap();
+        let r = 2.0 * x * r0 + 0.01;
+        let (_, fr) = h.energy_force(r * r).unwrap();
+        check_gradient(|s| h.energy_force(s * s).unwrap().0, fr, r)?;
+    }
+
+    /// The cell list finds exactly the pairs of the brute-force loop, for random boxes,
+    /// densities and cut-offs, with beads on cell and box boundaries and at -1e-16.
+    #[test]
+    fn cell_list_finds_the_brute_force_pairs(
+        lx in 2.0f64..9.0, ly in 2.0f64..9.0, lz in 2.0f64..9.0, rc in 0.5f64..1.0,
+        pts in prop::collection::vec((0.0f64..1.0, 0.0f64..1.0, 0.0f64..1.0, 0u8..6), 2..120),
+    ) {
+        let simbox = SimBox::new([lx, ly, lz]).unwrap();
+        let mut cells = CellList::new(&simbox, rc).unwrap();
+        let n = cells.cells();
+        let special = |f: f64, l: f64, na: usize, k: u8| match k {
+            0 => -1e-16,
+            1 => l * (1.0 - 1e-16),
+            2 => (l / na as f64) * ((f * na as f64).floor()), // exactly on a cell face
+            3 => l,
+            _ => f * l,
+        };
+        let mut p = Particles::new(simbox);
+        for (x, y, z, k) in &pts {
+            let r = Vector3::new(special(*x, lx, n[0], *k), special(*y, ly, n[1], (*k + 1) % 6), special(*z, lz, n[2], (*k + 2) % 6));
+            p.add(r, Vector3::zeros(), 1.0, 0).unwrap();
+        }
+        cells.build(p.positions(), &simbox);
+        let mut found = vec![];
+        cells.for_each_pair(p.positions(), &simbox, |i, j, _, _| found.push((i.min(j), i.max(j))));
+        found.sort();
+        let mut brute = vec![];
+        for i in 0..p.len() {
+            for j in i + 1..p.len() {
+                if simbox.minimum_image(&p.positions()[i], &p.positions()[j]).norm_squared() < rc * rc {
+                    brute.push((i, j));
+                }
+            }
+        }
+        prop_assert_eq!(found, brute);
+    }
+}
+
+#[test]
+fn folded_positions_stay_inside_the_box() {
+    let b = SimBox::new([3.0, 4.0, 5.0]).unwrap();
+    for x in [-1e-16, -3.0, 3.0, 3.0 - 1e-16, 1e6, -7.5] {
+        let (y, n) = b.wrap(Vector3::new(x, x, x));
+        for a in 0..3 {
+            let l = b.length()[a];
+            assert!((0.0..l).contains(&y[a]), "{x} -> {}", y[a]);
+            assert!((y[a] + n[a] as f64 * l - x).abs() <= 1e-15 * x.abs().max(l), "{x}: {} + {} L", y[a], n[a]);
+        }
+    }
+}
+
+/// NVE run of `steps` steps at `dt` from the state in `p`: the total energy every step.
+fn nve_energies(p: &mut Particles, ff: &mut ForceField<LennardJones, Fene>, dt: f64, steps: u64) -> Vec<f64> {
+    ff.compute(p, 0).unwrap();
+    (0..steps).map(|s| integrator::step(p, ff, dt, None, s).unwrap() + p.kinetic_energy()).collect()
+}
+
+fn mean_std(x: &[f64]) -> (f64, f64) {
+    let m = x.iter().sum::<f64>() / x.len() as f64;
+    (m, (x.iter().map(|v| (v - m).powi(2)).sum::<f64>() / x.len() as f64).sqrt())
+}
+
+/// NVE: velocity Verlet on a Kremer-Grest chain has bounded energy fluctuations of second
+/// order in dt (halving dt divides them by 4) and no drift over 100 tau_LJ at dt = 0.01; it
+/// runs backwards to its start to round-off.
+#[test]
+fn velocity_verlet_conserves_energy_and_is_reversible() {
+    let (mut p, mut ff) = KremerGrest::chain(30, 20.0, 3).unwrap();
+    let t = Langevin::new(1.0, 1.0, 4).unwrap();
+    ff.compute(&mut p, 0).unwrap();
+    for s in 0..2000 {
+        integrator::step(&mut p, &mut ff, 0.01, Some(&t), s).unwrap();
+    }
+    let mut q = p.clone();
+    let e = nve_energies(&mut p, &mut ff, 0.01, 10_000);
+    let e_half = nve_energies(&mut q, &mut ff, 0.005, 20_000);
+    let (_, std) = mean_std(&e);
+    let (_, std_half) = mean_std(&e_half);
+    let ratio = std / std_half;
+    assert!(
+        (3.0..5.5).contains(&ratio),
+        "fluctuations at dt and dt/2: {std:.3e} / {std_half:.3e} = {ratio:.2} (want ~4)"
+    );
+    // Drift: the change of the mean between the first and last fifth is below the fluctuation.
+    let fifth = e.len() / 5;
+    let (m0, _) = mean_std(&e[..fifth]);
+    let (m1, _) = mean_std(&e[e.len() - fifth..]);
+    assert!((m1 - m0).abs() < std, "drift {:.3e} over 80 tau vs fluctuation {std:.3e}", m1 - m0);
+    // Reversibility.
+    let mid: Vec<_> = (0..p.len()).map(|i| p.unwrapped(i)).collect();
+    p.velocities_mut().iter_mut().for_each(|v| *v = -*v);
+    nve_energies(&mut p, &mut ff, 0.01, 200);
+    p.velocities_mut().iter_mut().for_each(|v| *v = -*v);
+    nve_energies(&mut p, &mut ff, 0.01, 200);
+    let back = (0..p.len()).map(|i| (p.unwrapped(i) - mid[i]).norm()).fold(0.0, f64::max);
+    assert!(back < 1e-9, "not reversible: {back}");
+}
+
+/// Langevin: the kinetic temperature of free beads equals kT within its standard error, and the
+/// velocity histogram is Maxwell-Boltzmann.
+#[test]
+fn langevin_gives_maxwell_boltzmann() {
+    let mut p = Particles::new(SimBox::cubic(10.0).unwrap());
+    for i in 0..500 {
+        p.add(Vector3::new(i as f64 % 10.0, 1.0, 1.0), Vector3::zeros(), 1.0 + (i % 3) as f64, 0).unwrap();
+    }
+    let mut ff: ForceField<LennardJones, Fene> = ForceField::new(1);
+    let kt = 1.7;
+    let t = Langevin::new(kt, 2.0, 9).unwrap();
+    ff.compute(&mut p, 0).unwrap();
+    let mut temps = vec![];
+    let mut hist = [0u64; 12];
+    let edges = |b: usize| -3.0 + 0.5 * b as f64; // in units of sqrt(kT/m)
+    for s in 0..4000 {
+        integrator::step(&mut p, &mut ff, 0.05, Some(&t), s).unwrap();
+        if s >= 200 && s % 10 == 0 {
+            temps.push(p.temperature());
+            for (v, m) in p.velocities().iter().zip(p.masses()) {
+                let x = v.x / (kt / m).sqrt();
+                if (-3.0..3.0).contains(&x) {
+                    hist[((x + 3.0) / 0.5) as usize] += 1;
+                }
+            }
+        }
+    }
+    let b = lbmd::observables::block_average(&temps, 20);
+    assert!((b.mean - kt).abs() < 3.5 * b.error, "T = {} +- {}, want {kt}", b.mean, b.error);
+    // Chi-square against the normal distribution (12 bins, samples 10 steps apart are nearly
+    // independent at zeta dt / m >= 0.03 ... the test uses the bin counts' Poisson errors).
+    let total = (temps.len() * p.len()) as f64;
+    let cdf = |x: f64| 0.5 * (1.0 + erf(x / 2f64.sqrt()));
+    let mut chi2 = 0.0;
+    for (k, &h) in hist.iter().enumerate() {
+        let expect = total * (cdf(edges(k + 1)) - cdf(edges(k)));
+        chi2 += (h as f64 - expect).powi(2) / expect;
+    }
+    // Correlated samples inflate chi^2 by the correlation length (<= 4 samples here); 12 dof.
+    assert!(chi2 < 4.0 * 40.0, "chi^2 = {chi2}");
+}
+
+fn erf(x: f64) -> f64 {
+    // Abramowitz & Stegun 7.1.26, |error| < 1.5e-7.
+    let t = 1.0 / (1.0 + 0.327_591_1 * x.abs());
+    let y = 1.0
+        - (((((1.061_405_429 * t - 1.453_152_027) * t) + 1.421_413_741) * t - 0.284_496_736) * t + 0.254_829_592)
+            * t
+            * (-x * x).exp();
+    y.copysign(x)
+}
+
+/// Bad input and broken bonds stop with clear errors.
+#[test]
+fn bad_input_is_refused() {
+    let b = SimBox::cubic(5.0).unwrap();
+    let mut p = Particles::new(b);
+    assert!(matches!(
+        p.add(Vector3::zeros(), Vector3::zeros(), 0.0, 0),
+        Err(Error::InvalidParameter { name: "bead mass", .. })
+    ));
+    assert!(matches!(p.add(Vector3::zeros(), Vector3::zeros(), -1.0, 0), Err(Error::InvalidParameter { .. })));
+    assert!(p.add(Vector3::new(f64::NAN, 0.0, 0.0), Vector3::zeros(), 1.0, 0).is_err());
+    assert!(LennardJones::new(1.0, 1.0, -1.0).is_err());
+    assert!(Fene::new(30.0, 0.0).is_err());
+    assert!(SimBox::cubic(0.0).is_err());
+    // Box smaller than twice the cut-off.
+    let msg = CellList::new(&SimBox::cubic(1.5).unwrap(), 1.0).unwrap_err().to_string();
+    assert!(msg.contains(">= 2 x"), "{msg}");
+    // A FENE bond stretched past R0.
+    p.add(Vector3::new(1.0, 1.0, 1.0), Vector3::zeros(), 1.0, 0).unwrap();
+    p.add(Vector3::new(2.6, 1.0, 1.0), Vector3::zeros(), 1.0, 0).unwrap();
+    let mut ff = KremerGrest::force_field(Topology::linear_chain(0, 2));
+    match ff.compute(&mut p, 17) {
+        Err(Error::BondBroken { step: 17, bond: 0, i: 0, j: 1, length }) => assert!((length - 1.6).abs() < 1e-12),
+        other => panic!("expected BondBroken, got {other:?}"),
+    }
+    // Overlapping beads.
+    let mut q = Particles::new(b);
+    q.add(Vector3::new(1.0, 1.0, 1.0), Vector3::zeros(), 1.0, 0).unwrap();
+    q.add(Vector3::new(1.0, 1.0, 1.0), Vector3::zeros(), 1.0, 0).unwrap();
+    let mut ff = KremerGrest::force_field(Topology::new());
+    assert!(matches!(ff.compute(&mut q, 3), Err(Error::Overlap { step: 3, i: 0, j: 1, .. })));
+}
+
+/// A scene pays only for what it has: no cell list without pair potentials, no bond loop
+/// without bonds.
+#[test]
+fn only_present_interactions_run() {
+    let (mut p, _) = KremerGrest::chain(10, 12.0, 1).unwrap();
+    let mut bonds_only: ForceField<LennardJones, Fene> =
+        ForceField::new(1).with_bonds(Topology::linear_chain(0, 10), Fene::kremer_grest());
+    bonds_only.compute(&mut p, 0).unwrap();
+    assert_eq!(bonds_only.stats().cell_list_builds, 0);
+    assert_eq!(bonds_only.stats().bond_loops, 1);
+    let mut pairs_only = KremerGrest::force_field(Topology::new());
+    pairs_only.compute(&mut p, 0).unwrap();
+    assert_eq!(pairs_only.stats().bond_loops, 0);
+    assert_eq!(pairs_only.stats().cell_list_builds, 1);
+}

@@ -1,36 +1,16 @@
 use lbmd::lattice::*;
-use lbmd::validation::*;
+use std::time::Instant;
+fn bench<L: Lattice>(n: usize, noise: Noise) -> f64 {
+    let p = FluidParams::new([n, n, n], CollisionParams::new(-1.5)).with_temperature(1e-5, noise);
+    let mut f = Fluid::<L>::new(p).unwrap();
+    f.run(2).unwrap();
+    let mut v = vec![];
+    for _ in 0..7 { let t = Instant::now(); f.run(4).unwrap(); v.push((n*n*n*4) as f64 / t.elapsed().as_secs_f64() / 1e6); }
+    v.sort_by(|a,b| a.partial_cmp(b).unwrap());
+    v[3]
+}
 fn main() {
-    for (l, noise) in [
-        (-1.0, Noise::AllModes),
-        (-1.9, Noise::AllModes),
-        (-0.5, Noise::AllModes),
-        (-1.0, Noise::Stress),
-        (-1.75, Noise::Stress),
-    ] {
-        let p = FluidParams::new([5, 5, 5], CollisionParams::new(l)).with_temperature(1e-5, noise).with_seed(1);
-        let t = std::time::Instant::now();
-        let a = thermal_equilibrium::<D3Q19>(p, 100, 4000, 5, 20).unwrap();
-        println!(
-            "Q19 {l} {noise:?} kt {:.5}±{:.5} (want {:.5}) rho {:.5}±{:.5}  {:?}",
-            a.kt_node_ratio.mean,
-            a.kt_node_ratio.error,
-            1.0 - 1.0 / 125.0,
-            a.density_var_ratio.mean,
-            a.density_var_ratio.error,
-            t.elapsed()
-        );
-    }
-    for l in [-1.0, -1.75] {
-        let p =
-            FluidParams::new([32, 4, 4], CollisionParams::new(l)).with_temperature(1e-5, Noise::Stress).with_seed(2);
-        let a = thermal_equilibrium::<D3Q18>(p, 2000, 2000, 10, 20).unwrap();
-        println!("Q18 stress {l} kt {:.4}", a.kt_node_ratio.mean);
-        for s in &a.spectrum {
-            println!(
-                "  k {:.3} ST {:.4}±{:.4} SL {:.4}±{:.4}",
-                s.k, s.transverse.mean, s.transverse.error, s.longitudinal.mean, s.longitudinal.error
-            );
-        }
-    }
+    let threads: usize = std::env::args().nth(1).map(|s| s.parse().unwrap()).unwrap_or(1);
+    rayon::ThreadPoolBuilder::new().num_threads(threads).build_global().unwrap();
+    println!("{threads}t none {:.1}", bench::<D3Q19>(128, Noise::None)); for _ in 0..10 { bench::<D3Q19>(128, Noise::None); }
 }

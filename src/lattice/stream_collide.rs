@@ -22,6 +22,11 @@ use crate::rng::{self, Stream};
 /// compiler vectorises (eight doubles fill an AVX-512 register).
 const W: usize = 8;
 
+/// How far ahead (in values: 8 cache lines) the kernel asks for the next lines of each of its
+/// 18-19 streams; the hardware prefetchers alone leave the loads waiting (+15 % measured,
+/// docs/performance.md).
+const PREFETCH: usize = 64;
+
 /// Everything one step needs besides the populations.
 pub(crate) struct StepInput<'a> {
     pub size: [usize; 3],
@@ -87,6 +92,18 @@ impl Shared {
     #[inline(always)]
     unsafe fn store(self, i: usize, v: [f64; W]) {
         unsafe { self.0.add(i).cast::<[f64; W]>().write_unaligned(v) }
+    }
+    /// Asks the cache for the line holding element `i` (a hint: never faults, any `i`).
+    #[inline(always)]
+    fn prefetch(self, i: usize) {
+        #[cfg(target_arch = "x86_64")]
+        {
+            use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
+            // SAFETY: a prefetch is a hint; it does not dereference the address.
+            unsafe { _mm_prefetch::<_MM_HINT_T0>(self.0.wrapping_add(i) as *const i8) };
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        let _ = i;
     }
     /// One value. Safety as [`Shared::load`].
     #[inline(always)]
@@ -236,6 +253,7 @@ fn even_plane<L: Lattice, const NOISE: u8, const FORCE: bool>(sh: Shared, z: usi
     // SAFETY (all accesses): cells of this plane belong to this task (module docs), in bounds.
     while cell + W <= end {
         for q in 0..L::Q {
+            sh.prefetch(q * n + cell + PREFETCH);
             f[q] = unsafe { sh.load(q * n + cell) };
         }
         sum.add(&collide_chunk::<L, NOISE, FORCE, W>(&mut f, cell, input));
@@ -280,6 +298,7 @@ fn odd_plane<L: Lattice, const NOISE: u8, const FORCE: bool>(sh: Shared, z: usiz
         while x + W <= nx {
             if x >= 1 && x + W < nx {
                 for q in 0..L::Q {
+                    sh.prefetch(src[q] + x + PREFETCH);
                     f[q] = unsafe { sh.load((src[q] + x).wrapping_add_signed(-cx(q) as isize)) };
                 }
                 sum.add(&collide_chunk::<L, NOISE, FORCE, W>(&mut f, cell_row + x, input));

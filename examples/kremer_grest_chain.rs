@@ -33,7 +33,7 @@ fn main() {
     let (mut rows, mut rg2, mut re2, mut bond, mut temp) = (vec![], vec![], vec![], vec![], vec![]);
     for s in 0..warmup + steps {
         integrator::step(&mut p, &mut ff, dt, Some(&thermostat), s).unwrap_or_else(|e| common::fail(e));
-        if s >= warmup && (s - warmup) % every == 0 {
+        if s >= warmup && (s - warmup).is_multiple_of(every) {
             let g = p.radius_of_gyration_sq(0..n);
             let e = p.end_to_end(0, n - 1).norm_squared();
             let b = (1..n).map(|i| (p.unwrapped(i) - p.unwrapped(i - 1)).norm()).sum::<f64>() / (n - 1) as f64;
@@ -45,10 +45,21 @@ fn main() {
         }
     }
     write_csv(&out.join("chain.csv"), "time,rg2,re2,mean_bond (tau_LJ, sigma^2, sigma^2, sigma)", rows.iter().cloned());
-    plot(&out.join("rg.png"), &format!("Kremer-Grest chain, N = {n}, kT = {kt}"), "t (tau_LJ)", "R_g (sigma)",
-        &[Curve::line("R_g(t)", rows.iter().map(|r| (r[0], r[1].sqrt())).collect())], false);
+    plot(
+        &out.join("rg.png"),
+        &format!("Kremer-Grest chain, N = {n}, kT = {kt}"),
+        "t (tau_LJ)",
+        "R_g (sigma)",
+        &[Curve::line("R_g(t)", rows.iter().map(|r| (r[0], r[1].sqrt())).collect())],
+        false,
+    );
     let blocks = 20.min(rg2.len() / 2).max(2);
-    let (g, e, b, t) = (block_average(&rg2, blocks), block_average(&re2, blocks), block_average(&bond, blocks), block_average(&temp, blocks));
+    let (g, e, b, t) = (
+        block_average(&rg2, blocks),
+        block_average(&re2, blocks),
+        block_average(&bond, blocks),
+        block_average(&temp, blocks),
+    );
     args.report("mean_bond", b.mean);
     args.report("mean_bond_err", b.error);
     args.report("rg2", g.mean);

@@ -33,6 +33,8 @@ pub struct ForceField<P, B> {
     topology: Topology,
     bond: Option<B>,
     cells: Option<CellList>,
+    /// Per-bead pair energy (scratch of the force loop).
+    energy: Vec<f64>,
     stats: ForceStats,
 }
 
@@ -46,6 +48,7 @@ impl<P: PairPotential, B: BondPotential> ForceField<P, B> {
             topology: Topology::new(),
             bond: None,
             cells: None,
+            energy: vec![],
             stats: ForceStats::default(),
         }
     }
@@ -114,6 +117,9 @@ impl<P: PairPotential, B: BondPotential> ForceField<P, B> {
         Ok(energy)
     }
 
+    /// Pair forces, bead by bead over the full stencil (each pair from both sides): beads run
+    /// in parallel without sharing a force, and the energy is summed in bead order, so the
+    /// result does not depend on the thread count.
     fn pair_forces(&mut self, particles: &mut Particles, step: u64) -> Result<f64> {
         let simbox = *particles.simbox();
         if self.cells.is_none() {
@@ -126,26 +132,48 @@ impl<P: PairPotential, B: BondPotential> ForceField<P, B> {
         if let Some(&t) = particles.kinds().iter().find(|&&t| t as usize >= nt) {
             return Err(Error::invalid("bead type", t, format!("0..{nt} (the force field's types)")));
         }
-        let (mut energy, mut bad) = (0.0, None);
-        let kinds = particles.kinds().to_vec();
-        let pos = particles.positions().to_vec();
-        let forces = particles.forces_mut();
-        cells.for_each_pair(&pos, &simbox, |i, j, r, r2| {
-            if let Some(p) = &self.pairs[kinds[i] as usize * nt + kinds[j] as usize]
-                && r2 < p.cutoff() * p.cutoff()
-            {
-                let (u, fr) = p.energy_force(r2);
-                if !(u.is_finite() && fr.is_finite()) {
-                    bad.get_or_insert((i, j, r2.sqrt()));
+        let (pos, kinds, forces) = particles.positions_kinds_forces();
+        self.energy.resize(pos.len(), 0.0);
+        let (cells, pairs) = (&*cells, &self.pairs);
+        let bead = |i: usize, f: &mut nalgebra::Vector3<f64>, e: &mut f64| {
+            cells.for_each_neighbor(i, pos, &simbox, |j, r, r2| {
+                if let Some(p) = &pairs[kinds[i] as usize * nt + kinds[j] as usize]
+                    && r2 < p.cutoff() * p.cutoff()
+                {
+                    let (u, fr) = p.energy_force(r2);
+                    *e += 0.5 * u;
+                    *f += r * fr;
                 }
-                energy += u;
-                forces[i] += r * fr;
-                forces[j] -= r * fr;
+            });
+        };
+        #[cfg(feature = "parallel")]
+        {
+            use rayon::prelude::*;
+            forces.par_iter_mut().zip(self.energy.par_iter_mut()).enumerate().with_min_len(512).for_each(
+                |(i, (f, e))| {
+                    *e = 0.0;
+                    bead(i, f, e)
+                },
+            );
+        }
+        #[cfg(not(feature = "parallel"))]
+        for (i, (f, e)) in forces.iter_mut().zip(self.energy.iter_mut()).enumerate() {
+            *e = 0.0;
+            bead(i, f, e);
+        }
+        let energy: f64 = self.energy.iter().sum();
+        if energy.is_finite() && forces.iter().all(|f| f.iter().all(|c| c.is_finite())) {
+            return Ok(energy);
+        }
+        // Find the offending pair for the message (rare path).
+        let i = (0..pos.len()).find(|&i| !(self.energy[i].is_finite() && forces[i].iter().all(|c| c.is_finite())));
+        let i = i.unwrap_or(0);
+        let mut closest = (usize::MAX, f64::INFINITY);
+        cells.for_each_neighbor(i, pos, &simbox, |j, _, r2| {
+            if r2 < closest.1 {
+                closest = (j, r2);
             }
         });
-        match bad {
-            Some((i, j, distance)) => Err(Error::Overlap { step, i, j, distance }),
-            None => Ok(energy),
-        }
+        Err(Error::Overlap { step, i: i.min(closest.0), j: i.max(closest.0), distance: closest.1.sqrt() })
     }
 }

@@ -8,11 +8,7 @@ use crate::error::Result;
 
 /// `V += F dt / (2 m)` for every bead.
 pub fn half_kick(p: &mut Particles, dt: f64) {
-    let h = 0.5 * dt;
-    let (f, m) = (p.forces().to_vec(), p.masses().to_vec());
-    for ((v, f), m) in p.velocities_mut().iter_mut().zip(&f).zip(&m) {
-        *v += f * (h / m);
-    }
+    p.kick(0.5 * dt);
 }
 
 /// One full step of plain MD (no fluid): optional Langevin half step, half kick, drift,

@@ -19,6 +19,8 @@ pub struct CellList {
     cell_of: Vec<usize>,
     /// The distinct neighbour cells of each cell with index >= its own (half stencil).
     upper: Vec<Vec<usize>>,
+    /// All distinct neighbour cells of each cell, itself included (full stencil).
+    all: Vec<Vec<usize>>,
 }
 
 impl CellList {
@@ -39,6 +41,7 @@ impl CellList {
         let cells = n[0] * n[1] * n[2];
         let index = |c: [usize; 3]| c[0] + n[0] * (c[1] + n[1] * c[2]);
         let mut upper = vec![vec![]; cells];
+        let mut all = vec![vec![]; cells];
         for z in 0..n[2] {
             for y in 0..n[1] {
                 for x in 0..n[0] {
@@ -50,15 +53,16 @@ impl CellList {
                         let nb: [usize; 3] =
                             std::array::from_fn(|a| (c[a] as isize + off[a]).rem_euclid(n[a] as isize) as usize);
                         let j = index(nb);
-                        if j >= me && !list.contains(&j) {
+                        if !list.contains(&j) {
                             list.push(j);
                         }
                     }
-                    upper[me] = list;
+                    upper[me] = list.iter().copied().filter(|&j| j >= me).collect();
+                    all[me] = list;
                 }
             }
         }
-        Ok(CellList { n, cutoff, start: vec![0; cells + 1], order: vec![], cell_of: vec![], upper })
+        Ok(CellList { n, cutoff, start: vec![0; cells + 1], order: vec![], cell_of: vec![], upper, all })
     }
 
     /// Cells along x, y, z.
@@ -111,6 +115,30 @@ impl CellList {
                         if r2 < rc2 {
                             f(i, j, r, r2);
                         }
+                    }
+                }
+            }
+        }
+    }
+
+    /// Calls `f(j, r_i - r_j, r^2)` for every bead `j != i` closer than the cut-off (full
+    /// stencil: each pair is seen from both sides, so beads can be processed in parallel).
+    #[inline]
+    pub fn for_each_neighbor(
+        &self,
+        i: usize,
+        pos: &[Vector3<f64>],
+        simbox: &SimBox,
+        mut f: impl FnMut(usize, Vector3<f64>, f64),
+    ) {
+        let rc2 = self.cutoff * self.cutoff;
+        for &d in &self.all[self.cell_of[i]] {
+            for &j in &self.order[self.start[d]..self.start[d + 1]] {
+                if j != i {
+                    let r = simbox.minimum_image(&pos[i], &pos[j]);
+                    let r2 = r.norm_squared();
+                    if r2 < rc2 {
+                        f(j, r, r2);
                     }
                 }
             }

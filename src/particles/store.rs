@@ -106,6 +106,20 @@ impl Particles {
     pub fn forces_mut(&mut self) -> &mut [Vector3<f64>] {
         &mut self.force
     }
+    /// Positions and types to read with the forces to write, at once (for force loops).
+    pub fn positions_kinds_forces(&mut self) -> (&[Vector3<f64>], &[u32], &mut [Vector3<f64>]) {
+        (&self.pos, &self.kind, &mut self.force)
+    }
+    /// Velocities to change with the masses to read, at once (for thermostats).
+    pub fn velocities_masses(&mut self) -> (&mut [Vector3<f64>], &[f64]) {
+        (&mut self.vel, &self.mass)
+    }
+    /// `V += F h / m` for every bead (a kick of length `h`).
+    pub fn kick(&mut self, h: f64) {
+        for ((v, f), m) in self.vel.iter_mut().zip(&self.force).zip(&self.mass) {
+            *v += f * (h / m);
+        }
+    }
     /// Masses.
     pub fn masses(&self) -> &[f64] {
         &self.mass

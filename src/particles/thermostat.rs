@@ -34,8 +34,8 @@ impl Langevin {
     /// The OU update over `dt / 2`; `counter` numbers the half steps.
     pub fn half_step(&self, p: &mut Particles, dt: f64, counter: u64) {
         let key = rng::key(self.seed);
-        let m = p.masses().to_vec();
-        for (i, v) in p.velocities_mut().iter_mut().enumerate() {
+        let (vel, m) = p.velocities_masses();
+        for (i, v) in vel.iter_mut().enumerate() {
             let c = (-self.zeta * dt / (2.0 * m[i])).exp();
             *v *= c;
             if self.kt > 0.0 {

@@ -76,8 +76,32 @@ proptest! {
                 }
             }
         }
-        prop_assert_eq!(found, brute);
+        let mut full = vec![];
+        for i in 0..p.len() {
+            cells.for_each_neighbor(i, p.positions(), &simbox, |j, _, _| if i < j { full.push((i, j)) });
+        }
+        full.sort();
+        prop_assert_eq!(&found, &brute);
+        prop_assert_eq!(&full, &brute);
     }
+}
+
+/// Forces and energy of a melt are bit-identical with 1 and 2 threads.
+#[cfg(feature = "parallel")]
+#[test]
+fn forces_do_not_depend_on_thread_count() {
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| {
+            let (mut p, mut ff) = KremerGrest::melt(40, 25, 0.85).unwrap();
+            let e = ff.compute(&mut p, 0).unwrap();
+            (
+                e.to_bits(),
+                p.forces().iter().flat_map(|f| f.iter().map(|c| c.to_bits()).collect::<Vec<_>>()).collect::<Vec<_>>(),
+            )
+        })
+    };
+    assert_eq!(run(1), run(2));
 }
 
 #[test]

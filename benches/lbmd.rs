@@ -1,10 +1,11 @@
 //! The crate's benchmarks, one binary with a group per layer. Throughput is in lattice
 //! updates per second (criterion's "elements"): divide by 1e6 for MLUPS.
 //!
-//! `cargo bench --bench lbmd -- lattice` (see docs/performance.md for the recorded numbers).
+//! `cargo bench --bench lbmd -- lattice`, `-- particles` (docs/performance.md has the numbers).
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use lbmd::lattice::{CollisionParams, D3Q18, D3Q19, Fluid, FluidParams, Lattice, Noise};
+use lbmd::particles::{KremerGrest, LennardJones, PairPotential, Topology, integrator};
 use std::time::Duration;
 
 fn fluid<L: Lattice>(n: usize, kt: f64, noise: Noise) -> Fluid<L> {
@@ -55,11 +56,77 @@ fn lattice_pays_for_what_it_uses(c: &mut Criterion) {
     g.finish();
 }
 
+/// Bead-steps per second of an NVE Kremer-Grest melt at density 0.85 (chains of 50): the cost
+/// per bead-step must stay flat in N (O(N) neighbour search).
+fn particles_melt(c: &mut Criterion) {
+    let mut g = c.benchmark_group("particles/melt");
+    g.sample_size(10).warm_up_time(Duration::from_secs(1)).measurement_time(Duration::from_secs(3));
+    for n in [1_000usize, 10_000, 100_000] {
+        g.throughput(Throughput::Elements(n as u64));
+        for threads in [1, 2] {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("pool");
+            let (mut p, mut ff) = KremerGrest::melt(n / 50, 50, 0.85).expect("valid melt");
+            ff.compute(&mut p, 0).expect("finite forces");
+            let mut step = 0;
+            g.bench_function(BenchmarkId::new(format!("{threads}t"), n), |b| {
+                b.iter(|| {
+                    pool.install(|| integrator::step(&mut p, &mut ff, 0.005, None, step).expect("stable"));
+                    step += 1;
+                })
+            });
+        }
+    }
+    g.finish();
+}
+
+/// The cell list against the O(N^2) loop over all pairs, WCA forces of a melt, 1 thread.
+fn particles_cell_list_vs_brute_force(c: &mut Criterion) {
+    let mut g = c.benchmark_group("particles/pairs");
+    g.sample_size(10).warm_up_time(Duration::from_millis(500)).measurement_time(Duration::from_secs(2));
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().expect("pool");
+    for n in [100usize, 300, 1000, 3000] {
+        g.throughput(Throughput::Elements(n as u64));
+        let (mut p, _) = KremerGrest::melt(n / 50, 50, 0.85).expect("valid melt");
+        let mut ff = KremerGrest::force_field(Topology::new());
+        g.bench_function(BenchmarkId::new("cell-list", n), |b| {
+            b.iter(|| pool.install(|| ff.compute(&mut p, 0).expect("finite")))
+        });
+        let wca = LennardJones::wca(1.0, 1.0).expect("valid");
+        let rc2 = wca.cutoff() * wca.cutoff();
+        let simbox = *p.simbox();
+        g.bench_function(BenchmarkId::new("brute-force", n), |b| {
+            b.iter(|| {
+                let (pos, _, forces) = p.positions_kinds_forces();
+                let mut energy = 0.0;
+                for i in 0..pos.len() {
+                    for j in i + 1..pos.len() {
+                        let r = simbox.minimum_image(&pos[i], &pos[j]);
+                        let r2 = r.norm_squared();
+                        if r2 < rc2 {
+                            let (u, fr) = wca.energy_force(r2);
+                            energy += u;
+                            forces[i] += r * fr;
+                            forces[j] -= r * fr;
+                        }
+                    }
+                }
+                energy
+            })
+        });
+    }
+    g.finish();
+}
+
+fn particles(c: &mut Criterion) {
+    particles_melt(c);
+    particles_cell_list_vs_brute_force(c);
+}
+
 fn lattice(c: &mut Criterion) {
     lattice_step::<D3Q19>(c);
     lattice_step::<D3Q18>(c);
     lattice_pays_for_what_it_uses(c);
 }
 
-criterion_group!(benches, lattice);
+criterion_group!(benches, lattice, particles);
 criterion_main!(benches);

@@ -1,13 +1,18 @@
 //! [`ForceField`]: pair potentials per type pair and bonds -> forces and potential energy.
 
-use super::{BondPotential, CellList, PairPotential, Particles, Topology};
+use super::{BondPotential, PairPotential, Particles, Topology, VerletList};
 use crate::error::{Error, Result};
+
+/// Default Verlet skin (sigma): measured fastest for a Kremer-Grest melt, docs/performance.md.
+pub const DEFAULT_SKIN: f64 = 0.4;
 
 /// How often each part of the force computation ran: a scene pays only for what it has.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct ForceStats {
-    /// Cell-list builds (zero in a scene without pair potentials).
-    pub cell_list_builds: u64,
+    /// Pair-force evaluations (zero in a scene without pair potentials: no neighbour search).
+    pub pair_loops: u64,
+    /// Neighbour-list builds (each one a cell-list pass; zero without pair potentials).
+    pub neighbor_builds: u64,
     /// Passes of the bond loop (zero in a scene without bonds).
     pub bond_loops: u64,
 }
@@ -32,7 +37,8 @@ pub struct ForceField<P, B> {
     cutoff: f64,
     topology: Topology,
     bond: Option<B>,
-    cells: Option<CellList>,
+    skin: f64,
+    neighbors: Option<VerletList>,
     /// Per-bead pair energy (scratch of the force loop).
     energy: Vec<f64>,
     stats: ForceStats,
@@ -47,7 +53,8 @@ impl<P: PairPotential, B: BondPotential> ForceField<P, B> {
             cutoff: 0.0,
             topology: Topology::new(),
             bond: None,
-            cells: None,
+            skin: DEFAULT_SKIN,
+            neighbors: None,
             energy: vec![],
             stats: ForceStats::default(),
         }
@@ -62,7 +69,15 @@ impl<P: PairPotential, B: BondPotential> ForceField<P, B> {
         self.cutoff = self.cutoff.max(p.cutoff());
         self.pairs[a * self.n_types + b] = Some(p.clone());
         self.pairs[b * self.n_types + a] = Some(p);
-        self.cells = None;
+        self.neighbors = None;
+        self
+    }
+
+    /// The Verlet skin (default [`DEFAULT_SKIN`] = 0.4 sigma; 0 rebuilds the neighbour list every step, a plain
+    /// cell list). The box must be at least `2 (cut-off + skin)`.
+    pub fn with_skin(mut self, skin: f64) -> Self {
+        self.skin = skin;
+        self.neighbors = None;
         self
     }
 
@@ -122,12 +137,12 @@ impl<P: PairPotential, B: BondPotential> ForceField<P, B> {
     /// result does not depend on the thread count.
     fn pair_forces(&mut self, particles: &mut Particles, step: u64) -> Result<f64> {
         let simbox = *particles.simbox();
-        if self.cells.is_none() {
-            self.cells = Some(CellList::new(&simbox, self.cutoff)?);
+        if self.neighbors.is_none() {
+            self.neighbors = Some(VerletList::new(&simbox, self.cutoff, self.skin)?);
         }
-        let Some(cells) = self.cells.as_mut() else { unreachable!("built above") };
-        cells.build(particles.positions(), &simbox);
-        self.stats.cell_list_builds += 1;
+        let Some(cells) = self.neighbors.as_mut() else { unreachable!("built above") };
+        self.stats.neighbor_builds += cells.update(particles.positions(), &simbox) as u64;
+        self.stats.pair_loops += 1;
         let nt = self.n_types;
         if let Some(&t) = particles.kinds().iter().find(|&&t| t as usize >= nt) {
             return Err(Error::invalid("bead type", t, format!("0..{nt} (the force field's types)")));

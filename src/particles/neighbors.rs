@@ -17,6 +17,8 @@ pub struct CellList {
     start: Vec<usize>,
     order: Vec<usize>,
     cell_of: Vec<usize>,
+    /// Fill pointers of the counting sort (scratch).
+    fill: Vec<usize>,
     /// The distinct neighbour cells of each cell with index >= its own (half stencil).
     upper: Vec<Vec<usize>>,
     /// All distinct neighbour cells of each cell, itself included (full stencil).
@@ -62,7 +64,16 @@ impl CellList {
                 }
             }
         }
-        Ok(CellList { n, cutoff, start: vec![0; cells + 1], order: vec![], cell_of: vec![], upper, all })
+        Ok(CellList {
+            n,
+            cutoff,
+            start: vec![0; cells + 1],
+            order: vec![],
+            cell_of: vec![],
+            fill: vec![0; cells + 1],
+            upper,
+            all,
+        })
     }
 
     /// Cells along x, y, z.
@@ -86,10 +97,10 @@ impl CellList {
         for c in 0..self.start.len() - 1 {
             self.start[c + 1] += self.start[c];
         }
-        let mut fill = self.start.clone();
+        self.fill.copy_from_slice(&self.start);
         for (i, &c) in self.cell_of.iter().enumerate() {
-            self.order[fill[c]] = i;
-            fill[c] += 1;
+            self.order[self.fill[c]] = i;
+            self.fill[c] += 1;
         }
     }
 
@@ -141,6 +152,131 @@ impl CellList {
                         f(j, r, r2);
                     }
                 }
+            }
+        }
+    }
+}
+
+/// A Verlet neighbour list with a skin: for every bead, the beads within `cutoff + skin` at
+/// the last build, found with a [`CellList`]. It stays valid until a bead has moved by more
+/// than `skin / 2`, so most steps only walk the short lists (about 10 candidates per bead in a
+/// melt at density 0.85 with skin 0.4, against 32 in the 27 cells of a cell list).
+#[derive(Debug, Clone)]
+pub struct VerletList {
+    cells: CellList,
+    cutoff: f64,
+    skin: f64,
+    /// `neighbors[i * capacity..][..count[i]]` are the candidates of bead `i` (fixed stride so
+    /// that beads fill their lists in parallel; the stride doubles when a bead overflows it).
+    capacity: usize,
+    count: Vec<usize>,
+    neighbors: Vec<u32>,
+    /// Positions at the last build.
+    reference: Vec<Vector3<f64>>,
+    builds: u64,
+}
+
+impl VerletList {
+    /// A list for `cutoff` with `skin >= 0`; refuses a box edge below `2 (cutoff + skin)`.
+    pub fn new(simbox: &SimBox, cutoff: f64, skin: f64) -> Result<Self> {
+        if !(skin >= 0.0 && skin.is_finite()) {
+            return Err(Error::invalid("Verlet skin", skin, "a finite number >= 0"));
+        }
+        let short = simbox.length().into_iter().fold(f64::INFINITY, f64::min);
+        if short >= 2.0 * cutoff && short < 2.0 * (cutoff + skin) {
+            return Err(Error::invalid(
+                "Verlet skin",
+                skin,
+                format!(
+                    "<= {:.4} in this box (edge {short} >= 2 x (cut-off + skin)); a skin of 0 works down to 2 x cut-off",
+                    short / 2.0 - cutoff
+                ),
+            ));
+        }
+        Ok(VerletList {
+            cells: CellList::new(simbox, cutoff + skin)?,
+            cutoff,
+            skin,
+            capacity: 32,
+            count: vec![],
+            neighbors: vec![],
+            reference: vec![],
+            builds: 0,
+        })
+    }
+
+    /// How many times the list was rebuilt.
+    pub fn builds(&self) -> u64 {
+        self.builds
+    }
+
+    /// Rebuilds the list if a bead moved by more than half the skin since the last build (or
+    /// the number of beads changed). Returns whether it rebuilt.
+    pub fn update(&mut self, pos: &[Vector3<f64>], simbox: &SimBox) -> bool {
+        let limit = 0.25 * self.skin * self.skin;
+        let fresh = self.reference.len() == pos.len()
+            && self.builds > 0
+            && pos.iter().zip(&self.reference).all(|(x, r)| simbox.minimum_image(x, r).norm_squared() <= limit);
+        if fresh {
+            return false;
+        }
+        self.cells.build(pos, simbox);
+        self.count.resize(pos.len(), 0);
+        loop {
+            let cap = self.capacity;
+            self.neighbors.resize(pos.len() * cap, 0);
+            let cells = &self.cells;
+            let fill = |i: usize, list: &mut [u32], count: &mut usize| {
+                *count = 0;
+                cells.for_each_neighbor(i, pos, simbox, |j, _, _| {
+                    if *count < cap {
+                        list[*count] = j as u32;
+                    }
+                    *count += 1;
+                });
+            };
+            #[cfg(feature = "parallel")]
+            {
+                use rayon::prelude::*;
+                self.neighbors
+                    .par_chunks_mut(cap)
+                    .zip(self.count.par_iter_mut())
+                    .enumerate()
+                    .with_min_len(256)
+                    .for_each(|(i, (l, c))| fill(i, l, c));
+            }
+            #[cfg(not(feature = "parallel"))]
+            for (i, (l, c)) in self.neighbors.chunks_mut(cap).zip(self.count.iter_mut()).enumerate() {
+                fill(i, l, c);
+            }
+            match self.count.iter().copied().max() {
+                Some(m) if m > cap => self.capacity = m.next_power_of_two(),
+                _ => break,
+            }
+        }
+        self.reference.clear();
+        self.reference.extend_from_slice(pos);
+        self.builds += 1;
+        true
+    }
+
+    /// Calls `f(j, r_i - r_j, r^2)` for every bead `j != i` closer than the cut-off (both
+    /// orders of each pair), after [`VerletList::update`] with the same positions.
+    #[inline]
+    pub fn for_each_neighbor(
+        &self,
+        i: usize,
+        pos: &[Vector3<f64>],
+        simbox: &SimBox,
+        mut f: impl FnMut(usize, Vector3<f64>, f64),
+    ) {
+        let rc2 = self.cutoff * self.cutoff;
+        for &j in &self.neighbors[i * self.capacity..][..self.count[i]] {
+            let j = j as usize;
+            let r = simbox.minimum_image(&pos[i], &pos[j]);
+            let r2 = r.norm_squared();
+            if r2 < rc2 {
+                f(j, r, r2);
             }
         }
     }

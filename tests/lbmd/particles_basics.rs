@@ -86,6 +86,28 @@ proptest! {
     }
 }
 
+/// The Verlet list gives the same forces as a list rebuilt every step (skin 0) along a
+/// Langevin trajectory, and it is rebuilt only now and then.
+#[test]
+fn verlet_list_matches_rebuilding_every_step() {
+    let (mut p, _) = KremerGrest::melt(10, 50, 0.85).unwrap();
+    let mut skin = KremerGrest::force_field(Topology::new());
+    let mut zero = KremerGrest::force_field(Topology::new()).with_skin(0.0);
+    let t = Langevin::new(1.0, 1.0, 2).unwrap();
+    skin.compute(&mut p, 0).unwrap();
+    for s in 0..300 {
+        integrator::step(&mut p, &mut skin, 0.005, Some(&t), s).unwrap();
+        let mut q = p.clone();
+        let (e0, e1) = (skin.compute(&mut p, s).unwrap(), zero.compute(&mut q, s).unwrap());
+        assert!((e0 - e1).abs() <= 1e-12 * e0.abs().max(1.0), "step {s}: {e0} vs {e1}");
+        for (a, b) in p.forces().iter().zip(q.forces()) {
+            assert!((a - b).norm() <= 1e-12 * a.norm().max(1.0));
+        }
+    }
+    assert!(skin.stats().neighbor_builds < 100, "{:?}", skin.stats());
+    assert_eq!(zero.stats().neighbor_builds, zero.stats().pair_loops);
+}
+
 /// Forces and energy of a melt are bit-identical with 1 and 2 threads.
 #[cfg(feature = "parallel")]
 #[test]
@@ -257,10 +279,50 @@ fn only_present_interactions_run() {
     let mut bonds_only: ForceField<LennardJones, Fene> =
         ForceField::new(1).with_bonds(Topology::linear_chain(0, 10), Fene::kremer_grest());
     bonds_only.compute(&mut p, 0).unwrap();
-    assert_eq!(bonds_only.stats().cell_list_builds, 0);
+    assert_eq!(bonds_only.stats().pair_loops, 0);
+    assert_eq!(bonds_only.stats().neighbor_builds, 0);
     assert_eq!(bonds_only.stats().bond_loops, 1);
     let mut pairs_only = KremerGrest::force_field(Topology::new());
     pairs_only.compute(&mut p, 0).unwrap();
     assert_eq!(pairs_only.stats().bond_loops, 0);
-    assert_eq!(pairs_only.stats().cell_list_builds, 1);
+    assert_eq!(pairs_only.stats().pair_loops, 1);
+    assert_eq!(pairs_only.stats().neighbor_builds, 1);
+}
+
+/// Kremer & Grest (1990): the mean bond length of their model at kT = 1 is 0.97 sigma (two
+/// digits published, so the test allows the rounding, +-0.005). The ratio R_e^2 / R_g^2 of a
+/// short swollen chain lies between the Gaussian 6 N/(N+1) and the rod-like 12 (N - 1)/(N + 1).
+#[test]
+fn kremer_grest_chain_matches_published_bond_length() {
+    let n = 10;
+    let (mut p, mut ff) = KremerGrest::chain(n, 20.0, 5).unwrap();
+    let t = Langevin::new(1.0, 0.5, 6).unwrap();
+    ff.compute(&mut p, 0).unwrap();
+    let (mut bonds, mut rg2, mut re2) = (vec![], vec![], vec![]);
+    for s in 0..60_000 {
+        integrator::step(&mut p, &mut ff, 0.01, Some(&t), s).unwrap();
+        if s >= 5_000 && s % 50 == 0 {
+            bonds.push((1..n).map(|i| (p.unwrapped(i) - p.unwrapped(i - 1)).norm()).sum::<f64>() / (n - 1) as f64);
+            rg2.push(p.radius_of_gyration_sq(0..n));
+            re2.push(p.end_to_end(0, n - 1).norm_squared());
+        }
+    }
+    let b = lbmd::observables::block_average(&bonds, 20);
+    assert!((b.mean - 0.97).abs() < 0.005 + 3.5 * b.error, "mean bond {} +- {}", b.mean, b.error);
+    let ratio = re2.iter().sum::<f64>() / rg2.iter().sum::<f64>();
+    let nf = n as f64;
+    assert!(ratio > 6.0 * nf / (nf + 1.0) && ratio < 12.0 * (nf - 1.0) / (nf + 1.0), "R_e^2/R_g^2 = {ratio}");
+}
+
+/// The mean square displacement follows the unwrapped path across periodic boundaries.
+#[test]
+fn msd_is_unaffected_by_wrapping() {
+    let mut p = Particles::new(SimBox::cubic(4.0).unwrap());
+    p.add(Vector3::new(3.9, 0.5, 0.5), Vector3::new(1.0, 0.0, -1.0), 1.0, 0).unwrap();
+    let start: Vec<_> = (0..1).map(|i| p.unwrapped(i)).collect();
+    for _ in 0..100 {
+        p.drift(0.1);
+    }
+    assert!(p.positions()[0].iter().all(|&c| (0.0..4.0).contains(&c)));
+    assert!((p.mean_square_displacement(&start) - 200.0).abs() < 1e-9, "{}", p.mean_square_displacement(&start));
 }

@@ -68,10 +68,13 @@ fn particles_melt(c: &mut Criterion) {
             let (mut p, mut ff) = KremerGrest::melt(n / 50, 50, 0.85).expect("valid melt");
             ff.compute(&mut p, 0).expect("finite forces");
             let mut step = 0;
+            // The whole timing loop runs inside the pool: entering a pool costs ~80 us.
             g.bench_function(BenchmarkId::new(format!("{threads}t"), n), |b| {
-                b.iter(|| {
-                    pool.install(|| integrator::step(&mut p, &mut ff, 0.005, None, step).expect("stable"));
-                    step += 1;
+                pool.install(|| {
+                    b.iter(|| {
+                        integrator::step(&mut p, &mut ff, 0.005, None, step).expect("stable");
+                        step += 1;
+                    })
                 })
             });
         }
@@ -94,27 +97,33 @@ fn particles_cell_list_vs_brute_force(c: &mut Criterion) {
         let wca = LennardJones::wca(1.0, 1.0).expect("valid");
         let rc2 = wca.cutoff() * wca.cutoff();
         let simbox = *p.simbox();
-        g.bench_function(BenchmarkId::new("brute-force", n), |b| {
-            b.iter(|| {
-                let (pos, _, forces) = p.positions_kinds_forces();
-                let mut energy = 0.0;
-                for i in 0..pos.len() {
-                    for j in i + 1..pos.len() {
-                        let r = simbox.minimum_image(&pos[i], &pos[j]);
-                        let r2 = r.norm_squared();
-                        if r2 < rc2 {
-                            let (u, fr) = wca.energy_force(r2);
-                            energy += u;
-                            forces[i] += r * fr;
-                            forces[j] -= r * fr;
-                        }
-                    }
-                }
-                energy
-            })
-        });
+        g.bench_function(BenchmarkId::new("brute-force", n), |b| b.iter(|| brute_force(&mut p, &wca, rc2, &simbox)));
     }
     g.finish();
+}
+
+/// WCA forces of all pairs by the O(N^2) loop, for the comparison above.
+fn brute_force(
+    p: &mut lbmd::particles::Particles,
+    wca: &LennardJones,
+    rc2: f64,
+    simbox: &lbmd::particles::SimBox,
+) -> f64 {
+    let (pos, _, forces) = p.positions_kinds_forces();
+    let mut energy = 0.0;
+    for i in 0..pos.len() {
+        for j in i + 1..pos.len() {
+            let r = simbox.minimum_image(&pos[i], &pos[j]);
+            let r2 = r.norm_squared();
+            if r2 < rc2 {
+                let (u, fr) = wca.energy_force(r2);
+                energy += u;
+                forces[i] += r * fr;
+                forces[j] -= r * fr;
+            }
+        }
+    }
+    energy
 }
 
 fn particles(c: &mut Criterion) {

@@ -5,6 +5,14 @@ use nalgebra::Vector3;
 use super::SimBox;
 use crate::error::{Error, Result};
 
+/// The minimum-image separation `a - b` and its square, if closer than `sqrt(rc2)`.
+#[inline(always)]
+fn close(simbox: &SimBox, a: &Vector3<f64>, b: &Vector3<f64>, rc2: f64) -> Option<(Vector3<f64>, f64)> {
+    let r = simbox.minimum_image(a, b);
+    let r2 = r.norm_squared();
+    (r2 < rc2).then_some((r, r2))
+}
+
 /// Beads sorted into cells of edge >= the cut-off, so that every pair closer than the cut-off
 /// sits in the same or in neighbouring cells. Works for any box of at least twice the cut-off
 /// (the minimum image is then unique); with fewer than three cells along an axis the
@@ -121,9 +129,7 @@ impl CellList {
                 for (a, &i) in here.iter().enumerate() {
                     let others = if d == c { &here[a + 1..] } else { there };
                     for &j in others {
-                        let r = simbox.minimum_image(&pos[i], &pos[j]);
-                        let r2 = r.norm_squared();
-                        if r2 < rc2 {
+                        if let Some((r, r2)) = close(simbox, &pos[i], &pos[j], rc2) {
                             f(i, j, r, r2);
                         }
                     }
@@ -145,12 +151,10 @@ impl CellList {
         let rc2 = self.cutoff * self.cutoff;
         for &d in &self.all[self.cell_of[i]] {
             for &j in &self.order[self.start[d]..self.start[d + 1]] {
-                if j != i {
-                    let r = simbox.minimum_image(&pos[i], &pos[j]);
-                    let r2 = r.norm_squared();
-                    if r2 < rc2 {
-                        f(j, r, r2);
-                    }
+                if j != i
+                    && let Some((r, r2)) = close(simbox, &pos[i], &pos[j], rc2)
+                {
+                    f(j, r, r2);
                 }
             }
         }
@@ -273,9 +277,7 @@ impl VerletList {
         let rc2 = self.cutoff * self.cutoff;
         for &j in &self.neighbors[i * self.capacity..][..self.count[i]] {
             let j = j as usize;
-            let r = simbox.minimum_image(&pos[i], &pos[j]);
-            let r2 = r.norm_squared();
-            if r2 < rc2 {
+            if let Some((r, r2)) = close(simbox, &pos[i], &pos[j], rc2) {
                 f(j, r, r2);
             }
         }

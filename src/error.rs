@@ -59,16 +59,6 @@ pub enum Error {
         /// Their distance.
         distance: f64,
     },
-    /// A buffer handed in has the wrong length.
-    #[error("{name} has length {got}, expected {expected}")]
-    LengthMismatch {
-        /// Which buffer.
-        name: &'static str,
-        /// The length the scene needs.
-        expected: usize,
-        /// The length given.
-        got: usize,
-    },
 }
 
 /// `Result` with the crate's [`Error`].

@@ -9,7 +9,6 @@ use rand_xoshiro::Xoshiro256PlusPlus;
 use super::Lattice;
 use super::collision::{CollisionParams, Relaxation, shear_eigenvalue};
 use super::equilibrium::equilibrium;
-use super::modes::ModeGroup;
 use super::noise::{Noise, relaxation};
 use super::stream_collide::{self, PlaneSummary, StepInput, source};
 use crate::error::{Error, Result, check_non_negative, check_positive};
@@ -58,7 +57,8 @@ impl FluidParams {
 
     /// From physical parameters: kinematic viscosity `nu`, density `rho` and `kT` in the
     /// user's units, converted with `units`; the shear eigenvalue follows from eq. 3 and must
-    /// be in its stable range.
+    /// be in its stable range. The noise model is [`Noise::AllModes`] (change it with
+    /// [`FluidParams::with_temperature`]).
     pub fn from_physical(units: &Units, size: [usize; 3], nu: f64, rho: f64, kt: f64) -> Result<Self> {
         let nu_lat = check_positive("kinematic viscosity nu", units.viscosity_to_lattice(nu))?;
         let collision = CollisionParams::new(shear_eigenvalue(nu_lat));
@@ -392,10 +392,5 @@ impl<L: Lattice> Fluid<L> {
     /// `steps` steps; stops at the first non-finite state.
     pub fn run(&mut self, steps: u64) -> Result<()> {
         (0..steps).try_for_each(|_| self.step())
-    }
-
-    /// Slot numbers of the modes in `group` (for observables).
-    pub fn mode_slots(group: ModeGroup) -> impl Iterator<Item = usize> {
-        L::MODES.iter().filter(move |m| m.group == group).map(|m| m.slot)
     }
 }

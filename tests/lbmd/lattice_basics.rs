@@ -293,3 +293,19 @@ fn zero_temperature<L: Lattice>() {
     assert_eq!(run(Noise::None), run(Noise::Stress));
 }
 both_lattices!(zero_temperature_is_deterministic, zero_temperature);
+
+/// The paper's section 3.3: nu = 2.4 a^2/tau_0 with tau = 1e-2 and 1e-3 tau_0 gives
+/// lambda = -1.7483 and -1.9716 (physics.md 7.7), through `Units` and `FluidParams::from_physical`.
+#[test]
+fn absolute_units_give_the_papers_eigenvalues() {
+    use lbmd::units::Units;
+    for (tau, lambda) in [(1e-2, -1.7483), (1e-3, -1.9716)] {
+        let u = Units::new(1.0, tau, 1.0).unwrap();
+        let p = FluidParams::from_physical(&u, [4, 4, 4], 2.4, 0.85, 1e-5 / (tau * tau)).unwrap();
+        assert!((p.collision.shear - lambda).abs() < 5e-5, "tau {tau}: lambda {}", p.collision.shear);
+        assert!((p.kt - 1e-5).abs() < 1e-18 && (p.density - 0.85).abs() < 1e-15);
+    }
+    // A viscosity whose eigenvalue would leave the stable range is refused.
+    let u = Units::new(1.0, 1.0, 1.0).unwrap();
+    assert!(FluidParams::from_physical(&u, [4, 4, 4], 0.0, 1.0, 0.0).is_err());
+}

@@ -5,7 +5,7 @@
 
 use std::f64::consts::PI;
 
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::lattice::{CollisionParams, Fluid, FluidParams, Lattice};
 use crate::observables::{BlockAverage, block_average, density_fluctuation, kinetic_energy_per_node};
 
@@ -42,24 +42,42 @@ pub struct ShearWave {
     pub series: Vec<(u64, f64)>,
 }
 
+/// Steps for the non-hydrodynamic transient of an equilibrium start to decay by 1e-6: the
+/// slowest non-hydrodynamic mode relaxes by `|1 + lambda|` per step (10 to 2000 steps).
+fn transient_steps(c: &CollisionParams) -> u64 {
+    let g = [c.shear, c.bulk, c.odd_ghost, c.even_ghost].iter().map(|l| (1.0 + l).abs()).fold(1e-3, f64::max);
+    ((1e-6f64.ln() / g.ln()).ceil() as u64).clamp(10, 2000)
+}
+
 /// A transverse wave `u_y = U sin(k x)`, `k = 2 pi / length`, decays as `exp(-nu k^2 t)`.
-/// Runs `skip` steps for the initial non-hydrodynamic transient, then fits the log of the
-/// amplitude over `e_folds / (nu k^2)` steps.
+/// Runs the initial non-hydrodynamic transient out, then fits the log of the amplitude over
+/// `e_folds / (nu k^2)` steps (only while it is above 1e-8 of the start, far above round-off).
 pub fn shear_wave<L: Lattice>(collision: CollisionParams, length: usize, e_folds: f64) -> Result<ShearWave> {
     let k = 2.0 * PI / length as f64;
     let nu = collision.shear_viscosity();
     let mut fluid = Fluid::<L>::new(FluidParams::new([length, 1, 1], collision))?;
     let u0 = 1e-4;
     fluid.set_equilibrium(|[x, _, _]| (1.0, [0.0, u0 * (k * x as f64).sin(), 0.0]))?;
-    let skip = 400;
-    let steps = skip + (e_folds / (nu * k * k)).ceil() as u64;
+    let skip = transient_steps(&collision);
+    let steps = skip + ((e_folds / (nu * k * k)).ceil() as u64).max(20);
     let mut series = Vec::with_capacity(steps as usize + 1);
     for t in 0..=steps {
         let (a, _) = project((0..length).map(|x| fluid.velocity(x)[1]), k, length);
         series.push((t, a / u0));
         fluid.step()?;
     }
-    let fit: Vec<&(u64, f64)> = series.iter().filter(|(t, _)| *t >= skip).collect();
+    let fit: Vec<&(u64, f64)> = series.iter().skip(skip as usize).take_while(|(_, a)| *a > 1e-8).collect();
+    if fit.len() < 10 {
+        return Err(Error::invalid(
+            "box length",
+            length,
+            format!(
+                "longer: at nu = {nu:.3e}, nu k^2 = {:.3} per step, the wave is no clean exponential above 1e-8 \
+                 for 10 steps after the {skip}-step transient (hydrodynamics needs nu k^2 << 1)",
+                nu * k * k
+            ),
+        ));
+    }
     let t: Vec<f64> = fit.iter().map(|(t, _)| *t as f64).collect();
     let ln: Vec<f64> = fit.iter().map(|(_, a)| a.ln()).collect();
     let rate = -slope(&t, &ln);
@@ -102,6 +120,9 @@ pub fn sound_wave<L: Lattice>(collision: CollisionParams, length: usize, periods
         .filter(|w| w[0].1.signum() != w[1].1.signum())
         .map(|w| w[0].0 as f64 + w[0].1 / (w[0].1 - w[1].1))
         .collect();
+    if crossings.len() < 3 {
+        return Err(Error::invalid("sound periods", periods, ">= 2 (three zero crossings are needed)"));
+    }
     let used = &crossings[1..];
     let spacing = (used[used.len() - 1] - used[0]) / (used.len() - 1) as f64;
     Ok(SoundWave { cs_measured: PI / spacing / k, cs_theory: cs, series })

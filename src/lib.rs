@@ -24,11 +24,13 @@
 // Index loops over lattice directions and components read like the formulas they implement.
 #![allow(clippy::needless_range_loop)]
 
+pub mod coupling;
 pub mod error;
 pub mod lattice;
 pub mod observables;
 pub mod particles;
 pub mod rng;
+pub mod system;
 pub mod units;
 pub mod validation;
 

@@ -12,8 +12,10 @@
 pub enum Stream {
     /// Thermal noise of the fluid's non-conserved modes (key: global cell id).
     FluidModes = 0,
-    /// Random forces on beads (key: bead id).
+    /// Langevin thermostat of beads without a fluid (key: bead id).
     Beads = 1,
+    /// Random force of the fluctuation-dissipation-correct coupling, AD98 eq. 17 (key: bead id).
+    Coupling = 2,
 }
 
 /// The Philox4x32-10 block function: 128-bit counter, 64-bit key, 128 random bits out.
@@ -67,6 +69,22 @@ pub fn block(key: [u32; 2], stream: Stream, block: u32, id: u64, step: u64) -> [
 pub fn unit_uniform(x: u32) -> f64 {
     const SCALE: f64 = 1.732_050_807_568_877_2 / 4_294_967_296.0; // sqrt(3) / 2^32
     (2 * x as i64 - 0xFFFF_FFFF) as f64 * SCALE
+}
+
+/// Three standard normal variates (Box-Muller on two Philox blocks) for `id` at `counter`.
+#[inline]
+pub fn gaussians3(key: [u32; 2], stream: Stream, id: u64, counter: u64) -> [f64; 3] {
+    let a = block(key, stream, 0, id, counter);
+    let b = block(key, stream, 1, id, counter);
+    let open = |x: u32| (x as f64 + 0.5) / 4_294_967_296.0;
+    let pair = |u1: u32, u2: u32| {
+        let r = (-2.0 * open(u1).ln()).sqrt();
+        let t = 2.0 * std::f64::consts::PI * open(u2);
+        (r * t.cos(), r * t.sin())
+    };
+    let (g0, g1) = pair(a[0], a[1]);
+    let (g2, _) = pair(b[0], b[1]);
+    [g0, g1, g2]
 }
 
 #[cfg(test)]

@@ -40,26 +40,11 @@ impl Langevin {
             *v *= c;
             if self.kt > 0.0 {
                 let s = ((1.0 - c * c) * self.kt / m[i]).sqrt();
-                let g = gaussians(key, i as u64, counter);
+                let g = rng::gaussians3(key, Stream::Beads, i as u64, counter);
                 for a in 0..3 {
                     v[a] += s * g[a];
                 }
             }
         }
     }
-}
-
-/// Three standard normal variates (Box-Muller) for bead `id` at `counter`.
-fn gaussians(key: [u32; 2], id: u64, counter: u64) -> [f64; 3] {
-    let a = rng::block(key, Stream::Beads, 0, id, counter);
-    let b = rng::block(key, Stream::Beads, 1, id, counter);
-    let open = |x: u32| (x as f64 + 0.5) / 4_294_967_296.0;
-    let pair = |u1: u32, u2: u32| {
-        let r = (-2.0 * open(u1).ln()).sqrt();
-        let t = 2.0 * std::f64::consts::PI * open(u2);
-        (r * t.cos(), r * t.sin())
-    };
-    let (g0, g1) = pair(a[0], a[1]);
-    let (g2, _) = pair(b[0], b[1]);
-    [g0, g1, g2]
 }

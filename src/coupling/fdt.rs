@@ -1,0 +1,51 @@
+//! [`FdtFriction`]: plain friction plus the random force of AD98 eqs. 17 and 20.
+
+use nalgebra::Vector3;
+
+use super::plain::{drag, exchange};
+use super::{Coupling, Deposit, SubStep};
+use crate::error::{Result, check_non_negative, check_positive};
+use crate::lattice::{Fluid, Lattice};
+use crate::particles::Particles;
+use crate::rng::{self, Stream};
+
+/// `F = -zeta [V - u(R)] + f` with `<f_a f_b> = 2 kT zeta delta_ab / dt` per MD step (eq. 17,
+/// discretised with the MD step), and `-F`, random part included, given to the fluid (eq. 20):
+/// total momentum is conserved and bead and fluid share `kT` for any `zeta`.
+///
+/// ```
+/// use lbmd::coupling::FdtFriction;
+/// assert!(FdtFriction::new(0.1, 1e-5, 3).is_ok());
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FdtFriction {
+    zeta: f64,
+    kt: f64,
+    seed: u64,
+}
+
+impl FdtFriction {
+    /// Bare friction `zeta > 0`, temperature `kt >= 0` (the fluid's), noise seed.
+    pub fn new(zeta: f64, kt: f64, seed: u64) -> Result<Self> {
+        Ok(FdtFriction {
+            zeta: check_positive("friction zeta", zeta)?,
+            kt: check_non_negative("temperature kT", kt)?,
+            seed,
+        })
+    }
+}
+
+impl<L: Lattice> Coupling<L> for FdtFriction {
+    fn couple(&mut self, fluid: &Fluid<L>, p: &mut Particles, deposit: &mut Deposit, step: SubStep) -> Result<()> {
+        let key = rng::key(self.seed);
+        let amplitude = (2.0 * self.kt * self.zeta / step.dt).sqrt();
+        for i in 0..p.len() {
+            let (mut f, w) = drag(self.zeta, fluid, p, i);
+            if self.kt > 0.0 {
+                f += Vector3::from(rng::gaussians3(key, Stream::Coupling, i as u64, step.md_step)) * amplitude;
+            }
+            exchange(p, deposit, i, f, &w, step.dt);
+        }
+        Ok(())
+    }
+}

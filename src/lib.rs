@@ -1,12 +1,18 @@
 //! # lbmd
 //!
 //! Polymers in a solvent, after Ahlrichs & Duenweg (Int. J. Mod. Phys. C 9, 1429 (1998),
-//! "AD98" below; equation numbers refer to it): a fluctuating lattice-Boltzmann fluid.
+//! "AD98" below; equation numbers refer to it): a fluctuating lattice-Boltzmann fluid coupled
+//! by friction to molecular-dynamics beads.
 //!
 //! - The fluid ([`lattice`]): populations `n_i` on a periodic D3Q18 or D3Q19 lattice relax
 //!   towards the equilibrium of eq. 2 by a linear collision given by its eigenvalues
 //!   (shear `lambda`, with `nu = -(2/lambda + 1)/6`, eq. 3; bulk; kinetic "ghost" modes), with
 //!   thermal noise on the stress (eqs. 4-7) or on every non-conserved mode.
+//! - The beads ([`particles`]): bead-spring polymers (WCA + FENE, the Kremer-Grest model),
+//!   velocity Verlet (eq. 8), neighbour lists, a Langevin thermostat for scenes without fluid.
+//! - The coupling ([`coupling`]): the friction force `F = -zeta (V - u(R))` (eq. 9) with its
+//!   reaction on the fluid (eq. 10), and the random force that restores fluctuation-dissipation
+//!   (eqs. 17, 20); [`system::System`] steps a scene with `k` MD sub-steps per LB step.
 //! - Lattice units throughout: `a = tau = mu = 1`; [`units::Units`] converts.
 //!
 //! ```

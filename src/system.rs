@@ -21,6 +21,30 @@ use crate::lattice::{Fluid, FluidParams, Lattice};
 use crate::particles::{BondPotential, ForceField, Langevin, PairPotential, Particles};
 
 /// Collects the parts of a scene; [`SystemBuilder::build`] checks them together.
+///
+/// ```
+/// use lbmd::coupling::PlainFriction;
+/// use lbmd::lattice::{CollisionParams, D3Q18, FluidParams};
+/// use lbmd::particles::{Fene, ForceField, LennardJones, Particles, SimBox};
+/// use lbmd::system::SystemBuilder;
+/// use nalgebra::Vector3;
+///
+/// let fluid = FluidParams::new([8, 8, 8], CollisionParams::new(-1.75)).with_density(0.85);
+/// let mut beads = Particles::new(SimBox::cubic(8.0).unwrap());
+/// beads.add(Vector3::new(4.0, 4.0, 4.0), Vector3::new(1e-3, 0.0, 0.0), 1.0, 0).unwrap();
+/// let mut system = SystemBuilder::<D3Q18, LennardJones, Fene>::new()
+///     .fluid(fluid)
+///     .beads(beads, ForceField::new(1))
+///     .coupling(PlainFriction::new(0.1).unwrap())
+///     .build()
+///     .unwrap();
+/// let p0 = system.total_momentum();
+/// system.run(10).unwrap();
+/// // Conserved to the round-off of the populations (sums of O(0.05) numbers over 512 nodes).
+/// let mass = system.fluid().unwrap().total_mass();
+/// assert!((system.total_momentum() - p0).norm() < 1e-15 * mass);
+/// assert!(system.particles().velocities()[0].x < 1e-3); // the kicked bead slows down
+/// ```
 pub struct SystemBuilder<L: Lattice, P, B> {
     fluid: Option<FluidParams>,
     beads: Option<(Particles, ForceField<P, B>)>,

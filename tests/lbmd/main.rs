@@ -2,6 +2,7 @@
 #![allow(clippy::needless_range_loop)]
 
 mod common;
+mod coupling_kicked;
 mod coupling_momentum;
 mod lattice_basics;
 mod lattice_hydro;

@@ -2,7 +2,7 @@
 //! explicit friction update exactly, and the final plateau is set by momentum conservation.
 
 use lbmd::coupling::PlainFriction;
-use lbmd::lattice::{CollisionParams, D3Q18, D3Q19, FluidParams, Lattice};
+use lbmd::lattice::{CollisionParams, FluidParams, Lattice};
 use lbmd::particles::{Fene, ForceField, LennardJones, Particles, SimBox};
 use lbmd::system::{System, SystemBuilder};
 use nalgebra::Vector3;

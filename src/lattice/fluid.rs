@@ -14,6 +14,17 @@ use super::stream_collide::{self, PlaneSummary, StepInput, source};
 use crate::error::{Error, Result, check_non_negative, check_positive};
 use crate::units::Units;
 
+/// `sum_i n_i c_i` of one node's populations.
+fn momentum<L: Lattice>(p: &L::Populations) -> [f64; 3] {
+    let mut j = [0.0; 3];
+    for (i, v) in p.as_ref().iter().enumerate() {
+        for a in 0..3 {
+            j[a] += v * L::VELOCITIES[i][a] as f64;
+        }
+    }
+    j
+}
+
 /// Largest box: global cell ids must fit the noise counter (2^40 cells).
 const MAX_CELLS: usize = 1 << 40;
 
@@ -267,21 +278,15 @@ impl<L: Lattice> Fluid<L> {
 
     /// Raw momentum density `j = sum_i n_i c_i` of node `cell` (without the half force).
     pub fn momentum_density(&self, cell: usize) -> [f64; 3] {
-        let p = self.populations(cell);
-        let mut j = [0.0; 3];
-        for (i, v) in p.as_ref().iter().enumerate() {
-            for a in 0..3 {
-                j[a] += v * L::VELOCITIES[i][a] as f64;
-            }
-        }
-        j
+        momentum::<L>(&self.populations(cell))
     }
 
     /// The observed velocity `u = (j + f/2) / rho` of node `cell`, with `f` the force density
-    /// the next step applies (see [`crate::lattice::forcing`]).
+    /// the next step applies (see [`crate::lattice::forcing`]). Gathers the populations once.
     pub fn velocity(&self, cell: usize) -> [f64; 3] {
-        let rho = self.density(cell);
-        let j = self.momentum_density(cell);
+        let p = self.populations(cell);
+        let rho: f64 = p.as_ref().iter().sum();
+        let j = momentum::<L>(&p);
         std::array::from_fn(|a| (j[a] + 0.5 * self.force[a][cell]) / rho)
     }
 

@@ -91,8 +91,10 @@ impl<L: Lattice, P: PairPotential, B: BondPotential> SystemBuilder<L, P, B> {
     }
 
     /// Checks the scene as a whole and builds it: `k >= 1`; a coupling needs a fluid and beads;
-    /// the beads' box must be the fluid's grid (lattice units); the force field must fit the
-    /// box. Computes the initial conservative forces.
+    /// the beads' box must be the fluid's grid (lattice units); the coupling must accept the
+    /// scene ([`Coupling::validate`]: the built-in frictions refuse a `zeta` past
+    /// [`crate::coupling::friction_limit`]); the force field must fit the box. Computes the
+    /// initial conservative forces.
     pub fn build(self) -> Result<System<L, P, B>> {
         if self.substeps == 0 {
             return Err(Error::invalid("MD sub-steps per LB step", 0, ">= 1"));
@@ -116,6 +118,9 @@ impl<L: Lattice, P: PairPotential, B: BondPotential> SystemBuilder<L, P, B> {
                     format!("the fluid's grid {grid:?} (lattice units, a = 1)"),
                 ));
             }
+        }
+        if let (Some(c), Some(f)) = (&self.coupling, &fluid) {
+            c.validate(f.params(), particles.masses(), self.substeps)?;
         }
         if !particles.is_empty() {
             force_field.compute(&mut particles, 0)?;

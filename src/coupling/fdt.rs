@@ -2,10 +2,10 @@
 
 use nalgebra::Vector3;
 
-use super::plain::{drag, exchange};
-use super::{Coupling, Deposit, SubStep};
+use super::plain::{check_limit, drag, exchange};
+use super::{Coupling, Deposit, Spreading, SubStep};
 use crate::error::{Result, check_non_negative, check_positive};
-use crate::lattice::{Fluid, Lattice};
+use crate::lattice::{Fluid, FluidParams, Lattice};
 use crate::particles::Particles;
 use crate::rng::{self, Stream};
 
@@ -22,6 +22,7 @@ pub struct FdtFriction {
     zeta: f64,
     kt: f64,
     seed: u64,
+    spreading: Spreading,
 }
 
 impl FdtFriction {
@@ -31,7 +32,12 @@ impl FdtFriction {
             zeta: check_positive("friction zeta", zeta)?,
             kt: check_non_negative("temperature kT", kt)?,
             seed,
+            spreading: Spreading::default(),
         })
+    }
+    /// The same, giving the reaction (random part included) to the fluid by `spreading`.
+    pub fn with_spreading(self, spreading: Spreading) -> Self {
+        FdtFriction { spreading, ..self }
     }
 }
 
@@ -40,12 +46,16 @@ impl<L: Lattice> Coupling<L> for FdtFriction {
         let key = rng::key(self.seed);
         let amplitude = (2.0 * self.kt * self.zeta / step.dt).sqrt();
         for i in 0..p.len() {
-            let (mut f, w) = drag(self.zeta, fluid, p, i);
+            let (mut f, cell) = drag(self.zeta, fluid, p, i);
             if self.kt > 0.0 {
                 f += Vector3::from(rng::gaussians3(key, Stream::Coupling, i as u64, step.md_step)) * amplitude;
             }
-            exchange(p, deposit, i, f, &w, step.dt);
+            exchange(p, deposit, i, f, (&cell, self.spreading), step.dt);
         }
         Ok(())
+    }
+
+    fn validate(&self, fluid: &FluidParams, masses: &[f64], substeps: u32) -> Result<()> {
+        check_limit::<L>(self.zeta, self.spreading, fluid, masses, substeps)
     }
 }

@@ -1,6 +1,47 @@
 //! Trilinear weights of the 8 lattice nodes around a point (AD98 section 2.3: "linear
 //! interpolation of the u values from the nearest neighbor grid points").
 
+/// The lattice cell that holds a point: its lower and upper corner coordinates along each axis
+/// (periodic) and the point's fractional position in it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Cell {
+    size: [usize; 3],
+    lo: [usize; 3],
+    hi: [usize; 3],
+    /// Position inside the cell along each axis, in `[0, 1]`.
+    pub(crate) frac: [f64; 3],
+}
+
+impl Cell {
+    /// The cell of `r` (folded into `[0, size)`; a coordinate that rounds onto the upper edge is
+    /// treated as 0).
+    #[inline]
+    pub(crate) fn of(size: [usize; 3], r: [f64; 3]) -> Self {
+        let mut lo = [0usize; 3];
+        let mut frac = [0.0f64; 3];
+        for a in 0..3 {
+            let f = r[a].floor();
+            lo[a] = (f as isize).rem_euclid(size[a] as isize) as usize;
+            frac[a] = (r[a] - f).clamp(0.0, 1.0);
+        }
+        let hi = std::array::from_fn(|a| if lo[a] + 1 == size[a] { 0 } else { lo[a] + 1 });
+        Cell { size, lo, hi, frac }
+    }
+
+    /// Index of the corner `pick` (0 = lower, 1 = upper along each axis).
+    #[inline]
+    pub(crate) fn node(&self, pick: [usize; 3]) -> usize {
+        let c: [usize; 3] = std::array::from_fn(|a| if pick[a] == 1 { self.hi[a] } else { self.lo[a] });
+        c[0] + self.size[0] * (c[1] + self.size[1] * c[2])
+    }
+
+    /// The linear weight of corner side `pick_a` along axis `a`.
+    #[inline]
+    pub(crate) fn weight(&self, a: usize, pick_a: usize) -> f64 {
+        if pick_a == 1 { self.frac[a] } else { 1.0 - self.frac[a] }
+    }
+}
+
 /// The 8 nodes around `r` (lattice units: nodes at integer coordinates of a periodic grid of
 /// `size` nodes) with weights `w_n = prod_a (1 - |r_a - x_{n,a}|)`, which sum to one. `r` must be
 /// folded into `[0, size)`; a coordinate that rounds onto the upper edge is treated as 0.
@@ -13,29 +54,9 @@
 /// ```
 #[inline]
 pub fn trilinear(size: [usize; 3], r: [f64; 3]) -> [(usize, f64); 8] {
-    let mut lo = [0usize; 3];
-    let mut frac = [0.0f64; 3];
-    for a in 0..3 {
-        let f = r[a].floor();
-        let i = (f as isize).rem_euclid(size[a] as isize) as usize;
-        lo[a] = i;
-        frac[a] = (r[a] - f).clamp(0.0, 1.0);
-    }
-    let hi: [usize; 3] = std::array::from_fn(|a| if lo[a] + 1 == size[a] { 0 } else { lo[a] + 1 });
-    let [nx, ny, _] = size;
+    let cell = Cell::of(size, r);
     std::array::from_fn(|k| {
         let pick = [k & 1, (k >> 1) & 1, (k >> 2) & 1];
-        let mut w = 1.0;
-        let mut c = [0usize; 3];
-        for a in 0..3 {
-            if pick[a] == 1 {
-                w *= frac[a];
-                c[a] = hi[a];
-            } else {
-                w *= 1.0 - frac[a];
-                c[a] = lo[a];
-            }
-        }
-        (c[0] + nx * (c[1] + ny * c[2]), w)
+        (cell.node(pick), (0..3).map(|a| cell.weight(a, pick[a])).product())
     })
 }

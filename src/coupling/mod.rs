@@ -4,7 +4,9 @@
 //! the opposite impulse to a [`Deposit`], which the [`crate::system::System`] gives to the fluid
 //! at the next LB step. Two implementations: [`PlainFriction`] (eqs. 9-10, trilinear
 //! interpolation of the fluid velocity and trilinear spreading of the reaction) and
-//! [`FdtFriction`] (plus the random force of eq. 17, given to the fluid too, eq. 20).
+//! [`FdtFriction`] (plus the random force of eq. 17, given to the fluid too, eq. 20). Either
+//! hands the reaction to the fluid by trilinear spreading or by AD98's population pairs
+//! ([`Spreading`]); [`friction_limit`] is the stability limit of the explicit friction update.
 //!
 //! **Velocity convention.** The fluid velocity a coupling sees is [`crate::lattice::Fluid::velocity`]
 //! at the start of the LB step: `(j + f_ext / 2) / rho` with only the external force in `f`
@@ -14,42 +16,67 @@
 mod fdt;
 mod interpolation;
 mod plain;
+mod spreading;
+mod stability;
 
 pub use fdt::FdtFriction;
 pub use interpolation::trilinear;
 pub use plain::PlainFriction;
+pub use spreading::Spreading;
+pub use stability::friction_limit;
 
 use crate::error::Result;
-use crate::lattice::{Fluid, Lattice};
+use crate::lattice::{Fluid, FluidParams, Lattice};
 use crate::particles::Particles;
 
 /// Impulses (momentum, lattice units) owed to fluid nodes, collected during the MD sub-steps of
-/// one LB step and applied as a force density by the next LB step.
+/// one LB step and handed to the fluid before its next step: as a force density
+/// ([`Spreading::Trilinear`]) or as population pairs ([`Spreading::PairDeposit`], AD98 eq. 11).
 #[derive(Debug, Clone, Default)]
 pub struct Deposit {
-    entries: Vec<(usize, [f64; 3])>,
+    forces: Vec<(usize, [f64; 3])>,
+    /// `(lower, upper, axis, delta)`: `+delta` on the `+axis` population of `lower`, `-delta` on
+    /// the `-axis` population of `upper` (momentum `2 delta` along `axis`, no mass).
+    pairs: Vec<(usize, usize, usize, f64)>,
 }
 
 impl Deposit {
-    /// Owes `impulse` to node `cell`.
+    /// Owes `impulse` to node `cell`, as a force density of the next LB step.
     #[inline]
     pub fn add(&mut self, cell: usize, impulse: [f64; 3]) {
-        self.entries.push((cell, impulse));
+        self.forces.push((cell, impulse));
+    }
+    /// Owes the momentum `2 delta` along `axis` to the link from `lower` to `upper` (its
+    /// upper neighbour along `axis`), as the population pair of AD98 eq. 11.
+    #[inline]
+    pub fn add_pair(&mut self, lower: usize, upper: usize, axis: usize, delta: f64) {
+        self.pairs.push((lower, upper, axis, delta));
     }
     /// The sum of everything owed (for momentum bookkeeping).
     pub fn total(&self) -> [f64; 3] {
         let mut t = [0.0; 3];
-        for (_, p) in &self.entries {
+        for (_, p) in &self.forces {
             (0..3).for_each(|a| t[a] += p[a]);
+        }
+        for &(_, _, axis, delta) in &self.pairs {
+            t[axis] += 2.0 * delta;
         }
         t
     }
-    /// Hands everything to `fluid`'s force density (per LB step of length 1) and empties itself.
+    /// Hands everything to `fluid` and empties itself.
     pub fn apply<L: Lattice>(&mut self, fluid: &mut Fluid<L>) {
-        for &(cell, p) in &self.entries {
+        for &(cell, p) in &self.forces {
             fluid.add_force_density(cell, p);
         }
-        self.entries.clear();
+        for &(lower, upper, axis, delta) in &self.pairs {
+            let mut c = [0; 3];
+            c[axis] = 1;
+            let plus = L::VELOCITIES.iter().position(|&v| v == c).expect("lattice has the unit velocities");
+            fluid.add_to_population(lower, plus, delta);
+            fluid.add_to_population(upper, L::OPPOSITE[plus], -delta);
+        }
+        self.forces.clear();
+        self.pairs.clear();
     }
 }
 
@@ -73,4 +100,11 @@ pub trait Coupling<L: Lattice>: Send {
         deposit: &mut Deposit,
         step: SubStep,
     ) -> Result<()>;
+
+    /// Refuses a scene this coupling cannot step stably (called by
+    /// [`crate::system::SystemBuilder::build`] with the bead masses and `k` MD sub-steps per LB
+    /// step). The default accepts everything.
+    fn validate(&self, _fluid: &FluidParams, _masses: &[f64], _substeps: u32) -> Result<()> {
+        Ok(())
+    }
 }

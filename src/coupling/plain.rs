@@ -2,15 +2,17 @@
 
 use nalgebra::Vector3;
 
-use super::{Coupling, Deposit, SubStep, trilinear};
-use crate::error::{Result, check_positive};
-use crate::lattice::{Fluid, Lattice};
+use super::interpolation::Cell;
+use super::{Coupling, Deposit, Spreading, SubStep, friction_limit};
+use crate::error::{Error, Result, check_positive};
+use crate::lattice::{Fluid, FluidParams, Lattice};
 use crate::particles::Particles;
 
 /// `F = -zeta [V - u(R)]` (eq. 9) with `u` interpolated trilinearly, and the reaction `-F`
-/// spread onto the same 8 nodes with the same weights (so the exchanged power
-/// `-zeta |V - u|^2` is never positive). Breaks fluctuation-dissipation in a thermal fluid
-/// (AD98 Fig. 2); use [`super::FdtFriction`] there.
+/// given to the fluid (eq. 10) by a [`Spreading`]: by default onto the same 8 nodes with the
+/// same weights (so the exchanged power `-zeta |V - u|^2` is never positive), or by AD98's
+/// population pairs (eq. 11). Breaks fluctuation-dissipation in a thermal fluid (AD98 Fig. 2);
+/// use [`super::FdtFriction`] there.
 ///
 /// ```
 /// use lbmd::coupling::PlainFriction;
@@ -20,12 +22,17 @@ use crate::particles::Particles;
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PlainFriction {
     zeta: f64,
+    spreading: Spreading,
 }
 
 impl PlainFriction {
     /// Bare friction `zeta > 0` (mass per LB time step, lattice units).
     pub fn new(zeta: f64) -> Result<Self> {
-        Ok(PlainFriction { zeta: check_positive("friction zeta", zeta)? })
+        Ok(PlainFriction { zeta: check_positive("friction zeta", zeta)?, spreading: Spreading::default() })
+    }
+    /// The same, giving the reaction to the fluid by `spreading`.
+    pub fn with_spreading(self, spreading: Spreading) -> Self {
+        PlainFriction { spreading, ..self }
     }
     /// The bare friction.
     pub fn zeta(&self) -> f64 {
@@ -33,44 +40,73 @@ impl PlainFriction {
     }
 }
 
-/// The friction force `-zeta (V - u(R))` on bead `i`, with the interpolation weights used.
-pub(super) fn drag<L: Lattice>(
-    zeta: f64,
-    fluid: &Fluid<L>,
-    p: &Particles,
-    i: usize,
-) -> (Vector3<f64>, [(usize, f64); 8]) {
+/// The friction force `-zeta (V - u(R))` on bead `i`, with the cell it sits in.
+pub(super) fn drag<L: Lattice>(zeta: f64, fluid: &Fluid<L>, p: &Particles, i: usize) -> (Vector3<f64>, Cell) {
     let r = p.positions()[i];
-    let w = trilinear(fluid.size(), [r.x, r.y, r.z]);
+    let cell = Cell::of(fluid.size(), [r.x, r.y, r.z]);
     let mut u = Vector3::zeros();
-    for &(cell, wn) in &w {
-        u += Vector3::from(fluid.velocity(cell)) * wn;
+    for k in 0..8 {
+        let pick = [k & 1, (k >> 1) & 1, (k >> 2) & 1];
+        let w: f64 = (0..3).map(|a| cell.weight(a, pick[a])).product();
+        u += Vector3::from(fluid.velocity(cell.node(pick))) * w;
     }
-    (-(p.velocities()[i] - u) * zeta, w)
+    (-(p.velocities()[i] - u) * zeta, cell)
 }
 
-/// Adds `f` to bead `i` and owes `-f dt` to its 8 nodes, weighted.
+/// Adds `f` to bead `i` and owes the fluid `-f dt` around it, by `spreading`.
 pub(super) fn exchange(
     p: &mut Particles,
     deposit: &mut Deposit,
     i: usize,
     f: Vector3<f64>,
-    w: &[(usize, f64); 8],
+    (cell, spreading): (&Cell, Spreading),
     dt: f64,
 ) {
     p.forces_mut()[i] += f;
-    for &(cell, wn) in w {
-        let s = -dt * wn;
-        deposit.add(cell, [s * f.x, s * f.y, s * f.z]);
+    spreading.spread(cell, [-dt * f.x, -dt * f.y, -dt * f.z], deposit);
+}
+
+/// Refuses a friction past the stability limit of the explicit update for any of `masses`.
+pub(super) fn check_limit<L: Lattice>(
+    zeta: f64,
+    spreading: Spreading,
+    fluid: &FluidParams,
+    masses: &[f64],
+    substeps: u32,
+) -> Result<()> {
+    let mut distinct = masses.to_vec();
+    distinct.sort_by(f64::total_cmp);
+    distinct.dedup();
+    for m in distinct {
+        let limit = friction_limit::<L>(fluid, spreading, m, substeps)?;
+        if zeta >= limit {
+            return Err(Error::invalid(
+                "friction zeta",
+                zeta,
+                format!(
+                    "< {limit:.4} for a bead of mass {m} with {substeps} MD sub-step(s) per LB step \
+                     (stability limit of the explicit friction update on a node, {} {spreading:?}, \
+                     rho {}, lambda {})",
+                    L::NAME,
+                    fluid.density,
+                    fluid.collision.shear
+                ),
+            ));
+        }
     }
+    Ok(())
 }
 
 impl<L: Lattice> Coupling<L> for PlainFriction {
     fn couple(&mut self, fluid: &Fluid<L>, p: &mut Particles, deposit: &mut Deposit, step: SubStep) -> Result<()> {
         for i in 0..p.len() {
-            let (f, w) = drag(self.zeta, fluid, p, i);
-            exchange(p, deposit, i, f, &w, step.dt);
+            let (f, cell) = drag(self.zeta, fluid, p, i);
+            exchange(p, deposit, i, f, (&cell, self.spreading), step.dt);
         }
         Ok(())
+    }
+
+    fn validate(&self, fluid: &FluidParams, masses: &[f64], substeps: u32) -> Result<()> {
+        check_limit::<L>(self.zeta, self.spreading, fluid, masses, substeps)
     }
 }

@@ -213,6 +213,13 @@ impl<L: Lattice> Fluid<L> {
         }
     }
 
+    /// Adds `dn` to population `q` of node `cell` (pre-collision state of the next step). The
+    /// momentum exchange of AD98 eq. 11 works this way: a pair of such changes at neighbouring
+    /// nodes moves momentum without moving mass.
+    pub fn add_to_population(&mut self, cell: usize, q: usize, dn: f64) {
+        self.pops[source::<L>(self.params.size, cell, q, self.after_even)] += dn;
+    }
+
     /// Sets every node to the equilibrium of eq. 2 at `(rho, u) = state([x, y, z])`.
     /// Refuses a non-positive or non-finite density and `|u| >= c_s`.
     pub fn set_equilibrium(&mut self, state: impl Fn([usize; 3]) -> (f64, [f64; 3])) -> Result<()> {

@@ -1,8 +1,8 @@
 //! The coupled step conserves momentum (fluid + beads) to round-off and the fluid's mass
-//! exactly, for both couplings, with and without noise, for k = 1, 2, 5 MD sub-steps per LB
+//! exactly, for both couplings and both spreadings, with and without noise, for k = 1, 2, 5 MD sub-steps per LB
 //! step, and for beads on nodes, on cell faces and across the periodic boundary.
 
-use lbmd::coupling::{FdtFriction, PlainFriction};
+use lbmd::coupling::{FdtFriction, PlainFriction, Spreading};
 use lbmd::lattice::{CollisionParams, D3Q18, D3Q19, FluidParams, Lattice, Noise};
 use lbmd::particles::{Fene, ForceField, LennardJones, Particles, SimBox};
 use lbmd::system::SystemBuilder;
@@ -23,6 +23,7 @@ fn conserves<L: Lattice>(
     beads: &[(f64, f64, f64, u8, f64)],
     k: u32,
     fdt: bool,
+    spreading: Spreading,
     thermal: bool,
     seed: u64,
 ) -> Result<(), TestCaseError> {
@@ -41,9 +42,9 @@ fn conserves<L: Lattice>(
     let ff: ForceField<LennardJones, Fene> = ForceField::new(1);
     let builder = SystemBuilder::<L, _, _>::new().fluid(fluid).beads(p, ff).substeps(k);
     let mut sys = if fdt {
-        builder.coupling(FdtFriction::new(0.5, kt, seed).unwrap()).build().unwrap()
+        builder.coupling(FdtFriction::new(0.5, kt, seed).unwrap().with_spreading(spreading)).build().unwrap()
     } else {
-        builder.coupling(PlainFriction::new(0.5).unwrap()).build().unwrap()
+        builder.coupling(PlainFriction::new(0.5).unwrap().with_spreading(spreading)).build().unwrap()
     };
     let f0 = sys.fluid().unwrap();
     let (m0, q0) = (f0.total_mass(), sys.total_momentum());
@@ -59,21 +60,23 @@ fn conserves<L: Lattice>(
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(48))]
+    #![proptest_config(ProptestConfig::with_cases(64))]
 
     #[test]
     fn coupled_step_conserves_momentum_and_mass(
         beads in prop::collection::vec((0.0f64..1.0, 0.0f64..1.0, 0.0f64..1.0, 0u8..5, -0.05f64..0.05), 1..6),
         k in prop::sample::select(vec![1u32, 2, 5]),
         fdt in any::<bool>(),
+        pair in any::<bool>(),
         thermal in any::<bool>(),
         q19 in any::<bool>(),
         seed in 0u64..1000,
     ) {
+        let spreading = if pair { Spreading::PairDeposit } else { Spreading::Trilinear };
         if q19 {
-            conserves::<D3Q19>(&beads, k, fdt, thermal, seed)?;
+            conserves::<D3Q19>(&beads, k, fdt, spreading, thermal, seed)?;
         } else {
-            conserves::<D3Q18>(&beads, k, fdt, thermal, seed)?;
+            conserves::<D3Q18>(&beads, k, fdt, spreading, thermal, seed)?;
         }
     }
 }

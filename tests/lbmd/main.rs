@@ -4,6 +4,7 @@
 mod common;
 mod coupling_kicked;
 mod coupling_momentum;
+mod coupling_stability;
 mod lattice_basics;
 mod lattice_hydro;
 mod lattice_thermal;

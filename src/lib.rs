@@ -13,7 +13,9 @@
 //! - The coupling ([`coupling`]): the friction force `F = -zeta (V - u(R))` (eq. 9) with its
 //!   reaction on the fluid (eq. 10), and the random force that restores fluctuation-dissipation
 //!   (eqs. 17, 20); [`system::System`] steps a scene with `k` MD sub-steps per LB step.
-//! - Lattice units throughout: `a = tau = mu = 1`; [`units::Units`] converts.
+//! - Lattice units throughout: `a = tau = mu = 1`; [`units::Units`] converts, and
+//!   [`mapping`] builds a scene from physical parameters (section 3.3) and maps the bare
+//!   friction to the effective one (eq. 21) and back.
 //!
 //! ```
 //! use lbmd::lattice::{CollisionParams, D3Q19, Fluid, FluidParams};
@@ -33,6 +35,7 @@
 pub mod coupling;
 pub mod error;
 pub mod lattice;
+pub mod mapping;
 pub mod observables;
 pub mod particles;
 pub mod rng;

@@ -69,3 +69,33 @@ fn plateau<L: Lattice>() {
     );
 }
 both_lattices!(kicked_bead_plateau_is_set_by_momentum, plateau);
+
+/// The long-time tail (AD98 Fig. 1): in a 32^3 box (D3Q18, lambda -1.75, rho 0.85, zeta 0.1,
+/// m 1) `V(t)/V0` minus the plateau, least-squares fitted over t = 300..1200 LB steps to the
+/// periodic-box hydrodynamic prediction `validation::kicked_tail_periodic` (whose L -> infinity
+/// limit is `(2m / 3 rho)(4 pi nu t)^(-3/2)`), has amplitude 1 within 0.05. The tolerance is the
+/// first-order delay correction the prediction leaves out: the momentum reaches the fluid with
+/// a mean delay `m / zeta_eff` (12 steps), and shifting the prediction by it moves the fitted
+/// amplitude from 1.025 to 0.979 (measured), so the exact value lies between.
+#[test]
+fn kicked_bead_tail_has_the_hydrodynamic_amplitude() {
+    let l = 32;
+    let c = CollisionParams::new(-1.75);
+    let kicked = lbmd::mapping::KickedBead {
+        fluid: FluidParams::new([l; 3], c).with_density(0.85),
+        mass: 1.0,
+        zeta: 0.1,
+        spreading: lbmd::coupling::Spreading::Trilinear,
+        substeps: 1,
+    };
+    let r = kicked.response::<lbmd::lattice::D3Q18>([16.3, 16.6, 16.45], 1200).unwrap();
+    let p = kicked.plateau();
+    let (mut sxy, mut sxx) = (0.0, 0.0);
+    for t in 300..=1200 {
+        let theory = lbmd::validation::kicked_tail_periodic([l; 3], 1.0, 0.85, c.shear_viscosity(), t as f64) - p;
+        sxy += (r[t] - p) * theory;
+        sxx += theory * theory;
+    }
+    let amplitude = sxy / sxx;
+    assert!((amplitude - 1.0).abs() < 0.05, "tail amplitude {amplitude:.4} of the hydrodynamic one");
+}

@@ -1,5 +1,4 @@
-//! The fluid's validation experiments, shared by the tests (small) and the examples (full
-//! size): shear-wave decay (viscosity, eq. 3), sound (speed of sound) and the Kolmogorov flow
+//! The fluid's experiments: shear-wave decay (viscosity, eq. 3), sound (speed of sound) and the Kolmogorov flow
 //! (body force). Each runs a quasi-one-dimensional periodic box `length x 1 x 1`, the wave
 //! along x, and compares with the theory of `docs/validation.md`.
 

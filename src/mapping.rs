@@ -1,0 +1,219 @@
+//! Mapping to an MD simulation (AD98 section 3.3): a coupled scene from physical parameters, the
+//! kicked-bead response (section 3.1), the effective friction it implies by the Green-Kubo
+//! integral (eq. 21) and the Einstein relation, and the inverse map `zeta_eff -> zeta_bare`.
+//!
+//! The user's workflow: "my explicit-solvent MD gives `D`; which bare `zeta` do I put in?" is
+//! `bare_friction(kT / D, ...)`.
+
+use nalgebra::Vector3;
+
+use crate::coupling::{PlainFriction, Spreading, friction_limit};
+use crate::error::{Error, Result, check_positive};
+use crate::lattice::{FluidParams, Lattice, Noise};
+use crate::particles::{Fene, ForceField, LennardJones, Particles, SimBox};
+use crate::system::SystemBuilder;
+use crate::units::Units;
+
+/// A bead-in-solvent scene in the user's physical units, the "absolute" units of section 3.3
+/// (lengths in `sigma`, times in `tau_0`, masses in `m`).
+///
+/// ```
+/// use lbmd::lattice::D3Q18;
+/// use lbmd::mapping::PhysicalScene;
+/// // Section 3.3: nu = 2.4 sigma^2 / tau_0, a = sigma, tau = 1e-2 tau_0.
+/// let scene = PhysicalScene { nu: 2.4, rho: 0.85, kt: 0.1, bead_mass: 1.0, zeta: 1.0, a: 1.0, tau: 0.01, dt: 0.01 };
+/// let lat = scene.to_lattice::<D3Q18>([16; 3]).unwrap();
+/// assert!((lat.fluid.collision.shear + 1.7483).abs() < 1e-4);
+/// assert!((lat.zeta - 0.01).abs() < 1e-15); // zeta tau / m
+/// assert_eq!(lat.substeps, 1);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PhysicalScene {
+    /// Kinematic viscosity of the solvent.
+    pub nu: f64,
+    /// Mass density of the solvent.
+    pub rho: f64,
+    /// `k_B T` (0: deterministic).
+    pub kt: f64,
+    /// Bead mass; also the mass unit of the lattice (`mu = m`, as in the paper).
+    pub bead_mass: f64,
+    /// Bare friction `zeta` of eq. 9 (mass per time).
+    pub zeta: f64,
+    /// Lattice spacing `a`.
+    pub a: f64,
+    /// LB time step `tau`.
+    pub tau: f64,
+    /// MD time step `dt`; `tau / dt` must be a whole number `k >= 1`.
+    pub dt: f64,
+}
+
+/// A [`PhysicalScene`] in lattice units (`a = tau = 1`, mass unit the bead mass), checked.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LatticeScene {
+    /// The fluid (all-mode noise at the scene's `kT`).
+    pub fluid: FluidParams,
+    /// Bead mass.
+    pub bead_mass: f64,
+    /// Bare friction in `mu / tau`.
+    pub zeta: f64,
+    /// MD sub-steps per LB step, `k = tau / dt`.
+    pub substeps: u32,
+}
+
+impl PhysicalScene {
+    /// Converts to lattice units on a grid of `size` nodes: the shear eigenvalue follows from
+    /// `nu tau / a^2` (eq. 3) and must lie in `(-2, 0)`; `tau / dt` must be a whole number; the
+    /// bare friction must be below the stability limit of the explicit update
+    /// ([`friction_limit`], trilinear spreading).
+    pub fn to_lattice<L: Lattice>(&self, size: [usize; 3]) -> Result<LatticeScene> {
+        let units = Units::new(self.a, self.tau, check_positive("bead mass", self.bead_mass)?)?;
+        let ratio = self.tau / check_positive("MD time step dt", self.dt)?;
+        let k = ratio.round();
+        if !(1.0..=1e6).contains(&k) || (ratio - k).abs() > 1e-9 * k {
+            return Err(Error::invalid("tau / dt", ratio, "a whole number >= 1 (MD sub-steps per LB step)"));
+        }
+        let fluid = FluidParams::from_physical(&units, size, self.nu, self.rho, self.kt)?;
+        fluid.validate::<L>()?;
+        let zeta = check_positive("friction zeta", units.friction_to_lattice(self.zeta))?;
+        let limit = friction_limit::<L>(&fluid, Spreading::Trilinear, 1.0, k as u32)?;
+        if zeta >= limit {
+            return Err(Error::invalid(
+                "friction zeta tau / m",
+                zeta,
+                format!(
+                    "< {limit:.4} (stability limit of the explicit friction update; a smaller tau or dt raises it)"
+                ),
+            ));
+        }
+        Ok(LatticeScene { fluid, bead_mass: 1.0, zeta, substeps: k as u32 })
+    }
+}
+
+/// One bead kicked with velocity `V0` along x in a resting deterministic fluid (AD98 Fig. 1).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct KickedBead {
+    /// The fluid (its temperature is ignored: the experiment is deterministic).
+    pub fluid: FluidParams,
+    /// Bead mass.
+    pub mass: f64,
+    /// Bare friction.
+    pub zeta: f64,
+    /// How the reaction reaches the fluid.
+    pub spreading: Spreading,
+    /// MD sub-steps per LB step.
+    pub substeps: u32,
+}
+
+/// Kick of [`KickedBead::response`]: small, so that the response is linear.
+const KICK: f64 = 1e-6;
+
+impl KickedBead {
+    /// The plateau `m / (m + rho L^3)` the response tends to in a periodic box (momentum).
+    pub fn plateau(&self) -> f64 {
+        let volume: usize = self.fluid.size.iter().product();
+        self.mass / (self.mass + self.fluid.density * volume as f64)
+    }
+
+    /// `V_n / V0` for `n = 0..=steps` LB steps, the bead starting at `position`; `V_n` is the
+    /// half-step velocity the friction acts on (physics.md 7.4), `V_0 = V0`.
+    pub fn response<L: Lattice>(&self, position: [f64; 3], steps: usize) -> Result<Vec<f64>> {
+        let fluid = FluidParams { kt: 0.0, noise: Noise::None, ..self.fluid };
+        let length = fluid.size.map(|n| n as f64);
+        let mut beads = Particles::new(SimBox::new(length)?);
+        beads.add(Vector3::from(position), Vector3::new(KICK, 0.0, 0.0), self.mass, 0)?;
+        let mut system = SystemBuilder::<L, LennardJones, Fene>::new()
+            .fluid(fluid)
+            .beads(beads, ForceField::new(1))
+            .coupling(PlainFriction::new(self.zeta)?.with_spreading(self.spreading))
+            .substeps(self.substeps)
+            .build()?;
+        let half = 0.5 * system.dt() / self.mass;
+        let mut out = Vec::with_capacity(steps + 1);
+        out.push(1.0);
+        for _ in 0..steps {
+            system.step()?;
+            let p = system.particles();
+            out.push((p.velocities()[0].x + p.forces()[0].x * half) / KICK);
+        }
+        Ok(out)
+    }
+}
+
+/// The effective friction `zeta_eff = kT / D` of a kicked response (lattice units), with
+/// `D = (kT/m) integral [V(t) - V(inf)] / V0 dt` (eq. 21 through the FDT) computed as
+/// `tau sum_{n >= 0} (V_n / V0 - plateau)`: exact for the Euler friction map of `k = 1`
+/// (physics.md 7.5); for `k > 1` sub-steps the sum on LB steps is a first-order rule.
+pub fn effective_friction(response: &[f64], mass: f64, plateau: f64) -> f64 {
+    let integral: f64 = response.iter().map(|v| v - plateau).sum();
+    mass / integral
+}
+
+/// Effective friction of a scene averaged over bead positions: the mean of `1/zeta_eff` (the
+/// mobility, which is what averages) over `positions`, returned as `(zeta_eff, standard error)`.
+pub fn effective_friction_of<L: Lattice>(
+    scene: &KickedBead,
+    positions: &[[f64; 3]],
+    steps: usize,
+) -> Result<(f64, f64)> {
+    if positions.is_empty() {
+        return Err(Error::invalid("positions", 0, ">= 1 bead position"));
+    }
+    let mobilities = positions
+        .iter()
+        .map(|&r| Ok(1.0 / effective_friction(&scene.response::<L>(r, steps)?, scene.mass, scene.plateau())))
+        .collect::<Result<Vec<f64>>>()?;
+    let n = mobilities.len() as f64;
+    let mean = mobilities.iter().sum::<f64>() / n;
+    let var = if n > 1.0 { mobilities.iter().map(|b| (b - mean).powi(2)).sum::<f64>() / (n - 1.0) } else { 0.0 };
+    // zeta = 1/b: error propagated to first order.
+    Ok((1.0 / mean, (var / n).sqrt() / (mean * mean)))
+}
+
+/// Positions spread over one lattice cell (a Halton sequence in bases 2, 3, 5), offset by
+/// `origin`: the cell average of a position-dependent quantity.
+pub fn cell_positions(count: usize, origin: [f64; 3]) -> Vec<[f64; 3]> {
+    let halton = |mut i: usize, b: usize| {
+        let (mut f, mut r) = (1.0, 0.0);
+        while i > 0 {
+            f /= b as f64;
+            r += f * (i % b) as f64;
+            i /= b;
+        }
+        r
+    };
+    (1..=count).map(|i| [origin[0] + halton(i, 2), origin[1] + halton(i, 3), origin[2] + halton(i, 5)]).collect()
+}
+
+/// The inverse map of section 3.3: the bare friction whose kicked response gives `zeta_eff`
+/// (cell-averaged over `positions`, `steps` LB steps each). Uses that `1/zeta_eff - 1/zeta`
+/// (the lattice's and the box's share of the mobility) depends only weakly on `zeta`: iterates
+/// `zeta <- 1 / (1/zeta_eff - c(zeta))` until `zeta_eff` is matched to `1e-6` relative.
+/// Refuses a target the scene cannot reach below the friction's stability limit.
+pub fn bare_friction<L: Lattice>(
+    zeta_eff: f64,
+    scene: &KickedBead,
+    positions: &[[f64; 3]],
+    steps: usize,
+) -> Result<f64> {
+    let target = check_positive("effective friction", zeta_eff)?;
+    let limit = friction_limit::<L>(&scene.fluid, scene.spreading, scene.mass, scene.substeps)?;
+    let measure = |zeta: f64| effective_friction_of::<L>(&KickedBead { zeta, ..*scene }, positions, steps).map(|z| z.0);
+    let highest = measure(0.99 * limit)?;
+    if target >= highest {
+        return Err(Error::invalid(
+            "effective friction",
+            target,
+            format!("< {highest:.5}, the effective friction at 0.99 of the stability limit zeta = {limit:.4}"),
+        ));
+    }
+    let mut zeta = target;
+    for _ in 0..50 {
+        let got = measure(zeta)?;
+        if ((got - target) / target).abs() < 1e-6 {
+            return Ok(zeta);
+        }
+        let d = 1.0 / target - (1.0 / got - 1.0 / zeta);
+        zeta = if d * 0.99 * limit > 1.0 { 1.0 / d } else { 0.99 * limit };
+    }
+    Err(Error::invalid("effective friction", target, "a value the fixed-point iteration reaches in 50 steps"))
+}

@@ -1,0 +1,176 @@
+//! Beads in the fluid: the kicked bead's long-time tail (theory), and the bead temperature and
+//! velocity autocorrelation function in a thermal fluid (measured, with block-average errors).
+
+use std::f64::consts::PI;
+
+use nalgebra::Vector3;
+
+use crate::coupling::{FdtFriction, PlainFriction, Spreading};
+use crate::error::{Error, Result};
+use crate::lattice::{FluidParams, Lattice};
+use crate::mapping::cell_positions;
+use crate::observables::{BlockAverage, block_average};
+use crate::particles::{Fene, ForceField, LennardJones, Particles, SimBox};
+use crate::system::SystemBuilder;
+
+/// The long-time tail of a kicked point bead in an infinite fluid (physics.md 7.4):
+/// `V(t)/V0 = (2m / 3 rho) (4 pi nu t)^(-3/2)`: the transverse two thirds of the injected momentum
+/// diffuse with `nu` and the bead follows the fluid (Alder & Wainwright's tail for a point bead).
+pub fn kicked_tail(mass: f64, rho: f64, nu: f64, t: f64) -> f64 {
+    2.0 * mass / (3.0 * rho) * (4.0 * PI * nu * t).powf(-1.5)
+}
+
+/// The same in a periodic box of `size` nodes: `m/(m + rho V) + (m / rho V) sum_{k != 0} (1 - k_x^2/k^2)
+/// exp(-nu k^2 t)`, the shear modes only (the sound modes add echoes, left out; physics.md 7.4).
+pub fn kicked_tail_periodic(size: [usize; 3], mass: f64, rho: f64, nu: f64, t: f64) -> f64 {
+    let volume = (size[0] * size[1] * size[2]) as f64;
+    let wave = |n: usize, l: usize| 2.0 * PI * (n as f64 - if 2 * n >= l { l as f64 } else { 0.0 }) / l as f64;
+    let mut sum = 0.0;
+    for nz in 0..size[2] {
+        for ny in 0..size[1] {
+            for nx in 0..size[0] {
+                if nx + ny + nz == 0 {
+                    continue;
+                }
+                let k = [wave(nx, size[0]), wave(ny, size[1]), wave(nz, size[2])];
+                let k2 = k[0] * k[0] + k[1] * k[1] + k[2] * k[2];
+                sum += (1.0 - k[0] * k[0] / k2) * (-nu * k2 * t).exp();
+            }
+        }
+    }
+    mass / (mass + rho * volume) + mass / (rho * volume) * sum
+}
+
+/// Which friction couples the beads in [`thermal_beads`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Friction {
+    /// Eqs. 9-10 only (AD98 Fig. 2: the bead temperature depends on `zeta`).
+    Plain,
+    /// With the random force of eqs. 17 and 20.
+    Fdt,
+}
+
+/// Non-interacting beads in a thermal fluid (AD98 section 3.2).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ThermalBeads {
+    /// The fluid, with its `kT` and noise model.
+    pub fluid: FluidParams,
+    /// Number of beads, spread over the box on a quasi-random (Halton) set of positions.
+    pub beads: usize,
+    /// Bead mass.
+    pub mass: f64,
+    /// The coupling.
+    pub friction: Friction,
+    /// Bare friction.
+    pub zeta: f64,
+    /// How the reaction reaches the fluid.
+    pub spreading: Spreading,
+    /// MD sub-steps per LB step.
+    pub substeps: u32,
+    /// LB steps before measuring (bead and fluid start at rest and thermalise).
+    pub equilibration: u64,
+    /// LB steps measured, one sample each.
+    pub steps: usize,
+    /// Largest lag of the velocity autocorrelation, LB steps (0: none).
+    pub vacf_lags: usize,
+    /// Blocks of the block average (each must be much longer than `m / zeta`).
+    pub blocks: usize,
+    /// Seed of the fluid and the bead noise.
+    pub seed: u64,
+}
+
+/// What [`thermal_beads`] measures; temperatures are ratios to the fluid's `kT`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ThermalBeadsResult {
+    /// `m <V^2> / 3 kT` of the full-step velocity (the velocity Verlet `V(t)`).
+    pub kt_bead_ratio: BlockAverage,
+    /// The same for the half-step velocity `V + F dt / 2m` the friction acts on.
+    pub kt_half_step_ratio: BlockAverage,
+    /// Equipartition with the total momentum fixed (it is: the scene starts at rest):
+    /// `1 - m / M`, `M` the mass of fluid and beads together.
+    pub kt_expected_ratio: f64,
+    /// `<V(t) V(0)> / <V^2>` of the half-step velocity for lags `0..=vacf_lags`.
+    pub vacf: Vec<BlockAverage>,
+}
+
+/// Runs [`ThermalBeads`].
+pub fn thermal_beads<L: Lattice>(scene: &ThermalBeads) -> Result<ThermalBeadsResult> {
+    if scene.fluid.kt <= 0.0 {
+        return Err(Error::invalid("fluid kT", scene.fluid.kt, "> 0 (a thermal fluid)"));
+    }
+    if scene.blocks < 2 || scene.steps < scene.blocks * (scene.vacf_lags + 2) {
+        return Err(Error::invalid("steps", scene.steps, "at least blocks x (vacf lags + 2), blocks >= 2"));
+    }
+    let length = scene.fluid.size.map(|n| n as f64);
+    let mut beads = Particles::new(SimBox::new(length)?);
+    for r in cell_positions(scene.beads, [0.0; 3]) {
+        // Halton points in the unit cube, stretched over the box.
+        let x = Vector3::new(r[0] * length[0], r[1] * length[1], r[2] * length[2]);
+        beads.add(x, Vector3::zeros(), scene.mass, 0)?;
+    }
+    let builder = SystemBuilder::<L, LennardJones, Fene>::new()
+        .fluid(scene.fluid)
+        .beads(beads, ForceField::new(1))
+        .substeps(scene.substeps);
+    let mut system = match scene.friction {
+        Friction::Plain => builder.coupling(PlainFriction::new(scene.zeta)?.with_spreading(scene.spreading)),
+        Friction::Fdt => builder.coupling(
+            FdtFriction::new(scene.zeta, scene.fluid.kt, scene.seed ^ 0x5eed)?.with_spreading(scene.spreading),
+        ),
+    }
+    .build()?;
+    system.run(scene.equilibration)?;
+    let n = scene.beads;
+    let half = 0.5 * system.dt() / scene.mass;
+    let norm = scene.mass / (3.0 * n as f64 * scene.fluid.kt);
+    let (mut full, mut halfstep) = (Vec::with_capacity(scene.steps), Vec::with_capacity(scene.steps));
+    let mut history: Vec<Vector3<f64>> = Vec::with_capacity(if scene.vacf_lags > 0 { scene.steps * n } else { 0 });
+    for _ in 0..scene.steps {
+        system.step()?;
+        let p = system.particles();
+        let (mut e_full, mut e_half) = (0.0, 0.0);
+        for i in 0..n {
+            let v = p.velocities()[i];
+            let vh = v + p.forces()[i] * half;
+            e_full += v.norm_squared();
+            e_half += vh.norm_squared();
+            if scene.vacf_lags > 0 {
+                history.push(vh);
+            }
+        }
+        full.push(e_full * norm);
+        halfstep.push(e_half * norm);
+    }
+    let volume: usize = scene.fluid.size.iter().product();
+    let total_mass = scene.fluid.density * volume as f64 + scene.mass * n as f64;
+    Ok(ThermalBeadsResult {
+        kt_bead_ratio: block_average(&full, scene.blocks),
+        kt_half_step_ratio: block_average(&halfstep, scene.blocks),
+        kt_expected_ratio: 1.0 - scene.mass / total_mass,
+        vacf: vacf(&history, n, scene.steps, scene.vacf_lags, scene.blocks),
+    })
+}
+
+/// Normalised autocorrelation `C(l) / C(0)` of `history` (`steps` rows of `n` vectors), each
+/// block's own ratio, then block-averaged (lags reach into the next block; the last block stops
+/// `lags` early).
+fn vacf(history: &[Vector3<f64>], n: usize, steps: usize, lags: usize, blocks: usize) -> Vec<BlockAverage> {
+    if lags == 0 {
+        return Vec::new();
+    }
+    let origins = (steps - lags) / blocks;
+    let per_block: Vec<Vec<f64>> = (0..blocks)
+        .map(|b| {
+            let mut c = vec![0.0; lags + 1];
+            for t in b * origins..(b + 1) * origins {
+                for (l, cl) in c.iter_mut().enumerate() {
+                    let (now, later) = (&history[t * n..(t + 1) * n], &history[(t + l) * n..(t + l + 1) * n]);
+                    *cl += now.iter().zip(later).map(|(a, b)| a.dot(b)).sum::<f64>();
+                }
+            }
+            let c0 = c[0];
+            c.into_iter().map(|x| x / c0).collect()
+        })
+        .collect();
+    (0..=lags).map(|l| block_average(&per_block.iter().map(|c| c[l]).collect::<Vec<f64>>(), blocks)).collect()
+}

@@ -1,0 +1,15 @@
+//! Validation experiments shared by the tests (small) and the examples (full size), each
+//! compared with the theory of `docs/validation.md`:
+//! - [`fluid`]: shear-wave decay (viscosity, eq. 3), sound, the Kolmogorov flow, the thermal
+//!   spectrum;
+//! - [`beads`]: the kicked bead's long-time tail (AD98 Fig. 1), the bead temperature and the
+//!   velocity autocorrelation in a thermal fluid (Figs. 2 and 3).
+
+pub mod beads;
+pub mod fluid;
+
+pub use beads::{Friction, ThermalBeads, ThermalBeadsResult, kicked_tail, kicked_tail_periodic, thermal_beads};
+pub use fluid::{
+    KolmogorovFlow, ShearWave, SoundWave, SpectrumPoint, ThermalEquilibrium, equipartition_factor, kolmogorov_flow,
+    shear_wave, sound_wave, thermal_equilibrium,
+};

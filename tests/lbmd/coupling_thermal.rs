@@ -1,0 +1,92 @@
+//! Beads in a thermal fluid (all-mode noise, AD98 section 3.2): with `FdtFriction` the bead
+//! temperature is the fluid's and the velocity autocorrelation is the kicked-bead response
+//! (Fig. 3); with `PlainFriction` the bead is colder, more so at small `zeta` (Fig. 2).
+//! Tolerances: 3 standard errors from 20 block averages of 3000 LB steps (>= 30 relaxation
+//! times `m / zeta`).
+
+use lbmd::coupling::Spreading;
+use lbmd::lattice::{CollisionParams, D3Q18, D3Q19, FluidParams, Lattice, Noise};
+use lbmd::mapping::{KickedBead, cell_positions};
+use lbmd::validation::{Friction, ThermalBeads, ThermalBeadsResult, thermal_beads};
+
+fn fluid() -> FluidParams {
+    FluidParams::new([8; 3], CollisionParams::new(-1.75)).with_density(0.85).with_temperature(1e-4, Noise::AllModes)
+}
+
+fn run<L: Lattice>(friction: Friction, zeta: f64, k: u32, vacf_lags: usize, seed: u64) -> ThermalBeadsResult {
+    let scene = ThermalBeads {
+        fluid: fluid().with_seed(seed),
+        beads: 8,
+        mass: 1.0,
+        friction,
+        zeta,
+        spreading: Spreading::Trilinear,
+        substeps: k,
+        equilibration: 2000,
+        steps: 60_000,
+        vacf_lags,
+        blocks: 20,
+        seed,
+    };
+    thermal_beads::<L>(&scene).unwrap()
+}
+
+/// Bead `kT` = fluid `kT` (times `1 - m/M`, total momentum fixed) for `zeta tau / (rho a^3)` up to
+/// 0.035, with k = 1 and 4 sub-steps. Larger frictions are hotter by a discretisation error of the
+/// explicit coupling, `O(zeta tau / rho a^3)`: measured and reported in docs/validation.md.
+#[test]
+fn fdt_bead_temperature_is_the_fluids() {
+    let cases: [(f64, u32, bool); 4] = [(0.01, 1, false), (0.03, 1, false), (0.03, 4, false), (0.03, 1, true)];
+    for (zeta, k, q19) in cases {
+        let r =
+            if q19 { run::<D3Q19>(Friction::Fdt, zeta, k, 0, 11) } else { run::<D3Q18>(Friction::Fdt, zeta, k, 0, 7) };
+        let (got, err, want) = (r.kt_bead_ratio.mean, r.kt_bead_ratio.error, r.kt_expected_ratio);
+        assert!(
+            (got - want).abs() < 3.0 * err,
+            "zeta {zeta} k {k} D3Q19 {q19}: kT ratio {got:.4} +- {err:.4}, want {want:.4}"
+        );
+    }
+}
+
+/// AD98 Fig. 3: `<V(t) V(0)> / <V^2>` of the thermal bead equals the cell-averaged response of a
+/// bead kicked in the resting fluid, lag by lag (0..60 LB steps, each within 3 standard errors).
+#[test]
+fn fdt_vacf_is_the_kicked_response() {
+    let (zeta, lags) = (0.03, 60);
+    let r = run::<D3Q18>(Friction::Fdt, zeta, 1, lags, 5);
+    let kicked = KickedBead {
+        fluid: FluidParams { kt: 0.0, noise: Noise::None, ..fluid() },
+        mass: 1.0,
+        zeta,
+        spreading: Spreading::Trilinear,
+        substeps: 1,
+    };
+    let positions = cell_positions(8, [4.0; 3]);
+    let mut response = vec![0.0; lags + 1];
+    for &p in &positions {
+        for (avg, v) in response.iter_mut().zip(kicked.response::<D3Q18>(p, lags).unwrap()) {
+            *avg += v / positions.len() as f64;
+        }
+    }
+    for l in 1..=lags {
+        let c = r.vacf[l];
+        assert!(
+            (c.mean - response[l]).abs() < 3.0 * c.error,
+            "lag {l}: VACF {:.4} +- {:.4}, kicked {:.4}",
+            c.mean,
+            c.error,
+            response[l]
+        );
+    }
+}
+
+/// AD98 Fig. 2: without the random force the bead only picks up the interpolated fluid velocity
+/// it is dragged along with, so it is colder than the fluid, and colder still at small `zeta`
+/// (the fluid velocity decorrelates faster than the bead can follow).
+#[test]
+fn plain_friction_bead_is_colder_than_the_fluid() {
+    let small = run::<D3Q18>(Friction::Plain, 0.1, 1, 0, 3).kt_bead_ratio;
+    let large = run::<D3Q18>(Friction::Plain, 1.0, 1, 0, 3).kt_bead_ratio;
+    assert!(small.mean + 3.0 * small.error < large.mean - 3.0 * large.error, "{small:?} vs {large:?}");
+    assert!(large.mean + 3.0 * large.error < 1.0, "zeta 1: {large:?}");
+}

@@ -1,0 +1,80 @@
+//! Section 3.3: physical scenes, the effective friction from the kicked response (eq. 21), and
+//! the inverse map to the bare friction.
+
+use lbmd::Error;
+use lbmd::coupling::Spreading;
+use lbmd::lattice::{CollisionParams, D3Q18, FluidParams};
+use lbmd::mapping::{
+    KickedBead, PhysicalScene, bare_friction, cell_positions, effective_friction, effective_friction_of,
+};
+
+fn kicked(l: usize, zeta: f64) -> KickedBead {
+    KickedBead {
+        fluid: FluidParams::new([l; 3], CollisionParams::new(-1.75)).with_density(0.85),
+        mass: 1.0,
+        zeta,
+        spreading: Spreading::Trilinear,
+        substeps: 1,
+    }
+}
+
+/// For the pure Euler relaxation `V_n = (1 - a)^n V0` the discrete Green-Kubo sum gives back
+/// `zeta = m a` exactly (physics.md 7.5).
+#[test]
+fn effective_friction_of_euler_relaxation_is_exact() {
+    let (m, a): (f64, f64) = (2.0, 0.05);
+    let response: Vec<f64> = (0..2000).map(|n| (1.0 - a).powi(n)).collect();
+    let z = effective_friction(&response, m, 0.0);
+    assert!((z / (m * a) - 1.0).abs() < 1e-12, "{z}");
+}
+
+/// `1/zeta_eff = 1/zeta + 1/(g eta a) - xi / (6 pi eta L)` (physics.md 7.5): the difference
+/// between L = 12 and 16 (cell-averaged over the same 4 positions) is the Hasimoto term within
+/// 5 % (the neglected O(L^-3) term: measured 5.6 % between L = 8 and 16, 3.5 % here).
+#[test]
+fn effective_friction_has_the_hasimoto_size_dependence() {
+    let zeta = 0.1;
+    let eta = 0.85 * CollisionParams::new(-1.75).shear_viscosity();
+    let inv = |l: usize| {
+        let positions = cell_positions(4, [l as f64 / 2.0; 3]);
+        1.0 / effective_friction_of::<D3Q18>(&kicked(l, zeta), &positions, 3000).unwrap().0
+    };
+    let measured = inv(12) - inv(16);
+    let hasimoto = 2.837297 / (6.0 * std::f64::consts::PI * eta) * (1.0 / 16.0 - 1.0 / 12.0);
+    assert!((measured / hasimoto - 1.0).abs() < 0.05, "measured {measured:.5}, Hasimoto {hasimoto:.5}");
+}
+
+/// The inverse map returns the bare friction whose effective friction was asked for, and refuses
+/// a target above what the scene reaches below its stability limit.
+#[test]
+fn bare_friction_inverts_effective_friction() {
+    let positions = cell_positions(4, [4.0; 3]);
+    let scene = kicked(8, 0.0);
+    let (zeta_eff, _) = effective_friction_of::<D3Q18>(&KickedBead { zeta: 0.2, ..scene }, &positions, 1500).unwrap();
+    let bare = bare_friction::<D3Q18>(zeta_eff, &scene, &positions, 1500).unwrap();
+    assert!((bare / 0.2 - 1.0).abs() < 1e-5, "bare {bare} for zeta_eff {zeta_eff}");
+    match bare_friction::<D3Q18>(5.0, &scene, &positions, 1500) {
+        Err(Error::InvalidParameter { name, .. }) => assert_eq!(name, "effective friction"),
+        other => panic!("{other:?}"),
+    }
+}
+
+/// Section 3.3's table: nu = 2.4 sigma^2/tau_0 gives lambda = -1.7483 at tau = 1e-2 tau_0 and
+/// -1.9716 at 1e-3 tau_0; zeta = 1 m/tau_0 is 1e-2 m/tau; tau/dt must be whole; the friction must
+/// be below its stability limit.
+#[test]
+fn physical_scene_follows_section_3_3() {
+    let base = PhysicalScene { nu: 2.4, rho: 0.85, kt: 0.1, bead_mass: 1.0, zeta: 1.0, a: 1.0, tau: 0.01, dt: 0.01 };
+    let s = base.to_lattice::<D3Q18>([8; 3]).unwrap();
+    assert!((s.fluid.collision.shear + 1.7483).abs() < 5e-5, "{}", s.fluid.collision.shear);
+    assert!((s.zeta - 0.01).abs() < 1e-15 && (s.fluid.kt - 1e-5).abs() < 1e-18 && s.substeps == 1);
+    let fine = PhysicalScene { tau: 1e-3, dt: 2.5e-4, ..base }.to_lattice::<D3Q18>([8; 3]).unwrap();
+    assert!((fine.fluid.collision.shear + 1.9716).abs() < 5e-5 && fine.substeps == 4);
+    let err = |s: PhysicalScene| match s.to_lattice::<D3Q18>([8; 3]) {
+        Err(Error::InvalidParameter { name, .. }) => name,
+        other => panic!("{other:?}"),
+    };
+    assert_eq!(err(PhysicalScene { dt: 0.003, ..base }), "tau / dt");
+    assert_eq!(err(PhysicalScene { zeta: 500.0, ..base }), "friction zeta tau / m");
+    assert_eq!(err(PhysicalScene { nu: -1.0, ..base }), "kinematic viscosity nu");
+}

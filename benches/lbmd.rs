@@ -1,11 +1,18 @@
 //! The crate's benchmarks, one binary with a group per layer. Throughput is in lattice
 //! updates per second (criterion's "elements"): divide by 1e6 for MLUPS.
 //!
-//! `cargo bench --bench lbmd -- lattice`, `-- particles` (docs/performance.md has the numbers).
+//! `cargo bench --bench lbmd -- lattice`, `-- particles`, `-- coupled` (docs/performance.md has
+//! the numbers).
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use lbmd::coupling::{FdtFriction, PlainFriction, Spreading};
 use lbmd::lattice::{CollisionParams, D3Q18, D3Q19, Fluid, FluidParams, Lattice, Noise};
-use lbmd::particles::{KremerGrest, LennardJones, PairPotential, Topology, integrator};
+use lbmd::mapping::cell_positions;
+use lbmd::particles::{
+    Fene, ForceField, KremerGrest, LennardJones, PairPotential, Particles, SimBox, Topology, integrator,
+};
+use lbmd::system::{System, SystemBuilder};
+use nalgebra::Vector3;
 use std::time::Duration;
 
 fn fluid<L: Lattice>(n: usize, kt: f64, noise: Noise) -> Fluid<L> {
@@ -126,6 +133,56 @@ fn brute_force(
     energy
 }
 
+/// A 32^3 D3Q18 fluid (the paper's lattice) with `beads` free beads spread over the box,
+/// coupled by `coupling` (`None`: beads absent, so no coupling runs).
+fn coupled_scene(beads: usize, coupling: Option<(&str, Spreading)>, kt: f64) -> System<D3Q18, LennardJones, Fene> {
+    let n = 32;
+    let fluid = FluidParams::new([n; 3], CollisionParams::new(-1.75))
+        .with_density(0.85)
+        .with_temperature(kt, Noise::AllModes)
+        .with_seed(3);
+    let mut p = Particles::new(SimBox::cubic(n as f64).expect("valid box"));
+    for r in cell_positions(beads, [0.0; 3]) {
+        let x = Vector3::new(r[0], r[1], r[2]) * n as f64;
+        p.add(x, Vector3::zeros(), 1.0, 0).expect("inside the box");
+    }
+    let b = SystemBuilder::new().fluid(fluid).beads(p, ForceField::new(1));
+    match coupling {
+        None => b.build(),
+        Some(("plain", s)) => b.coupling(PlainFriction::new(0.1).expect("valid").with_spreading(s)).build(),
+        Some((_, s)) => b.coupling(FdtFriction::new(0.1, kt, 5).expect("valid").with_spreading(s)).build(),
+    }
+    .expect("valid scene")
+}
+
+/// The coupled step: LB step of a 32^3 fluid plus 0..4096 beads (one MD step per LB step), so
+/// that the cost of the coupling per bead can be set against the fluid's per node. Throughput
+/// is in LB steps; the per-bead cost is the difference to the bead-free scene over N.
+fn coupled(c: &mut Criterion) {
+    let mut g = c.benchmark_group("coupled");
+    g.sample_size(10).warm_up_time(Duration::from_secs(1)).measurement_time(Duration::from_secs(3));
+    for threads in [1, 2] {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("pool");
+        for (name, coupling, kt) in [
+            ("fluid-only", None, 0.0),
+            ("plain", Some(("plain", Spreading::Trilinear)), 0.0),
+            ("plain-pair", Some(("plain", Spreading::PairDeposit)), 0.0),
+            ("fluid-only-thermal", None, 1e-5),
+            ("fdt-thermal", Some(("fdt", Spreading::Trilinear)), 1e-5),
+        ] {
+            for beads in [64, 512, 4096] {
+                if coupling.is_none() && beads > 64 {
+                    continue;
+                }
+                let mut s = coupled_scene(if coupling.is_none() { 0 } else { beads }, coupling, kt);
+                let id = BenchmarkId::new(format!("{name}/{threads}t"), if coupling.is_none() { 0 } else { beads });
+                g.bench_function(id, |b| pool.install(|| b.iter(|| s.step().expect("stable"))));
+            }
+        }
+    }
+    g.finish();
+}
+
 fn particles(c: &mut Criterion) {
     particles_melt(c);
     particles_cell_list_vs_brute_force(c);
@@ -137,5 +194,5 @@ fn lattice(c: &mut Criterion) {
     lattice_pays_for_what_it_uses(c);
 }
 
-criterion_group!(benches, lattice, particles);
+criterion_group!(benches, lattice, particles, coupled);
 criterion_main!(benches);

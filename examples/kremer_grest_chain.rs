@@ -10,7 +10,7 @@
 
 mod common;
 
-use common::{Args, Curve, plot, write_csv};
+use common::{Args, Curve, Scale, plot, write_csv};
 use lbmd::observables::block_average;
 use lbmd::particles::{KremerGrest, Langevin, integrator};
 
@@ -51,7 +51,7 @@ fn main() {
         "t (tau_LJ)",
         "R_g (sigma)",
         &[Curve::line("R_g(t)", rows.iter().map(|r| (r[0], r[1].sqrt())).collect())],
-        false,
+        Scale::Linear,
     );
     let blocks = 20.min(rg2.len() / 2).max(2);
     let (g, e, b, t) = (

@@ -14,7 +14,7 @@
 
 mod common;
 
-use common::{Args, Curve, plot, write_csv};
+use common::{Args, Curve, Scale, plot, write_csv};
 use lbmd::lattice::{CollisionParams, D3Q18, D3Q19, Lattice};
 use lbmd::validation::{ShearWave, SoundWave, shear_wave, sound_wave};
 
@@ -61,7 +61,7 @@ fn main() {
             Curve::line("measured", s.series.iter().map(|&(t, a)| (t as f64, a)).collect()),
             Curve::line("exp(-nu k^2 t), nu of eq. 3", s.series.iter().map(|&(t, _)| (t as f64, theory(t))).collect()),
         ],
-        true,
+        Scale::LogY,
     );
     plot(
         &out.join("sound_wave.png"),
@@ -69,7 +69,7 @@ fn main() {
         "t (LB steps)",
         "density amplitude / eps",
         &[Curve::line("measured", w.series.iter().map(|&(t, a)| (t as f64, a)).collect())],
-        false,
+        Scale::Linear,
     );
     args.report("nu_measured", s.nu_measured);
     args.report("nu_uncorrected", s.nu_uncorrected);

@@ -13,7 +13,7 @@
 
 mod common;
 
-use common::{Args, Curve, plot, write_csv};
+use common::{Args, Curve, Scale, plot, write_csv};
 use lbmd::lattice::{D3Q18, D3Q19, FluidParams};
 use lbmd::validation::{ThermalEquilibrium, equipartition_factor, thermal_equilibrium};
 
@@ -62,7 +62,7 @@ fn main() {
             Curve::markers("longitudinal S_L", r.spectrum.iter().map(|s| (s.k, s.longitudinal.mean)).collect()),
             Curve::line("equipartition", r.spectrum.iter().map(|s| (s.k, 1.0)).collect()),
         ],
-        false,
+        Scale::Linear,
     );
     args.report("kt_node_ratio", r.kt_node_ratio.mean);
     args.report("kt_node_ratio_err", r.kt_node_ratio.error);

@@ -9,6 +9,7 @@ use std::fmt::Display;
 use std::path::{Path, PathBuf};
 use std::str::FromStr;
 
+use lbmd::coupling::Spreading;
 use lbmd::lattice::{CollisionParams, Noise};
 use plotters::prelude::*;
 use serde_json::{Value, json};
@@ -87,6 +88,24 @@ impl Args {
         }
     }
 
+    /// The shared `--deposit` (how the bead's reaction reaches the fluid).
+    pub fn spreading(&mut self) -> Spreading {
+        match self.get("deposit", "trilinear".to_string(), "trilinear | pair (AD98 eq. 11)").as_str() {
+            "trilinear" => Spreading::Trilinear,
+            "pair" => Spreading::PairDeposit,
+            other => fail(format!("--deposit {other}: valid are trilinear, pair")),
+        }
+    }
+
+    /// A comma-separated list flag, for example `--zeta-list 0.01,0.1`.
+    pub fn list(&mut self, name: &str, default: &str, doc: &str) -> Vec<f64> {
+        let s: String = self.get(name, default.to_string(), doc);
+        s.split(',')
+            .filter(|x| !x.trim().is_empty())
+            .map(|x| x.trim().parse().unwrap_or_else(|e| fail(format!("--{name} {x:?}: {e}"))))
+            .collect()
+    }
+
     /// The shared `--threads` (0: all cores); sets up the thread pool.
     pub fn threads(&mut self) {
         let n: usize = self.get("threads", 0, "worker threads (0: one per core)");
@@ -159,9 +178,17 @@ impl Curve {
     }
 }
 
-/// Draws `curves` into a PNG with axis labels; `log_y` plots the y axis logarithmically
-/// (non-positive values are left out).
-pub fn plot(path: &Path, title: &str, x_label: &str, y_label: &str, curves: &[Curve], log_y: bool) {
+/// The axes of a plot; on a logarithmic axis non-positive values are left out.
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub enum Scale {
+    Linear,
+    LogY,
+    LogLog,
+}
+
+/// Draws `curves` into a PNG with axis labels and `scale`.
+pub fn plot(path: &Path, title: &str, x_label: &str, y_label: &str, curves: &[Curve], scale: Scale) {
+    let (log_x, log_y) = (scale == Scale::LogLog, scale != Scale::Linear);
     static FONT: std::sync::Once = std::sync::Once::new();
     FONT.call_once(|| {
         plotters::style::register_font("sans-serif", FontStyle::Normal, include_bytes!("assets/DejaVuSans.ttf"))
@@ -171,12 +198,12 @@ pub fn plot(path: &Path, title: &str, x_label: &str, y_label: &str, curves: &[Cu
         curves
             .iter()
             .flat_map(|c| c.points.iter())
-            .filter(|p| p.0.is_finite() && p.1.is_finite() && (!log_y || p.1 > 0.0))
+            .filter(move |p| p.0.is_finite() && p.1.is_finite() && (!log_y || p.1 > 0.0) && (!log_x || p.0 > 0.0))
     };
     let (x0, x1) = pts().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p.0), b.max(p.0)));
     let (y0, y1) = pts().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p.1), b.max(p.1)));
     let pad = |a: f64, b: f64| if b > a { (b - a) * 0.05 } else { a.abs().max(1.0) * 0.05 };
-    let (x0, x1) = (x0 - pad(x0, x1), x1 + pad(x0, x1));
+    let (x0, x1) = if log_x { (x0 * 0.8, x1 * 1.25) } else { (x0 - pad(x0, x1), x1 + pad(x0, x1)) };
     let root = BitMapBackend::new(path, (900, 600)).into_drawing_area();
     root.fill(&WHITE).expect("draw");
     let mut b = ChartBuilder::on(&root);
@@ -200,7 +227,7 @@ pub fn plot(path: &Path, title: &str, x_label: &str, y_label: &str, curves: &[Cu
                     .points
                     .iter()
                     .copied()
-                    .filter(|p| p.0.is_finite() && p.1.is_finite() && (!log_y || p.1 > 0.0))
+                    .filter(|p| p.0.is_finite() && p.1.is_finite() && (!log_y || p.1 > 0.0) && (!log_x || p.0 > 0.0))
                     .collect();
                 if c.markers {
                     chart
@@ -225,7 +252,9 @@ pub fn plot(path: &Path, title: &str, x_label: &str, y_label: &str, curves: &[Cu
                 .expect("draw");
         }};
     }
-    if log_y {
+    if log_x {
+        draw!(b.build_cartesian_2d((x0..x1).log_scale(), (y0 * 0.8..y1 * 1.25).log_scale()).expect("axes"));
+    } else if log_y {
         draw!(b.build_cartesian_2d(x0..x1, (y0 * 0.8..y1 * 1.25).log_scale()).expect("axes"));
     } else {
         let (y0, y1) = (y0 - pad(y0, y1), y1 + pad(y0, y1));

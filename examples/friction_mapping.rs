@@ -1,0 +1,100 @@
+//! AD98 Fig. 4: the effective friction `zeta_eff = kT / D` against the bare one, from the
+//! deterministic kicked-bead response by the Green-Kubo integral (eq. 21), and the inverse map
+//! of section 3.3 (`--zeta-eff`: which bare friction gives this effective one?).
+//!
+//! Each `zeta_eff` is the cell average (of the mobility `1/zeta_eff`) over `--positions` bead
+//! positions; its error is the standard error of that average (the spread over positions, the
+//! response itself being deterministic). `1/zeta_eff - 1/zeta = 1/(g eta a) - xi/(6 pi eta L)`
+//! (physics.md 7.5) gives the lattice's `g` at each friction. Output in `--out`:
+//! `friction_mapping.csv` (`zeta_bare,zeta_eff,zeta_eff_err,g`, frictions in mass per LB step),
+//! `friction_mapping.png` (log-log, with the identity), and `summary.json` with `g_mean` and
+//! `g_spread` (mean and max - min over the frictions), `zeta_eff_max` (at 0.99 of the friction's
+//! stability limit), `zeta_bare_for_target` when `--zeta-eff` is given, and the parameters.
+//!
+//! `cargo run --release --example friction_mapping -- --box 16 --zeta-eff 0.05`
+
+mod common;
+
+use common::{Args, Curve, Scale, plot, write_csv};
+use lbmd::coupling::friction_limit;
+use lbmd::lattice::{D3Q18, D3Q19, FluidParams, Lattice};
+use lbmd::mapping::{KickedBead, bare_friction, cell_positions, effective_friction_of};
+
+/// `(zeta_eff, err)` for each bare friction, `zeta_eff` at 0.99 of the limit, and the inverse map.
+fn sweep<L: Lattice>(
+    base: &KickedBead,
+    zetas: &[f64],
+    positions: &[[f64; 3]],
+    steps: usize,
+    target: f64,
+) -> (Vec<(f64, f64)>, f64, Option<f64>) {
+    let measure = |zeta| {
+        effective_friction_of::<L>(&KickedBead { zeta, ..*base }, positions, steps).unwrap_or_else(|e| common::fail(e))
+    };
+    let limit =
+        friction_limit::<L>(&base.fluid, base.spreading, base.mass, base.substeps).unwrap_or_else(|e| common::fail(e));
+    let points = zetas.iter().map(|&z| measure(z)).collect();
+    let highest = measure(0.99 * limit).0;
+    let inverse =
+        (target > 0.0).then(|| bare_friction::<L>(target, base, positions, steps).unwrap_or_else(|e| common::fail(e)));
+    (points, highest, inverse)
+}
+
+fn main() {
+    let mut args = Args::parse("AD98 Fig. 4: effective against bare friction, and the inverse map.");
+    let lattice = args.lattice();
+    let c = args.collision(-1.75);
+    let rho: f64 = args.get("rho", 0.85, "fluid density (mass per node)");
+    let l: usize = args.get("box", 16, "cubic box edge (nodes)");
+    let mass: f64 = args.get("mass", 1.0, "bead mass");
+    let zetas = args.list("zeta-list", "0.01,0.02,0.05,0.1,0.2,0.5,1", "bare frictions (mass per LB step)");
+    let target: f64 = args.get("zeta-eff", 0.0, "effective friction to map back to a bare one (0: none)");
+    let spreading = args.spreading();
+    let substeps: u32 = args.get("substeps", 1, "MD sub-steps per LB step (tau = k dt)");
+    let steps: usize = args.get("steps", 5000, "LB steps of each kicked response");
+    let count: usize = args.get("positions", 8, "bead positions averaged over a cell");
+    args.threads();
+    let out = args.finish("friction_mapping");
+    let base =
+        KickedBead { fluid: FluidParams::new([l; 3], c).with_density(rho), mass, zeta: 1.0, spreading, substeps };
+    let positions = cell_positions(count, [(l / 2) as f64; 3]);
+    let (points, highest, inverse) = if lattice == "d3q18" {
+        sweep::<D3Q18>(&base, &zetas, &positions, steps, target)
+    } else {
+        sweep::<D3Q19>(&base, &zetas, &positions, steps, target)
+    };
+    let eta = rho * c.shear_viscosity();
+    let hasimoto = 2.837297 / (6.0 * std::f64::consts::PI * eta * l as f64);
+    let g: Vec<f64> =
+        zetas.iter().zip(&points).map(|(&z, &(ze, _))| 1.0 / (eta * (1.0 / ze - 1.0 / z + hasimoto))).collect();
+    write_csv(
+        &out.join("friction_mapping.csv"),
+        "zeta_bare,zeta_eff,zeta_eff_err,g (frictions in mass per LB step; g from 1/zeta_eff - 1/zeta = 1/(g eta) - xi/(6 pi eta L))",
+        zetas.iter().zip(&points).zip(&g).map(|((&z, &(ze, err)), &g)| vec![z, ze, err, g]),
+    );
+    let span = (zetas.iter().cloned().fold(f64::INFINITY, f64::min), zetas.iter().cloned().fold(0.0, f64::max));
+    plot(
+        &out.join("friction_mapping.png"),
+        &format!("Effective vs bare friction, {lattice}, lambda = {}, rho = {rho}, L = {l}", c.shear),
+        "bare friction zeta (mass / LB step)",
+        "effective friction kT / D",
+        &[
+            Curve::markers(
+                "zeta_eff (Green-Kubo, kicked bead)",
+                zetas.iter().zip(&points).map(|(&z, p)| (z, p.0)).collect(),
+            ),
+            Curve::line("zeta_eff = zeta_bare", vec![(span.0, span.0), (span.1, span.1)]),
+        ],
+        Scale::LogLog,
+    );
+    let g_mean = g.iter().sum::<f64>() / g.len() as f64;
+    let g_spread =
+        g.iter().cloned().fold(f64::NEG_INFINITY, f64::max) - g.iter().cloned().fold(f64::INFINITY, f64::min);
+    args.report("g_mean", g_mean);
+    args.report("g_spread", g_spread);
+    args.report("zeta_eff_max", highest);
+    if let Some(z) = inverse {
+        args.report("zeta_bare_for_target", z);
+    }
+    args.write_summary(&out);
+}

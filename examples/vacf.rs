@@ -1,0 +1,107 @@
+//! AD98 Fig. 3: the velocity autocorrelation of a bead in a thermal fluid next to the response
+//! of a bead kicked in the resting fluid. By the fluctuation-dissipation theorem they coincide
+//! for the FDT-correct coupling (`--coupling fdt`, default); the plain coupling breaks it.
+//!
+//! The VACF `<V(t) V(0)> / <V^2>` is of the half-step velocity (the one the friction acts on; its
+//! normalised frozen-bath VACF is exactly the kicked response), averaged over `--beads`
+//! non-interacting beads, with the standard error of `--blocks` blocks; the kicked response is
+//! averaged over `--positions` bead positions spread over a cell (the thermal beads visit every
+//! part of it). Output in `--out`: `vacf.csv` (`t,vacf,vacf_err,kicked`, t in LB steps),
+//! `vacf.png`, and `summary.json` with `max_abs_deviation_sigma` (largest `|VACF - kicked|/err`
+//! over the lags), `vacf_at_10` / `kicked_at_10`, `kt_bead_ratio` and `kt_bead_ratio_err`, and
+//! the parameters.
+//!
+//! `cargo run --release --example vacf -- --zeta 0.03 --lags 100`
+
+mod common;
+
+use common::{Args, Curve, Scale, plot, write_csv};
+use lbmd::lattice::{D3Q18, D3Q19, FluidParams, Lattice, Noise};
+use lbmd::mapping::{KickedBead, cell_positions};
+use lbmd::validation::{Friction, ThermalBeads, ThermalBeadsResult, thermal_beads};
+
+fn run<L: Lattice>(scene: &ThermalBeads, kicked: &KickedBead, positions: usize) -> (ThermalBeadsResult, Vec<f64>) {
+    let thermal = thermal_beads::<L>(scene).unwrap_or_else(|e| common::fail(e));
+    let cells = cell_positions(positions, [scene.fluid.size[0] as f64 / 2.0; 3]);
+    let mut response = vec![0.0; scene.vacf_lags + 1];
+    for &r in &cells {
+        let v = kicked.response::<L>(r, scene.vacf_lags).unwrap_or_else(|e| common::fail(e));
+        response.iter_mut().zip(v).for_each(|(a, b)| *a += b / cells.len() as f64);
+    }
+    (thermal, response)
+}
+
+fn main() {
+    let mut args = Args::parse("AD98 Fig. 3: thermal VACF of a bead against the kicked-bead response.");
+    let lattice = args.lattice();
+    let c = args.collision(-1.75);
+    let noise = args.noise("all-modes");
+    let rho: f64 = args.get("rho", 0.85, "fluid density (mass per node)");
+    let kt: f64 = args.get("kt", 1e-5, "fluid temperature k_B T (lattice units)");
+    let l: usize = args.get("box", 8, "cubic box edge (nodes)");
+    let beads: usize = args.get("beads", 8, "number of (non-interacting) beads");
+    let mass: f64 = args.get("mass", 1.0, "bead mass");
+    let friction = match args.get("coupling", "fdt".to_string(), "plain (eqs. 9-10) | fdt (eqs. 17, 20)").as_str() {
+        "plain" => Friction::Plain,
+        "fdt" => Friction::Fdt,
+        other => common::fail(format!("--coupling {other}: valid are plain, fdt")),
+    };
+    let zeta: f64 = args.get("zeta", 0.1, "bare friction (mass per LB step)");
+    let spreading = args.spreading();
+    let substeps: u32 = args.get("substeps", 1, "MD sub-steps per LB step (tau = k dt)");
+    let steps: usize = args.get("steps", 100_000, "LB steps measured");
+    let lags: usize = args.get("lags", 100, "largest lag of the VACF (LB steps)");
+    let positions: usize = args.get("positions", 8, "kicked-bead positions averaged over a cell");
+    let blocks: usize = args.get("blocks", 20, "blocks of the block average");
+    let seed: u64 = args.get("seed", 1, "noise seed");
+    args.threads();
+    let out = args.finish("vacf");
+    let fluid = FluidParams::new([l; 3], c).with_density(rho).with_temperature(kt, noise).with_seed(seed);
+    let scene = ThermalBeads {
+        fluid,
+        beads,
+        mass,
+        friction,
+        zeta,
+        spreading,
+        substeps,
+        equilibration: 2000,
+        steps,
+        vacf_lags: lags,
+        blocks,
+        seed,
+    };
+    let kicked =
+        KickedBead { fluid: FluidParams { kt: 0.0, noise: Noise::None, ..fluid }, mass, zeta, spreading, substeps };
+    let (thermal, response) = if lattice == "d3q18" {
+        run::<D3Q18>(&scene, &kicked, positions)
+    } else {
+        run::<D3Q19>(&scene, &kicked, positions)
+    };
+    write_csv(
+        &out.join("vacf.csv"),
+        "t,vacf,vacf_err,kicked (t in LB steps; vacf = <V(t)V(0)>/<V^2>, kicked = V(t)/V(0) in the resting fluid)",
+        (0..=lags).map(|t| vec![t as f64, thermal.vacf[t].mean, thermal.vacf[t].error, response[t]]),
+    );
+    let deviation =
+        (1..=lags).map(|t| ((thermal.vacf[t].mean - response[t]) / thermal.vacf[t].error).abs()).fold(0.0, f64::max);
+    plot(
+        &out.join("vacf.png"),
+        &format!("VACF vs kicked response, {friction:?} friction, zeta = {zeta}, {lattice}, lambda = {}", c.shear),
+        "t (LB steps)",
+        "normalised VACF, V(t)/V(0)",
+        &[
+            Curve::markers("thermal VACF", (0..=lags).map(|t| (t as f64, thermal.vacf[t].mean)).collect()),
+            Curve::line("kicked bead", (0..=lags).map(|t| (t as f64, response[t])).collect()),
+        ],
+        Scale::LogY,
+    );
+    let at = 10.min(lags);
+    args.report("max_abs_deviation_sigma", deviation);
+    args.report("vacf_at_10", thermal.vacf[at].mean);
+    args.report("vacf_at_10_err", thermal.vacf[at].error);
+    args.report("kicked_at_10", response[at]);
+    args.report("kt_bead_ratio", thermal.kt_bead_ratio.mean);
+    args.report("kt_bead_ratio_err", thermal.kt_bead_ratio.error);
+    args.write_summary(&out);
+}

@@ -12,13 +12,14 @@
 //! parameters.
 //!
 //! `cargo run --release --example particle_temperature -- --coupling fdt --zeta-list 0.01,0.1,1`
+//! (`--zeta` is the friction of the summary; it joins the sweep.)
 
 mod common;
 
 use common::{Args, Curve, Scale, plot, write_csv};
-use lbmd::lattice::{D3Q18, D3Q19, FluidParams};
+use lbmd::lattice::{D3Q18, D3Q19};
 use lbmd::observables::BlockAverage;
-use lbmd::validation::{Friction, ThermalBeads, ThermalBeadsResult, thermal_beads};
+use lbmd::validation::{ThermalBeads, ThermalBeadsResult, thermal_beads};
 
 /// Runs `scene` on the lattice named `lattice`.
 fn run(lattice: &str, scene: &ThermalBeads) -> ThermalBeadsResult {
@@ -28,48 +29,16 @@ fn run(lattice: &str, scene: &ThermalBeads) -> ThermalBeadsResult {
 
 fn main() {
     let mut args = Args::parse("AD98 Fig. 2: bead temperature in a thermal fluid against the bare friction.");
-    let lattice = args.lattice();
-    let c = args.collision(-1.75);
-    let noise = args.noise("all-modes");
-    let rho: f64 = args.get("rho", 0.85, "fluid density (mass per node)");
-    let kt: f64 = args.get("kt", 1e-5, "fluid temperature k_B T (lattice units)");
-    let l: usize = args.get("box", 8, "cubic box edge (nodes)");
-    let beads: usize = args.get("beads", 8, "number of (non-interacting) beads");
-    let mass: f64 = args.get("mass", 1.0, "bead mass");
-    let friction = match args.get("coupling", "plain".to_string(), "plain (eqs. 9-10) | fdt (eqs. 17, 20)").as_str() {
-        "plain" => Friction::Plain,
-        "fdt" => Friction::Fdt,
-        other => common::fail(format!("--coupling {other}: valid are plain, fdt")),
-    };
-    let zeta: f64 = args.get("zeta", 0.1, "bare friction of the summary");
+    let (lattice, base) = args.thermal_beads("plain", 60_000);
     let mut zetas = args.list("zeta-list", "0.01,0.03,0.1,0.3,1", "frictions of the sweep (comma-separated)");
-    let spreading = args.spreading();
-    let substeps: u32 = args.get("substeps", 1, "MD sub-steps per LB step (tau = k dt)");
-    let steps: usize = args.get("steps", 60_000, "LB steps measured per friction");
-    let equilibration: u64 = args.get("equilibration", 2000, "LB steps before measuring");
-    let blocks: usize = args.get("blocks", 20, "blocks of the block average");
-    let seed: u64 = args.get("seed", 1, "noise seed");
     args.threads();
     let out = args.finish("particle_temperature");
+    let (zeta, friction, c, kt) = (base.zeta, base.friction, base.fluid.collision, base.fluid.kt);
     if !zetas.contains(&zeta) {
         zetas.push(zeta);
     }
     zetas.sort_by(f64::total_cmp);
-    let fluid = FluidParams::new([l; 3], c).with_density(rho).with_temperature(kt, noise).with_seed(seed);
-    let scene = |zeta| ThermalBeads {
-        fluid,
-        beads,
-        mass,
-        friction,
-        zeta,
-        spreading,
-        substeps,
-        equilibration,
-        steps,
-        vacf_lags: 0,
-        blocks,
-        seed,
-    };
+    let scene = |zeta| ThermalBeads { zeta, ..base };
     let results: Vec<ThermalBeadsResult> = zetas.iter().map(|&z| run(&lattice, &scene(z))).collect();
     let row = |z: f64, r: &ThermalBeadsResult| {
         let (a, b) = (r.kt_bead_ratio, r.kt_half_step_ratio);

@@ -18,7 +18,7 @@ mod common;
 use common::{Args, Curve, Scale, plot, write_csv};
 use lbmd::lattice::{D3Q18, D3Q19, FluidParams, Lattice, Noise};
 use lbmd::mapping::{KickedBead, cell_positions};
-use lbmd::validation::{Friction, ThermalBeads, ThermalBeadsResult, thermal_beads};
+use lbmd::validation::{ThermalBeads, ThermalBeadsResult, thermal_beads};
 
 fn run<L: Lattice>(scene: &ThermalBeads, kicked: &KickedBead, positions: usize) -> (ThermalBeadsResult, Vec<f64>) {
     let thermal = thermal_beads::<L>(scene).unwrap_or_else(|e| common::fail(e));
@@ -33,46 +33,19 @@ fn run<L: Lattice>(scene: &ThermalBeads, kicked: &KickedBead, positions: usize) 
 
 fn main() {
     let mut args = Args::parse("AD98 Fig. 3: thermal VACF of a bead against the kicked-bead response.");
-    let lattice = args.lattice();
-    let c = args.collision(-1.75);
-    let noise = args.noise("all-modes");
-    let rho: f64 = args.get("rho", 0.85, "fluid density (mass per node)");
-    let kt: f64 = args.get("kt", 1e-5, "fluid temperature k_B T (lattice units)");
-    let l: usize = args.get("box", 8, "cubic box edge (nodes)");
-    let beads: usize = args.get("beads", 8, "number of (non-interacting) beads");
-    let mass: f64 = args.get("mass", 1.0, "bead mass");
-    let friction = match args.get("coupling", "fdt".to_string(), "plain (eqs. 9-10) | fdt (eqs. 17, 20)").as_str() {
-        "plain" => Friction::Plain,
-        "fdt" => Friction::Fdt,
-        other => common::fail(format!("--coupling {other}: valid are plain, fdt")),
-    };
-    let zeta: f64 = args.get("zeta", 0.1, "bare friction (mass per LB step)");
-    let spreading = args.spreading();
-    let substeps: u32 = args.get("substeps", 1, "MD sub-steps per LB step (tau = k dt)");
-    let steps: usize = args.get("steps", 100_000, "LB steps measured");
-    let lags: usize = args.get("lags", 100, "largest lag of the VACF (LB steps)");
+    let (lattice, mut scene) = args.thermal_beads("fdt", 100_000);
+    scene.vacf_lags = args.get("lags", 100, "largest lag of the VACF (LB steps)");
     let positions: usize = args.get("positions", 8, "kicked-bead positions averaged over a cell");
-    let blocks: usize = args.get("blocks", 20, "blocks of the block average");
-    let seed: u64 = args.get("seed", 1, "noise seed");
     args.threads();
     let out = args.finish("vacf");
-    let fluid = FluidParams::new([l; 3], c).with_density(rho).with_temperature(kt, noise).with_seed(seed);
-    let scene = ThermalBeads {
-        fluid,
-        beads,
-        mass,
-        friction,
+    let (lags, c, zeta, friction) = (scene.vacf_lags, scene.fluid.collision, scene.zeta, scene.friction);
+    let kicked = KickedBead {
+        fluid: FluidParams { kt: 0.0, noise: Noise::None, ..scene.fluid },
+        mass: scene.mass,
         zeta,
-        spreading,
-        substeps,
-        equilibration: 2000,
-        steps,
-        vacf_lags: lags,
-        blocks,
-        seed,
+        spreading: scene.spreading,
+        substeps: scene.substeps,
     };
-    let kicked =
-        KickedBead { fluid: FluidParams { kt: 0.0, noise: Noise::None, ..fluid }, mass, zeta, spreading, substeps };
     let (thermal, response) = if lattice == "d3q18" {
         run::<D3Q18>(&scene, &kicked, positions)
     } else {

@@ -168,7 +168,9 @@ impl<L: Lattice, P: PairPotential, B: BondPotential> System<L, P, B> {
         1.0 / self.substeps as f64
     }
 
-    /// One LB step: `k` MD sub-steps, then the fluid (only the parts the scene has run).
+    /// One LB step: `k` MD sub-steps, then the fluid (only the parts the scene has run). Fails
+    /// with [`Error::NonFinite`] (MD step count) when a bead velocity is no longer finite, before
+    /// the fluid receives anything from it, and with the fluid's own errors.
     pub fn step(&mut self) -> Result<()> {
         let dt = self.dt();
         if !self.particles.is_empty() {
@@ -189,6 +191,9 @@ impl<L: Lattice, P: PairPotential, B: BondPotential> System<L, P, B> {
                     t.half_step(p, dt, 2 * md + 1);
                 }
                 self.md_steps += 1;
+            }
+            if !self.particles.velocities().iter().all(|v| v.iter().all(|c| c.is_finite())) {
+                return Err(Error::NonFinite { step: self.md_steps, field: "bead velocity" });
             }
         }
         if let Some(f) = self.fluid.as_mut() {

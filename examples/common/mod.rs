@@ -10,7 +10,8 @@ use std::path::{Path, PathBuf};
 use std::str::FromStr;
 
 use lbmd::coupling::Spreading;
-use lbmd::lattice::{CollisionParams, Noise};
+use lbmd::lattice::{CollisionParams, FluidParams, Noise};
+use lbmd::validation::{Friction, ThermalBeads};
 use plotters::prelude::*;
 use serde_json::{Value, json};
 
@@ -95,6 +96,48 @@ impl Args {
             "pair" => Spreading::PairDeposit,
             other => fail(format!("--deposit {other}: valid are trilinear, pair")),
         }
+    }
+
+    /// The flags of a thermal-bead scene (`lbmd::validation::thermal_beads`, AD98 section 3.2)
+    /// with the paper's defaults: returns the lattice name and the scene (no VACF).
+    pub fn thermal_beads(&mut self, coupling: &str, steps: usize) -> (String, ThermalBeads) {
+        let lattice = self.lattice();
+        let c = self.collision(-1.75);
+        let noise = self.noise("all-modes");
+        let rho: f64 = self.get("rho", 0.85, "fluid density (mass per node)");
+        let kt: f64 = self.get("kt", 1e-5, "fluid temperature k_B T (lattice units)");
+        let l: usize = self.get("box", 8, "cubic box edge (nodes)");
+        let beads: usize = self.get("beads", 8, "number of (non-interacting) beads");
+        let mass: f64 = self.get("mass", 1.0, "bead mass");
+        let friction =
+            match self.get("coupling", coupling.to_string(), "plain (eqs. 9-10) | fdt (eqs. 17, 20)").as_str() {
+                "plain" => Friction::Plain,
+                "fdt" => Friction::Fdt,
+                other => fail(format!("--coupling {other}: valid are plain, fdt")),
+            };
+        let zeta: f64 = self.get("zeta", 0.1, "bare friction (mass per LB step)");
+        let spreading = self.spreading();
+        let substeps: u32 = self.get("substeps", 1, "MD sub-steps per LB step (tau = k dt)");
+        let steps: usize = self.get("steps", steps, "LB steps measured");
+        let equilibration: u64 = self.get("equilibration", 2000, "LB steps before measuring");
+        let blocks: usize = self.get("blocks", 20, "blocks of the block average");
+        let seed: u64 = self.get("seed", 1, "noise seed");
+        let fluid = FluidParams::new([l; 3], c).with_density(rho).with_temperature(kt, noise).with_seed(seed);
+        let scene = ThermalBeads {
+            fluid,
+            beads,
+            mass,
+            friction,
+            zeta,
+            spreading,
+            substeps,
+            equilibration,
+            steps,
+            vacf_lags: 0,
+            blocks,
+            seed,
+        };
+        (lattice, scene)
     }
 
     /// A comma-separated list flag, for example `--zeta-list 0.01,0.1`.

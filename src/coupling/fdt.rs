@@ -2,7 +2,7 @@
 
 use nalgebra::Vector3;
 
-use super::plain::{check_limit, drag, exchange};
+use super::plain::{Forces, check_limit, drag, exchange, for_each_bead};
 use super::{Coupling, Deposit, Spreading, SubStep};
 use crate::error::{Result, check_non_negative, check_positive};
 use crate::lattice::{Fluid, FluidParams, Lattice};
@@ -17,12 +17,13 @@ use crate::rng::{self, Stream};
 /// use lbmd::coupling::FdtFriction;
 /// assert!(FdtFriction::new(0.1, 1e-5, 3).is_ok());
 /// ```
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct FdtFriction {
     zeta: f64,
     kt: f64,
     seed: u64,
     spreading: Spreading,
+    forces: Forces,
 }
 
 impl FdtFriction {
@@ -33,6 +34,7 @@ impl FdtFriction {
             kt: check_non_negative("temperature kT", kt)?,
             seed,
             spreading: Spreading::default(),
+            forces: Forces::default(),
         })
     }
     /// The same, giving the reaction (random part included) to the fluid by `spreading`.
@@ -45,13 +47,17 @@ impl<L: Lattice> Coupling<L> for FdtFriction {
     fn couple(&mut self, fluid: &Fluid<L>, p: &mut Particles, deposit: &mut Deposit, step: SubStep) -> Result<()> {
         let key = rng::key(self.seed);
         let amplitude = (2.0 * self.kt * self.zeta / step.dt).sqrt();
-        for i in 0..p.len() {
-            let (mut f, cell) = drag(self.zeta, fluid, p, i);
-            if self.kt > 0.0 {
-                f += Vector3::from(rng::gaussians3(key, Stream::Coupling, i as u64, step.md_step)) * amplitude;
+        let (zeta, thermal) = (self.zeta, self.kt > 0.0);
+        let beads: &Particles = p;
+        for_each_bead(p.len(), &mut self.forces, |i| {
+            let (f, cell) = drag(zeta, fluid, beads, i);
+            if !thermal {
+                return (f, cell);
             }
-            exchange(p, deposit, i, f, (&cell, self.spreading), step.dt);
-        }
+            let noise = Vector3::from(rng::gaussians3(key, Stream::Coupling, i as u64, step.md_step));
+            (f + noise * amplitude, cell)
+        });
+        exchange(p, deposit, &self.forces, self.spreading, step.dt);
         Ok(())
     }
 

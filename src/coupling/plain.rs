@@ -19,16 +19,21 @@ use crate::particles::Particles;
 /// assert!(PlainFriction::new(0.1).is_ok());
 /// assert!(PlainFriction::new(-1.0).is_err());
 /// ```
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct PlainFriction {
     zeta: f64,
     spreading: Spreading,
+    forces: Forces,
 }
 
 impl PlainFriction {
     /// Bare friction `zeta > 0` (mass per LB time step, lattice units).
     pub fn new(zeta: f64) -> Result<Self> {
-        Ok(PlainFriction { zeta: check_positive("friction zeta", zeta)?, spreading: Spreading::default() })
+        Ok(PlainFriction {
+            zeta: check_positive("friction zeta", zeta)?,
+            spreading: Spreading::default(),
+            forces: Forces::default(),
+        })
     }
     /// The same, giving the reaction to the fluid by `spreading`.
     pub fn with_spreading(self, spreading: Spreading) -> Self {
@@ -53,17 +58,31 @@ pub(super) fn drag<L: Lattice>(zeta: f64, fluid: &Fluid<L>, p: &Particles, i: us
     (-(p.velocities()[i] - u) * zeta, cell)
 }
 
-/// Adds `f` to bead `i` and owes the fluid `-f dt` around it, by `spreading`.
-pub(super) fn exchange(
-    p: &mut Particles,
-    deposit: &mut Deposit,
-    i: usize,
-    f: Vector3<f64>,
-    (cell, spreading): (&Cell, Spreading),
-    dt: f64,
-) {
-    p.forces_mut()[i] += f;
-    spreading.spread(cell, [-dt * f.x, -dt * f.y, -dt * f.z], deposit);
+/// The coupling force on every bead and the cell it sits in, kept between calls so that the
+/// bead loop allocates nothing after the first step.
+pub(super) type Forces = Vec<(Vector3<f64>, Cell)>;
+
+/// Fills `out` with `force(i)` for every bead `i < n`, in parallel with the `parallel` feature
+/// (the 8 node-velocity gathers per bead are the coupling's cost; each bead's force depends
+/// only on its own state, so the result does not depend on the thread count).
+pub(super) fn for_each_bead(n: usize, out: &mut Forces, force: impl Fn(usize) -> (Vector3<f64>, Cell) + Sync + Send) {
+    out.clear();
+    #[cfg(feature = "parallel")]
+    {
+        use rayon::prelude::*;
+        out.par_extend((0..n).into_par_iter().with_min_len(64).map(force));
+    }
+    #[cfg(not(feature = "parallel"))]
+    out.extend((0..n).map(force));
+}
+
+/// Adds each force of `forces` to its bead and owes the fluid `-f dt` around it, by
+/// `spreading` (serial: the deposit keeps bead order).
+pub(super) fn exchange(p: &mut Particles, deposit: &mut Deposit, forces: &Forces, spreading: Spreading, dt: f64) {
+    for (i, (f, cell)) in forces.iter().enumerate() {
+        p.forces_mut()[i] += f;
+        spreading.spread(cell, [-dt * f.x, -dt * f.y, -dt * f.z], deposit);
+    }
 }
 
 /// Refuses a friction past the stability limit of the explicit update for any of `masses`.
@@ -99,10 +118,10 @@ pub(super) fn check_limit<L: Lattice>(
 
 impl<L: Lattice> Coupling<L> for PlainFriction {
     fn couple(&mut self, fluid: &Fluid<L>, p: &mut Particles, deposit: &mut Deposit, step: SubStep) -> Result<()> {
-        for i in 0..p.len() {
-            let (f, cell) = drag(self.zeta, fluid, p, i);
-            exchange(p, deposit, i, f, (&cell, self.spreading), step.dt);
-        }
+        let zeta = self.zeta;
+        let beads: &Particles = p;
+        for_each_bead(p.len(), &mut self.forces, |i| drag(zeta, fluid, beads, i));
+        exchange(p, deposit, &self.forces, self.spreading, step.dt);
         Ok(())
     }
 

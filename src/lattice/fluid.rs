@@ -10,7 +10,7 @@ use super::Lattice;
 use super::collision::{CollisionParams, Relaxation, shear_eigenvalue};
 use super::equilibrium::equilibrium;
 use super::noise::{Noise, relaxation};
-use super::stream_collide::{self, PlaneSummary, StepInput, source};
+use super::stream_collide::{self, PlaneSummary, StepInput, source, sources};
 use crate::error::{Error, Result, check_non_negative, check_positive};
 use crate::units::Units;
 
@@ -200,16 +200,18 @@ impl<L: Lattice> Fluid<L> {
     /// The populations of node `cell` at the start of the next step (streamed, pre-collision).
     pub fn populations(&self, cell: usize) -> L::Populations {
         let mut p = L::Populations::default();
-        for (q, v) in p.as_mut().iter_mut().enumerate() {
-            *v = self.pops[source::<L>(self.params.size, cell, q, self.after_even)];
+        let at = sources::<L>(self.params.size, cell, self.after_even);
+        for (v, &s) in p.as_mut().iter_mut().zip(&at) {
+            *v = self.pops[s];
         }
         p
     }
 
     /// Overwrites the populations of node `cell` (no check: a state is what the user makes it).
     pub fn set_populations(&mut self, cell: usize, n: &L::Populations) {
-        for (q, &v) in n.as_ref().iter().enumerate() {
-            self.pops[source::<L>(self.params.size, cell, q, self.after_even)] = v;
+        let at = sources::<L>(self.params.size, cell, self.after_even);
+        for (&v, &s) in n.as_ref().iter().zip(&at) {
+            self.pops[s] = v;
         }
     }
 

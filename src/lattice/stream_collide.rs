@@ -48,6 +48,24 @@ pub(crate) fn source<L: Lattice>(size: [usize; 3], cell: usize, q: usize, after_
     L::OPPOSITE[q] * n + shift(size, cell, [-c[0], -c[1], -c[2]])
 }
 
+/// [`source`] for all `Q` populations of node `cell` at once (its coordinates computed once).
+#[inline]
+pub(crate) fn sources<L: Lattice>(size: [usize; 3], cell: usize, after_even: bool) -> [usize; 19] {
+    let n = size[0] * size[1] * size[2];
+    let mut out = [0; 19];
+    if !after_even {
+        (0..L::Q).for_each(|q| out[q] = q * n + cell);
+        return out;
+    }
+    let [nx, ny, nz] = size;
+    let (x, y, z) = (cell % nx, (cell / nx) % ny, cell / (nx * ny));
+    for q in 0..L::Q {
+        let c = L::VELOCITIES[q];
+        out[q] = L::OPPOSITE[q] * n + wrap(x, -c[0], nx) + nx * (wrap(y, -c[1], ny) + ny * wrap(z, -c[2], nz));
+    }
+    out
+}
+
 /// The cell at `cell + d` with periodic wrap, `|d_a| <= 1`.
 #[inline]
 fn shift(size: [usize; 3], cell: usize, d: [i32; 3]) -> usize {
@@ -349,8 +367,10 @@ mod tests {
             let n: usize = size.iter().product();
             let mut seen = vec![false; L::Q * n];
             for cell in 0..n {
+                let all = sources::<L>(size, cell, true);
                 for q in 0..L::Q {
                     let s = source::<L>(size, cell, q, true);
+                    assert_eq!(s, all[q]);
                     assert!(!seen[s], "{} {size:?}: location {s} reached twice", L::NAME);
                     seen[s] = true;
                 }

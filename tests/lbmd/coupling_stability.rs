@@ -92,3 +92,27 @@ fn builder_refuses_past_the_limit() {
         assert!(scene::<D3Q19>(PlainFriction::new(0.99 * limit).unwrap().with_spreading(spreading), 1.0, 2).is_ok());
     }
 }
+
+/// Past the limit (stepped without the check) the run stops with an error as soon as the state
+/// leaves the physical range; it never keeps stepping garbage.
+#[test]
+fn unstable_scene_stops_with_an_error() {
+    let m = RHO;
+    let limit = friction_limit::<D3Q18>(&fluid(), Spreading::Trilinear, m, 1).unwrap();
+    let mut s = scene::<D3Q18>(Unchecked(PlainFriction::new(1.5 * limit).unwrap()), m, 1).unwrap();
+    let err = (0..5000).find_map(|_| s.step().err()).expect("the blow-up is reported");
+    assert!(matches!(err, Error::NegativeDensity { .. } | Error::NonFinite { .. }), "{err}");
+}
+
+/// A bead velocity that is no longer finite stops the step before the fluid gets anything.
+#[test]
+fn non_finite_bead_is_reported() {
+    let mut s = scene::<D3Q19>(PlainFriction::new(0.1).unwrap(), 1.0, 2).unwrap();
+    s.step().unwrap();
+    s.particles_mut().velocities_mut()[0].y = f64::NAN;
+    match s.step() {
+        Err(Error::NonFinite { field, step }) => assert_eq!((field, step), ("bead velocity", 4)),
+        other => panic!("{other:?}"),
+    }
+    assert!(s.fluid().unwrap().total_mass().is_finite());
+}

@@ -163,6 +163,10 @@ impl<L: Lattice, P: PairPotential, B: BondPotential> System<L, P, B> {
     pub fn particles_mut(&mut self) -> &mut Particles {
         &mut self.particles
     }
+    /// The beads' force field (its [`crate::particles::ForceStats`] say which loops ran).
+    pub fn force_field(&self) -> &ForceField<P, B> {
+        &self.force_field
+    }
     /// MD time step `dt = 1/k` in LB steps.
     pub fn dt(&self) -> f64 {
         1.0 / self.substeps as f64

@@ -11,3 +11,4 @@ mod lattice_hydro;
 mod lattice_thermal;
 mod mapping;
 mod particles_basics;
+mod system_scenes;

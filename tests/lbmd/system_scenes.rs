@@ -1,0 +1,87 @@
+//! A scene runs only what it contains (promise 3): no bead noise at zero temperature, no
+//! coupling or MD step without beads, no pair or bond loop without potentials, no fluid step
+//! without a fluid; and the builder refuses incomplete scenes.
+
+use lbmd::coupling::{FdtFriction, PlainFriction};
+use lbmd::lattice::{CollisionParams, D3Q19, Fluid, FluidParams, Noise};
+use lbmd::particles::{Fene, ForceField, Langevin, LennardJones, Particles, SimBox};
+use lbmd::system::SystemBuilder;
+use nalgebra::Vector3;
+
+fn fluid() -> FluidParams {
+    FluidParams::new([6; 3], CollisionParams::new(-1.5)).with_density(0.85)
+}
+
+fn beads() -> Particles {
+    let mut p = Particles::new(SimBox::cubic(6.0).unwrap());
+    p.add(Vector3::new(1.2, 3.4, 5.6), Vector3::new(0.01, -0.02, 0.0), 1.0, 0).unwrap();
+    p.add(Vector3::new(4.0, 0.5, 2.5), Vector3::new(0.0, 0.01, 0.03), 2.0, 0).unwrap();
+    p
+}
+
+/// `FdtFriction` at kT = 0 draws nothing: it is `PlainFriction`, bit for bit.
+#[test]
+fn fdt_friction_at_zero_temperature_is_plain_friction() {
+    let build = |fdt: bool| {
+        let b = SystemBuilder::<D3Q19, LennardJones, Fene>::new().fluid(fluid()).beads(beads(), ForceField::new(1));
+        if fdt {
+            b.coupling(FdtFriction::new(0.3, 0.0, 9).unwrap())
+        } else {
+            b.coupling(PlainFriction::new(0.3).unwrap())
+        }
+        .build()
+        .unwrap()
+    };
+    let (mut a, mut b) = (build(true), build(false));
+    a.run(50).unwrap();
+    b.run(50).unwrap();
+    assert_eq!(a.particles().velocities(), b.particles().velocities());
+    assert_eq!(a.fluid().unwrap().populations(7), b.fluid().unwrap().populations(7));
+}
+
+/// A fluid-only scene steps exactly like the bare fluid (no coupling, no MD step).
+#[test]
+fn fluid_only_scene_is_the_fluid() {
+    let params = fluid().with_temperature(1e-4, Noise::AllModes).with_seed(4);
+    let mut s = SystemBuilder::<D3Q19, LennardJones, Fene>::new().fluid(params).build().unwrap();
+    let mut f = Fluid::<D3Q19>::new(params).unwrap();
+    s.run(20).unwrap();
+    f.run(20).unwrap();
+    for c in [0, 17, 215] {
+        assert_eq!(s.fluid().unwrap().populations(c), f.populations(c));
+    }
+}
+
+/// Free beads run neither a pair loop nor a bond loop; beads without a fluid run no fluid step
+/// (and may use the Langevin thermostat instead).
+#[test]
+fn free_beads_run_no_force_loops_and_no_fluid() {
+    let mut s = SystemBuilder::<D3Q19, LennardJones, Fene>::new()
+        .beads(beads(), ForceField::new(1))
+        .thermostat(Langevin::new(1e-3, 0.5, 2).unwrap())
+        .substeps(2)
+        .build()
+        .unwrap();
+    s.run(10).unwrap();
+    assert!(s.fluid().is_none());
+    let stats = s.force_field().stats();
+    assert_eq!((stats.pair_loops, stats.neighbor_builds, stats.bond_loops), (0, 0, 0));
+    assert!(s.particles().positions()[0] != Vector3::new(1.2, 3.4, 5.6));
+}
+
+/// A coupling needs a fluid and beads, and the beads' box must be the fluid's grid.
+#[test]
+fn builder_refuses_incomplete_scenes() {
+    let c = || PlainFriction::new(0.1).unwrap();
+    let no_beads = SystemBuilder::<D3Q19, LennardJones, Fene>::new().fluid(fluid()).coupling(c()).build();
+    assert!(no_beads.is_err());
+    let no_fluid =
+        SystemBuilder::<D3Q19, LennardJones, Fene>::new().beads(beads(), ForceField::new(1)).coupling(c()).build();
+    assert!(no_fluid.is_err());
+    let mut other = Particles::new(SimBox::cubic(7.0).unwrap());
+    other.add(Vector3::new(1.0, 1.0, 1.0), Vector3::zeros(), 1.0, 0).unwrap();
+    let wrong_box =
+        SystemBuilder::<D3Q19, LennardJones, Fene>::new().fluid(fluid()).beads(other, ForceField::new(1)).build();
+    assert!(wrong_box.is_err());
+    assert!(SystemBuilder::<D3Q19, LennardJones, Fene>::new().substeps(0).build().is_err());
+}

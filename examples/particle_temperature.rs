@@ -5,11 +5,14 @@
 //! Non-interacting beads (`--beads`, quasi-random positions) in a periodic fluid with all-mode
 //! noise by default; the bead temperature is the full-step velocity Verlet `V(t)`, its error the
 //! standard error of `--blocks` block averages. Output in `--out`: `particle_temperature.csv`
-//! (`zeta,kt_bead_ratio,kt_bead_ratio_err,kt_half_step_ratio,kt_half_step_ratio_err`, ratios to
-//! the fluid's `kT`) for `--zeta-list`, `particle_temperature.png`, and `summary.json` with
+//! (`zeta,kt_bead_ratio,kt_bead_ratio_err,kt_half_step_ratio,kt_half_step_ratio_err,kt_predicted,
+//! kt_half_step_predicted`, ratios to the fluid's `kT`) for `--zeta-list`, `particle_temperature.png`, and `summary.json` with
 //! `kt_bead_ratio`, `kt_bead_ratio_err`, `kt_half_step_ratio`, `kt_half_step_ratio_err` for
-//! `--zeta`, `kt_expected_ratio` (`1 - m/M`: equipartition with the total momentum fixed) and the
-//! parameters.
+//! `--zeta`, `kt_expected_ratio` (`1 - m/M`: equipartition with the total momentum fixed),
+//! `kt_predicted_ratio` and `kt_half_step_predicted_ratio` (the linear-response prediction of the
+//! discrete scheme, `lbmd::coupling::bead_temperature`, cell-averaged on a `(2 grid)^3` midpoint
+//! grid, `--predict-grid`; one sub-step and all-mode noise only; the CSV has them as
+//! `kt_predicted,kt_half_step_predicted`) and the parameters.
 //!
 //! `cargo run --release --example particle_temperature -- --coupling fdt --zeta-list 0.01,0.1,1`
 //! (`--zeta` is the friction of the summary; it joins the sweep.)
@@ -17,7 +20,8 @@
 mod common;
 
 use common::{Args, Curve, Scale, plot, write_csv};
-use lbmd::lattice::{D3Q18, D3Q19};
+use lbmd::coupling::{BeadTemperature, bead_temperature};
+use lbmd::lattice::{D3Q18, D3Q19, Noise};
 use lbmd::observables::BlockAverage;
 use lbmd::validation::{ThermalBeads, ThermalBeadsResult, thermal_beads};
 
@@ -27,10 +31,25 @@ fn run(lattice: &str, scene: &ThermalBeads) -> ThermalBeadsResult {
     r.unwrap_or_else(|e| common::fail(e))
 }
 
+/// The linear-response prediction for `scene` (one sub-step, all-mode noise), or NaN.
+fn predict(lattice: &str, scene: &ThermalBeads, grid: usize) -> BeadTemperature {
+    if grid == 0 || scene.substeps != 1 || scene.fluid.noise != Noise::AllModes {
+        return BeadTemperature { full_step: f64::NAN, half_step: f64::NAN };
+    }
+    let (f, fr, sp, m, z) = (&scene.fluid, scene.friction, scene.spreading, scene.mass, scene.zeta);
+    let r = if lattice == "d3q18" {
+        bead_temperature::<D3Q18>(f, fr, sp, m, z, grid)
+    } else {
+        bead_temperature::<D3Q19>(f, fr, sp, m, z, grid)
+    };
+    r.unwrap_or_else(|e| common::fail(e))
+}
+
 fn main() {
     let mut args = Args::parse("AD98 Fig. 2: bead temperature in a thermal fluid against the bare friction.");
     let (lattice, base) = args.thermal_beads("plain", 60_000);
     let mut zetas = args.list("zeta-list", "0.01,0.03,0.1,0.3,1", "frictions of the sweep (comma-separated)");
+    let grid: usize = args.get("predict-grid", 4, "positions per half cell edge of the prediction (0: none)");
     args.threads();
     let out = args.finish("particle_temperature");
     let (zeta, friction, c, kt) = (base.zeta, base.friction, base.fluid.collision, base.fluid.kt);
@@ -40,14 +59,16 @@ fn main() {
     zetas.sort_by(f64::total_cmp);
     let scene = |zeta| ThermalBeads { zeta, ..base };
     let results: Vec<ThermalBeadsResult> = zetas.iter().map(|&z| run(&lattice, &scene(z))).collect();
-    let row = |z: f64, r: &ThermalBeadsResult| {
-        let (a, b) = (r.kt_bead_ratio, r.kt_half_step_ratio);
-        vec![z, a.mean, a.error, b.mean, b.error]
+    let predicted: Vec<BeadTemperature> = zetas.iter().map(|&z| predict(&lattice, &scene(z), grid)).collect();
+    let row = |i: usize| {
+        let (a, b, p) = (results[i].kt_bead_ratio, results[i].kt_half_step_ratio, predicted[i]);
+        vec![zetas[i], a.mean, a.error, b.mean, b.error, p.full_step, p.half_step]
     };
     write_csv(
         &out.join("particle_temperature.csv"),
-        "zeta,kt_bead_ratio,kt_bead_ratio_err,kt_half_step_ratio,kt_half_step_ratio_err (zeta in mass per LB step; ratios to the fluid kT)",
-        zetas.iter().zip(&results).map(|(&z, r)| row(z, r)),
+        "zeta,kt_bead_ratio,kt_bead_ratio_err,kt_half_step_ratio,kt_half_step_ratio_err,kt_predicted,kt_half_step_predicted \
+         (zeta in mass per LB step; ratios to the fluid kT; predicted: linear response of the scheme)",
+        (0..zetas.len()).map(row),
     );
     let points = |f: fn(&ThermalBeadsResult) -> BlockAverage| {
         zetas.iter().zip(&results).map(|(&z, r)| (z, f(r).mean)).collect::<Vec<_>>()
@@ -61,15 +82,20 @@ fn main() {
         &[
             Curve::markers("full-step V", points(|r| r.kt_bead_ratio)),
             Curve::markers("half-step V + F dt/2m", points(|r| r.kt_half_step_ratio)),
+            Curve::line("predicted, full step", zetas.iter().zip(&predicted).map(|(&z, p)| (z, p.full_step)).collect()),
+            Curve::line("predicted, half step", zetas.iter().zip(&predicted).map(|(&z, p)| (z, p.half_step)).collect()),
             Curve::line("fluid kT (1 - m/M)", vec![(zetas[0], expected), (zetas[zetas.len() - 1], expected)]),
         ],
         Scale::LogLog,
     );
-    let main = &results[zetas.iter().position(|&z| z == zeta).expect("added above")];
+    let at = zetas.iter().position(|&z| z == zeta).expect("added above");
+    let main = &results[at];
     args.report("kt_bead_ratio", main.kt_bead_ratio.mean);
     args.report("kt_bead_ratio_err", main.kt_bead_ratio.error);
     args.report("kt_half_step_ratio", main.kt_half_step_ratio.mean);
     args.report("kt_half_step_ratio_err", main.kt_half_step_ratio.error);
     args.report("kt_expected_ratio", expected);
+    args.report("kt_predicted_ratio", predicted[at].full_step);
+    args.report("kt_half_step_predicted_ratio", predicted[at].half_step);
     args.write_summary(&out);
 }

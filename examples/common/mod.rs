@@ -9,9 +9,10 @@ use std::fmt::Display;
 use std::path::{Path, PathBuf};
 use std::str::FromStr;
 
+use lbmd::coupling::Friction;
 use lbmd::coupling::Spreading;
 use lbmd::lattice::{CollisionParams, FluidParams, Noise};
-use lbmd::validation::{Friction, ThermalBeads};
+use lbmd::validation::ThermalBeads;
 use plotters::prelude::*;
 use serde_json::{Value, json};
 

@@ -6,7 +6,8 @@
 //! interpolation of the fluid velocity and trilinear spreading of the reaction) and
 //! [`FdtFriction`] (plus the random force of eq. 17, given to the fluid too, eq. 20). Either
 //! hands the reaction to the fluid by trilinear spreading or by AD98's population pairs
-//! ([`Spreading`]); [`friction_limit`] is the stability limit of the explicit friction update.
+//! ([`Spreading`]); [`friction_limit`] is the stability limit of the explicit friction update and
+//! [`bead_temperature`] the bead temperature the discrete scheme gives (both from linear response).
 //!
 //! **Velocity convention.** The fluid velocity a coupling sees is [`crate::lattice::Fluid::velocity`]
 //! at the start of the LB step: `(j + f_ext / 2) / rho` with only the external force in `f`
@@ -16,14 +17,17 @@
 mod fdt;
 mod interpolation;
 mod plain;
+mod response;
 mod spreading;
 mod stability;
+mod temperature;
 
 pub use fdt::FdtFriction;
 pub use interpolation::trilinear;
 pub use plain::PlainFriction;
 pub use spreading::Spreading;
 pub use stability::friction_limit;
+pub use temperature::{BeadTemperature, Friction, bead_temperature};
 
 use crate::error::Result;
 use crate::lattice::{Fluid, FluidParams, Lattice};

@@ -62,17 +62,22 @@ pub(super) fn drag<L: Lattice>(zeta: f64, fluid: &Fluid<L>, p: &Particles, i: us
 /// bead loop allocates nothing after the first step.
 pub(super) type Forces = Vec<(Vector3<f64>, Cell)>;
 
+/// Fewer beads are coupled on the calling thread: a hand-off to the thread pool costs tens of
+/// microseconds, the drag of one bead about one.
+#[cfg(feature = "parallel")]
+const MIN_PARALLEL_BEADS: usize = 128;
+
 /// Fills `out` with `force(i)` for every bead `i < n`, in parallel with the `parallel` feature
 /// (the 8 node-velocity gathers per bead are the coupling's cost; each bead's force depends
 /// only on its own state, so the result does not depend on the thread count).
 pub(super) fn for_each_bead(n: usize, out: &mut Forces, force: impl Fn(usize) -> (Vector3<f64>, Cell) + Sync + Send) {
     out.clear();
     #[cfg(feature = "parallel")]
-    {
+    if n >= MIN_PARALLEL_BEADS {
         use rayon::prelude::*;
-        out.par_extend((0..n).into_par_iter().with_min_len(64).map(force));
+        out.par_extend((0..n).into_par_iter().with_min_len(MIN_PARALLEL_BEADS / 2).map(force));
+        return;
     }
-    #[cfg(not(feature = "parallel"))]
     out.extend((0..n).map(force));
 }
 

@@ -19,38 +19,18 @@
 
 use nalgebra::Complex;
 
-use super::interpolation::Cell;
-use super::{Deposit, Spreading, trilinear};
+use super::Spreading;
+use super::response::response;
 use crate::error::{Error, Result, check_positive};
-use crate::lattice::{Fluid, FluidParams, Lattice, Noise};
+use crate::lattice::{FluidParams, Lattice};
 
 /// Nodes of the probe fluid along each axis: odd, so that no undamped staggered mode (physics.md
 /// section 4) sits on the unit circle.
 const PROBE_SIZE: usize = 9;
 /// Steps of the impulse response kept: the short lags decide a high-frequency instability.
 const LAGS: usize = 64;
-/// Impulse of the probe: small, so that the response is linear (`u << c_s`).
-const PROBE_IMPULSE: f64 = 1e-6;
 /// Points on the upper half of the unit circle.
 const ANGLES: usize = 4096;
-
-/// The fluid velocity read at `r` (trilinear) `l = 1..=LAGS` steps after an x-impulse given
-/// there by `spreading`, per unit impulse.
-fn response<L: Lattice>(fluid: &FluidParams, spreading: Spreading, r: [f64; 3]) -> Result<Vec<f64>> {
-    let probe = FluidParams { size: [PROBE_SIZE; 3], kt: 0.0, noise: Noise::None, ..*fluid };
-    let mut f = Fluid::<L>::new(probe)?;
-    let cell = Cell::of(probe.size, r);
-    let mut deposit = Deposit::default();
-    spreading.spread(&cell, [PROBE_IMPULSE, 0.0, 0.0], &mut deposit);
-    deposit.apply(&mut f);
-    (0..LAGS)
-        .map(|_| {
-            f.step()?;
-            let u: f64 = trilinear(probe.size, r).iter().map(|&(c, w)| w * f.velocity(c)[0]).sum();
-            Ok(u / PROBE_IMPULSE)
-        })
-        .collect()
-}
 
 /// A node approached from above and from below along every axis: the pair deposit (eq. 11)
 /// is discontinuous there (the node is the lower end of its links on one side, the upper on the
@@ -79,7 +59,8 @@ pub fn friction_limit<L: Lattice>(fluid: &FluidParams, spreading: Spreading, mas
     }
     let mut x = f64::INFINITY;
     for r in NODE_SIDES {
-        x = x.min(critical_exchange(&response::<L>(fluid, spreading, r)?, m));
+        let probe = FluidParams { size: [PROBE_SIZE; 3], ..*fluid };
+        x = x.min(critical_exchange(&response::<L>(&probe, spreading, r, LAGS)?, m));
     }
     // x = 1 - (1 - a)^k with a = zeta dt / m. For even k, x <= 1 whatever a; past a = 2 the
     // sub-steps themselves diverge within one LB step.

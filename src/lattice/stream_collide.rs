@@ -201,15 +201,21 @@ fn run<L: Lattice, const NOISE: u8, const FORCE: bool>(
         if even { even_plane::<L, NOISE, FORCE>(sh, z, input) } else { odd_plane::<L, NOISE, FORCE>(sh, z, input) }
     };
     #[cfg(feature = "parallel")]
-    {
+    if nx * ny * nz >= MIN_PARALLEL_NODES {
         use rayon::prelude::*;
         planes.par_iter_mut().enumerate().for_each(|(z, m)| *m = plane(z));
+        return;
     }
-    #[cfg(not(feature = "parallel"))]
     for (z, m) in planes.iter_mut().enumerate() {
         *m = plane(z);
     }
 }
+
+/// Smaller boxes step on the calling thread: handing a step of a few hundred nodes to the thread
+/// pool costs more than it saves (all-mode noise, 2 threads: 8^3 took 26 us per step through the
+/// pool and 18 us on the calling thread; 16^3 121 us against 140 us, so the line is between).
+#[cfg(feature = "parallel")]
+const MIN_PARALLEL_NODES: usize = 2048;
 
 /// Unit variates for the non-conserved modes of the cells `cell0 .. cell0 + LANES`, as
 /// `u[k][lane]`: 4 per Philox block, 2 blocks for the stress modes, 4 for all modes.

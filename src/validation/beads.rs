@@ -5,7 +5,7 @@ use std::f64::consts::PI;
 
 use nalgebra::Vector3;
 
-use crate::coupling::{FdtFriction, PlainFriction, Spreading};
+use crate::coupling::{FdtFriction, Friction, PlainFriction, Spreading};
 use crate::error::{Error, Result};
 use crate::lattice::{FluidParams, Lattice};
 use crate::mapping::cell_positions;
@@ -39,15 +39,6 @@ pub fn kicked_tail_periodic(size: [usize; 3], mass: f64, rho: f64, nu: f64, t: f
         }
     }
     mass / (mass + rho * volume) + mass / (rho * volume) * sum
-}
-
-/// Which friction couples the beads in [`thermal_beads`].
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Friction {
-    /// Eqs. 9-10 only (AD98 Fig. 2: the bead temperature depends on `zeta`).
-    Plain,
-    /// With the random force of eqs. 17 and 20.
-    Fdt,
 }
 
 /// Non-interacting beads in a thermal fluid (AD98 section 3.2).

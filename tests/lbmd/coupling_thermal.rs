@@ -4,10 +4,11 @@
 //! Tolerances: 3 standard errors from 20 block averages of 3000 LB steps (>= 30 relaxation
 //! times `m / zeta`).
 
-use lbmd::coupling::Spreading;
+use lbmd::coupling::Friction;
+use lbmd::coupling::{Spreading, bead_temperature};
 use lbmd::lattice::{CollisionParams, D3Q18, D3Q19, FluidParams, Lattice, Noise};
 use lbmd::mapping::{KickedBead, cell_positions};
-use lbmd::validation::{Friction, ThermalBeads, ThermalBeadsResult, thermal_beads};
+use lbmd::validation::{ThermalBeads, ThermalBeadsResult, thermal_beads};
 
 fn fluid() -> FluidParams {
     FluidParams::new([8; 3], CollisionParams::new(-1.75)).with_density(0.85).with_temperature(1e-4, Noise::AllModes)
@@ -89,4 +90,45 @@ fn plain_friction_bead_is_colder_than_the_fluid() {
     let large = run::<D3Q18>(Friction::Plain, 1.0, 1, 0, 3).kt_bead_ratio;
     assert!(small.mean + 3.0 * small.error < large.mean - 3.0 * large.error, "{small:?} vs {large:?}");
     assert!(large.mean + 3.0 * large.error < 1.0, "zeta 1: {large:?}");
+}
+
+/// Beyond small `zeta` the bead temperature of the discrete scheme is not the fluid's, and linear
+/// response predicts by how much (`coupling::bead_temperature`, cell-averaged on a 12^3 midpoint
+/// grid, whose truncation error is below 1e-3 here: 1.1430, 1.1483, 1.1502, 1.1515 for grids of
+/// 4^3 .. 12^3 at zeta = 1). One bead in an odd 9^3 box (no staggered modes), 200 000 LB steps:
+/// full- and half-step temperatures within 3 standard errors of the prediction, for the FDT
+/// coupling at zeta = 0.3 and 1 (predicted 3.7 % and 15 % hot) and for the plain one at zeta = 1.
+#[test]
+fn bead_temperature_follows_linear_response() {
+    let fluid = FluidParams::new([9; 3], CollisionParams::new(-1.75))
+        .with_density(0.85)
+        .with_temperature(1e-4, Noise::AllModes);
+    for (friction, zeta, seed) in [(Friction::Fdt, 0.3, 21), (Friction::Fdt, 1.0, 22), (Friction::Plain, 1.0, 23)] {
+        let scene = ThermalBeads {
+            fluid: fluid.with_seed(seed),
+            beads: 1,
+            mass: 1.0,
+            friction,
+            zeta,
+            spreading: Spreading::Trilinear,
+            substeps: 1,
+            equilibration: 2000,
+            steps: 200_000,
+            vacf_lags: 0,
+            blocks: 20,
+            seed,
+        };
+        let got = thermal_beads::<D3Q18>(&scene).unwrap();
+        let want = bead_temperature::<D3Q18>(&fluid, friction, Spreading::Trilinear, 1.0, zeta, 6).unwrap();
+        for (name, g, w) in
+            [("full", got.kt_bead_ratio, want.full_step), ("half", got.kt_half_step_ratio, want.half_step)]
+        {
+            assert!(
+                (g.mean - w).abs() < 3.0 * g.error,
+                "{friction:?} zeta {zeta} {name}-step: measured {:.4} +- {:.4}, predicted {w:.4}",
+                g.mean,
+                g.error
+            );
+        }
+    }
 }

@@ -8,19 +8,19 @@
 //! (physics.md 7.5) gives the lattice's `g` at each friction. Output in `--out`:
 //! `friction_mapping.csv` (`zeta_bare,zeta_eff,zeta_eff_err,g`, frictions in mass per LB step),
 //! `friction_mapping.png` (log-log, with the identity), and `summary.json` with `g_mean` and
-//! `g_spread` (mean and max - min over the frictions), `zeta_eff_max` (at 0.99 of the friction's
-//! stability limit), `zeta_bare_for_target` when `--zeta-eff` is given, and the parameters.
+//! `g_spread` (mean and max - min over the frictions), `zeta_eff_max` (at the largest usable bare
+//! friction: 0.99 of the explicit update's stability limit, 1e4 for the midpoint update), `zeta_bare_for_target` when `--zeta-eff` is given, and the parameters.
 //!
 //! `cargo run --release --example friction_mapping -- --box 16 --zeta-eff 0.05`
 
 mod common;
 
 use common::{Args, Curve, Scale, plot, write_csv};
-use lbmd::coupling::friction_limit;
 use lbmd::lattice::{D3Q18, D3Q19, FluidParams, Lattice};
 use lbmd::mapping::{KickedBead, bare_friction, cell_positions, effective_friction_of};
 
-/// `(zeta_eff, err)` for each bare friction, `zeta_eff` at 0.99 of the limit, and the inverse map.
+/// `(zeta_eff, err)` for each bare friction, `zeta_eff` at the largest usable friction, and the
+/// inverse map.
 fn sweep<L: Lattice>(
     base: &KickedBead,
     zetas: &[f64],
@@ -31,10 +31,9 @@ fn sweep<L: Lattice>(
     let measure = |zeta| {
         effective_friction_of::<L>(&KickedBead { zeta, ..*base }, positions, steps).unwrap_or_else(|e| common::fail(e))
     };
-    let limit =
-        friction_limit::<L>(&base.fluid, base.spreading, base.mass, base.substeps).unwrap_or_else(|e| common::fail(e));
+    let largest = base.largest_friction::<L>().unwrap_or_else(|e| common::fail(e));
     let points = zetas.iter().map(|&z| measure(z)).collect();
-    let highest = measure(0.99 * limit).0;
+    let highest = measure(largest).0;
     let inverse =
         (target > 0.0).then(|| bare_friction::<L>(target, base, positions, steps).unwrap_or_else(|e| common::fail(e)));
     (points, highest, inverse)
@@ -50,13 +49,20 @@ fn main() {
     let zetas = args.list("zeta-list", "0.01,0.02,0.05,0.1,0.2,0.5,1", "bare frictions (mass per LB step)");
     let target: f64 = args.get("zeta-eff", 0.0, "effective friction to map back to a bare one (0: none)");
     let spreading = args.spreading();
+    let update = args.update();
     let substeps: u32 = args.get("substeps", 1, "MD sub-steps per LB step (tau = k dt)");
     let steps: usize = args.get("steps", 5000, "LB steps of each kicked response");
     let count: usize = args.get("positions", 8, "bead positions averaged over a cell");
     args.threads();
     let out = args.finish("friction_mapping");
-    let base =
-        KickedBead { fluid: FluidParams::new([l; 3], c).with_density(rho), mass, zeta: 1.0, spreading, substeps };
+    let base = KickedBead {
+        fluid: FluidParams::new([l; 3], c).with_density(rho),
+        mass,
+        zeta: 1.0,
+        spreading,
+        update,
+        substeps,
+    };
     let positions = cell_positions(count, [(l / 2) as f64; 3]);
     let (points, highest, inverse) = if lattice == "d3q18" {
         sweep::<D3Q18>(&base, &zetas, &positions, steps, target)

@@ -42,6 +42,7 @@ fn main() {
     let mut zetas = args.list("zeta-list", "0.01,0.1", "frictions plotted (comma-separated)");
     let k: u32 = args.get("substeps", 1, "MD sub-steps per LB step (tau = k dt)");
     let spreading = args.spreading();
+    let update = args.update();
     let steps: usize = args.get("steps", 8000, "LB steps");
     let frac = args.list("position", "0.3,0.6,0.45", "bead start inside its cell (three fractions)");
     let from: usize = args.get("tail-from", 300, "tail fit window start (LB steps)");
@@ -54,7 +55,8 @@ fn main() {
     if !zetas.contains(&zeta) {
         zetas.push(zeta);
     }
-    let base = KickedBead { fluid: FluidParams::new([l; 3], c).with_density(rho), mass, zeta, spreading, substeps: k };
+    let base =
+        KickedBead { fluid: FluidParams::new([l; 3], c).with_density(rho), mass, zeta, spreading, update, substeps: k };
     let r = [0, 1, 2].map(|a| (l / 2) as f64 + frac[a]);
     let all = if lattice == "d3q18" {
         responses::<D3Q18>(&base, &zetas, r, steps)
@@ -115,6 +117,6 @@ fn main() {
     args.report("tail_amplitude", a_num / a_den);
     args.report("tail_amplitude_theory", 2.0 * mass / (3.0 * rho) * (4.0 * std::f64::consts::PI * nu).powf(-1.5));
     args.report("tail_ratio_periodic", b_num / b_den);
-    args.report("zeta_eff", effective_friction(main, mass, p));
+    args.report("zeta_eff", effective_friction(main, mass, p, update));
     args.write_summary(&out);
 }

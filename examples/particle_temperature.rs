@@ -36,7 +36,7 @@ fn predict(lattice: &str, scene: &ThermalBeads, grid: usize) -> BeadTemperature 
     if grid == 0 || scene.substeps != 1 || scene.fluid.noise != Noise::AllModes {
         return BeadTemperature { full_step: f64::NAN, half_step: f64::NAN };
     }
-    let (f, fr, sp, m, z) = (&scene.fluid, scene.friction, scene.spreading, scene.mass, scene.zeta);
+    let (f, fr, sp, m, z) = (&scene.fluid, scene.friction, (scene.spreading, scene.update), scene.mass, scene.zeta);
     let r = if lattice == "d3q18" {
         bead_temperature::<D3Q18>(f, fr, sp, m, z, grid)
     } else {

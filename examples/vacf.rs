@@ -44,6 +44,7 @@ fn main() {
         mass: scene.mass,
         zeta,
         spreading: scene.spreading,
+        update: scene.update,
         substeps: scene.substeps,
     };
     let (thermal, response) = if lattice == "d3q18" {

@@ -7,7 +7,7 @@
 
 use nalgebra::Vector3;
 
-use crate::coupling::{PlainFriction, Spreading, friction_limit};
+use crate::coupling::{PlainFriction, Spreading, Update, friction_limit};
 use crate::error::{Error, Result, check_positive};
 use crate::lattice::{FluidParams, Lattice, Noise};
 use crate::particles::{Fene, ForceField, LennardJones, Particles, SimBox};
@@ -100,6 +100,8 @@ pub struct KickedBead {
     pub zeta: f64,
     /// How the reaction reaches the fluid.
     pub spreading: Spreading,
+    /// The friction's time discretisation.
+    pub update: Update,
     /// MD sub-steps per LB step.
     pub substeps: u32,
 }
@@ -107,7 +109,20 @@ pub struct KickedBead {
 /// Kick of [`KickedBead::response`]: small, so that the response is linear.
 const KICK: f64 = 1e-6;
 
+/// The largest bare friction of a midpoint scene's mapping (it has no stability limit; its
+/// effective friction has saturated long before).
+const MIDPOINT_LARGEST_FRICTION: f64 = 1e4;
+
 impl KickedBead {
+    /// The largest bare friction the scene can be stepped with: 0.99 of the explicit update's
+    /// stability limit ([`friction_limit`]), or 1e4 for the midpoint update (no limit).
+    pub fn largest_friction<L: Lattice>(&self) -> Result<f64> {
+        match self.update {
+            Update::Explicit => Ok(0.99 * friction_limit::<L>(&self.fluid, self.spreading, self.mass, self.substeps)?),
+            Update::Midpoint => Ok(MIDPOINT_LARGEST_FRICTION),
+        }
+    }
+
     /// The plateau `m / (m + rho L^3)` the response tends to in a periodic box (momentum).
     pub fn plateau(&self) -> f64 {
         let volume: usize = self.fluid.size.iter().product();
@@ -124,7 +139,7 @@ impl KickedBead {
         let mut system = SystemBuilder::<L, LennardJones, Fene>::new()
             .fluid(fluid)
             .beads(beads, ForceField::new(1))
-            .coupling(PlainFriction::new(self.zeta)?.with_spreading(self.spreading))
+            .coupling(PlainFriction::new(self.zeta)?.with_spreading(self.spreading).with_update(self.update))
             .substeps(self.substeps)
             .build()?;
         let half = 0.5 * system.dt() / self.mass;
@@ -140,11 +155,16 @@ impl KickedBead {
 }
 
 /// The effective friction `zeta_eff = kT / D` of a kicked response (lattice units), with
-/// `D = (kT/m) integral [V(t) - V(inf)] / V0 dt` (eq. 21 through the FDT) computed as
-/// `tau sum_{n >= 0} (V_n / V0 - plateau)`: exact for the Euler friction map of `k = 1`
-/// (physics.md 7.5); for `k > 1` sub-steps the sum on LB steps is a first-order rule.
-pub fn effective_friction(response: &[f64], mass: f64, plateau: f64) -> f64 {
-    let integral: f64 = response.iter().map(|v| v - plateau).sum();
+/// `D = (kT/m) integral [V(t) - V(inf)] / V0 dt` (eq. 21 through the FDT). The discrete integral
+/// follows from the mean-square displacement of the velocities the drift uses (physics.md 7.5):
+/// `tau sum_{n >= 0} (V_n / V0 - plateau)` for the explicit update (exact for its Euler map) and
+/// the trapezoidal rule, half the `n = 0` term, for the midpoint update (exact for its map).
+/// For `k > 1` sub-steps the sum on LB steps is a first-order rule.
+pub fn effective_friction(response: &[f64], mass: f64, plateau: f64, update: Update) -> f64 {
+    let mut integral: f64 = response.iter().map(|v| v - plateau).sum();
+    if update == Update::Midpoint {
+        integral -= 0.5 * (response[0] - plateau);
+    }
     mass / integral
 }
 
@@ -160,7 +180,10 @@ pub fn effective_friction_of<L: Lattice>(
     }
     let mobilities = positions
         .iter()
-        .map(|&r| Ok(1.0 / effective_friction(&scene.response::<L>(r, steps)?, scene.mass, scene.plateau())))
+        .map(|&r| {
+            let response = scene.response::<L>(r, steps)?;
+            Ok(1.0 / effective_friction(&response, scene.mass, scene.plateau(), scene.update))
+        })
         .collect::<Result<Vec<f64>>>()?;
     let n = mobilities.len() as f64;
     let mean = mobilities.iter().sum::<f64>() / n;
@@ -188,7 +211,7 @@ pub fn cell_positions(count: usize, origin: [f64; 3]) -> Vec<[f64; 3]> {
 /// (cell-averaged over `positions`, `steps` LB steps each). Uses that `1/zeta_eff - 1/zeta`
 /// (the lattice's and the box's share of the mobility) depends only weakly on `zeta`: iterates
 /// `zeta <- 1 / (1/zeta_eff - c(zeta))` until `zeta_eff` is matched to `1e-6` relative.
-/// Refuses a target the scene cannot reach below the friction's stability limit.
+/// Refuses a target the scene cannot reach ([`KickedBead::largest_friction`]).
 pub fn bare_friction<L: Lattice>(
     zeta_eff: f64,
     scene: &KickedBead,
@@ -196,14 +219,14 @@ pub fn bare_friction<L: Lattice>(
     steps: usize,
 ) -> Result<f64> {
     let target = check_positive("effective friction", zeta_eff)?;
-    let limit = friction_limit::<L>(&scene.fluid, scene.spreading, scene.mass, scene.substeps)?;
+    let largest = scene.largest_friction::<L>()?;
     let measure = |zeta: f64| effective_friction_of::<L>(&KickedBead { zeta, ..*scene }, positions, steps).map(|z| z.0);
-    let highest = measure(0.99 * limit)?;
+    let highest = measure(largest)?;
     if target >= highest {
         return Err(Error::invalid(
             "effective friction",
             target,
-            format!("< {highest:.5}, the effective friction at 0.99 of the stability limit zeta = {limit:.4}"),
+            format!("< {highest:.5}, the effective friction at the largest usable bare friction {largest:.4}"),
         ));
     }
     let mut zeta = target;
@@ -213,7 +236,7 @@ pub fn bare_friction<L: Lattice>(
             return Ok(zeta);
         }
         let d = 1.0 / target - (1.0 / got - 1.0 / zeta);
-        zeta = if d * 0.99 * limit > 1.0 { 1.0 / d } else { 0.99 * limit };
+        zeta = if d * largest > 1.0 { 1.0 / d } else { largest };
     }
     Err(Error::invalid("effective friction", target, "a value the fixed-point iteration reaches in 50 steps"))
 }

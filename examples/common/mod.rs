@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use std::str::FromStr;
 
 use lbmd::coupling::Friction;
-use lbmd::coupling::Spreading;
+use lbmd::coupling::{Spreading, Update};
 use lbmd::lattice::{CollisionParams, FluidParams, Noise};
 use lbmd::validation::ThermalBeads;
 use plotters::prelude::*;
@@ -118,6 +118,7 @@ impl Args {
             };
         let zeta: f64 = self.get("zeta", 0.1, "bare friction (mass per LB step)");
         let spreading = self.spreading();
+        let update = self.update();
         let substeps: u32 = self.get("substeps", 1, "MD sub-steps per LB step (tau = k dt)");
         let steps: usize = self.get("steps", steps, "LB steps measured");
         let equilibration: u64 = self.get("equilibration", 2000, "LB steps before measuring");
@@ -131,6 +132,7 @@ impl Args {
             friction,
             zeta,
             spreading,
+            update,
             substeps,
             equilibration,
             steps,
@@ -139,6 +141,15 @@ impl Args {
             seed,
         };
         (lattice, scene)
+    }
+
+    /// The shared `--update` (the friction's time discretisation).
+    pub fn update(&mut self) -> Update {
+        match self.get("update", "explicit".to_string(), "explicit (AD98) | midpoint (exact FDT, k = 1)").as_str() {
+            "explicit" => Update::Explicit,
+            "midpoint" => Update::Midpoint,
+            other => fail(format!("--update {other}: valid are explicit, midpoint")),
+        }
     }
 
     /// A comma-separated list flag, for example `--zeta-list 0.01,0.1`.

@@ -3,7 +3,7 @@
 use nalgebra::Vector3;
 
 use super::plain::{Forces, check_limit, drag, exchange, for_each_bead};
-use super::{Coupling, Deposit, Spreading, SubStep};
+use super::{Coupling, Deposit, Spreading, SubStep, Update};
 use crate::error::{Result, check_non_negative, check_positive};
 use crate::lattice::{Fluid, FluidParams, Lattice};
 use crate::particles::Particles;
@@ -23,6 +23,7 @@ pub struct FdtFriction {
     kt: f64,
     seed: u64,
     spreading: Spreading,
+    update: Update,
     forces: Forces,
 }
 
@@ -34,8 +35,13 @@ impl FdtFriction {
             kt: check_non_negative("temperature kT", kt)?,
             seed,
             spreading: Spreading::default(),
+            update: Update::default(),
             forces: Forces::default(),
         })
+    }
+    /// The same, with the time discretisation `update` ([`Update::Midpoint`]: exact FDT).
+    pub fn with_update(self, update: Update) -> Self {
+        FdtFriction { update, ..self }
     }
     /// The same, giving the reaction (random part included) to the fluid by `spreading`.
     pub fn with_spreading(self, spreading: Spreading) -> Self {
@@ -49,19 +55,20 @@ impl<L: Lattice> Coupling<L> for FdtFriction {
         let amplitude = (2.0 * self.kt * self.zeta / step.dt).sqrt();
         let (zeta, thermal) = (self.zeta, self.kt > 0.0);
         let beads: &Particles = p;
+        let update = self.update;
         for_each_bead(p.len(), &mut self.forces, |i| {
-            let (f, cell) = drag(zeta, fluid, beads, i);
+            let (f, cell, divisor) = drag(zeta, update, fluid, beads, i, step.dt);
             if !thermal {
                 return (f, cell);
             }
             let noise = Vector3::from(rng::gaussians3(key, Stream::Coupling, i as u64, step.md_step));
-            (f + noise * amplitude, cell)
+            (f + noise * (amplitude / divisor), cell)
         });
         exchange(p, deposit, &self.forces, self.spreading, step.dt);
         Ok(())
     }
 
     fn validate(&self, fluid: &FluidParams, masses: &[f64], substeps: u32) -> Result<()> {
-        check_limit::<L>(self.zeta, self.spreading, fluid, masses, substeps)
+        check_limit::<L>(self.zeta, self.spreading, fluid, masses, substeps, self.update)
     }
 }

@@ -21,6 +21,7 @@ mod response;
 mod spreading;
 mod stability;
 mod temperature;
+mod update;
 
 pub use fdt::FdtFriction;
 pub use interpolation::trilinear;
@@ -28,6 +29,7 @@ pub use plain::PlainFriction;
 pub use spreading::Spreading;
 pub use stability::friction_limit;
 pub use temperature::{BeadTemperature, Friction, bead_temperature};
+pub use update::Update;
 
 use crate::error::Result;
 use crate::lattice::{Fluid, FluidParams, Lattice};

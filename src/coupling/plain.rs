@@ -3,7 +3,7 @@
 use nalgebra::Vector3;
 
 use super::interpolation::Cell;
-use super::{Coupling, Deposit, Spreading, SubStep, friction_limit};
+use super::{Coupling, Deposit, Spreading, SubStep, Update, friction_limit};
 use crate::error::{Error, Result, check_positive};
 use crate::lattice::{Fluid, FluidParams, Lattice};
 use crate::particles::Particles;
@@ -23,6 +23,7 @@ use crate::particles::Particles;
 pub struct PlainFriction {
     zeta: f64,
     spreading: Spreading,
+    update: Update,
     forces: Forces,
 }
 
@@ -32,6 +33,7 @@ impl PlainFriction {
         Ok(PlainFriction {
             zeta: check_positive("friction zeta", zeta)?,
             spreading: Spreading::default(),
+            update: Update::default(),
             forces: Forces::default(),
         })
     }
@@ -39,23 +41,46 @@ impl PlainFriction {
     pub fn with_spreading(self, spreading: Spreading) -> Self {
         PlainFriction { spreading, ..self }
     }
+    /// The same, with the time discretisation `update`.
+    pub fn with_update(self, update: Update) -> Self {
+        PlainFriction { update, ..self }
+    }
     /// The bare friction.
     pub fn zeta(&self) -> f64 {
         self.zeta
     }
 }
 
-/// The friction force `-zeta (V - u(R))` on bead `i`, with the cell it sits in.
-pub(super) fn drag<L: Lattice>(zeta: f64, fluid: &Fluid<L>, p: &Particles, i: usize) -> (Vector3<f64>, Cell) {
+/// The friction force `-zeta (V - u(R))` on bead `i` by `update`, the cell it sits in, and the
+/// divisor the random force shares with it (1 for the explicit update).
+pub(super) fn drag<L: Lattice>(
+    zeta: f64,
+    update: Update,
+    fluid: &Fluid<L>,
+    p: &Particles,
+    i: usize,
+    dt: f64,
+) -> (Vector3<f64>, Cell, f64) {
     let r = p.positions()[i];
     let cell = Cell::of(fluid.size(), [r.x, r.y, r.z]);
-    let mut u = Vector3::zeros();
+    let (mut u, mut s) = (Vector3::zeros(), 0.0);
     for k in 0..8 {
         let pick = [k & 1, (k >> 1) & 1, (k >> 2) & 1];
         let w: f64 = (0..3).map(|a| cell.weight(a, pick[a])).product();
-        u += Vector3::from(fluid.velocity(cell.node(pick))) * w;
+        let node = cell.node(pick);
+        u += Vector3::from(fluid.velocity(node)) * w;
+        if update == Update::Midpoint {
+            s += w * w / fluid.density(node);
+        }
     }
-    (-(p.velocities()[i] - u) * zeta, cell)
+    let m = p.masses()[i];
+    let v = match update {
+        Update::Explicit => p.velocities()[i],
+        // The conservative force of this step is already in the bead's force.
+        Update::Midpoint => p.velocities()[i] + p.forces()[i] * (0.5 * dt / m),
+    };
+    let divisor = update.divisor(zeta, dt, m, s);
+    (-(v - u) * (zeta / divisor), cell, divisor)
 }
 
 /// The coupling force on every bead and the cell it sits in, kept between calls so that the
@@ -97,7 +122,13 @@ pub(super) fn check_limit<L: Lattice>(
     fluid: &FluidParams,
     masses: &[f64],
     substeps: u32,
+    update: Update,
 ) -> Result<()> {
+    update.check_substeps(substeps)?;
+    if update == Update::Midpoint {
+        // Stable for every zeta (module docs of `update`): no limit to check.
+        return Ok(());
+    }
     let mut distinct = masses.to_vec();
     distinct.sort_by(f64::total_cmp);
     distinct.dedup();
@@ -125,12 +156,16 @@ impl<L: Lattice> Coupling<L> for PlainFriction {
     fn couple(&mut self, fluid: &Fluid<L>, p: &mut Particles, deposit: &mut Deposit, step: SubStep) -> Result<()> {
         let zeta = self.zeta;
         let beads: &Particles = p;
-        for_each_bead(p.len(), &mut self.forces, |i| drag(zeta, fluid, beads, i));
+        let (update, dt) = (self.update, step.dt);
+        for_each_bead(p.len(), &mut self.forces, |i| {
+            let (f, cell, _) = drag(zeta, update, fluid, beads, i, dt);
+            (f, cell)
+        });
         exchange(p, deposit, &self.forces, self.spreading, step.dt);
         Ok(())
     }
 
     fn validate(&self, fluid: &FluidParams, masses: &[f64], substeps: u32) -> Result<()> {
-        check_limit::<L>(self.zeta, self.spreading, fluid, masses, substeps)
+        check_limit::<L>(self.zeta, self.spreading, fluid, masses, substeps, self.update)
     }
 }

@@ -7,8 +7,9 @@
 //!
 //! with `R_l` the lattice's velocity response at `r` to the bead's own impulse ([`super::response`])
 //! and `u^th` the velocity the fluid would have at `r` without the bead. In z-transform
-//! `V(z) D(z) = zeta u^th(z) + f(z)` with `D(z) = m (z - 1)(1 + zeta R(z)) + zeta`, the same `D`
-//! whose zeros decide [`super::friction_limit`]. With all-mode noise the fluid alone is in its
+//! `V(z) D(z) = zeta u^th(z) + f(z)` with `D(z) = m (z - 1)(c + zeta R(z)) + zeta`, the same `D`
+//! whose zeros decide [`super::friction_limit`]; `c = 1` for the explicit update and
+//! `1 + zeta (1/m + U_0)/2` for the midpoint one ([`super::Update`]). With all-mode noise the fluid alone is in its
 //! Gibbs state, so `<u^th_{n+l} u^th_n> = kT U_l` with `U_0 = sum_n w_n^2 / rho` and, for `l >= 1`,
 //! `U_l` = the response of trilinear spreading (around rest a Guo force and a pre-collision
 //! momentum change differ only at lag 0). Hence
@@ -21,12 +22,20 @@
 //! by an error that grows with `zeta tau / (rho a^3)`. The bead moves slowly compared with its
 //! velocity correlation time, so what a run measures is the average over the bead's position in
 //! the cell. The mode of zero wave vector (total momentum, fixed in a run) is left out.
+//!
+//! For the midpoint update the same algebra gives exactly 1 for the half-step velocity with the
+//! random force: with `R~ = R + U_0/2` (the bead reads half of its own reaction), `U = 2 Re R~`
+//! on the unit circle, so the noise spectrum `zeta^2 U + 2 zeta` is `2 Re K |1 + zeta R~|^2` with
+//! the friction kernel `K = zeta / (1 + zeta R~)`, and the trapezoidal equation
+//! `m (z - 1) V = -K (z + 1)/2 V + eta` has `m <V^2> = kT` for every passive (`Re K >= 0`) kernel:
+//! the mean of `Re[8 z / ((z + 1)(2m (z - 1) + K (z + 1)))]` over the circle is the half residue
+//! at `z = -1`, `1/m`. The same positivity makes the update stable for every `zeta`.
 
 use nalgebra::Complex;
 
-use super::Spreading;
 use super::response::response;
 use super::trilinear;
+use super::{Spreading, Update};
 use crate::error::{Error, Result, check_positive};
 use crate::lattice::{FluidParams, Lattice, Noise};
 
@@ -53,24 +62,29 @@ const LAGS: usize = 512;
 /// Points on `[0, pi]` of the frequency integral (the integrand is even in `theta`).
 const ANGLES: usize = 2048;
 
-/// The bead temperature (relative to the fluid's `kT`) that the coupled scheme gives for a bead
-/// of `mass` with bare friction `zeta`, one MD step per LB step, in `fluid` (its box, density and
+/// The bead temperature (relative to the fluid's `kT`) that the coupled scheme (`friction`,
+/// spreading and update) gives for a bead of `mass` with bare friction `zeta`, one MD step per LB
+/// step, in `fluid` (its box, density and
 /// collision; all-mode noise), averaged over the cell on a midpoint grid of `(2 grid)^3` positions
 /// (`grid^3` probes of `LAGS` = 512 LB steps each, using the cell's mirror symmetry).
 ///
 /// ```
-/// use lbmd::coupling::{Friction, Spreading, bead_temperature};
+/// use lbmd::coupling::{Friction, Spreading, Update, bead_temperature};
 /// use lbmd::lattice::{CollisionParams, D3Q18, FluidParams, Noise};
 /// let fluid = FluidParams::new([5; 3], CollisionParams::new(-1.75))
 ///     .with_density(0.85)
 ///     .with_temperature(1e-5, Noise::AllModes);
-/// let t = bead_temperature::<D3Q18>(&fluid, Friction::Fdt, Spreading::Trilinear, 1.0, 0.01, 1).unwrap();
+/// let scheme = (Spreading::Trilinear, Update::Explicit);
+/// let t = bead_temperature::<D3Q18>(&fluid, Friction::Fdt, scheme, 1.0, 0.01, 1).unwrap();
 /// assert!((t.full_step - 1.0).abs() < 0.01); // small zeta: the FDT holds
+/// let mid = bead_temperature::<D3Q18>(&fluid, Friction::Fdt, (Spreading::Trilinear, Update::Midpoint), 1.0, 5.0, 1).unwrap();
+/// // The midpoint update: the fluid's kT for any zeta (times 1 - m/M, the zero mode's share).
+/// assert!((mid.half_step - (1.0 - 1.0 / (0.85 * 125.0 + 1.0))).abs() < 1e-4);
 /// ```
 pub fn bead_temperature<L: Lattice>(
     fluid: &FluidParams,
     friction: Friction,
-    spreading: Spreading,
+    (spreading, update): (Spreading, Update),
     mass: f64,
     zeta: f64,
     grid: usize,
@@ -97,7 +111,8 @@ pub fn bead_temperature<L: Lattice>(
             response::<L>(fluid, Spreading::Trilinear, r, LAGS)?
         };
         let u0 = trilinear(fluid.size, r).iter().map(|(_, w)| w * w).sum::<f64>() / fluid.density;
-        Ok(spectral_variance(&own, &thermal, u0, plateau, m, zeta, noise))
+        let c = update.divisor(zeta, 1.0, m, u0);
+        Ok(spectral_variance(&own, &thermal, (u0, plateau), (m, zeta, c), noise))
     };
     let points = grid * grid * grid;
     // Positions are independent: in parallel (collected in order, so the sum is the same for any
@@ -116,8 +131,15 @@ pub fn bead_temperature<L: Lattice>(
     })
 }
 
-/// `m <V^2> / kT` for full- and half-step velocities from the integral of the module docs.
-fn spectral_variance(own: &[f64], thermal: &[f64], u0: f64, plateau: f64, m: f64, zeta: f64, noise: f64) -> (f64, f64) {
+/// `m <V^2> / kT` for full- and half-step velocities from the integral of the module docs, with
+/// the update's divisor `c` (`D = m (z - 1)(c + zeta R) + zeta`).
+fn spectral_variance(
+    own: &[f64],
+    thermal: &[f64],
+    (u0, plateau): (f64, f64),
+    (m, zeta, c): (f64, f64, f64),
+    noise: f64,
+) -> (f64, f64) {
     let (mut full, mut half) = (0.0, 0.0);
     for i in 0..ANGLES {
         let theta = std::f64::consts::PI * (i as f64 + 0.5) / ANGLES as f64;
@@ -130,7 +152,7 @@ fn spectral_variance(own: &[f64], thermal: &[f64], u0: f64, plateau: f64, m: f64
             u += 2.0 * (ul - plateau) * p.re;
         }
         // The zero mode's share of R(z): plateau / (z - 1), times (z - 1).
-        let d = (z - 1.0) * m * (r * zeta + 1.0) + zeta * (1.0 + m * plateau);
+        let d = (z - 1.0) * m * (r * zeta + c) + zeta * (1.0 + m * plateau);
         let s = (zeta * zeta * u + noise) / d.norm_sqr();
         half += s;
         full += s * (z + 1.0).norm_sqr() / 4.0;

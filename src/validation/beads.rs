@@ -5,7 +5,7 @@ use std::f64::consts::PI;
 
 use nalgebra::Vector3;
 
-use crate::coupling::{FdtFriction, Friction, PlainFriction, Spreading};
+use crate::coupling::{FdtFriction, Friction, PlainFriction, Spreading, Update};
 use crate::error::{Error, Result};
 use crate::lattice::{FluidParams, Lattice};
 use crate::mapping::cell_positions;
@@ -56,6 +56,8 @@ pub struct ThermalBeads {
     pub zeta: f64,
     /// How the reaction reaches the fluid.
     pub spreading: Spreading,
+    /// The friction's time discretisation.
+    pub update: Update,
     /// MD sub-steps per LB step.
     pub substeps: u32,
     /// LB steps before measuring (bead and fluid start at rest and thermalise).
@@ -104,9 +106,13 @@ pub fn thermal_beads<L: Lattice>(scene: &ThermalBeads) -> Result<ThermalBeadsRes
         .beads(beads, ForceField::new(1))
         .substeps(scene.substeps);
     let mut system = match scene.friction {
-        Friction::Plain => builder.coupling(PlainFriction::new(scene.zeta)?.with_spreading(scene.spreading)),
+        Friction::Plain => {
+            builder.coupling(PlainFriction::new(scene.zeta)?.with_spreading(scene.spreading).with_update(scene.update))
+        }
         Friction::Fdt => builder.coupling(
-            FdtFriction::new(scene.zeta, scene.fluid.kt, scene.seed ^ 0x5eed)?.with_spreading(scene.spreading),
+            FdtFriction::new(scene.zeta, scene.fluid.kt, scene.seed ^ 0x5eed)?
+                .with_spreading(scene.spreading)
+                .with_update(scene.update),
         ),
     }
     .build()?;

@@ -86,6 +86,7 @@ fn kicked_bead_tail_has_the_hydrodynamic_amplitude() {
         mass: 1.0,
         zeta: 0.1,
         spreading: lbmd::coupling::Spreading::Trilinear,
+        update: lbmd::coupling::Update::Explicit,
         substeps: 1,
     };
     let r = kicked.response::<lbmd::lattice::D3Q18>([16.3, 16.6, 16.45], 1200).unwrap();

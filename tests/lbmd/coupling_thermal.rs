@@ -22,6 +22,7 @@ fn run<L: Lattice>(friction: Friction, zeta: f64, k: u32, vacf_lags: usize, seed
         friction,
         zeta,
         spreading: Spreading::Trilinear,
+        update: lbmd::coupling::Update::Explicit,
         substeps: k,
         equilibration: 2000,
         steps: 60_000,
@@ -60,6 +61,7 @@ fn fdt_vacf_is_the_kicked_response() {
         mass: 1.0,
         zeta,
         spreading: Spreading::Trilinear,
+        update: lbmd::coupling::Update::Explicit,
         substeps: 1,
     };
     let positions = cell_positions(8, [4.0; 3]);
@@ -111,6 +113,7 @@ fn bead_temperature_follows_linear_response() {
             friction,
             zeta,
             spreading: Spreading::Trilinear,
+            update: lbmd::coupling::Update::Explicit,
             substeps: 1,
             equilibration: 2000,
             steps: 200_000,
@@ -119,7 +122,15 @@ fn bead_temperature_follows_linear_response() {
             seed,
         };
         let got = thermal_beads::<D3Q18>(&scene).unwrap();
-        let want = bead_temperature::<D3Q18>(&fluid, friction, Spreading::Trilinear, 1.0, zeta, 6).unwrap();
+        let want = bead_temperature::<D3Q18>(
+            &fluid,
+            friction,
+            (Spreading::Trilinear, lbmd::coupling::Update::Explicit),
+            1.0,
+            zeta,
+            6,
+        )
+        .unwrap();
         for (name, g, w) in
             [("full", got.kt_bead_ratio, want.full_step), ("half", got.kt_half_step_ratio, want.half_step)]
         {

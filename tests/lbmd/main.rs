@@ -3,6 +3,7 @@
 
 mod common;
 mod coupling_kicked;
+mod coupling_midpoint;
 mod coupling_momentum;
 mod coupling_stability;
 mod coupling_thermal;

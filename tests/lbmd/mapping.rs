@@ -14,6 +14,7 @@ fn kicked(l: usize, zeta: f64) -> KickedBead {
         mass: 1.0,
         zeta,
         spreading: Spreading::Trilinear,
+        update: lbmd::coupling::Update::Explicit,
         substeps: 1,
     }
 }
@@ -24,7 +25,7 @@ fn kicked(l: usize, zeta: f64) -> KickedBead {
 fn effective_friction_of_euler_relaxation_is_exact() {
     let (m, a): (f64, f64) = (2.0, 0.05);
     let response: Vec<f64> = (0..2000).map(|n| (1.0 - a).powi(n)).collect();
-    let z = effective_friction(&response, m, 0.0);
+    let z = effective_friction(&response, m, 0.0, lbmd::coupling::Update::Explicit);
     assert!((z / (m * a) - 1.0).abs() < 1e-12, "{z}");
 }
 

@@ -1,0 +1,55 @@
+//! How the friction force of one MD step is evaluated: AD98's explicit update, or the
+//! time-centred (midpoint) one, which satisfies the fluctuation-dissipation theorem exactly.
+
+use crate::error::{Error, Result};
+
+/// The time discretisation of the friction `F = -zeta (V - u(R)) (+ f)` for one MD step of `dt`.
+///
+/// - [`Update::Explicit`] (default, AD98): `V` is the velocity after the first half kick and `u`
+///   the fluid velocity at the start of the LB step, without this step's reaction. The bead
+///   temperature then exceeds the fluid's by a discretisation error that grows with
+///   `zeta tau / (rho a^3)` (1 % at 0.1 for `m = 1`, `rho = 0.85`; see
+///   [`super::bead_temperature`]), and the update has a stability limit ([`super::friction_limit`]).
+/// - [`Update::Midpoint`]: both velocities at the middle of the step: the bead's
+///   `(V_n + V_{n+1})/2` and the fluid's observed velocity `(j + f/2)/rho` with the bead's own
+///   reaction `f` included. Solved exactly for the bead's own share,
+///   `F = [-zeta (V + F_c dt/2m - u) + f] / (1 + zeta dt (1/m + S)/2)` with
+///   `S = sum_n w_n^2 / rho_n` (the inverse of the fluid mass the bead exchanges momentum with)
+///   and `F_c` the conservative force. For one bead and one MD step per LB step this is a
+///   trapezoidal generalised Langevin equation with a passive friction kernel: the velocity the
+///   friction acts on, `V + F dt/2m` after the step, is Maxwell-distributed at the fluid's `kT`
+///   for every `zeta` (random force included), and the update is stable for every `zeta` and `m`
+///   (`src/coupling/temperature.rs` and `docs/validation.md` have the derivation and the
+///   measurements). Needs `tau = dt` (`k = 1`). Other beads' reactions of the same step are not
+///   included (they enter one step later, as in the explicit update).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum Update {
+    /// AD98: explicit in the bead and the fluid velocity.
+    #[default]
+    Explicit,
+    /// Time-centred in both, solved for the bead's own reaction; exact FDT, `k = 1` only.
+    Midpoint,
+}
+
+impl Update {
+    /// The factor the raw force is divided by (1 for the explicit update).
+    #[inline]
+    pub(crate) fn divisor(self, zeta: f64, dt: f64, mass: f64, s: f64) -> f64 {
+        match self {
+            Update::Explicit => 1.0,
+            Update::Midpoint => 1.0 + 0.5 * zeta * dt * (1.0 / mass + s),
+        }
+    }
+
+    /// Refuses `k` MD sub-steps per LB step where the update is not defined for them.
+    pub(crate) fn check_substeps(self, substeps: u32) -> Result<()> {
+        if self == Update::Midpoint && substeps != 1 {
+            return Err(Error::invalid(
+                "MD sub-steps per LB step",
+                substeps,
+                "1 for the midpoint update (the fluid is time-centred per LB step); use Update::Explicit for k > 1",
+            ));
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,129 @@
+//! The midpoint update (`coupling::Update::Midpoint`): its first step is the solved time-centred
+//! map, the bead temperature is the fluid's for every `zeta` (FDT exact for one bead, one MD step
+//! per LB step), it is stable far past the explicit update's limit, and it refuses `k > 1`.
+
+use lbmd::coupling::{FdtFriction, Friction, PlainFriction, Spreading, Update, bead_temperature, friction_limit};
+use lbmd::lattice::{CollisionParams, D3Q18, D3Q19, FluidParams, Lattice, Noise};
+use lbmd::particles::{Fene, ForceField, LennardJones, Particles, SimBox};
+use lbmd::system::SystemBuilder;
+use lbmd::validation::{ThermalBeads, thermal_beads};
+use nalgebra::Vector3;
+
+use crate::both_lattices;
+
+const RHO: f64 = 0.85;
+
+fn fluid(n: usize) -> FluidParams {
+    FluidParams::new([n; 3], CollisionParams::new(-1.75)).with_density(RHO)
+}
+
+/// From rest, the first step is `V1/V0 = 1 - zeta / (m c)` with `c = 1 + zeta (1/m + S)/2` and
+/// `S = sum_n w_n^2 / rho` (to 1e-14): the bead's and the fluid's velocities both time-centred.
+fn first_step<L: Lattice>() {
+    let (zeta, m) = (2.0, 1.5);
+    let r = Vector3::new(3.3, 4.7, 2.1);
+    let mut beads = Particles::new(SimBox::cubic(8.0).unwrap());
+    beads.add(r, Vector3::new(1e-3, 0.0, 0.0), m, 0).unwrap();
+    let mut s = SystemBuilder::<L, LennardJones, Fene>::new()
+        .fluid(fluid(8))
+        .beads(beads, ForceField::new(1))
+        .coupling(PlainFriction::new(zeta).unwrap().with_update(Update::Midpoint))
+        .build()
+        .unwrap();
+    s.step().unwrap();
+    let p = s.particles();
+    let v1 = p.velocities()[0].x + p.forces()[0].x / (2.0 * m);
+    // The force acts where the first drift took the bead: r + V0 dt.
+    let w: f64 = lbmd::coupling::trilinear([8; 3], [r.x + 1e-3, r.y, r.z]).iter().map(|(_, w)| w * w).sum();
+    let want = 1.0 - zeta / (m * (1.0 + 0.5 * zeta * (1.0 / m + w / RHO)));
+    assert!((v1 / 1e-3 - want).abs() < 1e-14, "{}: {} want {want}", L::NAME, v1 / 1e-3);
+}
+both_lattices!(midpoint_first_step_is_the_time_centred_map, first_step);
+
+/// `m <V^2> / kT` of the velocity the friction acts on is `1 - m/M` within 3 standard errors at
+/// zeta = 1 and 10 (the explicit update: 15 % hot at 1, unstable at 10), one bead in 9^3 for
+/// 150 000 steps at the paper's kT = 1e-5 (at 1e-4 and zeta = 10 two seeds gave 1.0059(25) and
+/// 0.9954(22): the bead then moves about a cell within its velocity correlation time, a
+/// nonlinear effect outside the fixed-position theory, and the block errors undercount it); and `bead_temperature` says exactly `1 - m/M` too (to 1e-4: it leaves out the
+/// zero mode, whose share is that `m/M`).
+#[test]
+fn midpoint_bead_temperature_is_the_fluids_for_any_zeta() {
+    let fluid = fluid(9).with_temperature(1e-5, Noise::AllModes);
+    for (zeta, seed) in [(1.0, 31), (10.0, 32)] {
+        let scene = ThermalBeads {
+            fluid: fluid.with_seed(seed),
+            beads: 1,
+            mass: 1.0,
+            friction: Friction::Fdt,
+            zeta,
+            spreading: Spreading::Trilinear,
+            update: Update::Midpoint,
+            substeps: 1,
+            equilibration: 2000,
+            steps: 150_000,
+            vacf_lags: 0,
+            blocks: 20,
+            seed,
+        };
+        let r = thermal_beads::<D3Q18>(&scene).unwrap();
+        let (got, err, want) = (r.kt_half_step_ratio.mean, r.kt_half_step_ratio.error, r.kt_expected_ratio);
+        assert!((got - want).abs() < 3.0 * err, "zeta {zeta}: {got:.4} +- {err:.4}, want {want:.4}");
+        let predicted =
+            bead_temperature::<D3Q18>(&fluid, Friction::Fdt, (Spreading::Trilinear, Update::Midpoint), 1.0, zeta, 2)
+                .unwrap();
+        assert!((predicted.half_step - want).abs() < 1e-4, "zeta {zeta}: predicted {predicted:?}, want {want}");
+    }
+}
+
+/// Far past the explicit limit (zeta = 100 x it) a kicked bead settles, light or heavy, on a node,
+/// and so do 8 beads crowded into one cell; and the builder asks for no limit.
+#[test]
+fn midpoint_is_stable_past_the_explicit_limit() {
+    for m in [0.1, 1.0, 100.0] {
+        let limit = friction_limit::<D3Q19>(&fluid(8), Spreading::Trilinear, m, 1).unwrap();
+        let mut beads = Particles::new(SimBox::cubic(8.0).unwrap());
+        beads.add(Vector3::new(4.0, 4.0, 4.0), Vector3::new(1e-3, 0.0, 0.0), m, 0).unwrap();
+        let mut s = SystemBuilder::<D3Q19, LennardJones, Fene>::new()
+            .fluid(fluid(8))
+            .beads(beads, ForceField::new(1))
+            .coupling(PlainFriction::new(100.0 * limit).unwrap().with_update(Update::Midpoint))
+            .build()
+            .unwrap();
+        s.run(3000).unwrap();
+        let plateau = m / (m + RHO * 512.0);
+        let v = s.particles().velocities()[0].x / 1e-3;
+        assert!((v / plateau - 1.0).abs() < 1e-3, "m {m}: V/V0 {v:e}, plateau {plateau:e}");
+    }
+    let mut crowd = Particles::new(SimBox::cubic(8.0).unwrap());
+    for i in 0..8 {
+        let d = [i & 1, (i >> 1) & 1, (i >> 2) & 1].map(|b| 0.2 + 0.6 * b as f64);
+        crowd.add(Vector3::new(4.0 + d[0], 4.0 + d[1], 4.0 + d[2]), Vector3::new(1e-3, 0.0, -1e-3), 1.0, 0).unwrap();
+    }
+    let mut s = SystemBuilder::<D3Q19, LennardJones, Fene>::new()
+        .fluid(fluid(8).with_temperature(1e-4, Noise::AllModes))
+        .beads(crowd, ForceField::new(1))
+        .coupling(FdtFriction::new(200.0, 1e-4, 3).unwrap().with_update(Update::Midpoint))
+        .build()
+        .unwrap();
+    s.run(3000).unwrap();
+    let t = s.particles().temperature();
+    assert!(t.is_finite() && t < 1e-2, "crowded beads: T = {t}");
+}
+
+/// The midpoint update is defined for one MD step per LB step only.
+#[test]
+fn midpoint_refuses_substeps() {
+    let mut beads = Particles::new(SimBox::cubic(8.0).unwrap());
+    beads.add(Vector3::new(1.0, 2.0, 3.0), Vector3::zeros(), 1.0, 0).unwrap();
+    let r = SystemBuilder::<D3Q18, LennardJones, Fene>::new()
+        .fluid(fluid(8))
+        .beads(beads, ForceField::new(1))
+        .coupling(PlainFriction::new(0.1).unwrap().with_update(Update::Midpoint))
+        .substeps(2)
+        .build();
+    match r {
+        Err(lbmd::Error::InvalidParameter { name, .. }) => assert_eq!(name, "MD sub-steps per LB step"),
+        Err(e) => panic!("wrong error {e}"),
+        Ok(_) => panic!("accepted k = 2"),
+    }
+}

@@ -21,7 +21,10 @@ use crate::units::Units;
 /// use lbmd::lattice::D3Q18;
 /// use lbmd::mapping::PhysicalScene;
 /// // Section 3.3: nu = 2.4 sigma^2 / tau_0, a = sigma, tau = 1e-2 tau_0.
-/// let scene = PhysicalScene { nu: 2.4, rho: 0.85, kt: 0.1, bead_mass: 1.0, zeta: 1.0, a: 1.0, tau: 0.01, dt: 0.01 };
+/// let scene = PhysicalScene {
+///     nu: 2.4, rho: 0.85, kt: 0.1, bead_mass: 1.0, zeta: 1.0, a: 1.0, tau: 0.01, dt: 0.01,
+///     update: lbmd::coupling::Update::Explicit,
+/// };
 /// let lat = scene.to_lattice::<D3Q18>([16; 3]).unwrap();
 /// assert!((lat.fluid.collision.shear + 1.7483).abs() < 1e-4);
 /// assert!((lat.zeta - 0.01).abs() < 1e-15); // zeta tau / m
@@ -45,6 +48,8 @@ pub struct PhysicalScene {
     pub tau: f64,
     /// MD time step `dt`; `tau / dt` must be a whole number `k >= 1`.
     pub dt: f64,
+    /// The friction's time discretisation (what the stability check applies to).
+    pub update: Update,
 }
 
 /// A [`PhysicalScene`] in lattice units (`a = tau = 1`, mass unit the bead mass), checked.
@@ -58,13 +63,15 @@ pub struct LatticeScene {
     pub zeta: f64,
     /// MD sub-steps per LB step, `k = tau / dt`.
     pub substeps: u32,
+    /// The friction's time discretisation.
+    pub update: Update,
 }
 
 impl PhysicalScene {
     /// Converts to lattice units on a grid of `size` nodes: the shear eigenvalue follows from
     /// `nu tau / a^2` (eq. 3) and must lie in `(-2, 0)`; `tau / dt` must be a whole number; the
     /// bare friction must be below the stability limit of the explicit update
-    /// ([`friction_limit`], trilinear spreading).
+    /// ([`friction_limit`], trilinear spreading); the midpoint update has none but needs `k = 1`.
     pub fn to_lattice<L: Lattice>(&self, size: [usize; 3]) -> Result<LatticeScene> {
         let units = Units::new(self.a, self.tau, check_positive("bead mass", self.bead_mass)?)?;
         let ratio = self.tau / check_positive("MD time step dt", self.dt)?;
@@ -75,6 +82,12 @@ impl PhysicalScene {
         let fluid = FluidParams::from_physical(&units, size, self.nu, self.rho, self.kt)?;
         fluid.validate::<L>()?;
         let zeta = check_positive("friction zeta", units.friction_to_lattice(self.zeta))?;
+        if self.update == Update::Midpoint {
+            if k != 1.0 {
+                return Err(Error::invalid("tau / dt", ratio, "1 for the midpoint update"));
+            }
+            return Ok(LatticeScene { fluid, bead_mass: 1.0, zeta, substeps: 1, update: self.update });
+        }
         let limit = friction_limit::<L>(&fluid, Spreading::Trilinear, 1.0, k as u32)?;
         if zeta >= limit {
             return Err(Error::invalid(
@@ -85,7 +98,7 @@ impl PhysicalScene {
                 ),
             ));
         }
-        Ok(LatticeScene { fluid, bead_mass: 1.0, zeta, substeps: k as u32 })
+        Ok(LatticeScene { fluid, bead_mass: 1.0, zeta, substeps: k as u32, update: self.update })
     }
 }
 

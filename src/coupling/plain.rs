@@ -67,11 +67,9 @@ pub(super) fn drag<L: Lattice>(
     for k in 0..8 {
         let pick = [k & 1, (k >> 1) & 1, (k >> 2) & 1];
         let w: f64 = (0..3).map(|a| cell.weight(a, pick[a])).product();
-        let node = cell.node(pick);
-        u += Vector3::from(fluid.velocity(node)) * w;
-        if update == Update::Midpoint {
-            s += w * w / fluid.density(node);
-        }
+        let (rho, v) = fluid.density_velocity(cell.node(pick));
+        u += Vector3::from(v) * w;
+        s += w * w / rho;
     }
     let m = p.masses()[i];
     let v = match update {

@@ -293,10 +293,15 @@ impl<L: Lattice> Fluid<L> {
     /// The observed velocity `u = (j + f/2) / rho` of node `cell`, with `f` the force density
     /// the next step applies (see [`crate::lattice::forcing`]). Gathers the populations once.
     pub fn velocity(&self, cell: usize) -> [f64; 3] {
+        self.density_velocity(cell).1
+    }
+
+    /// The density and the observed velocity of node `cell` from one gather of its populations.
+    pub fn density_velocity(&self, cell: usize) -> (f64, [f64; 3]) {
         let p = self.populations(cell);
         let rho: f64 = p.as_ref().iter().sum();
         let j = momentum::<L>(&p);
-        std::array::from_fn(|a| (j[a] + 0.5 * self.force[a][cell]) / rho)
+        (rho, std::array::from_fn(|a| (j[a] + 0.5 * self.force[a][cell]) / rho))
     }
 
     /// Momentum flux `Pi = sum_i n_i c_i c_i` of node `cell` as `[xx, yy, zz, xy, xz, yz]`

@@ -65,7 +65,17 @@ fn bare_friction_inverts_effective_friction() {
 /// be below its stability limit.
 #[test]
 fn physical_scene_follows_section_3_3() {
-    let base = PhysicalScene { nu: 2.4, rho: 0.85, kt: 0.1, bead_mass: 1.0, zeta: 1.0, a: 1.0, tau: 0.01, dt: 0.01 };
+    let base = PhysicalScene {
+        nu: 2.4,
+        rho: 0.85,
+        kt: 0.1,
+        bead_mass: 1.0,
+        zeta: 1.0,
+        a: 1.0,
+        tau: 0.01,
+        dt: 0.01,
+        update: lbmd::coupling::Update::Explicit,
+    };
     let s = base.to_lattice::<D3Q18>([8; 3]).unwrap();
     assert!((s.fluid.collision.shear + 1.7483).abs() < 5e-5, "{}", s.fluid.collision.shear);
     assert!((s.zeta - 0.01).abs() < 1e-15 && (s.fluid.kt - 1e-5).abs() < 1e-18 && s.substeps == 1);
@@ -78,4 +88,8 @@ fn physical_scene_follows_section_3_3() {
     assert_eq!(err(PhysicalScene { dt: 0.003, ..base }), "tau / dt");
     assert_eq!(err(PhysicalScene { zeta: 500.0, ..base }), "friction zeta tau / m");
     assert_eq!(err(PhysicalScene { nu: -1.0, ..base }), "kinematic viscosity nu");
+    // The midpoint update has no friction limit, but needs tau = dt.
+    let mid = PhysicalScene { zeta: 500.0, update: lbmd::coupling::Update::Midpoint, ..base };
+    assert!((mid.to_lattice::<D3Q18>([8; 3]).unwrap().zeta - 5.0).abs() < 1e-12);
+    assert_eq!(err(PhysicalScene { dt: 0.005, ..mid }), "tau / dt");
 }

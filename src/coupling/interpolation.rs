@@ -35,6 +35,14 @@ impl Cell {
         c[0] + self.size[0] * (c[1] + self.size[1] * c[2])
     }
 
+    /// Corner `k` of the 8 (bit `a` of `k` set: the upper side along axis `a`) and its trilinear
+    /// weight `prod_a (1 - |r_a - x_a|)`.
+    #[inline]
+    pub(crate) fn corner(&self, k: usize) -> (usize, f64) {
+        let pick = [k & 1, (k >> 1) & 1, (k >> 2) & 1];
+        (self.node(pick), (0..3).map(|a| self.weight(a, pick[a])).product())
+    }
+
     /// The linear weight of corner side `pick_a` along axis `a`.
     #[inline]
     pub(crate) fn weight(&self, a: usize, pick_a: usize) -> f64 {
@@ -55,8 +63,5 @@ impl Cell {
 #[inline]
 pub fn trilinear(size: [usize; 3], r: [f64; 3]) -> [(usize, f64); 8] {
     let cell = Cell::of(size, r);
-    std::array::from_fn(|k| {
-        let pick = [k & 1, (k >> 1) & 1, (k >> 2) & 1];
-        (cell.node(pick), (0..3).map(|a| cell.weight(a, pick[a])).product())
-    })
+    std::array::from_fn(|k| cell.corner(k))
 }

@@ -65,9 +65,8 @@ pub(super) fn drag<L: Lattice>(
     let cell = Cell::of(fluid.size(), [r.x, r.y, r.z]);
     let (mut u, mut s) = (Vector3::zeros(), 0.0);
     for k in 0..8 {
-        let pick = [k & 1, (k >> 1) & 1, (k >> 2) & 1];
-        let w: f64 = (0..3).map(|a| cell.weight(a, pick[a])).product();
-        let (rho, v) = fluid.density_velocity(cell.node(pick));
+        let (node, w) = cell.corner(k);
+        let (rho, v) = fluid.density_velocity(node);
         u += Vector3::from(v) * w;
         s += w * w / rho;
     }

@@ -30,9 +30,8 @@ impl Spreading {
         match self {
             Spreading::Trilinear => {
                 for k in 0..8 {
-                    let pick = [k & 1, (k >> 1) & 1, (k >> 2) & 1];
-                    let w: f64 = (0..3).map(|a| cell.weight(a, pick[a])).product();
-                    deposit.add(cell.node(pick), impulse.map(|p| p * w));
+                    let (node, w) = cell.corner(k);
+                    deposit.add(node, impulse.map(|p| p * w));
                 }
             }
             Spreading::PairDeposit => {

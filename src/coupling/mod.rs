@@ -74,10 +74,14 @@ impl Deposit {
         for &(cell, p) in &self.forces {
             fluid.add_force_density(cell, p);
         }
-        for &(lower, upper, axis, delta) in &self.pairs {
+        // The `+axis` unit velocities' indices, looked up once per call, not per pair.
+        let plus: [usize; 3] = std::array::from_fn(|axis| {
             let mut c = [0; 3];
             c[axis] = 1;
-            let plus = L::VELOCITIES.iter().position(|&v| v == c).expect("lattice has the unit velocities");
+            L::VELOCITIES.iter().position(|&v| v == c).expect("lattice has the unit velocities")
+        });
+        for &(lower, upper, axis, delta) in &self.pairs {
+            let plus = plus[axis];
             fluid.add_to_population(lower, plus, delta);
             fluid.add_to_population(upper, L::OPPOSITE[plus], -delta);
         }

@@ -35,22 +35,24 @@ fn main() {
     let mut args = Args::parse("AD98 Fig. 1: velocity relaxation of a bead kicked in a resting fluid.");
     let lattice = args.lattice();
     let c = args.collision(-1.75);
-    let rho: f64 = args.get("rho", 0.85, "fluid density (mass per node)");
-    let l: usize = args.get("box", 32, "cubic box edge (nodes)");
-    let mass: f64 = args.get("mass", 1.0, "bead mass (fluid mass units)");
-    let zeta: f64 = args.get("zeta", 0.1, "bare friction of the summary (mass per LB step)");
-    let mut zetas = args.list("zeta-list", "0.01,0.1", "frictions plotted (comma-separated)");
-    let k: u32 = args.get("substeps", 1, "MD sub-steps per LB step (tau = k dt)");
+    let rho: f64 = args.positive("rho", 0.85, "fluid density (mass per node)");
+    let l: usize = args.at_least("box", 32, 3, "cubic box edge (nodes)");
+    let mass: f64 = args.positive("mass", 1.0, "bead mass (fluid mass units)");
+    let zeta: f64 = args.positive("zeta", 0.1, "bare friction of the summary (mass per LB step)");
+    let mut zetas = args.positive_list("zeta-list", "0.01,0.1", "frictions plotted (comma-separated)");
+    let k: u32 = args.at_least("substeps", 1, 1, "MD sub-steps per LB step (tau = k dt)");
     let spreading = args.spreading();
     let update = args.update();
-    let steps: usize = args.get("steps", 8000, "LB steps");
-    let frac = args.list("position", "0.3,0.6,0.45", "bead start inside its cell (three fractions)");
-    let from: usize = args.get("tail-from", 300, "tail fit window start (LB steps)");
-    let to: usize = args.get("tail-to", 1200, "tail fit window end (LB steps)");
+    let steps: usize = args.at_least("steps", 8000, 3, "LB steps");
+    let frac = args.cell_fractions("position", "0.3,0.6,0.45", "bead start inside its cell");
+    let from: usize = args.at_least("tail-from", 300, 1, "tail fit window start (LB steps)");
+    let to: usize = args.at_least("tail-to", 1200, 2, "tail fit window end (LB steps)");
     args.threads();
     let out = args.finish("kicked_particle");
-    if frac.len() != 3 || to <= from || to > steps || from == 0 {
-        common::fail("--position needs three fractions; the tail window needs 0 < tail-from < tail-to <= steps");
+    if to <= from || to > steps {
+        common::fail(format!(
+            "--tail-from {from} --tail-to {to} --steps {steps}: the tail window needs tail-from < tail-to <= steps"
+        ));
     }
     if !zetas.contains(&zeta) {
         zetas.push(zeta);

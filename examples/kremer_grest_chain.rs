@@ -16,15 +16,15 @@ use lbmd::particles::{KremerGrest, Langevin, integrator};
 
 fn main() {
     let mut args = Args::parse("A Kremer-Grest bead-spring chain with a Langevin thermostat (plain MD).");
-    let n: usize = args.get("n", 30, "beads in the chain");
-    let steps: u64 = args.get("steps", 100_000, "MD steps");
-    let warmup: u64 = args.get("warmup", 20_000, "MD steps before sampling");
-    let dt: f64 = args.get("dt", 0.01, "MD time step (tau_LJ)");
-    let kt: f64 = args.get("kt", 1.0, "temperature k_B T (epsilon)");
-    let zeta: f64 = args.get("zeta", 0.5, "Langevin friction (m / tau_LJ)");
-    let box_length: f64 = args.get("box", 0.0, "cubic box edge (sigma); 0: 2 N^0.6 + 10");
-    let every: u64 = args.get("every", 100, "MD steps between samples");
-    let seed: u64 = args.get("seed", 1, "seed of the chain and of the thermostat");
+    let n: usize = args.at_least("n", 30, 2, "beads in the chain");
+    let steps: u64 = args.at_least("steps", 100_000, 1, "MD steps");
+    let warmup: u64 = args.non_negative("warmup", 20_000, "MD steps before sampling");
+    let dt: f64 = args.positive("dt", 0.01, "MD time step (tau_LJ)");
+    let kt: f64 = args.positive("kt", 1.0, "temperature k_B T (epsilon)");
+    let zeta: f64 = args.positive("zeta", 0.5, "Langevin friction (m / tau_LJ)");
+    let box_length: f64 = args.non_negative("box", 0.0, "cubic box edge (sigma); 0: 2 N^0.6 + 10");
+    let every: u64 = args.at_least("every", 100, 1, "MD steps between samples");
+    let seed: u64 = args.non_negative("seed", 1, "seed of the chain and of the thermostat");
     let out = args.finish("kremer_grest_chain");
     let l = if box_length > 0.0 { box_length } else { 2.0 * (n as f64).powf(0.6) + 10.0 };
     let (mut p, mut ff) = KremerGrest::chain(n, l, seed).unwrap_or_else(|e| common::fail(e));
@@ -54,12 +54,10 @@ fn main() {
         Scale::Linear,
     );
     let blocks = 20.min(rg2.len() / 2).max(2);
-    let (g, e, b, t) = (
-        block_average(&rg2, blocks),
-        block_average(&re2, blocks),
-        block_average(&bond, blocks),
-        block_average(&temp, blocks),
-    );
+    let average = |x: &[f64]| {
+        block_average(x, blocks).unwrap_or_else(|e| common::fail(format!("{e}: more --steps or fewer --every")))
+    };
+    let (g, e, b, t) = (average(&rg2), average(&re2), average(&bond), average(&temp));
     args.report("mean_bond", b.mean);
     args.report("mean_bond_err", b.error);
     args.report("rg2", g.mean);

@@ -48,8 +48,8 @@ fn predict(lattice: &str, scene: &ThermalBeads, grid: usize) -> BeadTemperature 
 fn main() {
     let mut args = Args::parse("AD98 Fig. 2: bead temperature in a thermal fluid against the bare friction.");
     let (lattice, base) = args.thermal_beads("plain", 60_000);
-    let mut zetas = args.list("zeta-list", "0.01,0.03,0.1,0.3,1", "frictions of the sweep (comma-separated)");
-    let grid: usize = args.get("predict-grid", 4, "positions per half cell edge of the prediction (0: none)");
+    let mut zetas = args.positive_list("zeta-list", "0.01,0.03,0.1,0.3,1", "frictions of the sweep (comma-separated)");
+    let grid: usize = args.non_negative("predict-grid", 4, "positions per half cell edge of the prediction (0: none)");
     args.threads();
     let out = args.finish("particle_temperature");
     let (zeta, friction, c, kt) = (base.zeta, base.friction, base.fluid.collision, base.fluid.kt);

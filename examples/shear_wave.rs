@@ -28,9 +28,9 @@ fn main() {
     let mut args = Args::parse("Shear-wave decay (viscosity, AD98 eq. 3) and sound speed of the LB fluid.");
     let lattice = args.lattice();
     let c = args.collision(-1.75);
-    let length: usize = args.get("box", 32, "box length L along the wave (nodes), >= 4");
-    let e_folds: f64 = args.get("e-folds", 2.0, "shear-wave decay fitted over this many e-folds");
-    let periods: f64 = args.get("periods", 6.0, "sound periods simulated");
+    let length: usize = args.at_least("box", 32, 4, "box length L along the wave (nodes)");
+    let e_folds: f64 = args.positive("e-folds", 2.0, "shear-wave decay fitted over this many e-folds");
+    let periods: f64 = args.positive("periods", 6.0, "sound periods simulated");
     let out = args.finish("shear_wave");
     if length < 4 {
         common::fail("--box must be >= 4");

@@ -22,23 +22,20 @@ fn main() {
     let lattice = args.lattice();
     let c = args.collision(-1.75);
     let noise = args.noise("all-modes");
-    let rho: f64 = args.get("rho", 0.85, "fluid density (mass per node)");
-    let kt: f64 = args.get("kt", 1e-5, "temperature k_B T (lattice units)");
-    let l: usize = args.get("box", 15, "cubic box edge (nodes); --nx/--ny/--nz override");
-    let nx: usize = args.get("nx", l, "nodes along x");
-    let ny: usize = args.get("ny", l, "nodes along y");
-    let nz: usize = args.get("nz", l, "nodes along z");
-    let samples: usize = args.get("steps", 2000, "number of samples");
-    let every: u64 = args.get("every", 10, "LB steps between samples");
-    let warmup: u64 = args.get("warmup", 200, "LB steps before sampling");
-    let seed: u64 = args.get("seed", 1, "noise seed");
+    let rho: f64 = args.positive("rho", 0.85, "fluid density (mass per node)");
+    let kt: f64 = args.positive("kt", 1e-5, "temperature k_B T (lattice units)");
+    let l: usize = args.at_least("box", 15, 2, "cubic box edge (nodes); --nx/--ny/--nz override");
+    let nx: usize = args.at_least("nx", l, 2, "nodes along x (the spectrum's axis)");
+    let ny: usize = args.at_least("ny", l, 1, "nodes along y");
+    let nz: usize = args.at_least("nz", l, 1, "nodes along z");
+    let blocks: usize = args.at_least("blocks", 20, 2, "blocks of the block average");
+    let samples: usize = args.at_least("steps", 2000, 2 * blocks as u64, "number of samples (>= 2 per block)");
+    let every: u64 = args.at_least("every", 10, 1, "LB steps between samples");
+    let warmup: u64 = args.non_negative("warmup", 200, "LB steps before sampling");
+    let seed: u64 = args.non_negative("seed", 1, "noise seed");
     args.threads();
     let out = args.finish("thermal_fluid");
-    if nx < 2 {
-        common::fail("--nx must be >= 2 for a spectrum");
-    }
     let p = FluidParams::new([nx, ny, nz], c).with_density(rho).with_temperature(kt, noise).with_seed(seed);
-    let blocks = 20.min(samples / 2).max(2);
     let r: ThermalEquilibrium = if lattice == "d3q18" {
         thermal_equilibrium::<D3Q18>(p, warmup, samples, every, blocks)
     } else {

@@ -34,8 +34,8 @@ fn run<L: Lattice>(scene: &ThermalBeads, kicked: &KickedBead, positions: usize) 
 fn main() {
     let mut args = Args::parse("AD98 Fig. 3: thermal VACF of a bead against the kicked-bead response.");
     let (lattice, mut scene) = args.thermal_beads("fdt", 100_000);
-    scene.vacf_lags = args.get("lags", 100, "largest lag of the VACF (LB steps)");
-    let positions: usize = args.get("positions", 8, "kicked-bead positions averaged over a cell");
+    scene.vacf_lags = args.at_least("lags", 100, 1, "largest lag of the VACF (LB steps)");
+    let positions: usize = args.at_least("positions", 8, 1, "kicked-bead positions averaged over a cell");
     args.threads();
     let out = args.finish("vacf");
     let (lags, c, zeta, friction) = (scene.vacf_lags, scene.fluid.collision, scene.zeta, scene.friction);

@@ -4,6 +4,7 @@ use std::fmt::Display;
 
 /// Everything that can go wrong when a scene is built or run.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum Error {
     /// A parameter outside its valid range (checked before anything runs).
     #[error("invalid {name} = {value}: valid is {valid}")]
@@ -47,6 +48,16 @@ pub enum Error {
         /// Its length.
         length: f64,
     },
+    /// An iterative solve (the inverse friction map) did not reach its tolerance.
+    #[error("{what} did not converge in {iterations} iterations (target {target})")]
+    NotConverged {
+        /// What was solved for.
+        what: &'static str,
+        /// Iterations made.
+        iterations: usize,
+        /// The value it was asked to match.
+        target: f64,
+    },
     /// Two beads so close that their pair force is not finite.
     #[error("beads {i} and {j} overlap (distance {distance:.3e}) at step {step}: the pair force is not finite")]
     Overlap {
@@ -84,4 +95,15 @@ pub(crate) fn check_positive(name: &'static str, value: f64) -> Result<f64> {
 /// Checks `value >= 0` and finite.
 pub(crate) fn check_non_negative(name: &'static str, value: f64) -> Result<f64> {
     if value >= 0.0 && value.is_finite() { Ok(value) } else { Err(Error::invalid(name, value, "a finite number >= 0")) }
+}
+
+/// `x` with five significant digits: plain for moderate magnitudes, scientific otherwise (a
+/// limit of 2e-8 must not print as 0.0000).
+pub(crate) fn significant(x: f64) -> String {
+    if x != 0.0 && !(1e-3..1e5).contains(&x.abs()) {
+        format!("{x:.4e}")
+    } else {
+        let digits = (4 - x.abs().log10().floor() as i32).clamp(0, 8) as usize;
+        format!("{x:.digits$}")
+    }
 }

@@ -8,7 +8,7 @@
 use nalgebra::Vector3;
 
 use crate::coupling::{PlainFriction, Spreading, Update, friction_limit};
-use crate::error::{Error, Result, check_positive};
+use crate::error::{Error, Result, check_positive, significant};
 use crate::lattice::{FluidParams, Lattice, Noise};
 use crate::particles::{Fene, ForceField, LennardJones, Particles, SimBox};
 use crate::system::SystemBuilder;
@@ -88,13 +88,14 @@ impl PhysicalScene {
             }
             return Ok(LatticeScene { fluid, bead_mass: 1.0, zeta, substeps: 1, update: self.update });
         }
-        let limit = friction_limit::<L>(&fluid, Spreading::Trilinear, 1.0, k as u32)?;
+        let limit = friction_limit::<L>(&fluid, Spreading::Trilinear, 1.0, k as u32)?.zeta;
         if zeta >= limit {
             return Err(Error::invalid(
                 "friction zeta tau / m",
                 zeta,
                 format!(
-                    "< {limit:.4} (stability limit of the explicit friction update; a smaller tau or dt raises it)"
+                    "< {} (stability limit of the explicit friction update; a smaller tau or dt raises it)",
+                    significant(limit)
                 ),
             ));
         }
@@ -131,9 +132,16 @@ impl KickedBead {
     /// stability limit ([`friction_limit`]), or 1e4 for the midpoint update (no limit).
     pub fn largest_friction<L: Lattice>(&self) -> Result<f64> {
         match self.update {
-            Update::Explicit => Ok(0.99 * friction_limit::<L>(&self.fluid, self.spreading, self.mass, self.substeps)?),
+            Update::Explicit => {
+                Ok(0.99 * friction_limit::<L>(&self.fluid, self.spreading, self.mass, self.substeps)?.zeta)
+            }
             Update::Midpoint => Ok(MIDPOINT_LARGEST_FRICTION),
         }
+    }
+
+    /// The lower corner of the cell in the middle of the box (where calibrations put the bead).
+    pub fn middle_cell(&self) -> [f64; 3] {
+        self.fluid.size.map(|n| (n / 2) as f64)
     }
 
     /// The plateau `m / (m + rho L^3)` the response tends to in a periodic box (momentum).
@@ -169,40 +177,83 @@ impl KickedBead {
 
 /// The effective friction `zeta_eff = kT / D` of a kicked response (lattice units), with
 /// `D = (kT/m) integral [V(t) - V(inf)] / V0 dt` (eq. 21 through the FDT). The discrete integral
-/// follows from the mean-square displacement of the velocities the drift uses (physics.md 7.5):
-/// `tau sum_{n >= 0} (V_n / V0 - plateau)` for the explicit update (exact for its Euler map) and
-/// the trapezoidal rule, half the `n = 0` term, for the midpoint update (exact for its map).
-/// For `k > 1` sub-steps the sum on LB steps is a first-order rule.
+/// follows from the mean-square displacement of the velocities the drift uses (physics of the
+/// discrete map: `src/coupling/temperature.rs`): `tau sum_{n >= 0} (V_n / V0 - plateau)` for the
+/// explicit update (exact for its Euler map) and the trapezoidal rule, half the `n = 0` term,
+/// for the midpoint update (exact for its map). For `k > 1` sub-steps the sum on LB steps is a
+/// first-order rule.
+///
+/// In a periodic box the bead exchanges momentum with the fluid's zero mode (mass `M = rho N`)
+/// too, and relaxes relative to it with `zeta (1/m + 1/M)`: the raw integral gives
+/// `zeta (1 + m/M)^2` for a bead in a fluid at rest. That factor, `1 / (1 - plateau)^2` with
+/// `plateau = m / (m + M)`, is divided out, so that `zeta_eff` is the friction against the
+/// fluid's centre of mass and the Euler map gives back `zeta` exactly whatever the box.
 pub fn effective_friction(response: &[f64], mass: f64, plateau: f64, update: Update) -> f64 {
     let mut integral: f64 = response.iter().map(|v| v - plateau).sum();
     if update == Update::Midpoint {
         integral -= 0.5 * (response[0] - plateau);
     }
-    mass / integral
+    mass * (1.0 - plateau).powi(2) / integral
 }
 
-/// Effective friction of a scene averaged over bead positions: the mean of `1/zeta_eff` (the
-/// mobility, which is what averages) over `positions`, returned as `(zeta_eff, standard error)`.
-pub fn effective_friction_of<L: Lattice>(
-    scene: &KickedBead,
-    positions: &[[f64; 3]],
-    steps: usize,
-) -> Result<(f64, f64)> {
-    if positions.is_empty() {
-        return Err(Error::invalid("positions", 0, ">= 1 bead position"));
+/// Gauss-Legendre nodes and weights on `[0, 1]`, orders 1 to 4.
+const GAUSS_LEGENDRE: [&[(f64, f64)]; 4] = [
+    &[(0.5, 1.0)],
+    &[(0.211_324_865_405_187_1, 0.5), (0.788_675_134_594_812_9, 0.5)],
+    &[(0.112_701_665_379_258_3, 5.0 / 18.0), (0.5, 8.0 / 18.0), (0.887_298_334_620_741_7, 5.0 / 18.0)],
+    &[
+        (0.069_431_844_202_973_7, 0.173_927_422_568_726_9),
+        (0.330_009_478_207_571_9, 0.326_072_577_431_273_1),
+        (0.669_990_521_792_428_1, 0.326_072_577_431_273_1),
+        (0.930_568_155_797_026_3, 0.173_927_422_568_726_9),
+    ],
+];
+
+/// The cell average as a quadrature rule: bead positions (offset by `origin`) with weights that
+/// sum to one. The kicked response along x is the same for a bead mirrored about the middle of
+/// its cell along any axis (the lattice and both spreadings are mirror symmetric), so the rule
+/// is the `order`-point Gauss-Legendre product rule on the octant `[0, 1/2]^3`, where the
+/// response is smooth (`order^3` positions, `order` from 1 to 4).
+pub fn cell_quadrature(order: usize, origin: [f64; 3]) -> Result<Vec<([f64; 3], f64)>> {
+    let rule = GAUSS_LEGENDRE
+        .get(order.wrapping_sub(1))
+        .ok_or_else(|| Error::invalid("quadrature order", order, "1, 2, 3 or 4 points per axis"))?;
+    let mut out = Vec::with_capacity(order.pow(3));
+    for &(z, wz) in *rule {
+        for &(y, wy) in *rule {
+            for &(x, wx) in *rule {
+                let r = [x, y, z];
+                out.push((std::array::from_fn(|a| origin[a] + 0.5 * r[a]), wx * wy * wz));
+            }
+        }
     }
-    let mobilities = positions
-        .iter()
-        .map(|&r| {
-            let response = scene.response::<L>(r, steps)?;
-            Ok(1.0 / effective_friction(&response, scene.mass, scene.plateau(), scene.update))
-        })
-        .collect::<Result<Vec<f64>>>()?;
-    let n = mobilities.len() as f64;
-    let mean = mobilities.iter().sum::<f64>() / n;
-    let var = if n > 1.0 { mobilities.iter().map(|b| (b - mean).powi(2)).sum::<f64>() / (n - 1.0) } else { 0.0 };
-    // zeta = 1/b: error propagated to first order.
-    Ok((1.0 / mean, (var / n).sqrt() / (mean * mean)))
+    Ok(out)
+}
+
+/// Effective friction of a scene averaged over the bead's position in its cell: the mean of
+/// `1/zeta_eff` (the mobility, which is what averages) by the [`cell_quadrature`] of `order`
+/// (2 to 4), returned as `(zeta_eff, error)` with `error` the change from the rule one order
+/// lower (the rules converge fast: the error is an upper bound of the quadrature error).
+/// Costs `order^3 + (order - 1)^3` kicked responses of `steps` LB steps.
+pub fn effective_friction_of<L: Lattice>(scene: &KickedBead, order: usize, steps: usize) -> Result<(f64, f64)> {
+    if !(2..=4).contains(&order) {
+        return Err(Error::invalid(
+            "quadrature order",
+            order,
+            "2, 3 or 4 points per axis (the error needs one order lower)",
+        ));
+    }
+    let mobility = |order: usize| mean_mobility::<L>(scene, &cell_quadrature(order, scene.middle_cell())?, steps);
+    let (fine, coarse) = (mobility(order)?, mobility(order - 1)?);
+    Ok((1.0 / fine, (1.0 / fine - 1.0 / coarse).abs()))
+}
+
+/// `sum_i w_i / zeta_eff(r_i)` over the quadrature `rule`.
+fn mean_mobility<L: Lattice>(scene: &KickedBead, rule: &[([f64; 3], f64)], steps: usize) -> Result<f64> {
+    rule.iter().try_fold(0.0, |sum, &(r, w)| {
+        let response = scene.response::<L>(r, steps)?;
+        Ok(sum + w / effective_friction(&response, scene.mass, scene.plateau(), scene.update))
+    })
 }
 
 /// Positions spread over one lattice cell (a Halton sequence in bases 2, 3, 5), offset by
@@ -221,19 +272,15 @@ pub fn cell_positions(count: usize, origin: [f64; 3]) -> Vec<[f64; 3]> {
 }
 
 /// The inverse map of section 3.3: the bare friction whose kicked response gives `zeta_eff`
-/// (cell-averaged over `positions`, `steps` LB steps each). Uses that `1/zeta_eff - 1/zeta`
-/// (the lattice's and the box's share of the mobility) depends only weakly on `zeta`: iterates
-/// `zeta <- 1 / (1/zeta_eff - c(zeta))` until `zeta_eff` is matched to `1e-6` relative.
-/// Refuses a target the scene cannot reach ([`KickedBead::largest_friction`]).
-pub fn bare_friction<L: Lattice>(
-    zeta_eff: f64,
-    scene: &KickedBead,
-    positions: &[[f64; 3]],
-    steps: usize,
-) -> Result<f64> {
+/// (cell-averaged by the [`cell_quadrature`] of `order`, `steps` LB steps each). Uses that
+/// `1/zeta_eff - 1/zeta` (the lattice's and the box's share of the mobility) depends only weakly
+/// on `zeta`: iterates `zeta <- 1 / (1/zeta_eff - c(zeta))` until `zeta_eff` is matched to `1e-6`
+/// relative. Refuses a target the scene cannot reach ([`KickedBead::largest_friction`]).
+pub fn bare_friction<L: Lattice>(zeta_eff: f64, scene: &KickedBead, order: usize, steps: usize) -> Result<f64> {
     let target = check_positive("effective friction", zeta_eff)?;
     let largest = scene.largest_friction::<L>()?;
-    let measure = |zeta: f64| effective_friction_of::<L>(&KickedBead { zeta, ..*scene }, positions, steps).map(|z| z.0);
+    let rule = cell_quadrature(order, scene.middle_cell())?;
+    let measure = |zeta: f64| mean_mobility::<L>(&KickedBead { zeta, ..*scene }, &rule, steps).map(|b| 1.0 / b);
     let highest = measure(largest)?;
     if target >= highest {
         return Err(Error::invalid(
@@ -251,5 +298,5 @@ pub fn bare_friction<L: Lattice>(
         let d = 1.0 / target - (1.0 / got - 1.0 / zeta);
         zeta = if d * largest > 1.0 { 1.0 / d } else { largest };
     }
-    Err(Error::invalid("effective friction", target, "a value the fixed-point iteration reaches in 50 steps"))
+    Err(Error::NotConverged { what: "bare friction", iterations: 50, target })
 }

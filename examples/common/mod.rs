@@ -63,6 +63,90 @@ impl Args {
         v
     }
 
+    /// A numeric flag that must lie in `valid` (described as `range`, shown in `--help` and in
+    /// the error): every flag gets a checked range, so that no run starts on nonsense.
+    fn checked<T: FromStr + Display + Clone>(
+        &mut self,
+        name: &str,
+        default: T,
+        valid: impl Fn(f64) -> bool,
+        range: String,
+        doc: &str,
+    ) -> T
+    where
+        T::Err: Display,
+    {
+        let v = self.get(name, default, &format!("{doc}; valid: {range}"));
+        let x: f64 = v.to_string().parse().unwrap_or(f64::NAN);
+        if !valid(x) {
+            fail(format!("--{name} {v}: valid is {range}"));
+        }
+        v
+    }
+
+    /// A flag `> 0` and finite.
+    pub fn positive<T: FromStr + Display + Clone>(&mut self, name: &str, default: T, doc: &str) -> T
+    where
+        T::Err: Display,
+    {
+        self.checked(name, default, |x| x > 0.0 && x.is_finite(), "> 0".into(), doc)
+    }
+
+    /// A flag `>= 0` and finite.
+    pub fn non_negative<T: FromStr + Display + Clone>(&mut self, name: &str, default: T, doc: &str) -> T
+    where
+        T::Err: Display,
+    {
+        self.checked(name, default, |x| x >= 0.0 && x.is_finite(), ">= 0".into(), doc)
+    }
+
+    /// A whole-number flag `>= min`.
+    pub fn at_least<T: FromStr + Display + Clone>(&mut self, name: &str, default: T, min: u64, doc: &str) -> T
+    where
+        T::Err: Display,
+    {
+        self.checked(name, default, |x| x >= min as f64, format!(">= {min}"), doc)
+    }
+
+    /// A whole-number flag in `min..=max`.
+    pub fn in_range<T: FromStr + Display + Clone>(
+        &mut self,
+        name: &str,
+        default: T,
+        (min, max): (u64, u64),
+        doc: &str,
+    ) -> T
+    where
+        T::Err: Display,
+    {
+        self.checked(name, default, |x| x >= min as f64 && x <= max as f64, format!("{min} to {max}"), doc)
+    }
+
+    /// A flag in the open interval `(lo, hi)`.
+    pub fn open(&mut self, name: &str, default: f64, (lo, hi): (f64, f64), doc: &str) -> f64 {
+        self.checked(name, default, |x| x > lo && x < hi, format!("{lo} < {name} < {hi}"), doc)
+    }
+
+    /// A non-empty comma-separated list of numbers, each `> 0`.
+    pub fn positive_list(&mut self, name: &str, default: &str, doc: &str) -> Vec<f64> {
+        let v = self.list(name, default, &format!("{doc}; valid: one or more numbers > 0"));
+        if v.is_empty() || v.iter().any(|x| !(*x > 0.0 && x.is_finite())) {
+            fail(format!("--{name} {v:?}: valid is one or more numbers > 0, comma-separated"));
+        }
+        v
+    }
+
+    /// A position inside a lattice cell: three fractions, each in `[0, 1)`.
+    pub fn cell_fractions(&mut self, name: &str, default: &str, doc: &str) -> [f64; 3] {
+        let v = self.list(name, default, &format!("{doc}; valid: three fractions in [0, 1)"));
+        match v[..] {
+            [x, y, z] if v.iter().all(|f| (0.0..1.0).contains(f)) => [x, y, z],
+            _ => {
+                fail(format!("--{name} {v:?}: valid is three fractions of the cell edge in [0, 1), e.g. 0.3,0.6,0.45"))
+            }
+        }
+    }
+
     /// The shared `--lattice`.
     pub fn lattice(&mut self) -> String {
         let l = self.get("lattice", "d3q18".to_string(), "d3q18 | d3q19");
@@ -74,9 +158,9 @@ impl Args {
 
     /// The shared collision flags `--lambda`, `--lambda-bulk`, `--lambda-ghost`.
     pub fn collision(&mut self, lambda: f64) -> CollisionParams {
-        let l = self.get("lambda", lambda, "shear eigenvalue, -2 < lambda < 0 (nu = -(2/lambda + 1)/6, eq. 3)");
-        let b = self.get("lambda-bulk", -1.0, "bulk eigenvalue, -2 < lambda_bulk < 0");
-        let g = self.get("lambda-ghost", -1.0, "kinetic (ghost) mode eigenvalue, -2 < lambda_ghost < 0");
+        let l = self.open("lambda", lambda, (-2.0, 0.0), "shear eigenvalue (nu = -(2/lambda + 1)/6, eq. 3)");
+        let b = self.open("lambda-bulk", -1.0, (-2.0, 0.0), "bulk eigenvalue");
+        let g = self.open("lambda-ghost", -1.0, (-2.0, 0.0), "kinetic (ghost) mode eigenvalue");
         CollisionParams::new(l).with_bulk(b).with_ghosts(g, g)
     }
 
@@ -105,24 +189,24 @@ impl Args {
         let lattice = self.lattice();
         let c = self.collision(-1.75);
         let noise = self.noise("all-modes");
-        let rho: f64 = self.get("rho", 0.85, "fluid density (mass per node)");
-        let kt: f64 = self.get("kt", 1e-5, "fluid temperature k_B T (lattice units)");
-        let l: usize = self.get("box", 8, "cubic box edge (nodes)");
-        let beads: usize = self.get("beads", 8, "number of (non-interacting) beads");
-        let mass: f64 = self.get("mass", 1.0, "bead mass");
+        let rho: f64 = self.positive("rho", 0.85, "fluid density (mass per node)");
+        let kt: f64 = self.positive("kt", 1e-5, "fluid temperature k_B T (lattice units)");
+        let l: usize = self.at_least("box", 8, 3, "cubic box edge (nodes)");
+        let beads: usize = self.at_least("beads", 8, 1, "number of (non-interacting) beads");
+        let mass: f64 = self.positive("mass", 1.0, "bead mass");
         let friction =
             match self.get("coupling", coupling.to_string(), "plain (eqs. 9-10) | fdt (eqs. 17, 20)").as_str() {
                 "plain" => Friction::Plain,
                 "fdt" => Friction::Fdt,
                 other => fail(format!("--coupling {other}: valid are plain, fdt")),
             };
-        let zeta: f64 = self.get("zeta", 0.1, "bare friction (mass per LB step)");
+        let zeta: f64 = self.positive("zeta", 0.1, "bare friction (mass per LB step)");
         let spreading = self.spreading();
         let update = self.update();
-        let substeps: u32 = self.get("substeps", 1, "MD sub-steps per LB step (tau = k dt)");
-        let steps: usize = self.get("steps", steps, "LB steps measured");
-        let equilibration: u64 = self.get("equilibration", 2000, "LB steps before measuring");
-        let blocks: usize = self.get("blocks", 20, "blocks of the block average");
+        let substeps: u32 = self.at_least("substeps", 1, 1, "MD sub-steps per LB step (tau = k dt)");
+        let blocks: usize = self.at_least("blocks", 20, 2, "blocks of the block average");
+        let steps: usize = self.at_least("steps", steps, 2 * blocks as u64, "LB steps measured (>= 2 per block)");
+        let equilibration: u64 = self.non_negative("equilibration", 2000, "LB steps before measuring");
         let seed: u64 = self.get("seed", 1, "noise seed");
         let fluid = FluidParams::new([l; 3], c).with_density(rho).with_temperature(kt, noise).with_seed(seed);
         let scene = ThermalBeads {

@@ -27,7 +27,7 @@ pub use fdt::FdtFriction;
 pub use interpolation::trilinear;
 pub use plain::PlainFriction;
 pub use spreading::Spreading;
-pub use stability::friction_limit;
+pub use stability::{FrictionLimit, friction_limit, friction_limit_at};
 pub use temperature::{BeadTemperature, Friction, bead_temperature};
 pub use update::Update;
 

@@ -3,8 +3,9 @@
 use nalgebra::Vector3;
 
 use super::interpolation::Cell;
-use super::{Coupling, Deposit, Spreading, SubStep, Update, friction_limit};
-use crate::error::{Error, Result, check_positive};
+use super::stability::friction_limits;
+use super::{Coupling, Deposit, Spreading, SubStep, Update};
+use crate::error::{Error, Result, check_positive, significant};
 use crate::lattice::{Fluid, FluidParams, Lattice};
 use crate::particles::Particles;
 
@@ -129,16 +130,20 @@ pub(super) fn check_limit<L: Lattice>(
     let mut distinct = masses.to_vec();
     distinct.sort_by(f64::total_cmp);
     distinct.dedup();
-    for m in distinct {
-        let limit = friction_limit::<L>(fluid, spreading, m, substeps)?;
-        if zeta >= limit {
+    let limits = friction_limits::<L>(fluid, spreading, &distinct, substeps)?;
+    for (m, limit) in distinct.into_iter().zip(limits) {
+        if zeta >= limit.zeta {
+            let [x, y, z] = limit.position;
             return Err(Error::invalid(
                 "friction zeta",
                 zeta,
                 format!(
-                    "< {limit:.4} for a bead of mass {m} with {substeps} MD sub-step(s) per LB step \
-                     (stability limit of the explicit friction update on a node, {} {spreading:?}, \
-                     rho {}, lambda {})",
+                    "< {} (zeta dt / m < {}) for a bead of mass {m} with {substeps} MD sub-step(s) per LB step: \
+                     the stability limit of the explicit friction update, tightest at cell position \
+                     ({x:.3}, {y:.3}, {z:.3}); {} {spreading:?}, rho {}, lambda {}. Update::Midpoint has no limit; \
+                     a smaller LB time step lowers zeta in lattice units",
+                    significant(limit.zeta),
+                    significant(limit.zeta / (substeps as f64 * m)),
                     L::NAME,
                     fluid.density,
                     fluid.collision.shear

@@ -141,19 +141,19 @@ pub fn thermal_beads<L: Lattice>(scene: &ThermalBeads) -> Result<ThermalBeadsRes
     let volume: usize = scene.fluid.size.iter().product();
     let total_mass = scene.fluid.density * volume as f64 + scene.mass * n as f64;
     Ok(ThermalBeadsResult {
-        kt_bead_ratio: block_average(&full, scene.blocks),
-        kt_half_step_ratio: block_average(&halfstep, scene.blocks),
+        kt_bead_ratio: block_average(&full, scene.blocks)?,
+        kt_half_step_ratio: block_average(&halfstep, scene.blocks)?,
         kt_expected_ratio: 1.0 - scene.mass / total_mass,
-        vacf: vacf(&history, n, scene.steps, scene.vacf_lags, scene.blocks),
+        vacf: vacf(&history, n, scene.steps, scene.vacf_lags, scene.blocks)?,
     })
 }
 
 /// Normalised autocorrelation `C(l) / C(0)` of `history` (`steps` rows of `n` vectors), each
 /// block's own ratio, then block-averaged (lags reach into the next block; the last block stops
 /// `lags` early).
-fn vacf(history: &[Vector3<f64>], n: usize, steps: usize, lags: usize, blocks: usize) -> Vec<BlockAverage> {
+fn vacf(history: &[Vector3<f64>], n: usize, steps: usize, lags: usize, blocks: usize) -> Result<Vec<BlockAverage>> {
     if lags == 0 {
-        return Vec::new();
+        return Ok(Vec::new());
     }
     let origins = (steps - lags) / blocks;
     let per_block: Vec<Vec<f64>> = (0..blocks)

@@ -244,15 +244,17 @@ pub fn thermal_equilibrium<L: Lattice>(
         }
     }
     let spectrum = (1..=modes)
-        .map(|m| SpectrumPoint {
-            k: 2.0 * PI * m as f64 / nx as f64,
-            transverse: block_average(&st[m - 1], blocks),
-            longitudinal: block_average(&sl[m - 1], blocks),
+        .map(|m| {
+            Ok(SpectrumPoint {
+                k: 2.0 * PI * m as f64 / nx as f64,
+                transverse: block_average(&st[m - 1], blocks)?,
+                longitudinal: block_average(&sl[m - 1], blocks)?,
+            })
         })
-        .collect();
+        .collect::<Result<_>>()?;
     Ok(ThermalEquilibrium {
-        kt_node_ratio: block_average(&energy, blocks),
-        density_var_ratio: block_average(&density, blocks),
+        kt_node_ratio: block_average(&energy, blocks)?,
+        density_var_ratio: block_average(&density, blocks)?,
         spectrum,
     })
 }

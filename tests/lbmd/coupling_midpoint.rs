@@ -80,7 +80,7 @@ fn midpoint_bead_temperature_is_the_fluids_for_any_zeta() {
 #[test]
 fn midpoint_is_stable_past_the_explicit_limit() {
     for m in [0.1, 1.0, 100.0] {
-        let limit = friction_limit::<D3Q19>(&fluid(8), Spreading::Trilinear, m, 1).unwrap();
+        let limit = friction_limit::<D3Q19>(&fluid(8), Spreading::Trilinear, m, 1).unwrap().zeta;
         let mut beads = Particles::new(SimBox::cubic(8.0).unwrap());
         beads.add(Vector3::new(4.0, 4.0, 4.0), Vector3::new(1e-3, 0.0, 0.0), m, 0).unwrap();
         let mut s = SystemBuilder::<D3Q19, LennardJones, Fene>::new()

@@ -213,7 +213,7 @@ fn langevin_gives_maxwell_boltzmann() {
             }
         }
     }
-    let b = lbmd::observables::block_average(&temps, 20);
+    let b = lbmd::observables::block_average(&temps, 20).unwrap();
     assert!((b.mean - kt).abs() < 3.5 * b.error, "T = {} +- {}, want {kt}", b.mean, b.error);
     // Chi-square against the normal distribution (12 bins, samples 10 steps apart are nearly
     // independent at zeta dt / m >= 0.03 ... the test uses the bin counts' Poisson errors).
@@ -307,7 +307,7 @@ fn kremer_grest_chain_matches_published_bond_length() {
             re2.push(p.end_to_end(0, n - 1).norm_squared());
         }
     }
-    let b = lbmd::observables::block_average(&bonds, 20);
+    let b = lbmd::observables::block_average(&bonds, 20).unwrap();
     assert!((b.mean - 0.97).abs() < 0.005 + 3.5 * b.error, "mean bond {} +- {}", b.mean, b.error);
     let ratio = re2.iter().sum::<f64>() / rg2.iter().sum::<f64>();
     let nf = n as f64;

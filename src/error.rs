@@ -17,19 +17,28 @@ pub enum Error {
         valid: String,
     },
     /// The state became NaN or infinite during a run.
-    #[error("{field} became non-finite at step {step}: the run was stopped")]
+    #[error("{field} of {part} {index} became non-finite at step {step}: the run was stopped")]
     NonFinite {
-        /// The step whose result was non-finite (the first step is 1).
+        /// The step at which it was found (the first step is 1; MD steps for beads).
         step: u64,
-        /// Which part of the state (for example "fluid density").
+        /// Which quantity (for example "density", "velocity").
         field: &'static str,
+        /// Which part of the state: "fluid node" or "bead".
+        part: &'static str,
+        /// The node's linear index `x + nx (y + ny z)` or the bead's index.
+        index: usize,
     },
     /// A node's density fell to zero or below: the flow left the range the lattice can
     /// represent (too fast, too hot, or a viscosity too close to the stability edge).
-    #[error("fluid density fell to {density:.3e} at step {step} (must stay > 0): the run was stopped")]
+    #[error(
+        "fluid density fell to {density:.3e} at node ({}, {}, {}) at step {step} (must stay > 0): the run was stopped",
+        node[0], node[1], node[2]
+    )]
     NegativeDensity {
         /// The step whose pre-collision state had the density.
         step: u64,
+        /// The node `[x, y, z]` with the smallest density.
+        node: [usize; 3],
         /// The smallest density found.
         density: f64,
     },

@@ -15,7 +15,7 @@
 
 use nalgebra::Vector3;
 
-use crate::coupling::{Coupling, Deposit, SubStep};
+use crate::coupling::{Coupling, CouplingContext, Deposit, SubStep};
 use crate::error::{Error, Result};
 use crate::lattice::{Fluid, FluidParams, Lattice};
 use crate::particles::{BondPotential, ForceField, Langevin, PairPotential, Particles};
@@ -120,7 +120,7 @@ impl<L: Lattice, P: PairPotential, B: BondPotential> SystemBuilder<L, P, B> {
             }
         }
         if let (Some(c), Some(f)) = (&self.coupling, &fluid) {
-            c.validate(f.params(), particles.masses(), self.substeps)?;
+            c.validate(&CouplingContext::new(f.params(), &particles, self.substeps))?;
         }
         if !particles.is_empty() {
             force_field.compute(&mut particles, 0)?;
@@ -155,6 +155,10 @@ impl<L: Lattice, P: PairPotential, B: BondPotential> System<L, P, B> {
     pub fn fluid(&self) -> Option<&Fluid<L>> {
         self.fluid.as_ref()
     }
+    /// The fluid, to change (an initial flow, a body force, a thermal start), if the scene has one.
+    pub fn fluid_mut(&mut self) -> Option<&mut Fluid<L>> {
+        self.fluid.as_mut()
+    }
     /// The beads.
     pub fn particles(&self) -> &Particles {
         &self.particles
@@ -173,8 +177,9 @@ impl<L: Lattice, P: PairPotential, B: BondPotential> System<L, P, B> {
     }
 
     /// One LB step: `k` MD sub-steps, then the fluid (only the parts the scene has run). Fails
-    /// with [`Error::NonFinite`] (MD step count) when a bead velocity is no longer finite, before
-    /// the fluid receives anything from it, and with the fluid's own errors.
+    /// with [`Error::NonFinite`] (MD step count, the bead) when a bead velocity is no longer
+    /// finite, before the fluid receives anything from it (the fluid then still holds the state
+    /// before the step), and with the fluid's own errors (naming the node).
     pub fn step(&mut self) -> Result<()> {
         let dt = self.dt();
         if !self.particles.is_empty() {
@@ -196,8 +201,8 @@ impl<L: Lattice, P: PairPotential, B: BondPotential> System<L, P, B> {
                 }
                 self.md_steps += 1;
             }
-            if !self.particles.velocities().iter().all(|v| v.iter().all(|c| c.is_finite())) {
-                return Err(Error::NonFinite { step: self.md_steps, field: "bead velocity" });
+            if let Some(index) = self.particles.velocities().iter().position(|v| v.iter().any(|c| !c.is_finite())) {
+                return Err(Error::NonFinite { step: self.md_steps, field: "velocity", part: "bead", index });
             }
         }
         if let Some(f) = self.fluid.as_mut() {

@@ -3,9 +3,9 @@
 use nalgebra::Vector3;
 
 use super::plain::{Forces, check_limit, drag, exchange, for_each_bead};
-use super::{Coupling, Deposit, Spreading, SubStep, Update};
+use super::{Coupling, CouplingContext, Deposit, Spreading, SubStep, Update};
 use crate::error::{Result, check_non_negative, check_positive};
-use crate::lattice::{Fluid, FluidParams, Lattice};
+use crate::lattice::{Fluid, Lattice};
 use crate::particles::Particles;
 use crate::rng::{self, Stream};
 
@@ -68,7 +68,7 @@ impl<L: Lattice> Coupling<L> for FdtFriction {
         Ok(())
     }
 
-    fn validate(&self, fluid: &FluidParams, masses: &[f64], substeps: u32) -> Result<()> {
-        check_limit::<L>(self.zeta, self.spreading, fluid, masses, substeps, self.update)
+    fn validate(&self, scene: &CouplingContext) -> Result<()> {
+        check_limit::<L>(self.zeta, self.spreading, scene, self.update)
     }
 }

@@ -34,6 +34,7 @@ pub use update::Update;
 use crate::error::Result;
 use crate::lattice::{Fluid, FluidParams, Lattice};
 use crate::particles::Particles;
+use interpolation::Cell;
 
 /// Impulses (momentum, lattice units) owed to fluid nodes, collected during the MD sub-steps of
 /// one LB step and handed to the fluid before its next step: as a force density
@@ -112,9 +113,55 @@ pub trait Coupling<L: Lattice>: Send {
     ) -> Result<()>;
 
     /// Refuses a scene this coupling cannot step stably (called by
-    /// [`crate::system::SystemBuilder::build`] with the bead masses and `k` MD sub-steps per LB
-    /// step). The default accepts everything.
-    fn validate(&self, _fluid: &FluidParams, _masses: &[f64], _substeps: u32) -> Result<()> {
+    /// [`crate::system::SystemBuilder::build`] before the first step). The default accepts
+    /// everything.
+    fn validate(&self, _scene: &CouplingContext) -> Result<()> {
         Ok(())
+    }
+}
+
+/// What a coupling is told about a scene before its first step ([`Coupling::validate`]).
+#[derive(Debug, Clone, Copy)]
+#[non_exhaustive]
+pub struct CouplingContext<'a> {
+    /// The fluid.
+    pub fluid: &'a FluidParams,
+    /// Every bead's mass.
+    pub masses: &'a [f64],
+    /// MD sub-steps per LB step.
+    pub substeps: u32,
+    /// The most crowded cell at the start: how many beads share it and their total mass. Beads
+    /// at one place act on the fluid as one bead of their total mass and summed friction, so
+    /// a crowd has a lower stability limit per bead than a bead alone.
+    pub crowd: Crowd,
+}
+
+/// Beads sharing one lattice cell.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Crowd {
+    /// How many.
+    pub beads: usize,
+    /// Their total mass.
+    pub mass: f64,
+}
+
+impl<'a> CouplingContext<'a> {
+    /// The context of `particles` in a fluid of `params` with `substeps` MD sub-steps per LB step.
+    pub(crate) fn new(fluid: &'a FluidParams, particles: &'a Particles, substeps: u32) -> Self {
+        let mut cells: Vec<(usize, f64)> = particles
+            .positions()
+            .iter()
+            .zip(particles.masses())
+            .map(|(r, &m)| (Cell::of(fluid.size, [r.x, r.y, r.z]).node([0; 3]), m))
+            .collect();
+        cells.sort_by_key(|c| c.0);
+        let mut crowd = Crowd { beads: 0, mass: 0.0 };
+        for run in cells.chunk_by(|a, b| a.0 == b.0) {
+            let mass = run.iter().map(|c| c.1).sum();
+            if run.len() > crowd.beads || (run.len() == crowd.beads && mass > crowd.mass) {
+                crowd = Crowd { beads: run.len(), mass };
+            }
+        }
+        CouplingContext { fluid, masses: particles.masses(), substeps, crowd }
     }
 }

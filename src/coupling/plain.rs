@@ -4,9 +4,9 @@ use nalgebra::Vector3;
 
 use super::interpolation::Cell;
 use super::stability::friction_limits;
-use super::{Coupling, Deposit, Spreading, SubStep, Update};
+use super::{Coupling, CouplingContext, Deposit, Spreading, SubStep, Update};
 use crate::error::{Error, Result, check_positive, significant};
-use crate::lattice::{Fluid, FluidParams, Lattice};
+use crate::lattice::{Fluid, Lattice};
 use crate::particles::Particles;
 
 /// `F = -zeta [V - u(R)]` (eq. 9) with `u` interpolated trilinearly, and the reaction `-F`
@@ -113,36 +113,55 @@ pub(super) fn exchange(p: &mut Particles, deposit: &mut Deposit, forces: &Forces
     }
 }
 
-/// Refuses a friction past the stability limit of the explicit update for any of `masses`.
+/// Refuses a friction past the stability limit of the explicit update for any bead mass of
+/// `scene`, and for its most crowded cell (`k` beads of total mass `M` there: `k zeta` must stay
+/// below the limit of a bead of mass `M`).
 pub(super) fn check_limit<L: Lattice>(
     zeta: f64,
     spreading: Spreading,
-    fluid: &FluidParams,
-    masses: &[f64],
-    substeps: u32,
+    scene: &CouplingContext,
     update: Update,
 ) -> Result<()> {
+    let (fluid, substeps) = (scene.fluid, scene.substeps);
     update.check_substeps(substeps)?;
     if update == Update::Midpoint {
         // Stable for every zeta (module docs of `update`): no limit to check.
         return Ok(());
     }
-    let mut distinct = masses.to_vec();
+    let mut distinct = scene.masses.to_vec();
     distinct.sort_by(f64::total_cmp);
     distinct.dedup();
+    let crowd = scene.crowd;
+    let crowded = crowd.beads > 1;
+    if crowded {
+        distinct.push(crowd.mass);
+    }
     let limits = friction_limits::<L>(fluid, spreading, &distinct, substeps)?;
-    for (m, limit) in distinct.into_iter().zip(limits) {
-        if zeta >= limit.zeta {
+    let alone = distinct.len() - crowded as usize;
+    let checks = limits
+        .iter()
+        .enumerate()
+        .map(|(i, l)| if i < alone { (distinct[i], 1, *l) } else { (crowd.mass, crowd.beads, *l) });
+    for (m, beads, limit) in checks {
+        let per_bead = limit.zeta / beads as f64;
+        if zeta >= per_bead {
             let [x, y, z] = limit.position;
+            let who = if beads == 1 {
+                format!("for a bead of mass {m}")
+            } else {
+                format!(
+                    "for the {beads} beads of total mass {m} that share a cell at the start (together one bead of friction {beads} zeta)"
+                )
+            };
             return Err(Error::invalid(
                 "friction zeta",
                 zeta,
                 format!(
-                    "< {} (zeta dt / m < {}) for a bead of mass {m} with {substeps} MD sub-step(s) per LB step: \
+                    "< {} (zeta dt / m < {}) {who} with {substeps} MD sub-step(s) per LB step: \
                      the stability limit of the explicit friction update, tightest at cell position \
                      ({x:.3}, {y:.3}, {z:.3}); {} {spreading:?}, rho {}, lambda {}. Update::Midpoint has no limit; \
                      a smaller LB time step lowers zeta in lattice units",
-                    significant(limit.zeta),
+                    significant(per_bead),
                     significant(limit.zeta / (substeps as f64 * m)),
                     L::NAME,
                     fluid.density,
@@ -167,7 +186,7 @@ impl<L: Lattice> Coupling<L> for PlainFriction {
         Ok(())
     }
 
-    fn validate(&self, fluid: &FluidParams, masses: &[f64], substeps: u32) -> Result<()> {
-        check_limit::<L>(self.zeta, self.spreading, fluid, masses, substeps, self.update)
+    fn validate(&self, scene: &CouplingContext) -> Result<()> {
+        check_limit::<L>(self.zeta, self.spreading, scene, self.update)
     }
 }

@@ -9,6 +9,7 @@ use rand_xoshiro::Xoshiro256PlusPlus;
 use super::Lattice;
 use super::collision::{CollisionParams, Relaxation, shear_eigenvalue};
 use super::equilibrium::equilibrium;
+use super::flow_limit::check_flow;
 use super::noise::{Noise, relaxation};
 use super::stream_collide::{self, PlaneSummary, StepInput, source, sources};
 use crate::error::{Error, Result, check_non_negative, check_positive};
@@ -223,8 +224,11 @@ impl<L: Lattice> Fluid<L> {
     }
 
     /// Sets every node to the equilibrium of eq. 2 at `(rho, u) = state([x, y, z])`.
-    /// Refuses a non-positive or non-finite density and `|u| >= c_s`.
+    /// Refuses a non-positive or non-finite density, `|u| >= c_s`, and a top speed beyond which
+    /// a uniform flow is linearly unstable with this collision ([`super::flow_limit`]; Mach 0.73
+    /// on D3Q19 at `lambda = -1.5`, 0.10 at -1.99); nothing is changed then.
     pub fn set_equilibrium(&mut self, state: impl Fn([usize; 3]) -> (f64, [f64; 3])) -> Result<()> {
+        let mut top: f64 = 0.0;
         for cell in 0..self.n_cells() {
             let (rho, u) = state(self.coords(cell));
             check_positive("density rho", rho)?;
@@ -232,6 +236,13 @@ impl<L: Lattice> Fluid<L> {
             if u2.is_nan() || u2 >= L::CS2 {
                 return Err(Error::invalid("velocity |u|", u2.sqrt(), format!("|u| < c_s = {:.4}", L::CS2.sqrt())));
             }
+            top = top.max(u2.sqrt());
+        }
+        if top > 0.0 {
+            check_flow::<L>(&self.params.collision, top)?;
+        }
+        for cell in 0..self.n_cells() {
+            let (rho, u) = state(self.coords(cell));
             self.set_populations(cell, &equilibrium::<L>(rho, u));
         }
         Ok(())
@@ -372,8 +383,10 @@ impl<L: Lattice> Fluid<L> {
 
     /// One LB step: stream, collide (with noise and the pending force) and clear the force.
     /// Fails with [`Error::NonFinite`] when the state turned NaN or infinite and with
-    /// [`Error::NegativeDensity`] when a node's density reached zero or below (both checked on
-    /// the way, at no extra pass over memory).
+    /// [`Error::NegativeDensity`] when a node's density reached zero or below, naming the node
+    /// (both checked on the way, at no extra pass over memory). The check reads the state the
+    /// previous step left, which the in-place step then overwrites: after an error the fluid
+    /// holds the state one step past the bad one (stepping it again is refused the same way).
     pub fn step(&mut self) -> Result<()> {
         let forced = self.force_pending;
         let input = StepInput {
@@ -398,11 +411,18 @@ impl<L: Lattice> Fluid<L> {
             }
         }
         let mass = self.planes.iter().map(|p| p.mass).sum::<f64>();
-        let min_density = self.planes.iter().map(|p| p.min_density).fold(f64::INFINITY, f64::min);
+        let lowest =
+            self.planes.iter().fold(PlaneSummary { min_density: f64::INFINITY, ..Default::default() }, |a, p| {
+                if p.min_density < a.min_density { *p } else { a }
+            });
         if !mass.is_finite() {
-            Err(Error::NonFinite { step: self.steps, field: "fluid density" })
-        } else if min_density <= 0.0 {
-            Err(Error::NegativeDensity { step: self.steps, density: min_density })
+            Err(Error::NonFinite { step: self.steps, field: "density", part: "fluid node", index: lowest.min_node })
+        } else if lowest.min_density <= 0.0 {
+            Err(Error::NegativeDensity {
+                step: self.steps,
+                node: self.coords(lowest.min_node),
+                density: lowest.min_density,
+            })
         } else {
             Ok(())
         }

@@ -9,6 +9,7 @@
 
 mod collision;
 mod equilibrium;
+mod flow_limit;
 mod fluid;
 pub mod forcing;
 mod modes;
@@ -18,6 +19,7 @@ mod velocities;
 
 pub use collision::{CollisionParams, bulk_eigenvalue, bulk_viscosity, shear_eigenvalue, shear_viscosity};
 pub use equilibrium::{EquilibriumCoefficients, coefficients, equilibrium};
+pub use flow_limit::flow_limit;
 pub use fluid::{Fluid, FluidParams};
 pub use modes::{Mode, ModeGroup, polynomial};
 pub use noise::Noise;

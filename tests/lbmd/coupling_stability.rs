@@ -192,7 +192,9 @@ fn non_finite_bead_is_reported() {
     s.step().unwrap();
     s.particles_mut().velocities_mut()[0].y = f64::NAN;
     match s.step() {
-        Err(Error::NonFinite { field, step }) => assert_eq!((field, step), ("bead velocity", 4)),
+        Err(Error::NonFinite { field, part, index, step }) => {
+            assert_eq!((field, part, index, step), ("velocity", "bead", 0, 4))
+        }
         other => panic!("{other:?}"),
     }
     assert!(s.fluid().unwrap().total_mass().is_finite());

@@ -244,9 +244,10 @@ fn blow_up_is_reported<L: Lattice>() {
     let g = |[x, y, _]: [usize; 3]| [0.01 * (k * y as f64).sin(), 0.01 * (k * x as f64).sin(), 0.0];
     f.set_external_force_density(g).unwrap();
     match f.run(10_000) {
-        Err(Error::NegativeDensity { step, density }) => {
+        Err(Error::NegativeDensity { step, node, density }) => {
             assert!(step > 1 && step < 10_000 && density <= 0.0, "step {step}");
             assert_eq!(f.steps(), step);
+            assert!(node[0] < 8 && node[1] < 8 && node[2] == 0, "{node:?}");
         }
         other => panic!("expected NegativeDensity, got {other:?}"),
     }
@@ -255,7 +256,7 @@ fn blow_up_is_reported<L: Lattice>() {
     let mut n = f.populations(5);
     n.as_mut()[2] = f64::NAN;
     f.set_populations(5, &n);
-    assert_eq!(f.step(), Err(Error::NonFinite { step: 1, field: "fluid density" }));
+    assert_eq!(f.step(), Err(Error::NonFinite { step: 1, field: "density", part: "fluid node", index: 5 }));
 }
 both_lattices!(non_finite_state_stops_the_run, blow_up_is_reported);
 

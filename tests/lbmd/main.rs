@@ -7,6 +7,8 @@ mod coupling_midpoint;
 mod coupling_momentum;
 mod coupling_stability;
 mod coupling_thermal;
+mod determinism;
+mod hard_cases;
 mod lattice_basics;
 mod lattice_hydro;
 mod lattice_thermal;

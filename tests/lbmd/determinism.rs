@@ -1,0 +1,97 @@
+//! Determinism: a coupled thermal scene with bonds gives bit-identical trajectories for any
+//! number of threads, the same seed reproduces a run exactly, and different seeds give
+//! uncorrelated noise (no seed that only shifts one sequence, the bug ESPResSo once shipped).
+
+use lbmd::lattice::{CollisionParams, D3Q19, Fluid, FluidParams, Lattice, Noise};
+use lbmd::particles::{Fene, LennardJones};
+use lbmd::rng::{Stream, gaussians3, key};
+use lbmd::system::System;
+
+use crate::common::polymer_in_fluid;
+
+/// Every bead coordinate and velocity and every population, as bits.
+fn state<L: Lattice>(s: &System<L, LennardJones, Fene>) -> Vec<u64> {
+    let p = s.particles();
+    let mut out: Vec<u64> =
+        p.positions().iter().chain(p.velocities()).flat_map(|v| v.iter().map(|x| x.to_bits())).collect();
+    let f = s.fluid().unwrap();
+    for cell in 0..f.n_cells() {
+        out.extend(f.populations(cell).as_ref().iter().map(|x| x.to_bits()));
+    }
+    out
+}
+
+fn run_on(threads: usize, seed: u64) -> Vec<u64> {
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+    pool.install(|| {
+        // 45 chains of 16 beads (720, above the coupling's and the pair loop's parallel
+        // thresholds) in 13^3 nodes (above the fluid's), two MD sub-steps per LB step.
+        let mut s = polymer_in_fluid::<D3Q19>(45, 13, seed, 2);
+        s.run(30).unwrap();
+        state(&s)
+    })
+}
+
+#[test]
+fn coupled_thermal_polymer_is_bit_identical_for_1_2_4_threads() {
+    let one = run_on(1, 7);
+    assert_eq!(one, run_on(2, 7), "2 threads differ from 1");
+    assert_eq!(one, run_on(4, 7), "4 threads differ from 1");
+    assert_eq!(one, run_on(1, 7), "the same seed does not reproduce the run");
+    assert_ne!(one, run_on(1, 8), "another seed gives the same run");
+}
+
+/// Pearson correlation of two equally long samples.
+fn correlation(a: &[f64], b: &[f64]) -> f64 {
+    let n = a.len() as f64;
+    let (ma, mb) = (a.iter().sum::<f64>() / n, b.iter().sum::<f64>() / n);
+    let cov: f64 = a.iter().zip(b).map(|(x, y)| (x - ma) * (y - mb)).sum();
+    let va: f64 = a.iter().map(|x| (x - ma).powi(2)).sum();
+    let vb: f64 = b.iter().map(|y| (y - mb).powi(2)).sum();
+    cov / (va * vb).sqrt()
+}
+
+/// The coupling noise of seeds 1 and 2 (and of 1 and 2^32, the key's other word) is
+/// uncorrelated at equal and at shifted counters and bead ids: |r| below 5 standard errors
+/// (`1/sqrt(N)` for independent samples).
+#[test]
+fn different_seeds_give_uncorrelated_noise() {
+    let draw = |seed: u64, id_shift: u64, step_shift: u64| -> Vec<f64> {
+        (0..400u64)
+            .flat_map(|id| {
+                (0..50u64).flat_map(move |t| gaussians3(key(seed), Stream::Coupling, id + id_shift, t + step_shift))
+            })
+            .collect()
+    };
+    let base = draw(1, 0, 0);
+    let bound = 5.0 / (base.len() as f64).sqrt();
+    for other in [2, 1 << 32] {
+        for (id_shift, step_shift) in [(0, 0), (0, 1), (1, 0), (0, 2), (3, 5)] {
+            let r = correlation(&base, &draw(other, id_shift, step_shift));
+            assert!(r.abs() < bound, "seed {other}, shift ({id_shift}, {step_shift}): r = {r} (bound {bound})");
+        }
+    }
+    // Sanity: the same seed at the same counters is the same sequence.
+    assert!((correlation(&base, &draw(1, 0, 0)) - 1.0).abs() < 1e-12);
+}
+
+/// The fluid's noise too: one thermal step from rest with seeds 1 and 2 gives population
+/// deviations with no correlation.
+#[test]
+fn fluid_noise_of_different_seeds_is_uncorrelated() {
+    let noise = |seed: u64| -> Vec<f64> {
+        let p = FluidParams::new([8; 3], CollisionParams::new(-1.5))
+            .with_temperature(1e-4, Noise::AllModes)
+            .with_seed(seed);
+        let mut f = Fluid::<D3Q19>::new(p).unwrap();
+        let rest = f.populations(0);
+        f.step().unwrap();
+        (0..f.n_cells())
+            .flat_map(|c| f.populations(c).as_ref().iter().zip(rest.as_ref()).map(|(n, r)| n - r).collect::<Vec<_>>())
+            .collect()
+    };
+    let (a, b) = (noise(1), noise(2));
+    let r = correlation(&a, &b);
+    assert!(r.abs() < 5.0 / (a.len() as f64).sqrt(), "r = {r}");
+    assert_eq!(a, noise(1));
+}

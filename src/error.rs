@@ -109,10 +109,25 @@ pub(crate) fn check_non_negative(name: &'static str, value: f64) -> Result<f64> 
 /// `x` with five significant digits: plain for moderate magnitudes, scientific otherwise (a
 /// limit of 2e-8 must not print as 0.0000).
 pub(crate) fn significant(x: f64) -> String {
-    if x != 0.0 && !(1e-3..1e5).contains(&x.abs()) {
+    if x == 0.0 || !x.is_finite() {
+        format!("{x:.4}")
+    } else if !(1e-3..1e5).contains(&x.abs()) {
         format!("{x:.4e}")
     } else {
         let digits = (4 - x.abs().log10().floor() as i32).clamp(0, 8) as usize;
         format!("{x:.digits$}")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    /// Regression: a limit of 2e-9 printed as `< 0.0000`.
+    #[test]
+    fn significant_keeps_five_digits() {
+        assert_eq!(super::significant(2e-9), "2.0000e-9");
+        assert_eq!(super::significant(1.35584), "1.3558");
+        assert_eq!(super::significant(12.34567), "12.346");
+        assert_eq!(super::significant(0.0123456), "0.012346");
+        assert_eq!(super::significant(0.0), "0.0000");
     }
 }

@@ -384,7 +384,8 @@ impl<L: Lattice> Fluid<L> {
     /// One LB step: stream, collide (with noise and the pending force) and clear the force.
     /// Fails with [`Error::NonFinite`] when the state turned NaN or infinite and with
     /// [`Error::NegativeDensity`] when a node's density reached zero or below, naming the node
-    /// (both checked on the way, at no extra pass over memory). The check reads the state the
+    /// (both checked on the way, at no extra pass over memory; the node is looked up only when
+    /// the step failed). The check reads the state the
     /// previous step left, which the in-place step then overwrites: after an error the fluid
     /// holds the state one step past the bad one (stepping it again is refused the same way).
     pub fn step(&mut self) -> Result<()> {
@@ -411,21 +412,38 @@ impl<L: Lattice> Fluid<L> {
             }
         }
         let mass = self.planes.iter().map(|p| p.mass).sum::<f64>();
-        let lowest =
-            self.planes.iter().fold(PlaneSummary { min_density: f64::INFINITY, ..Default::default() }, |a, p| {
-                if p.min_density < a.min_density { *p } else { a }
-            });
+        let min_density = self.planes.iter().map(|p| p.min_density).fold(f64::INFINITY, f64::min);
         if !mass.is_finite() {
-            Err(Error::NonFinite { step: self.steps, field: "density", part: "fluid node", index: lowest.min_node })
-        } else if lowest.min_density <= 0.0 {
-            Err(Error::NegativeDensity {
-                step: self.steps,
-                node: self.coords(lowest.min_node),
-                density: lowest.min_density,
-            })
+            let index = self.find_in_plane(|p| !p.mass.is_finite(), |d| if d.is_finite() { 0.0 } else { -1.0 });
+            Err(Error::NonFinite { step: self.steps, field: "density", part: "fluid node", index })
+        } else if min_density <= 0.0 {
+            let cell = self.find_in_plane(|p| p.min_density == min_density, |d| d);
+            Err(Error::NegativeDensity { step: self.steps, node: self.coords(cell), density: min_density })
         } else {
             Ok(())
         }
+    }
+
+    /// After a failed step (rare): the node of the first plane the kernel flagged (`flagged`)
+    /// that minimises `key` of the density it had when the step collided it. The kernel keeps
+    /// per plane only its mass and smallest density (tracking the node in the hot loop cost 13-22 %
+    /// of the step); the node is found from the post-collision populations, whose sum is the
+    /// pre-collision density (the collision conserves mass).
+    fn find_in_plane(&self, flagged: impl Fn(&PlaneSummary) -> bool, key: impl Fn(f64) -> f64) -> usize {
+        let [nx, ny, _] = self.params.size;
+        let z = self.planes.iter().position(flagged).unwrap_or(0);
+        let collided = |cell: usize| -> f64 {
+            (0..L::Q)
+                .map(|q| {
+                    let c = L::VELOCITIES[q];
+                    let to = stream_collide::shift(self.params.size, cell, c);
+                    self.pops[source::<L>(self.params.size, to, q, self.after_even)]
+                })
+                .sum()
+        };
+        (z * nx * ny..(z + 1) * nx * ny)
+            .min_by(|&a, &b| key(collided(a)).total_cmp(&key(collided(b))))
+            .unwrap_or(z * nx * ny)
     }
 
     /// `steps` steps; stops at the first non-finite state.

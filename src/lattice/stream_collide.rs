@@ -68,7 +68,7 @@ pub(crate) fn sources<L: Lattice>(size: [usize; 3], cell: usize, after_even: boo
 
 /// The cell at `cell + d` with periodic wrap, `|d_a| <= 1`.
 #[inline]
-fn shift(size: [usize; 3], cell: usize, d: [i32; 3]) -> usize {
+pub(crate) fn shift(size: [usize; 3], cell: usize, d: [i32; 3]) -> usize {
     let [nx, ny, _] = size;
     let (x, y, z) = (cell % nx, (cell / nx) % ny, cell / (nx * ny));
     let x = wrap(x, d[0], nx);
@@ -136,41 +136,35 @@ impl Shared {
 }
 
 /// What a step learns about each plane on the way: its pre-collision mass (summed in a fixed
-/// order, so it is identical for any thread count), its smallest node density (minus infinity
-/// if one is not finite) and that node.
+/// order, so it is identical for any thread count) and its smallest node density.
 #[derive(Debug, Clone, Copy, Default)]
 pub(crate) struct PlaneSummary {
     pub mass: f64,
     pub min_density: f64,
-    pub min_node: usize,
 }
 
 /// Per-lane running sums of a plane (independent lanes keep the adds off one dependency chain).
 struct Accumulator {
     mass: [f64; W],
     min: [f64; W],
-    at: [usize; W],
 }
 
 impl Accumulator {
     fn new() -> Self {
-        Accumulator { mass: [0.0; W], min: [f64::INFINITY; W], at: [0; W] }
+        Accumulator { mass: [0.0; W], min: [f64::INFINITY; W] }
     }
-    /// Adds the densities of the chunk of `LANES` nodes starting at node `cell`. A non-finite
-    /// density counts as minus infinity, so that the node is found as the smallest.
     #[inline(always)]
-    fn add<const LANES: usize>(&mut self, rho: &[f64; LANES], cell: usize) {
+    fn add<const LANES: usize>(&mut self, rho: &[f64; LANES]) {
         for l in 0..LANES {
             self.mass[l] += rho[l];
-            let key = if rho[l].is_finite() { rho[l] } else { f64::NEG_INFINITY };
-            let lower = key < self.min[l];
-            self.min[l] = if lower { key } else { self.min[l] };
-            self.at[l] = if lower { cell + l } else { self.at[l] };
+            self.min[l] = self.min[l].min(rho[l]);
         }
     }
     fn finish(self) -> PlaneSummary {
-        let lane = (0..W).fold(0, |best, l| if self.min[l] < self.min[best] { l } else { best });
-        PlaneSummary { mass: self.mass.iter().sum(), min_density: self.min[lane], min_node: self.at[lane] }
+        PlaneSummary {
+            mass: self.mass.iter().sum(),
+            min_density: self.min.iter().copied().fold(f64::INFINITY, f64::min),
+        }
     }
 }
 
@@ -286,7 +280,7 @@ fn even_plane<L: Lattice, const NOISE: u8, const FORCE: bool>(sh: Shared, z: usi
             sh.prefetch(q * n + cell + PREFETCH);
             f[q] = unsafe { sh.load(q * n + cell) };
         }
-        sum.add(&collide_chunk::<L, NOISE, FORCE, W>(&mut f, cell, input), cell);
+        sum.add(&collide_chunk::<L, NOISE, FORCE, W>(&mut f, cell, input));
         for q in 0..L::Q {
             unsafe { sh.store(L::OPPOSITE[q] * n + cell, f[q]) };
         }
@@ -296,7 +290,7 @@ fn even_plane<L: Lattice, const NOISE: u8, const FORCE: bool>(sh: Shared, z: usi
         for q in 0..L::Q {
             f[q][0] = unsafe { sh.get(q * n + cell) };
         }
-        sum.add(&collide_chunk::<L, NOISE, FORCE, 1>(&mut f, cell, input), cell);
+        sum.add(&collide_chunk::<L, NOISE, FORCE, 1>(&mut f, cell, input));
         for q in 0..L::Q {
             unsafe { sh.set(L::OPPOSITE[q] * n + cell, f[q][0]) };
         }
@@ -331,7 +325,7 @@ fn odd_plane<L: Lattice, const NOISE: u8, const FORCE: bool>(sh: Shared, z: usiz
                     sh.prefetch(src[q] + x + PREFETCH);
                     f[q] = unsafe { sh.load((src[q] + x).wrapping_add_signed(-cx(q) as isize)) };
                 }
-                sum.add(&collide_chunk::<L, NOISE, FORCE, W>(&mut f, cell_row + x, input), cell_row + x);
+                sum.add(&collide_chunk::<L, NOISE, FORCE, W>(&mut f, cell_row + x, input));
                 for q in 0..L::Q {
                     unsafe { sh.store((dst[q] + x).wrapping_add_signed(cx(q) as isize), f[q]) };
                 }
@@ -343,7 +337,7 @@ fn odd_plane<L: Lattice, const NOISE: u8, const FORCE: bool>(sh: Shared, z: usiz
                     let from = &xs[(1 - cx(q)) as usize];
                     f[q] = std::array::from_fn(|l| unsafe { sh.get(src[q] + from[l]) });
                 }
-                sum.add(&collide_chunk::<L, NOISE, FORCE, W>(&mut f, cell_row + x, input), cell_row + x);
+                sum.add(&collide_chunk::<L, NOISE, FORCE, W>(&mut f, cell_row + x, input));
                 for q in 0..L::Q {
                     let to = &xs[(1 + cx(q)) as usize];
                     for l in 0..W {
@@ -357,7 +351,7 @@ fn odd_plane<L: Lattice, const NOISE: u8, const FORCE: bool>(sh: Shared, z: usiz
             for q in 0..L::Q {
                 f[q][0] = unsafe { sh.get(src[q] + wrap(x, -cx(q), nx)) };
             }
-            sum.add(&collide_chunk::<L, NOISE, FORCE, 1>(&mut f, cell_row + x, input), cell_row + x);
+            sum.add(&collide_chunk::<L, NOISE, FORCE, 1>(&mut f, cell_row + x, input));
             for q in 0..L::Q {
                 unsafe { sh.set(dst[q] + wrap(x, cx(q), nx), f[q][0]) };
             }

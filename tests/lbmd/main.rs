@@ -8,6 +8,7 @@ mod coupling_momentum;
 mod coupling_stability;
 mod coupling_thermal;
 mod determinism;
+mod example_flags;
 mod hard_cases;
 mod lattice_basics;
 mod lattice_hydro;

@@ -183,6 +183,33 @@ fn coupled(c: &mut Criterion) {
     g.finish();
 }
 
+/// The price of `SystemBuilder::keep_previous_state` (a copy of the populations and beads per
+/// step, so that a failing step leaves the state before it): a thermal 64^3 D3Q19 fluid with 512
+/// FDT-coupled beads, with and without it, 1 thread.
+fn keep_previous_state(c: &mut Criterion) {
+    let mut g = c.benchmark_group("coupled/keep-previous");
+    g.sample_size(10).warm_up_time(Duration::from_secs(1)).measurement_time(Duration::from_secs(3));
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().expect("pool");
+    for keep in [false, true] {
+        let n = 64;
+        let fluid = FluidParams::new([n; 3], CollisionParams::new(-1.5)).with_temperature(1e-5, Noise::AllModes);
+        let mut p = Particles::new(SimBox::cubic(n as f64).expect("valid box"));
+        for r in cell_positions(512, [0.0; 3]) {
+            p.add(Vector3::new(r[0], r[1], r[2]) * n as f64, Vector3::zeros(), 1.0, 0).expect("inside the box");
+        }
+        let b = SystemBuilder::<D3Q19, LennardJones, Fene>::new()
+            .fluid(fluid)
+            .beads(p, ForceField::new(1))
+            .coupling(FdtFriction::new(0.1, 1e-5, 5).expect("valid"));
+        let mut s = if keep { b.keep_previous_state() } else { b }.build().expect("valid scene");
+        g.throughput(Throughput::Elements((n * n * n) as u64));
+        g.bench_function(if keep { "kept" } else { "plain" }, |b| {
+            pool.install(|| b.iter(|| s.step().expect("stable")))
+        });
+    }
+    g.finish();
+}
+
 fn particles(c: &mut Criterion) {
     particles_melt(c);
     particles_cell_list_vs_brute_force(c);
@@ -194,5 +221,5 @@ fn lattice(c: &mut Criterion) {
     lattice_pays_for_what_it_uses(c);
 }
 
-criterion_group!(benches, lattice, particles, coupled);
+criterion_group!(benches, lattice, particles, coupled, keep_previous_state);
 criterion_main!(benches);

@@ -51,11 +51,12 @@ pub struct SystemBuilder<L: Lattice, P, B> {
     coupling: Option<Box<dyn Coupling<L>>>,
     thermostat: Option<Langevin>,
     substeps: u32,
+    keep_previous: bool,
 }
 
 impl<L: Lattice, P: PairPotential, B: BondPotential> Default for SystemBuilder<L, P, B> {
     fn default() -> Self {
-        SystemBuilder { fluid: None, beads: None, coupling: None, thermostat: None, substeps: 1 }
+        SystemBuilder { fluid: None, beads: None, coupling: None, thermostat: None, substeps: 1, keep_previous: false }
     }
 }
 
@@ -87,6 +88,15 @@ impl<L: Lattice, P: PairPotential, B: BondPotential> SystemBuilder<L, P, B> {
     /// `k` MD sub-steps per LB step (`tau = k dt`), `k >= 1`.
     pub fn substeps(mut self, k: u32) -> Self {
         self.substeps = k;
+        self
+    }
+    /// Keeps a copy of the state before every step, so that a step that fails leaves the
+    /// system as it was before it (fluid populations, beads, step counters), to read or save.
+    /// Costs a copy of the populations and the beads per step (a third to a half of a fluid
+    /// step, which is bandwidth-bound); off by default. Without it, a failing step leaves the
+    /// fluid one step past the state it found bad (the in-place step overwrites it).
+    pub fn keep_previous_state(mut self) -> Self {
+        self.keep_previous = true;
         self
     }
 
@@ -125,6 +135,7 @@ impl<L: Lattice, P: PairPotential, B: BondPotential> SystemBuilder<L, P, B> {
         if !particles.is_empty() {
             force_field.compute(&mut particles, 0)?;
         }
+        let previous = self.keep_previous.then(|| Box::new((fluid.clone(), particles.clone(), 0)));
         Ok(System {
             fluid,
             particles,
@@ -134,6 +145,7 @@ impl<L: Lattice, P: PairPotential, B: BondPotential> SystemBuilder<L, P, B> {
             substeps: self.substeps,
             deposit: Deposit::default(),
             md_steps: 0,
+            previous,
         })
     }
 }
@@ -148,7 +160,13 @@ pub struct System<L: Lattice, P, B> {
     substeps: u32,
     deposit: Deposit,
     md_steps: u64,
+    /// The state before the current step (fluid, beads, MD steps), if asked for
+    /// ([`SystemBuilder::keep_previous_state`]).
+    previous: Option<Box<Previous<L>>>,
 }
+
+/// The state a failing step returns to.
+type Previous<L> = (Option<Fluid<L>>, Particles, u64);
 
 impl<L: Lattice, P: PairPotential, B: BondPotential> System<L, P, B> {
     /// The fluid, if the scene has one.
@@ -179,8 +197,35 @@ impl<L: Lattice, P: PairPotential, B: BondPotential> System<L, P, B> {
     /// One LB step: `k` MD sub-steps, then the fluid (only the parts the scene has run). Fails
     /// with [`Error::NonFinite`] (MD step count, the bead) when a bead velocity is no longer
     /// finite, before the fluid receives anything from it (the fluid then still holds the state
-    /// before the step), and with the fluid's own errors (naming the node).
+    /// before the step), and with the fluid's own errors (naming the node). With
+    /// [`SystemBuilder::keep_previous_state`] a failing step leaves the whole system as it was
+    /// before it.
     pub fn step(&mut self) -> Result<()> {
+        if let Some(previous) = self.previous.as_deref_mut() {
+            match (&mut previous.0, &self.fluid) {
+                (Some(kept), Some(f)) => kept.copy_state_from(f),
+                (kept, f) => kept.clone_from(f),
+            }
+            previous.1.clone_from(&self.particles);
+            previous.2 = self.md_steps;
+        }
+        let result = self.advance();
+        if result.is_err()
+            && let Some(previous) = self.previous.as_deref()
+        {
+            match (&mut self.fluid, &previous.0) {
+                (Some(f), Some(kept)) => f.copy_state_from(kept),
+                (f, kept) => f.clone_from(kept),
+            }
+            self.particles.clone_from(&previous.1);
+            self.md_steps = previous.2;
+            self.deposit = Deposit::default();
+        }
+        result
+    }
+
+    /// [`System::step`] without the copy of the previous state.
+    fn advance(&mut self) -> Result<()> {
         let dt = self.dt();
         if !self.particles.is_empty() {
             for _ in 0..self.substeps {

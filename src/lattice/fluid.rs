@@ -171,6 +171,18 @@ impl<L: Lattice> Fluid<L> {
         Ok(fluid)
     }
 
+    /// Copies the state of `other` (a fluid of the same parameters) into this one without
+    /// allocating: populations, pending force, step counters.
+    pub(crate) fn copy_state_from(&mut self, other: &Self) {
+        self.pops.copy_from_slice(&other.pops);
+        self.after_even = other.after_even;
+        for a in 0..3 {
+            self.force[a].copy_from_slice(&other.force[a]);
+        }
+        self.force_pending = other.force_pending;
+        self.steps = other.steps;
+    }
+
     /// The parameters it was built with.
     pub fn params(&self) -> &FluidParams {
         &self.params

@@ -321,3 +321,42 @@ fn a_thermal_polymer_soaks_without_drift() {
         assert!((a.mean - b.mean).abs() < 4.0 * sigma, "{name} kT crept from {a:?} to {b:?}");
     }
 }
+
+/// With `keep_previous_state`, a step that fails leaves the system exactly as it was before it
+/// (every population and bead, bit for bit, and the step counters), so it can be read or saved.
+#[test]
+fn a_failing_step_can_leave_the_state_before_it() {
+    let fluid = FluidParams::new([9; 3], CollisionParams::new(-1.75)).with_density(0.85);
+    let limit = friction_limit::<D3Q19>(&fluid, Spreading::Trilinear, 0.85, 1).unwrap();
+    let mut beads = Particles::new(SimBox::cubic(9.0).unwrap());
+    beads.add(Vector3::from(limit.position.map(|f| 4.0 + f)), Vector3::repeat(1e-3), 0.85, 0).unwrap();
+    let mut s = SystemBuilder::<D3Q19, LennardJones, Fene>::new()
+        .fluid(fluid)
+        .beads(beads, ForceField::new(1))
+        .coupling(Unchecked(PlainFriction::new(2.0 * limit.zeta).unwrap()))
+        .keep_previous_state()
+        .build()
+        .unwrap();
+    let snapshot = |s: &System<D3Q19, LennardJones, Fene>| {
+        let f = s.fluid().unwrap();
+        let pops: Vec<u64> = (0..f.n_cells())
+            .flat_map(|c| f.populations(c).as_ref().iter().map(|x| x.to_bits()).collect::<Vec<_>>())
+            .collect();
+        let p = s.particles();
+        (pops, p.positions().to_vec(), p.velocities().to_vec(), p.forces().to_vec(), f.steps())
+    };
+    let mut before = snapshot(&s);
+    let err = (0..20_000)
+        .find_map(|_| match s.step() {
+            Ok(()) => {
+                before = snapshot(&s);
+                None
+            }
+            Err(e) => Some(e),
+        })
+        .expect("twice the limit blows up");
+    assert!(matches!(err, Error::NegativeDensity { .. } | Error::NonFinite { .. }), "{err}");
+    let after = snapshot(&s);
+    assert!(after == before, "the state before the failing step was not kept");
+    assert!(s.fluid().unwrap().total_mass().is_finite());
+}

@@ -191,7 +191,7 @@ impl KickedBead {
 pub fn effective_friction(response: &[f64], mass: f64, plateau: f64, update: Update) -> f64 {
     let mut integral: f64 = response.iter().map(|v| v - plateau).sum();
     if update == Update::Midpoint {
-        integral -= 0.5 * (response[0] - plateau);
+        integral -= 0.5 * (response.first().copied().unwrap_or(plateau) - plateau);
     }
     mass * (1.0 - plateau).powi(2) / integral
 }

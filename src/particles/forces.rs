@@ -42,6 +42,9 @@ pub struct ForceField<P, B> {
     /// Per-bead pair energy (scratch of the force loop).
     energy: Vec<f64>,
     stats: ForceStats,
+    /// The first invalid setting, refused by [`ForceField::compute`] (so that the builder
+    /// methods stay chainable; `SystemBuilder::build` computes the first forces before step 1).
+    invalid: Option<Error>,
 }
 
 impl<P: PairPotential, B: BondPotential> ForceField<P, B> {
@@ -57,15 +60,25 @@ impl<P: PairPotential, B: BondPotential> ForceField<P, B> {
             neighbors: None,
             energy: vec![],
             stats: ForceStats::default(),
+            invalid: None,
         }
     }
 
-    /// Pair potential `p` between types `a` and `b` (both orders).
+    /// Pair potential `p` between types `a` and `b` (both orders). A type outside
+    /// `0..n_types` is refused by [`ForceField::compute`].
     pub fn with_pair(mut self, a: usize, b: usize, p: P) -> Self
     where
         P: Clone,
     {
-        assert!(a < self.n_types && b < self.n_types, "bead type out of range 0..{}", self.n_types);
+        if a >= self.n_types || b >= self.n_types {
+            let n = self.n_types;
+            self.invalid.get_or_insert(Error::invalid(
+                "bead type pair",
+                format!("({a}, {b})"),
+                format!("types in 0..{n}"),
+            ));
+            return self;
+        }
         self.cutoff = self.cutoff.max(p.cutoff());
         self.pairs[a * self.n_types + b] = Some(p.clone());
         self.pairs[b * self.n_types + a] = Some(p);
@@ -76,6 +89,10 @@ impl<P: PairPotential, B: BondPotential> ForceField<P, B> {
     /// The Verlet skin (default [`DEFAULT_SKIN`] = 0.4 sigma; 0 rebuilds the neighbour list every step, a plain
     /// cell list). The box must be at least `2 (cut-off + skin)`.
     pub fn with_skin(mut self, skin: f64) -> Self {
+        if !(skin >= 0.0 && skin.is_finite()) {
+            self.invalid.get_or_insert(Error::invalid("Verlet skin", skin, "a finite number >= 0 (sigma)"));
+            return self;
+        }
         self.skin = skin;
         self.neighbors = None;
         self
@@ -106,8 +123,11 @@ impl<P: PairPotential, B: BondPotential> ForceField<P, B> {
     /// Sets the forces on `particles` (overwriting them) and returns the potential energy.
     /// `step` only labels errors: a bond at or past its range ([`Error::BondBroken`]), a pair
     /// so close that its force is not finite ([`Error::Overlap`]), a box below twice the
-    /// cut-off, or a bead type without an entry.
+    /// cut-off, a bead type without an entry, or an invalid setting of the builder methods.
     pub fn compute(&mut self, particles: &mut Particles, step: u64) -> Result<f64> {
+        if let Some(e) = &self.invalid {
+            return Err(e.clone());
+        }
         particles.forces_mut().iter_mut().for_each(|f| *f = nalgebra::Vector3::zeros());
         let mut energy = 0.0;
         if self.pairs.iter().any(Option::is_some) {

@@ -360,3 +360,26 @@ fn a_failing_step_can_leave_the_state_before_it() {
     assert!(after == before, "the state before the failing step was not kept");
     assert!(s.fluid().unwrap().total_mass().is_finite());
 }
+
+/// A force field set up with a bead type it does not have, or a negative skin, is refused
+/// before step 1, naming the setting (it used to panic).
+#[test]
+fn force_field_settings_are_checked() {
+    let wca = LennardJones::wca(1e-4, 1.0).unwrap();
+    let beads = || {
+        let mut p = Particles::new(SimBox::cubic(8.0).unwrap());
+        p.add(Vector3::new(2.0, 2.0, 2.0), Vector3::zeros(), 1.0, 0).unwrap();
+        p
+    };
+    let fields: [(ForceField<LennardJones, Fene>, &str); 2] = [
+        (ForceField::new(1).with_pair(0, 1, wca), "bead type pair"),
+        (ForceField::new(1).with_skin(-0.1), "Verlet skin"),
+    ];
+    for (ff, name) in fields {
+        match SystemBuilder::<D3Q19, LennardJones, Fene>::new().beads(beads(), ff).build() {
+            Err(Error::InvalidParameter { name: got, .. }) => assert_eq!(got, name),
+            other => panic!("{name}: {:?}", other.err()),
+        }
+    }
+    assert!(lbmd::mapping::effective_friction(&[], 1.0, 0.0, lbmd::coupling::Update::Midpoint).is_infinite());
+}

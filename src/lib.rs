@@ -38,9 +38,13 @@ pub mod lattice;
 pub mod mapping;
 pub mod observables;
 pub mod particles;
+pub mod prelude;
 pub mod rng;
 pub mod system;
 pub mod units;
 pub mod validation;
 
 pub use error::{Error, Result};
+/// The linear algebra crate of the public API (positions, velocities and forces are its
+/// `Vector3<f64>`), re-exported so that a user's crate needs no version of its own.
+pub use nalgebra;

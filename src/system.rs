@@ -66,26 +66,31 @@ impl<L: Lattice, P: PairPotential, B: BondPotential> SystemBuilder<L, P, B> {
         Self::default()
     }
     /// A fluid with `params`.
+    #[must_use = "builder methods return the changed value"]
     pub fn fluid(mut self, params: FluidParams) -> Self {
         self.fluid = Some(params);
         self
     }
     /// Beads with their force field.
+    #[must_use = "builder methods return the changed value"]
     pub fn beads(mut self, particles: Particles, force_field: ForceField<P, B>) -> Self {
         self.beads = Some((particles, force_field));
         self
     }
     /// The coupling between beads and fluid.
+    #[must_use = "builder methods return the changed value"]
     pub fn coupling(mut self, coupling: impl Coupling<L> + 'static) -> Self {
         self.coupling = Some(Box::new(coupling));
         self
     }
     /// A Langevin thermostat on the beads (for scenes without a fluid).
+    #[must_use = "builder methods return the changed value"]
     pub fn thermostat(mut self, thermostat: Langevin) -> Self {
         self.thermostat = Some(thermostat);
         self
     }
     /// `k` MD sub-steps per LB step (`tau = k dt`), `k >= 1`.
+    #[must_use = "builder methods return the changed value"]
     pub fn substeps(mut self, k: u32) -> Self {
         self.substeps = k;
         self
@@ -95,6 +100,7 @@ impl<L: Lattice, P: PairPotential, B: BondPotential> SystemBuilder<L, P, B> {
     /// Costs a copy of the populations and the beads per step (a third to a half of a fluid
     /// step, which is bandwidth-bound); off by default. Without it, a failing step leaves the
     /// fluid one step past the state it found bad (the in-place step overwrites it).
+    #[must_use = "builder methods return the changed value"]
     pub fn keep_previous_state(mut self) -> Self {
         self.keep_previous = true;
         self

@@ -40,10 +40,12 @@ impl FdtFriction {
         })
     }
     /// The same, with the time discretisation `update` ([`Update::Midpoint`]: exact FDT).
+    #[must_use = "builder methods return the changed value"]
     pub fn with_update(self, update: Update) -> Self {
         FdtFriction { update, ..self }
     }
     /// The same, giving the reaction (random part included) to the fluid by `spreading`.
+    #[must_use = "builder methods return the changed value"]
     pub fn with_spreading(self, spreading: Spreading) -> Self {
         FdtFriction { spreading, ..self }
     }

@@ -39,10 +39,12 @@ impl PlainFriction {
         })
     }
     /// The same, giving the reaction to the fluid by `spreading`.
+    #[must_use = "builder methods return the changed value"]
     pub fn with_spreading(self, spreading: Spreading) -> Self {
         PlainFriction { spreading, ..self }
     }
     /// The same, with the time discretisation `update`.
+    #[must_use = "builder methods return the changed value"]
     pub fn with_update(self, update: Update) -> Self {
         PlainFriction { update, ..self }
     }

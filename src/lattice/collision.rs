@@ -43,11 +43,13 @@ impl CollisionParams {
     }
 
     /// The same with bulk eigenvalue `bulk`.
+    #[must_use = "builder methods return the changed value"]
     pub fn with_bulk(self, bulk: f64) -> Self {
         CollisionParams { bulk, ..self }
     }
 
     /// The same with ghost eigenvalues `odd` and `even`.
+    #[must_use = "builder methods return the changed value"]
     pub fn with_ghosts(self, odd: f64, even: f64) -> Self {
         CollisionParams { odd_ghost: odd, even_ghost: even, ..self }
     }

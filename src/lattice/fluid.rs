@@ -81,16 +81,19 @@ impl FluidParams {
     }
 
     /// The same with density `rho`.
+    #[must_use = "builder methods return the changed value"]
     pub fn with_density(self, rho: f64) -> Self {
         FluidParams { density: rho, ..self }
     }
 
     /// The same with temperature `kt` and noise model `noise`.
+    #[must_use = "builder methods return the changed value"]
     pub fn with_temperature(self, kt: f64, noise: Noise) -> Self {
         FluidParams { kt, noise, ..self }
     }
 
     /// The same with seed `seed`.
+    #[must_use = "builder methods return the changed value"]
     pub fn with_seed(self, seed: u64) -> Self {
         FluidParams { seed, ..self }
     }

@@ -66,6 +66,7 @@ impl<P: PairPotential, B: BondPotential> ForceField<P, B> {
 
     /// Pair potential `p` between types `a` and `b` (both orders). A type outside
     /// `0..n_types` is refused by [`ForceField::compute`].
+    #[must_use = "builder methods return the changed value"]
     pub fn with_pair(mut self, a: usize, b: usize, p: P) -> Self
     where
         P: Clone,
@@ -88,6 +89,7 @@ impl<P: PairPotential, B: BondPotential> ForceField<P, B> {
 
     /// The Verlet skin (default [`DEFAULT_SKIN`] = 0.4 sigma; 0 rebuilds the neighbour list every step, a plain
     /// cell list). The box must be at least `2 (cut-off + skin)`.
+    #[must_use = "builder methods return the changed value"]
     pub fn with_skin(mut self, skin: f64) -> Self {
         if !(skin >= 0.0 && skin.is_finite()) {
             self.invalid.get_or_insert(Error::invalid("Verlet skin", skin, "a finite number >= 0 (sigma)"));
@@ -99,6 +101,7 @@ impl<P: PairPotential, B: BondPotential> ForceField<P, B> {
     }
 
     /// Bonds `topology`, each with potential `bond`.
+    #[must_use = "builder methods return the changed value"]
     pub fn with_bonds(mut self, topology: Topology, bond: B) -> Self {
         self.topology = topology;
         self.bond = Some(bond);

@@ -151,7 +151,7 @@ impl KickedBead {
     }
 
     /// `V_n / V0` for `n = 0..=steps` LB steps, the bead starting at `position`; `V_n` is the
-    /// half-step velocity the friction acts on (physics.md 7.4), `V_0 = V0`.
+    /// half-step velocity the friction acts on (docs/theory.md 7.4), `V_0 = V0`.
     pub fn response<L: Lattice>(&self, position: [f64; 3], steps: usize) -> Result<Vec<f64>> {
         let fluid = FluidParams { kt: 0.0, noise: Noise::None, ..self.fluid };
         let length = fluid.size.map(|n| n as f64);

@@ -3,7 +3,7 @@
 //! contains.
 //!
 //! Time is in LB steps (`tau = 1`). One [`System::step`] is one LB step made of `k` MD
-//! sub-steps of `dt = 1/k` (physics.md section 6.5):
+//! sub-steps of `dt = 1/k` (docs/theory.md section 6.5):
 //! 1. per sub-step: thermostat half step (if any), half kick, drift, conservative forces, the
 //!    coupling force with the fluid velocity of the current LB step (held fixed), its reaction
 //!    collected in a [`Deposit`], half kick, thermostat half step;

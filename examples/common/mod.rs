@@ -1,4 +1,4 @@
-//! The examples' common interface (`../shared/DESIGN.md`): shared flag names with the paper's
+//! The examples' common interface: shared flag names with the paper's
 //! defaults, `--help` with units, and the outputs every run writes into `--out`: CSV series,
 //! a PNG plot and `summary.json`.
 

@@ -11,7 +11,7 @@
 //!
 //! **Velocity convention.** The fluid velocity a coupling sees is [`crate::lattice::Fluid::velocity`]
 //! at the start of the LB step: `(j + f_ext / 2) / rho` with only the external force in `f`
-//! (the coupling's own reaction of this step is not yet known: the AD98 choice, physics.md
+//! (the coupling's own reaction of this step is not yet known: the AD98 choice, docs/theory.md
 //! section 2). It is held fixed during the `k` MD sub-steps of one LB step.
 
 mod fdt;

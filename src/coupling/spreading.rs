@@ -8,7 +8,7 @@ use super::interpolation::Cell;
 /// - [`Spreading::Trilinear`] (default): a force density on the 8 corner nodes with the
 ///   interpolation's own weights, applied with the second-order forcing. Being the transpose of
 ///   the interpolation, the friction exchanges power `-zeta |V - u(R)|^2 <= 0`: it can only
-///   dissipate (physics.md 6.2).
+///   dissipate (docs/theory.md 6.2).
 /// - [`Spreading::PairDeposit`]: AD98 eq. 11. Along each axis, each of the cell's four links
 ///   moves `delta = Delta j_a W_perp / 2` by raising the `+a` population of its lower node and
 ///   lowering the `-a` population of its upper node (`W_perp`: the link's bilinear transverse

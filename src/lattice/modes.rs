@@ -1,6 +1,6 @@
 //! The moment (mode) basis in which the collision is diagonal.
 //!
-//! Mode `k` is `m_k = sum_i e_k(c_i) n_i` with the polynomials of `../shared/reference/physics.md`
+//! Mode `k` is `m_k = sum_i e_k(c_i) n_i` with the polynomials of `docs/theory.md`
 //! section 2 (the D3Q19 rows are Duenweg, Schiller & Ladd 2007 in ESPResSo's integer
 //! normalisation). They are orthogonal under the weights `w_i`: `sum_i w_i e_k e_l = b_k delta_kl`,
 //! so `n_i = w_i sum_k e_k(c_i) m_k / b_k`. Every lattice uses the same 19 slots; D3Q18 has no

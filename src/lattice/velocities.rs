@@ -64,7 +64,7 @@ const fn weights<const Q: usize>(rest: bool, w: [f64; 3]) -> [f64; Q] {
     out
 }
 
-/// The 19 moment slots of the shared basis (`../shared/reference/physics.md` section 2):
+/// The 19 moment slots of the shared basis (`docs/theory.md` section 2):
 /// group and polynomial name of each.
 const fn mode(slot: usize, group: ModeGroup, name: &'static str, norm: f64) -> Mode {
     Mode { slot, group, name, norm }

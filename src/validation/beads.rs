@@ -13,7 +13,7 @@ use crate::observables::{BlockAverage, block_average};
 use crate::particles::{Fene, ForceField, LennardJones, Particles, SimBox};
 use crate::system::SystemBuilder;
 
-/// The long-time tail of a kicked point bead in an infinite fluid (physics.md 7.4):
+/// The long-time tail of a kicked point bead in an infinite fluid (docs/theory.md 7.4):
 /// `V(t)/V0 = (2m / 3 rho) (4 pi nu t)^(-3/2)`: the transverse two thirds of the injected momentum
 /// diffuse with `nu` and the bead follows the fluid (Alder & Wainwright's tail for a point bead).
 pub fn kicked_tail(mass: f64, rho: f64, nu: f64, t: f64) -> f64 {
@@ -21,7 +21,7 @@ pub fn kicked_tail(mass: f64, rho: f64, nu: f64, t: f64) -> f64 {
 }
 
 /// The same in a periodic box of `size` nodes: `m/(m + rho V) + (m / rho V) sum_{k != 0} (1 - k_x^2/k^2)
-/// exp(-nu k^2 t)`, the shear modes only (the sound modes add echoes, left out; physics.md 7.4).
+/// exp(-nu k^2 t)`, the shear modes only (the sound modes add echoes, left out; docs/theory.md 7.4).
 pub fn kicked_tail_periodic(size: [usize; 3], mass: f64, rho: f64, nu: f64, t: f64) -> f64 {
     let volume = (size[0] * size[1] * size[2]) as f64;
     let wave = |n: usize, l: usize| 2.0 * PI * (n as f64 - if 2 * n >= l { l as f64 } else { 0.0 }) / l as f64;

@@ -1,4 +1,4 @@
-//! A kicked bead in a resting deterministic fluid (physics.md 7.4): the first step follows the
+//! A kicked bead in a resting deterministic fluid (docs/theory.md 7.4): the first step follows the
 //! explicit friction update exactly, and the final plateau is set by momentum conservation.
 
 use lbmd::coupling::PlainFriction;
@@ -59,8 +59,8 @@ fn plateau<L: Lattice>() {
     let b = half_step_velocity(&s);
     let got = 0.5 * (a + b) / 1e-3;
     let want = 1.0 / (1.0 + 0.85 * 512.0);
-    // physics.md 7.4: the two-step average matches to 1e-8 (measured -6.4e-9 after 6000 steps,
-    // -4.6e-9 after 12000: a slow near-zone-boundary mode, physics.md 4.3, still decays).
+    // docs/theory.md 7.4: the two-step average matches to 1e-8 (measured -6.4e-9 after 6000 steps,
+    // -4.6e-9 after 12000: a slow near-zone-boundary mode, docs/theory.md section 4, still decays).
     assert!(
         (got / want - 1.0).abs() < 1e-8,
         "{}: plateau {got:.10e} want {want:.10e} ({:.2e})",

@@ -52,6 +52,16 @@ fn free_beads(n: usize) -> Particles {
     p
 }
 
+/// Non-interacting `beads` in `fluid`, coupled by FDT friction `zeta` at the fluid's kT.
+fn fdt_scene<L: Lattice>(fluid: FluidParams, beads: Particles, zeta: f64, seed: u64) -> System<L, LennardJones, Fene> {
+    SystemBuilder::new()
+        .fluid(fluid)
+        .beads(beads, ForceField::new(1))
+        .coupling(FdtFriction::new(zeta, fluid.kt, seed).unwrap())
+        .build()
+        .unwrap()
+}
+
 /// Viscosity 1e-3 and 1e-4 lattice units (lambda -1.988, -1.9988), deterministic and thermal,
 /// with FDT-coupled beads: stable, conserving, and the fluid keeps its temperature (per-node
 /// kinetic energy within 5 block-average errors of the finite-box equipartition value).
@@ -61,12 +71,7 @@ fn viscosity_edge<L: Lattice>() {
         for kt in [0.0, 1e-5] {
             let fluid =
                 FluidParams::new([8; 3], c).with_density(1.0).with_temperature(kt, Noise::AllModes).with_seed(3);
-            let mut s = SystemBuilder::<L, LennardJones, Fene>::new()
-                .fluid(fluid)
-                .beads(free_beads(8), ForceField::new(1))
-                .coupling(FdtFriction::new(0.3, kt, 4).unwrap())
-                .build()
-                .unwrap();
+            let mut s = fdt_scene::<L>(fluid, free_beads(8), 0.3, 4);
             if kt > 0.0 {
                 s.fluid_mut().unwrap().thermalize(5);
             }
@@ -100,12 +105,7 @@ fn temperature_bound<L: Lattice>() {
     let kt_max = 0.25 * L::CS2 * w_min;
     let fluid =
         FluidParams::new([8; 3], CollisionParams::new(-1.5)).with_temperature(kt_max, Noise::AllModes).with_seed(2);
-    let mut s = SystemBuilder::<L, LennardJones, Fene>::new()
-        .fluid(fluid)
-        .beads(free_beads(8), ForceField::new(1))
-        .coupling(FdtFriction::new(0.1, kt_max, 2).unwrap())
-        .build()
-        .unwrap();
+    let mut s = fdt_scene::<L>(fluid, free_beads(8), 0.1, 2);
     s.fluid_mut().unwrap().thermalize(1);
     run_conserving(&mut s, 2000);
     let too_hot = fluid.with_temperature(1.01 * kt_max, Noise::AllModes);
@@ -124,12 +124,7 @@ fn fast_flow<L: Lattice>() {
     let fluid = FluidParams::new([8; 3], c).with_temperature(1e-5, Noise::AllModes).with_seed(8);
     let mut beads = free_beads(8);
     beads.velocities_mut().iter_mut().for_each(|v| *v = Vector3::new(u, 0.0, 0.0));
-    let mut s = SystemBuilder::<L, LennardJones, Fene>::new()
-        .fluid(fluid)
-        .beads(beads, ForceField::new(1))
-        .coupling(FdtFriction::new(0.1, 1e-5, 8).unwrap())
-        .build()
-        .unwrap();
+    let mut s = fdt_scene::<L>(fluid, beads, 0.1, 8);
     s.fluid_mut().unwrap().set_equilibrium(|_| (1.0, [u, 0.0, 0.0])).unwrap();
     run_conserving(&mut s, 2000);
     let drift = s.particles().velocities().iter().map(|v| (v.x - u).abs()).fold(0.0, f64::max);

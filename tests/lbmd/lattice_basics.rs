@@ -43,7 +43,7 @@ fn equilibrium_moments<L: Lattice>() {
 }
 both_lattices!(equilibrium_reproduces_moments, equilibrium_moments);
 
-/// The published coefficient table (physics.md section 1) and its sums.
+/// The published coefficient table (docs/theory.md section 1) and its sums.
 fn coefficient_table<L: Lattice>() {
     let sum = |f: &dyn Fn(usize) -> f64| (0..L::Q).map(f).sum::<f64>();
     let c2 = |i: usize, a: usize, b: usize| (L::VELOCITIES[i][a] * L::VELOCITIES[i][b]) as f64;
@@ -296,7 +296,7 @@ fn zero_temperature<L: Lattice>() {
 both_lattices!(zero_temperature_is_deterministic, zero_temperature);
 
 /// The paper's section 3.3: nu = 2.4 a^2/tau_0 with tau = 1e-2 and 1e-3 tau_0 gives
-/// lambda = -1.7483 and -1.9716 (physics.md 7.7), through `Units` and `FluidParams::from_physical`.
+/// lambda = -1.7483 and -1.9716 (docs/theory.md 7.7), through `Units` and `FluidParams::from_physical`.
 #[test]
 fn absolute_units_give_the_papers_eigenvalues() {
     use lbmd::units::Units;

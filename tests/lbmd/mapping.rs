@@ -20,7 +20,7 @@ fn kicked(l: usize, zeta: f64) -> KickedBead {
 }
 
 /// For the pure Euler relaxation `V_n = (1 - a)^n V0` the discrete Green-Kubo sum gives back
-/// `zeta = m a` exactly (physics.md 7.5).
+/// `zeta = m a` exactly (docs/theory.md 7.5).
 #[test]
 fn effective_friction_of_euler_relaxation_is_exact() {
     let (m, a): (f64, f64) = (2.0, 0.05);

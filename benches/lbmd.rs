@@ -150,7 +150,7 @@ fn coupled_scene(beads: usize, coupling: Option<(&str, Spreading)>, kt: f64) -> 
     match coupling {
         None => b.build(),
         Some(("plain", s)) => b.coupling(PlainFriction::new(0.1).expect("valid").with_spreading(s)).build(),
-        Some((_, s)) => b.coupling(FdtFriction::new(0.1, kt, 5).expect("valid").with_spreading(s)).build(),
+        Some((_, s)) => b.coupling(FdtFriction::new(0.1, 5).expect("valid").with_spreading(s)).build(),
     }
     .expect("valid scene")
 }
@@ -200,7 +200,7 @@ fn keep_previous_state(c: &mut Criterion) {
         let b = SystemBuilder::<D3Q19, LennardJones, Fene>::new()
             .fluid(fluid)
             .beads(p, ForceField::new(1))
-            .coupling(FdtFriction::new(0.1, 1e-5, 5).expect("valid"));
+            .coupling(FdtFriction::new(0.1, 5).expect("valid"));
         let mut s = if keep { b.keep_previous_state() } else { b }.build().expect("valid scene");
         g.throughput(Throughput::Elements((n * n * n) as u64));
         g.bench_function(if keep { "kept" } else { "plain" }, |b| {

@@ -12,17 +12,17 @@
 //! `plateau_theory`, `tail_amplitude` (`A` of a least-squares fit `V/V0 - plateau = A t^(-3/2)`
 //! over `--tail-from..--tail-to`) and `tail_amplitude_theory` (`(2m/3 rho)(4 pi nu)^(-3/2)`),
 //! `tail_ratio_periodic` (the fitted amplitude relative to the periodic-box prediction
-//! `lbmd::validation::kicked_tail_periodic` over the same window), `zeta_eff` (Green-Kubo, eq. 21)
+//! `common::validation::kicked_tail_periodic` over the same window), `zeta_eff` (Green-Kubo, eq. 21)
 //! and the parameters.
 //!
 //! `cargo run --release --example kicked_particle -- --zeta 0.1 --box 32 --steps 8000`
 
 mod common;
 
+use common::validation::{kicked_tail, kicked_tail_periodic};
 use common::{Args, Curve, Scale, plot, write_csv};
 use lbmd::lattice::{D3Q18, D3Q19, FluidParams, Lattice};
 use lbmd::mapping::{KickedBead, effective_friction};
-use lbmd::validation::{kicked_tail, kicked_tail_periodic};
 
 fn responses<L: Lattice>(base: &KickedBead, zetas: &[f64], r: [f64; 3], steps: usize) -> Vec<Vec<f64>> {
     zetas

@@ -19,11 +19,11 @@
 
 mod common;
 
+use common::validation::{ThermalBeads, ThermalBeadsResult, thermal_beads};
 use common::{Args, Curve, Scale, plot, write_csv};
 use lbmd::coupling::{BeadTemperature, bead_temperature};
 use lbmd::lattice::{D3Q18, D3Q19, Noise};
 use lbmd::observables::BlockAverage;
-use lbmd::validation::{ThermalBeads, ThermalBeadsResult, thermal_beads};
 
 /// Runs `scene` on the lattice named `lattice`.
 fn run(lattice: &str, scene: &ThermalBeads) -> ThermalBeadsResult {

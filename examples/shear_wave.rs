@@ -14,9 +14,9 @@
 
 mod common;
 
+use common::validation::{ShearWave, SoundWave, shear_wave, sound_wave};
 use common::{Args, Curve, Scale, plot, write_csv};
 use lbmd::lattice::{CollisionParams, D3Q18, D3Q19, Lattice};
-use lbmd::validation::{ShearWave, SoundWave, shear_wave, sound_wave};
 
 fn run<L: Lattice>(c: CollisionParams, length: usize, e_folds: f64, periods: f64) -> (ShearWave, SoundWave) {
     let s = shear_wave::<L>(c, length, e_folds).unwrap_or_else(|e| common::fail(e));

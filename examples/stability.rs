@@ -32,13 +32,13 @@
 
 mod common;
 
+use common::validation::equipartition_factor;
 use common::{Args, Curve, Scale, plot, write_csv};
 use lbmd::coupling::{Coupling, Deposit, FdtFriction, PlainFriction, Spreading, SubStep, friction_limit};
 use lbmd::lattice::{CollisionParams, D3Q18, D3Q19, Fluid, FluidParams, Lattice, Noise, equilibrium, flow_limit};
 use lbmd::observables::{block_average, kinetic_energy_per_node};
 use lbmd::particles::{Fene, ForceField, KremerGrest, LennardJones, Particles, SimBox, Topology, self_avoiding_chain};
 use lbmd::system::{System, SystemBuilder};
-use lbmd::validation::equipartition_factor;
 use nalgebra::Vector3;
 
 /// One case's outcome.
@@ -125,6 +125,7 @@ fn mean_err(samples: &[f64], scale: f64) -> (f64, f64) {
 }
 
 /// `PlainFriction` without the builder's check, to run scenes past the limit.
+#[derive(Clone)]
 struct Unchecked(PlainFriction);
 
 impl<L: Lattice> Coupling<L> for Unchecked {
@@ -177,7 +178,7 @@ fn viscosity<L: Lattice>(s: &Setup, rows: &mut Vec<Row>) {
             let c = CollisionParams::new(-2.0 / (1.0 + 6.0 * nu));
             let fluid = FluidParams::new([s.n; 3], c).with_temperature(kt, Noise::AllModes).with_seed(s.seed);
             let mut sys =
-                build::<L>(fluid, free_beads(s.n), ForceField::new(1), FdtFriction::new(0.3, kt, s.seed).unwrap(), 1);
+                build::<L>(fluid, free_beads(s.n), ForceField::new(1), FdtFriction::new(0.3, s.seed).unwrap(), 1);
             if kt > 0.0 {
                 sys.fluid_mut().unwrap().thermalize(s.seed);
             }
@@ -191,7 +192,13 @@ fn viscosity<L: Lattice>(s: &Setup, rows: &mut Vec<Row>) {
                 let (mean, err) = mean_err(&samples, equipartition_factor([s.n; 3]));
                 (("kt_fluid_over_equipartition", mean), err)
             } else {
-                (("bead_speed_max", sys.particles().velocities().iter().map(|v| v.norm()).fold(0.0, f64::max)), 0.0)
+                (
+                    (
+                        "bead_speed_max",
+                        sys.particles().unwrap().velocities().iter().map(|v| v.norm()).fold(0.0, f64::max),
+                    ),
+                    0.0,
+                )
             };
             let mut out = row("viscosity", format!("{} nu {nu} kT {kt}", L::NAME), &r, true, measure, value);
             out.error = error;
@@ -208,8 +215,7 @@ fn temperature<L: Lattice>(s: &Setup, rows: &mut Vec<Row>) {
         let fluid = FluidParams::new([s.n; 3], CollisionParams::new(-1.5))
             .with_temperature(kt, Noise::AllModes)
             .with_seed(s.seed);
-        let mut sys =
-            build::<L>(fluid, free_beads(s.n), ForceField::new(1), FdtFriction::new(0.1, kt, s.seed).unwrap(), 1);
+        let mut sys = build::<L>(fluid, free_beads(s.n), ForceField::new(1), FdtFriction::new(0.1, s.seed).unwrap(), 1);
         sys.fluid_mut().unwrap().thermalize(s.seed);
         let (mut negative, mut total, mut min_density, mut samples) = (0usize, 0usize, f64::INFINITY, vec![]);
         let r = run(&mut sys, s.steps, |sys, t| {
@@ -249,7 +255,7 @@ fn flow<L: Lattice>(s: &Setup, rows: &mut Vec<Row>) {
         let fluid = FluidParams::new([s.n; 3], c).with_temperature(1e-5, Noise::AllModes).with_seed(s.seed);
         let mut beads = free_beads(s.n);
         beads.velocities_mut().iter_mut().for_each(|v| *v = Vector3::new(u, 0.0, 0.0));
-        let mut sys = build::<L>(fluid, beads, ForceField::new(1), FdtFriction::new(0.1, 1e-5, s.seed).unwrap(), 1);
+        let mut sys = build::<L>(fluid, beads, ForceField::new(1), FdtFriction::new(0.1, s.seed).unwrap(), 1);
         let f = sys.fluid_mut().unwrap();
         if fraction < 1.0 {
             f.set_equilibrium(|_| (1.0, [u, 0.0, 0.0])).unwrap_or_else(|e| common::fail(e));
@@ -259,7 +265,7 @@ fn flow<L: Lattice>(s: &Setup, rows: &mut Vec<Row>) {
             (0..f.n_cells()).for_each(|cell| f.set_populations(cell, &past));
         }
         let r = run(&mut sys, s.steps, |_, _| {});
-        let speed = sys.particles().velocities().iter().map(|v| v.x).sum::<f64>() / 8.0;
+        let speed = sys.particles().unwrap().velocities().iter().map(|v| v.x).sum::<f64>() / 8.0;
         let parameters =
             format!("{} lambda -1.5, u {fraction} x flow limit {limit:.4} (Mach {:.3})", L::NAME, u / L::CS2.sqrt());
         rows.push(row("flow", parameters, &r, fraction < 1.0, "bead_speed_over_flow", speed / u));
@@ -269,8 +275,9 @@ fn flow<L: Lattice>(s: &Setup, rows: &mut Vec<Row>) {
 /// The peak `|V| / |V0|` of a bead kicked along (1, 1, 1).
 fn peak<L: Lattice>(mut sys: System<L, LennardJones, Fene>, steps: u64) -> (Run, f64) {
     let mut peak: f64 = 0.0;
-    let r =
-        run(&mut sys, steps, |sys, _| peak = peak.max(sys.particles().velocities()[0].norm() / (3f64.sqrt() * 1e-6)));
+    let r = run(&mut sys, steps, |sys, _| {
+        peak = peak.max(sys.particles().unwrap().velocities()[0].norm() / (3f64.sqrt() * 1e-6))
+    });
     let peak = if r.failed_at.is_some() { f64::INFINITY } else { peak };
     (r, peak)
 }
@@ -340,10 +347,10 @@ fn boundary<L: Lattice>(s: &Setup, rows: &mut Vec<Row>) {
     p.add(Vector3::new(s.n as f64 - 1e-9, 1e-9, s.n as f64 / 2.0), Vector3::new(1e-2, -1e-2, 0.0), 1.0, 0).unwrap();
     let fluid =
         FluidParams::new([s.n; 3], CollisionParams::new(-1.5)).with_temperature(kt, Noise::AllModes).with_seed(s.seed);
-    let mut sys = build::<L>(fluid, p, ForceField::new(1), FdtFriction::new(0.5, kt, s.seed).unwrap(), 1);
+    let mut sys = build::<L>(fluid, p, ForceField::new(1), FdtFriction::new(0.5, s.seed).unwrap(), 1);
     let (mut crossings, mut last) = (0usize, [0i32; 3]);
     let r = run(&mut sys, s.steps, |sys, _| {
-        let now = sys.particles().images()[0];
+        let now = sys.particles().unwrap().images()[0];
         crossings += (0..3).map(|a| (now[a] - last[a]).unsigned_abs() as usize).sum::<usize>();
         last = now;
     });
@@ -375,7 +382,7 @@ fn polymer<L: Lattice>(
         .with_bonds(topology, Fene::new(30.0 * kt, 1.5).unwrap());
     let fluid =
         FluidParams::new([n; 3], CollisionParams::new(-1.5)).with_temperature(kt, Noise::AllModes).with_seed(seed);
-    build::<L>(fluid, beads, ff, FdtFriction::new(0.1, kt, seed + 1).unwrap(), k)
+    build::<L>(fluid, beads, ff, FdtFriction::new(0.1, seed + 1).unwrap(), k)
 }
 
 fn chain<L: Lattice>(s: &Setup, rows: &mut Vec<Row>) {
@@ -386,7 +393,7 @@ fn chain<L: Lattice>(s: &Setup, rows: &mut Vec<Row>) {
     let mut longest: f64 = 0.0;
     let run = run(&mut sys, s.steps, |sys, t| {
         if t % 100 == 0 {
-            let p = sys.particles();
+            let p = sys.particles().unwrap();
             longest = (1..80).map(|i| (p.unwrapped(i) - p.unwrapped(i - 1)).norm()).fold(longest, f64::max);
         }
     });
@@ -410,7 +417,12 @@ fn soak<L: Lattice>(s: &Setup, rows: &mut Vec<Row>) -> Vec<[f64; 4]> {
     let r = run(&mut sys, s.soak_steps, |sys, t| {
         if t % 1000 == 0 {
             let drift = (sys.total_momentum() - p0).norm() / m0;
-            series.push([t as f64, kt_ratio(sys.fluid().unwrap(), kt), sys.particles().temperature() / kt, drift]);
+            series.push([
+                t as f64,
+                kt_ratio(sys.fluid().unwrap(), kt),
+                sys.particles().unwrap().temperature() / kt,
+                drift,
+            ]);
         }
     });
     rows.push(row(

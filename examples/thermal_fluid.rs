@@ -13,9 +13,9 @@
 
 mod common;
 
+use common::validation::{ThermalEquilibrium, equipartition_factor, thermal_equilibrium};
 use common::{Args, Curve, Scale, plot, write_csv};
 use lbmd::lattice::{D3Q18, D3Q19, FluidParams};
-use lbmd::validation::{ThermalEquilibrium, equipartition_factor, thermal_equilibrium};
 
 fn main() {
     let mut args = Args::parse("Thermal equilibrium of the fluctuating LB fluid: kT per node and per mode.");

@@ -15,10 +15,10 @@
 
 mod common;
 
+use common::validation::{ThermalBeads, ThermalBeadsResult, thermal_beads};
 use common::{Args, Curve, Scale, plot, write_csv};
 use lbmd::lattice::{D3Q18, D3Q19, FluidParams, Lattice, Noise};
 use lbmd::mapping::{KickedBead, cell_positions};
-use lbmd::validation::{ThermalBeads, ThermalBeadsResult, thermal_beads};
 
 fn run<L: Lattice>(scene: &ThermalBeads, kicked: &KickedBead, positions: usize) -> (ThermalBeadsResult, Vec<f64>) {
     let thermal = thermal_beads::<L>(scene).unwrap_or_else(|e| common::fail(e));

@@ -40,9 +40,9 @@ pub mod observables;
 pub mod particles;
 pub mod prelude;
 pub mod rng;
+pub mod scene;
 pub mod system;
 pub mod units;
-pub mod validation;
 
 pub use error::{Error, Result};
 /// The linear algebra crate of the public API (positions, velocities and forces are its

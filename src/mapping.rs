@@ -8,100 +8,10 @@
 use nalgebra::Vector3;
 
 use crate::coupling::{PlainFriction, Spreading, Update, friction_limit};
-use crate::error::{Error, Result, check_positive, significant};
+use crate::error::{Error, Result, check_positive};
 use crate::lattice::{FluidParams, Lattice, Noise};
 use crate::particles::{Fene, ForceField, LennardJones, Particles, SimBox};
 use crate::system::SystemBuilder;
-use crate::units::Units;
-
-/// A bead-in-solvent scene in the user's physical units, the "absolute" units of section 3.3
-/// (lengths in `sigma`, times in `tau_0`, masses in `m`).
-///
-/// ```
-/// use lbmd::lattice::D3Q18;
-/// use lbmd::mapping::PhysicalScene;
-/// // Section 3.3: nu = 2.4 sigma^2 / tau_0, a = sigma, tau = 1e-2 tau_0.
-/// let scene = PhysicalScene {
-///     nu: 2.4, rho: 0.85, kt: 0.1, bead_mass: 1.0, zeta: 1.0, a: 1.0, tau: 0.01, dt: 0.01,
-///     update: lbmd::coupling::Update::Explicit,
-/// };
-/// let lat = scene.to_lattice::<D3Q18>([16; 3]).unwrap();
-/// assert!((lat.fluid.collision.shear + 1.7483).abs() < 1e-4);
-/// assert!((lat.zeta - 0.01).abs() < 1e-15); // zeta tau / m
-/// assert_eq!(lat.substeps, 1);
-/// ```
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PhysicalScene {
-    /// Kinematic viscosity of the solvent.
-    pub nu: f64,
-    /// Mass density of the solvent.
-    pub rho: f64,
-    /// `k_B T` (0: deterministic).
-    pub kt: f64,
-    /// Bead mass; also the mass unit of the lattice (`mu = m`, as in the paper).
-    pub bead_mass: f64,
-    /// Bare friction `zeta` of eq. 9 (mass per time).
-    pub zeta: f64,
-    /// Lattice spacing `a`.
-    pub a: f64,
-    /// LB time step `tau`.
-    pub tau: f64,
-    /// MD time step `dt`; `tau / dt` must be a whole number `k >= 1`.
-    pub dt: f64,
-    /// The friction's time discretisation (what the stability check applies to).
-    pub update: Update,
-}
-
-/// A [`PhysicalScene`] in lattice units (`a = tau = 1`, mass unit the bead mass), checked.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct LatticeScene {
-    /// The fluid (all-mode noise at the scene's `kT`).
-    pub fluid: FluidParams,
-    /// Bead mass.
-    pub bead_mass: f64,
-    /// Bare friction in `mu / tau`.
-    pub zeta: f64,
-    /// MD sub-steps per LB step, `k = tau / dt`.
-    pub substeps: u32,
-    /// The friction's time discretisation.
-    pub update: Update,
-}
-
-impl PhysicalScene {
-    /// Converts to lattice units on a grid of `size` nodes: the shear eigenvalue follows from
-    /// `nu tau / a^2` (eq. 3) and must lie in `(-2, 0)`; `tau / dt` must be a whole number; the
-    /// bare friction must be below the stability limit of the explicit update
-    /// ([`friction_limit`], trilinear spreading); the midpoint update has none but needs `k = 1`.
-    pub fn to_lattice<L: Lattice>(&self, size: [usize; 3]) -> Result<LatticeScene> {
-        let units = Units::new(self.a, self.tau, check_positive("bead mass", self.bead_mass)?)?;
-        let ratio = self.tau / check_positive("MD time step dt", self.dt)?;
-        let k = ratio.round();
-        if !(1.0..=1e6).contains(&k) || (ratio - k).abs() > 1e-9 * k {
-            return Err(Error::invalid("tau / dt", ratio, "a whole number >= 1 (MD sub-steps per LB step)"));
-        }
-        let fluid = FluidParams::from_physical(&units, size, self.nu, self.rho, self.kt)?;
-        fluid.validate::<L>()?;
-        let zeta = check_positive("friction zeta", units.friction_to_lattice(self.zeta))?;
-        if self.update == Update::Midpoint {
-            if k != 1.0 {
-                return Err(Error::invalid("tau / dt", ratio, "1 for the midpoint update"));
-            }
-            return Ok(LatticeScene { fluid, bead_mass: 1.0, zeta, substeps: 1, update: self.update });
-        }
-        let limit = friction_limit::<L>(&fluid, Spreading::Trilinear, 1.0, k as u32)?.zeta;
-        if zeta >= limit {
-            return Err(Error::invalid(
-                "friction zeta tau / m",
-                zeta,
-                format!(
-                    "< {} (stability limit of the explicit friction update; a smaller tau or dt raises it)",
-                    significant(limit)
-                ),
-            ));
-        }
-        Ok(LatticeScene { fluid, bead_mass: 1.0, zeta, substeps: k as u32, update: self.update })
-    }
-}
 
 /// One bead kicked with velocity `V0` along x in a resting deterministic fluid (AD98 Fig. 1).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -168,7 +78,7 @@ impl KickedBead {
         out.push(1.0);
         for _ in 0..steps {
             system.step()?;
-            let p = system.particles();
+            let p = system.particles().expect("the scene has its bead");
             out.push((p.velocities()[0].x + p.forces()[0].x * half) / KICK);
         }
         Ok(out)

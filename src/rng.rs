@@ -8,14 +8,30 @@
 
 /// Which consumer a random number belongs to; part of the counter, so streams never overlap.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-#[repr(u32)]
 pub enum Stream {
     /// Thermal noise of the fluid's non-conserved modes (key: global cell id).
-    FluidModes = 0,
+    FluidModes,
     /// Langevin thermostat of beads without a fluid (key: bead id).
-    Beads = 1,
+    Beads,
     /// Random force of the fluctuation-dissipation-correct coupling, AD98 eq. 17 (key: bead id).
-    Coupling = 2,
+    Coupling,
+    /// One of 256 streams for a user's coupling or thermostat: never the same numbers as the
+    /// library's streams or another user stream, for any key and counter.
+    User(u8),
+}
+
+impl Stream {
+    /// The stream's bits in the counter's second word: its number in bits 8-15, and bit 31 set
+    /// for the user streams (blocks stay below 2^15, bits 16-30).
+    #[inline(always)]
+    fn bits(self) -> u32 {
+        match self {
+            Stream::FluidModes => 0,
+            Stream::Beads => 1 << 8,
+            Stream::Coupling => 2 << 8,
+            Stream::User(k) => (1 << 31) | ((k as u32) << 8),
+        }
+    }
 }
 
 /// The Philox4x32-10 block function: 128-bit counter, 64-bit key, 128 random bits out.
@@ -55,11 +71,11 @@ pub fn key(seed: u64) -> [u32; 2] {
     [seed as u32, (seed >> 32) as u32]
 }
 
-/// Four values for (`stream`, `block`, `id`, `step`): block `b` of the id's draw this step.
+/// Four values for (`stream`, `block`, `id`, `step`): block `b < 2^15` of the id's draw this step (`id < 2^40`).
 #[inline(always)]
 pub fn block(key: [u32; 2], stream: Stream, block: u32, id: u64, step: u64) -> [u32; 4] {
-    debug_assert!(id < 1 << 40 && block < 1 << 16);
-    let hi = ((id >> 32) as u32) | ((stream as u32) << 8) | (block << 16);
+    debug_assert!(id < 1 << 40 && block < 1 << 15);
+    let hi = ((id >> 32) as u32) | stream.bits() | (block << 16);
     philox4x32([id as u32, hi, step as u32, (step >> 32) as u32], key)
 }
 

@@ -1,12 +1,17 @@
-//! [`System`]: the one clock. Composes an optional fluid, beads with their force field, an
-//! optional coupling and an optional Langevin thermostat, and steps exactly what the scene
-//! contains.
+//! [`System`]: the one clock. Composes an optional fluid, optional beads with their force
+//! field, an optional coupling and an optional Langevin thermostat, and steps exactly what the
+//! scene contains.
 //!
-//! Time is in LB steps (`tau = 1`). One [`System::step`] is one LB step made of `k` MD
-//! sub-steps of `dt = 1/k` (docs/theory.md section 6.5):
-//! 1. per sub-step: thermostat half step (if any), half kick, drift, conservative forces, the
-//!    coupling force with the fluid velocity of the current LB step (held fixed), its reaction
-//!    collected in a [`Deposit`], half kick, thermostat half step;
+//! **Units.** The beads live in the scene's units (a [`crate::scene::Scene`] in Lennard-Jones or
+//! SI units, or lattice units when built by hand), the fluid in lattice units; [`Units`] (the
+//! lattice's `a`, `tau`, `mu` in scene units) converts at the coupling, so positions,
+//! velocities, energies, temperatures and [`System::time`] are in the scene's units.
+//!
+//! One [`System::step`] is one LB step of `tau` made of `k` MD sub-steps of `dt = tau / k`
+//! (docs/theory.md section 6.5):
+//! 1. per sub-step, [`integrator::step_with`]: thermostat half step (if any), half kick, drift,
+//!    conservative forces, the coupling force with the fluid velocity of the current LB step
+//!    (held fixed), its reaction collected in a [`Deposit`], half kick, thermostat half step;
 //! 2. the collected impulses go to the fluid's force density, then the fluid steps.
 //!
 //! Momentum bookkeeping: with half kicks around the force evaluation, the quantity conserved to
@@ -16,11 +21,18 @@
 use nalgebra::Vector3;
 
 use crate::coupling::{Coupling, CouplingContext, Deposit, SubStep};
-use crate::error::{Error, Result};
-use crate::lattice::{Fluid, FluidParams, Lattice};
-use crate::particles::{BondPotential, ForceField, Langevin, PairPotential, Particles};
+use crate::error::{Error, Result, significant};
+use crate::lattice::{D3Q19, Fluid, FluidParams, Lattice};
+use crate::particles::{BondPotential, Fene, ForceField, Langevin, LennardJones, PairPotential, Particles, integrator};
+use crate::units::Units;
 
-/// Collects the parts of a scene; [`SystemBuilder::build`] checks them together.
+/// A bead may move at most this fraction of the force field's cut-off in its first MD step from
+/// the initial forces alone (`|F| dt^2 / m`); more means a force field in other units than the
+/// scene, or a start that would explode.
+const FIRST_STEP_LIMIT: f64 = 0.1;
+
+/// Collects the parts of a scene; [`SystemBuilder::build`] checks them together. The usual way
+/// in is [`crate::scene::Scene::system`], which sets the fluid, the units and the sub-steps.
 ///
 /// ```
 /// use lbmd::coupling::PlainFriction;
@@ -43,35 +55,47 @@ use crate::particles::{BondPotential, ForceField, Langevin, PairPotential, Parti
 /// // Conserved to the round-off of the populations (sums of O(0.05) numbers over 512 nodes).
 /// let mass = system.fluid().unwrap().total_mass();
 /// assert!((system.total_momentum() - p0).norm() < 1e-15 * mass);
-/// assert!(system.particles().velocities()[0].x < 1e-3); // the kicked bead slows down
+/// assert!(system.particles().unwrap().velocities()[0].x < 1e-3); // the kicked bead slows down
 /// ```
-pub struct SystemBuilder<L: Lattice, P, B> {
+#[derive(Clone)]
+pub struct SystemBuilder<L: Lattice = D3Q19, P = LennardJones, B = Fene> {
     fluid: Option<FluidParams>,
     beads: Option<(Particles, ForceField<P, B>)>,
     coupling: Option<Box<dyn Coupling<L>>>,
     thermostat: Option<Langevin>,
+    units: Units,
     substeps: u32,
     keep_previous: bool,
+    thermostat_with_coupling: bool,
 }
 
 impl<L: Lattice, P: PairPotential, B: BondPotential> Default for SystemBuilder<L, P, B> {
     fn default() -> Self {
-        SystemBuilder { fluid: None, beads: None, coupling: None, thermostat: None, substeps: 1, keep_previous: false }
+        SystemBuilder {
+            fluid: None,
+            beads: None,
+            coupling: None,
+            thermostat: None,
+            units: Units::default(),
+            substeps: 1,
+            keep_previous: false,
+            thermostat_with_coupling: false,
+        }
     }
 }
 
 impl<L: Lattice, P: PairPotential, B: BondPotential> SystemBuilder<L, P, B> {
-    /// An empty scene.
+    /// An empty scene in lattice units.
     pub fn new() -> Self {
         Self::default()
     }
-    /// A fluid with `params`.
+    /// A fluid with `params` (lattice units).
     #[must_use = "builder methods return the changed value"]
     pub fn fluid(mut self, params: FluidParams) -> Self {
         self.fluid = Some(params);
         self
     }
-    /// Beads with their force field.
+    /// Beads with their force field, both in the scene's units.
     #[must_use = "builder methods return the changed value"]
     pub fn beads(mut self, particles: Particles, force_field: ForceField<P, B>) -> Self {
         self.beads = Some((particles, force_field));
@@ -83,10 +107,28 @@ impl<L: Lattice, P: PairPotential, B: BondPotential> SystemBuilder<L, P, B> {
         self.coupling = Some(Box::new(coupling));
         self
     }
-    /// A Langevin thermostat on the beads (for scenes without a fluid).
+    /// A Langevin thermostat on the beads (for scenes without a fluid coupling).
     #[must_use = "builder methods return the changed value"]
     pub fn thermostat(mut self, thermostat: Langevin) -> Self {
         self.thermostat = Some(thermostat);
+        self
+    }
+    /// Accepts a Langevin thermostat together with a fluid coupling, which [`SystemBuilder::build`]
+    /// otherwise refuses. What goes wrong: the beads are then thermostatted twice, by the
+    /// Langevin friction against a fluid at rest and by the fluid, so their friction is the sum
+    /// of both and part of it does not conserve momentum or carry hydrodynamic interactions
+    /// (the dynamics are no longer Zimm's); the bead temperature is still the common `kT` only
+    /// if both have the same.
+    #[must_use = "builder methods return the changed value"]
+    pub fn allow_thermostat_with_coupling(mut self) -> Self {
+        self.thermostat_with_coupling = true;
+        self
+    }
+    /// The lattice's base units in the scene's units (default: lattice units, all one). Bead
+    /// quantities are in the scene's units, the fluid's parameters in lattice units.
+    #[must_use = "builder methods return the changed value"]
+    pub fn units(mut self, units: Units) -> Self {
+        self.units = units;
         self
     }
     /// `k` MD sub-steps per LB step (`tau = k dt`), `k >= 1`.
@@ -107,75 +149,139 @@ impl<L: Lattice, P: PairPotential, B: BondPotential> SystemBuilder<L, P, B> {
     }
 
     /// Checks the scene as a whole and builds it: `k >= 1`; a coupling needs a fluid and beads;
-    /// the beads' box must be the fluid's grid (lattice units); the coupling must accept the
-    /// scene ([`Coupling::validate`]: the built-in frictions refuse a `zeta` past
-    /// [`crate::coupling::friction_limit`]); the force field must fit the box. Computes the
-    /// initial conservative forces.
+    /// a thermostat and a coupling together need [`SystemBuilder::allow_thermostat_with_coupling`];
+    /// the beads' box must be the fluid's grid times `a`; the coupling must accept the scene
+    /// ([`Coupling::validate`]: the built-in frictions refuse a `zeta` past
+    /// [`crate::coupling::friction_limit`], the FDT friction a fluid not in its Gibbs state); the
+    /// force field must fit the box, and its initial forces must not move a bead by more than a
+    /// tenth of its cut-off in the first MD step (a force field in other units than the scene).
+    /// Computes the initial conservative forces.
     pub fn build(self) -> Result<System<L, P, B>> {
         if self.substeps == 0 {
             return Err(Error::invalid("MD sub-steps per LB step", 0, ">= 1"));
         }
+        let units = self.units;
         let fluid = self.fluid.map(Fluid::<L>::new).transpose()?;
-        let (mut particles, mut force_field) = match self.beads {
-            Some(b) => b,
-            None => (Particles::new(crate::particles::SimBox::cubic(1.0)?), ForceField::new(0)),
-        };
-        if self.coupling.is_some() && (fluid.is_none() || particles.is_empty()) {
+        let has_beads = self.beads.as_ref().is_some_and(|b| !b.0.is_empty());
+        if self.coupling.is_some() && (fluid.is_none() || !has_beads) {
             return Err(Error::invalid("coupling", "set", "a scene with both a fluid and beads"));
         }
-        if let Some(f) = &fluid
-            && !particles.is_empty()
-        {
-            let grid = f.size().map(|n| n as f64);
+        if self.coupling.is_some() && self.thermostat.is_some() && !self.thermostat_with_coupling {
+            return Err(Error::invalid(
+                "thermostat",
+                "a Langevin thermostat together with a fluid coupling",
+                "one of them: the fluid already thermostats the beads (keep the coupling, drop the \
+                 thermostat), or SystemBuilder::allow_thermostat_with_coupling to accept both",
+            ));
+        }
+        let dt = units.tau / self.substeps as f64;
+        let mut beads = self.beads;
+        if let (Some(f), Some((particles, _))) = (&fluid, &beads) {
+            let grid = f.size().map(|n| n as f64 * units.a);
             if particles.simbox().length() != grid {
                 return Err(Error::invalid(
                     "bead box",
-                    format!("{:?}", particles.simbox().length()),
-                    format!("the fluid's grid {grid:?} (lattice units, a = 1)"),
+                    format!("{:?} (scene units)", particles.simbox().length()),
+                    format!(
+                        "the fluid's grid {:?} nodes times the spacing a = {}: {grid:?}",
+                        f.size(),
+                        significant(units.a)
+                    ),
                 ));
             }
         }
-        if let (Some(c), Some(f)) = (&self.coupling, &fluid) {
-            c.validate(&CouplingContext::new(f.params(), &particles, self.substeps))?;
+        let kt = fluid.as_ref().map_or(0.0, |f| units.energy_from_lattice(f.params().kt));
+        if let (Some(c), Some(f), Some((particles, _))) = (&self.coupling, &fluid, &beads) {
+            c.validate(&CouplingContext::new(f.params(), units, particles, self.substeps))?;
         }
-        if !particles.is_empty() {
-            force_field.compute(&mut particles, 0)?;
+        let mut potential_energy = 0.0;
+        if let Some((particles, force_field)) = beads.as_mut().filter(|b| !b.0.is_empty()) {
+            potential_energy = force_field.compute(particles, 0)?;
+            check_first_step(particles, force_field.cutoff(), dt)?;
         }
-        let previous = self.keep_previous.then(|| Box::new((fluid.clone(), particles.clone(), 0)));
+        let previous = self.keep_previous.then(|| {
+            Box::new(Previous { fluid: fluid.clone(), particles: beads.as_ref().map(|b| b.0.clone()), steps: (0, 0) })
+        });
         Ok(System {
             fluid,
-            particles,
-            force_field,
+            beads: beads.map(|(particles, force_field)| Beads { particles, force_field }),
             coupling: self.coupling,
             thermostat: self.thermostat,
+            units,
+            kt,
             substeps: self.substeps,
             deposit: Deposit::default(),
             md_steps: 0,
+            lb_steps: 0,
+            potential_energy,
             previous,
         })
     }
 }
 
-/// A scene that steps: see the module documentation for the order.
-pub struct System<L: Lattice, P, B> {
-    fluid: Option<Fluid<L>>,
+/// Refuses initial forces that move a bead by more than [`FIRST_STEP_LIMIT`] of the cut-off in
+/// one MD step of `dt`.
+fn check_first_step(p: &Particles, cutoff: f64, dt: f64) -> Result<()> {
+    if cutoff <= 0.0 {
+        return Ok(());
+    }
+    let moves = p.forces().iter().zip(p.masses()).map(|(f, m)| f.norm() * dt * dt / m);
+    let (i, largest) = moves.enumerate().fold((0, 0.0), |best, (i, x)| if x > best.1 { (i, x) } else { best });
+    if largest > FIRST_STEP_LIMIT * cutoff {
+        return Err(Error::invalid(
+            "initial force on a bead",
+            format!(
+                "{} on bead {i}, which moves it by |F| dt^2 / m = {} in the first MD step (dt = {})",
+                significant(p.forces()[i].norm()),
+                significant(largest),
+                significant(dt)
+            ),
+            format!(
+                "a move below {FIRST_STEP_LIMIT} of the force field's cut-off {}: are the force field and the \
+                 scene in the same units (energies, lengths, dt)? Otherwise the start overlaps",
+                significant(cutoff)
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// Beads and the force field between them.
+#[derive(Clone)]
+struct Beads<P, B> {
     particles: Particles,
     force_field: ForceField<P, B>,
+}
+
+/// The state a failing step returns to ([`SystemBuilder::keep_previous_state`]).
+#[derive(Clone)]
+struct Previous<L: Lattice> {
+    fluid: Option<Fluid<L>>,
+    particles: Option<Particles>,
+    /// MD steps and LB steps.
+    steps: (u64, u64),
+}
+
+/// A scene that steps: see the module documentation for the order and the units.
+#[derive(Clone)]
+pub struct System<L: Lattice = D3Q19, P = LennardJones, B = Fene> {
+    fluid: Option<Fluid<L>>,
+    beads: Option<Beads<P, B>>,
     coupling: Option<Box<dyn Coupling<L>>>,
     thermostat: Option<Langevin>,
+    units: Units,
+    /// The fluid's `kT` in scene units (0 without a fluid).
+    kt: f64,
     substeps: u32,
     deposit: Deposit,
     md_steps: u64,
-    /// The state before the current step (fluid, beads, MD steps), if asked for
-    /// ([`SystemBuilder::keep_previous_state`]).
+    lb_steps: u64,
+    potential_energy: f64,
     previous: Option<Box<Previous<L>>>,
 }
 
-/// The state a failing step returns to.
-type Previous<L> = (Option<Fluid<L>>, Particles, u64);
-
 impl<L: Lattice, P: PairPotential, B: BondPotential> System<L, P, B> {
-    /// The fluid, if the scene has one.
+    /// The fluid (lattice units), if the scene has one.
     pub fn fluid(&self) -> Option<&Fluid<L>> {
         self.fluid.as_ref()
     }
@@ -183,21 +289,49 @@ impl<L: Lattice, P: PairPotential, B: BondPotential> System<L, P, B> {
     pub fn fluid_mut(&mut self) -> Option<&mut Fluid<L>> {
         self.fluid.as_mut()
     }
-    /// The beads.
-    pub fn particles(&self) -> &Particles {
-        &self.particles
+    /// The beads (scene units), if the scene has them.
+    pub fn particles(&self) -> Option<&Particles> {
+        self.beads.as_ref().map(|b| &b.particles)
     }
     /// The beads, to change (velocities of a kicked bead, for example).
-    pub fn particles_mut(&mut self) -> &mut Particles {
-        &mut self.particles
+    pub fn particles_mut(&mut self) -> Option<&mut Particles> {
+        self.beads.as_mut().map(|b| &mut b.particles)
     }
     /// The beads' force field (its [`crate::particles::ForceStats`] say which loops ran).
-    pub fn force_field(&self) -> &ForceField<P, B> {
-        &self.force_field
+    pub fn force_field(&self) -> Option<&ForceField<P, B>> {
+        self.beads.as_ref().map(|b| &b.force_field)
     }
-    /// MD time step `dt = 1/k` in LB steps.
+    /// The lattice's base units in the scene's units.
+    pub fn units(&self) -> Units {
+        self.units
+    }
+    /// MD time step `dt = tau / k` (scene units).
     pub fn dt(&self) -> f64 {
-        1.0 / self.substeps as f64
+        self.units.tau / self.substeps as f64
+    }
+    /// MD sub-steps per LB step.
+    pub fn substeps(&self) -> u32 {
+        self.substeps
+    }
+    /// LB steps taken.
+    pub fn steps(&self) -> u64 {
+        self.lb_steps
+    }
+    /// MD steps taken (`k` per LB step).
+    pub fn md_steps(&self) -> u64 {
+        self.md_steps
+    }
+    /// Simulated time, `steps * tau` (scene units).
+    pub fn time(&self) -> f64 {
+        self.lb_steps as f64 * self.units.tau
+    }
+    /// The fluid's `k_B T` in scene units (0 without a fluid).
+    pub fn kt(&self) -> f64 {
+        self.kt
+    }
+    /// The beads' potential energy at the last force evaluation (scene units; 0 without beads).
+    pub fn potential_energy(&self) -> f64 {
+        self.potential_energy
     }
 
     /// One LB step: `k` MD sub-steps, then the fluid (only the parts the scene has run). Fails
@@ -208,23 +342,28 @@ impl<L: Lattice, P: PairPotential, B: BondPotential> System<L, P, B> {
     /// before it.
     pub fn step(&mut self) -> Result<()> {
         if let Some(previous) = self.previous.as_deref_mut() {
-            match (&mut previous.0, &self.fluid) {
+            match (&mut previous.fluid, &self.fluid) {
                 (Some(kept), Some(f)) => kept.copy_state_from(f),
                 (kept, f) => kept.clone_from(f),
             }
-            previous.1.clone_from(&self.particles);
-            previous.2 = self.md_steps;
+            match (&mut previous.particles, &self.beads) {
+                (Some(kept), Some(b)) => kept.clone_from(&b.particles),
+                (kept, b) => *kept = b.as_ref().map(|b| b.particles.clone()),
+            }
+            previous.steps = (self.md_steps, self.lb_steps);
         }
         let result = self.advance();
         if result.is_err()
             && let Some(previous) = self.previous.as_deref()
         {
-            match (&mut self.fluid, &previous.0) {
+            match (&mut self.fluid, &previous.fluid) {
                 (Some(f), Some(kept)) => f.copy_state_from(kept),
                 (f, kept) => f.clone_from(kept),
             }
-            self.particles.clone_from(&previous.1);
-            self.md_steps = previous.2;
+            if let (Some(b), Some(kept)) = (self.beads.as_mut(), &previous.particles) {
+                b.particles.clone_from(kept);
+            }
+            (self.md_steps, self.lb_steps) = previous.steps;
             self.deposit = Deposit::default();
         }
         result
@@ -233,26 +372,26 @@ impl<L: Lattice, P: PairPotential, B: BondPotential> System<L, P, B> {
     /// [`System::step`] without the copy of the previous state.
     fn advance(&mut self) -> Result<()> {
         let dt = self.dt();
-        if !self.particles.is_empty() {
+        if let Some(beads) = self.beads.as_mut().filter(|b| !b.particles.is_empty()) {
             for _ in 0..self.substeps {
                 let md = self.md_steps;
-                let p = &mut self.particles;
-                if let Some(t) = &self.thermostat {
-                    t.half_step(p, dt, 2 * md);
-                }
-                p.kick(0.5 * dt);
-                p.drift(dt);
-                self.force_field.compute(p, md + 1)?;
-                if let (Some(c), Some(f)) = (self.coupling.as_mut(), self.fluid.as_ref()) {
-                    c.couple(f, p, &mut self.deposit, SubStep { dt, md_step: md })?;
-                }
-                p.kick(0.5 * dt);
-                if let Some(t) = &self.thermostat {
-                    t.half_step(p, dt, 2 * md + 1);
-                }
+                let (coupling, fluid, deposit) = (&mut self.coupling, &self.fluid, &mut self.deposit);
+                let sub = SubStep::new(dt, md, self.units, self.kt);
+                self.potential_energy = integrator::step_with(
+                    &mut beads.particles,
+                    &mut beads.force_field,
+                    dt,
+                    self.thermostat.as_ref(),
+                    md,
+                    |p| match (coupling.as_mut(), fluid.as_ref()) {
+                        (Some(c), Some(f)) => c.couple(f, p, deposit, sub),
+                        _ => Ok(()),
+                    },
+                )?;
                 self.md_steps += 1;
             }
-            if let Some(index) = self.particles.velocities().iter().position(|v| v.iter().any(|c| !c.is_finite())) {
+            let velocities = beads.particles.velocities();
+            if let Some(index) = velocities.iter().position(|v| v.iter().any(|c| !c.is_finite())) {
                 return Err(Error::NonFinite { step: self.md_steps, field: "velocity", part: "bead", index });
             }
         }
@@ -260,6 +399,7 @@ impl<L: Lattice, P: PairPotential, B: BondPotential> System<L, P, B> {
             self.deposit.apply(f);
             f.step()?;
         }
+        self.lb_steps += 1;
         Ok(())
     }
 
@@ -268,18 +408,45 @@ impl<L: Lattice, P: PairPotential, B: BondPotential> System<L, P, B> {
         (0..steps).try_for_each(|_| self.step())
     }
 
-    /// The momentum conserved by the coupled step (module documentation): fluid momentum, plus
-    /// the impulses still owed to it, plus `sum (m V + F dt / 2)` over the beads.
-    pub fn total_momentum(&self) -> Vector3<f64> {
-        let mut total = Vector3::zeros();
-        if let Some(f) = &self.fluid {
-            total += Vector3::from(f.total_momentum());
+    /// `steps` LB steps, calling `measure` with the system after every `every`-th (`every >= 1`):
+    /// the place for observables, output and progress. Stops at the first error.
+    ///
+    /// ```
+    /// # use lbmd::prelude::*;
+    /// let fluid = FluidParams::new([4; 3], CollisionParams::new(-1.0));
+    /// let mut system = SystemBuilder::<D3Q19>::new().fluid(fluid).build()?;
+    /// let mut times = vec![];
+    /// system.run_with(10, 5, |s| times.push(s.time()))?;
+    /// assert_eq!(times, [5.0, 10.0]);
+    /// # Ok::<(), lbmd::Error>(())
+    /// ```
+    pub fn run_with(&mut self, steps: u64, every: u64, mut measure: impl FnMut(&Self)) -> Result<()> {
+        if every == 0 {
+            return Err(Error::invalid("steps between measurements", 0, ">= 1"));
         }
-        total += Vector3::from(self.deposit.total());
+        for s in 1..=steps {
+            self.step()?;
+            if s % every == 0 {
+                measure(self);
+            }
+        }
+        Ok(())
+    }
+
+    /// The momentum conserved by the coupled step (module documentation), in scene units: fluid
+    /// momentum, plus the impulses still owed to it, plus `sum (m V + F dt / 2)` over the beads.
+    pub fn total_momentum(&self) -> Vector3<f64> {
+        let mut lattice = Vector3::zeros();
+        if let Some(f) = &self.fluid {
+            lattice += Vector3::from(f.total_momentum());
+        }
+        lattice += Vector3::from(self.deposit.total());
+        let mut total = lattice.map(|p| self.units.momentum_from_lattice(p));
         let half = 0.5 * self.dt();
-        let p = &self.particles;
-        for i in 0..p.len() {
-            total += p.velocities()[i] * p.masses()[i] + p.forces()[i] * half;
+        if let Some(p) = self.particles() {
+            for i in 0..p.len() {
+                total += p.velocities()[i] * p.masses()[i] + p.forces()[i] * half;
+            }
         }
         total
     }

@@ -5,6 +5,8 @@
 //! physical units and converts every quantity the library takes; section 3.3 of the paper
 //! ("absolute" units, `tau` measured in `tau_0`) is the case `a = sigma`, `tau = 1e-2 tau_0`.
 
+use nalgebra::Vector3;
+
 use crate::error::{Result, check_positive};
 
 /// The three base units of the lattice, given in the user's physical units.
@@ -78,6 +80,39 @@ impl Units {
         zeta * self.tau / self.mass
     }
 
+    /// Momentum (or impulse) in units of `mu a / tau`.
+    pub fn momentum_to_lattice(&self, p: f64) -> f64 {
+        p * self.tau / (self.mass * self.a)
+    }
+    /// A position in units of `a` (the lattice's node coordinates).
+    #[inline]
+    pub fn position_to_lattice(&self, r: Vector3<f64>) -> [f64; 3] {
+        [r.x / self.a, r.y / self.a, r.z / self.a]
+    }
+    /// A lattice velocity (units of `a / tau`) in the scene's units.
+    #[inline]
+    pub fn velocity_vector_from_lattice(&self, u: [f64; 3]) -> Vector3<f64> {
+        Vector3::from(u) * (self.a / self.tau)
+    }
+    /// An impulse (momentum) in lattice units `mu a / tau`, as the fluid's force density takes it.
+    #[inline]
+    pub fn impulse_to_lattice(&self, p: Vector3<f64>) -> [f64; 3] {
+        let s = self.tau / (self.mass * self.a);
+        [p.x * s, p.y * s, p.z * s]
+    }
+
+    /// Inverse of [`Units::momentum_to_lattice`].
+    pub fn momentum_from_lattice(&self, p: f64) -> f64 {
+        p * self.mass * self.a / self.tau
+    }
+    /// Inverse of [`Units::time_to_lattice`].
+    pub fn time_from_lattice(&self, t: f64) -> f64 {
+        t * self.tau
+    }
+    /// Inverse of [`Units::mass_to_lattice`].
+    pub fn mass_from_lattice(&self, m: f64) -> f64 {
+        m * self.mass
+    }
     /// Inverse of [`Units::velocity_to_lattice`].
     pub fn velocity_from_lattice(&self, v: f64) -> f64 {
         v * self.a / self.tau

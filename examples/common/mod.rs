@@ -4,6 +4,8 @@
 
 #![allow(dead_code)] // each example uses the part it needs
 
+pub mod validation;
+
 use std::collections::BTreeMap;
 use std::fmt::Display;
 use std::path::{Path, PathBuf};
@@ -12,9 +14,9 @@ use std::str::FromStr;
 use lbmd::coupling::Friction;
 use lbmd::coupling::{Spreading, Update};
 use lbmd::lattice::{CollisionParams, FluidParams, Noise};
-use lbmd::validation::ThermalBeads;
 use plotters::prelude::*;
 use serde_json::{Value, json};
+use validation::ThermalBeads;
 
 /// Command-line flags `--name value`; each `get` documents one for `--help`.
 pub struct Args {

@@ -4,8 +4,8 @@ use nalgebra::Vector3;
 
 use super::plain::{Forces, check_limit, drag, exchange, for_each_bead};
 use super::{Coupling, CouplingContext, Deposit, Spreading, SubStep, Update};
-use crate::error::{Result, check_non_negative, check_positive};
-use crate::lattice::{Fluid, Lattice};
+use crate::error::{Error, Result, check_positive};
+use crate::lattice::{Fluid, Lattice, Noise};
 use crate::particles::Particles;
 use crate::rng::{self, Stream};
 
@@ -13,31 +13,50 @@ use crate::rng::{self, Stream};
 /// discretised with the MD step), and `-F`, random part included, given to the fluid (eq. 20):
 /// total momentum is conserved and bead and fluid share `kT` for any `zeta`.
 ///
+/// `kT` is the fluid's ([`SubStep::kt`]): the scene states it once. The argument needs a fluid in
+/// its Gibbs state, thermal noise on every non-conserved mode ([`Noise::AllModes`]);
+/// [`Coupling::validate`] refuses a deterministic or stress-only fluid unless
+/// [`FdtFriction::accept_incomplete_noise`] asks for that combination.
+///
 /// ```
 /// use lbmd::coupling::FdtFriction;
-/// assert!(FdtFriction::new(0.1, 1e-5, 3).is_ok());
+/// assert!(FdtFriction::new(0.1, 3).is_ok());
 /// ```
 #[derive(Debug, Clone)]
 pub struct FdtFriction {
     zeta: f64,
-    kt: f64,
     seed: u64,
     spreading: Spreading,
     update: Update,
+    incomplete_noise: bool,
     forces: Forces,
 }
 
 impl FdtFriction {
-    /// Bare friction `zeta > 0`, temperature `kt >= 0` (the fluid's), noise seed.
-    pub fn new(zeta: f64, kt: f64, seed: u64) -> Result<Self> {
+    /// Bare friction `zeta > 0` (scene units, mass per time) and the seed of the random force.
+    pub fn new(zeta: f64, seed: u64) -> Result<Self> {
         Ok(FdtFriction {
             zeta: check_positive("friction zeta", zeta)?,
-            kt: check_non_negative("temperature kT", kt)?,
             seed,
             spreading: Spreading::default(),
             update: Update::default(),
+            incomplete_noise: false,
             forces: Forces::default(),
         })
+    }
+    /// Accepts a fluid at `kT = 0` (the random force is then zero: plain friction) or with noise
+    /// on the stress only. What goes wrong there: with stress-only noise the kinetic modes
+    /// relax deterministically, so the fluid velocity at short wavelengths is colder than `kT`
+    /// (AD98 Fig. 4's deviation) and the bead, which reads those wavelengths through its
+    /// 8-node interpolation, equilibrates below `kT`; at `kT = 0` the coupling is plain
+    /// friction under another name. For comparisons with the paper's stress-only model.
+    #[must_use = "builder methods return the changed value"]
+    pub fn accept_incomplete_noise(self) -> Self {
+        FdtFriction { incomplete_noise: true, ..self }
+    }
+    /// The bare friction (scene units).
+    pub fn zeta(&self) -> f64 {
+        self.zeta
     }
     /// The same, with the time discretisation `update` ([`Update::Midpoint`]: exact FDT).
     #[must_use = "builder methods return the changed value"]
@@ -54,23 +73,39 @@ impl FdtFriction {
 impl<L: Lattice> Coupling<L> for FdtFriction {
     fn couple(&mut self, fluid: &Fluid<L>, p: &mut Particles, deposit: &mut Deposit, step: SubStep) -> Result<()> {
         let key = rng::key(self.seed);
-        let amplitude = (2.0 * self.kt * self.zeta / step.dt).sqrt();
-        let (zeta, thermal) = (self.zeta, self.kt > 0.0);
+        let amplitude = (2.0 * step.kt * self.zeta / step.dt).sqrt();
+        let (zeta, thermal) = (self.zeta, step.kt > 0.0);
         let beads: &Particles = p;
         let update = self.update;
         for_each_bead(p.len(), &mut self.forces, |i| {
-            let (f, cell, divisor) = drag(zeta, update, fluid, beads, i, step.dt);
+            let (f, cell, divisor) = drag(zeta, update, fluid, beads, i, &step);
             if !thermal {
                 return (f, cell);
             }
             let noise = Vector3::from(rng::gaussians3(key, Stream::Coupling, i as u64, step.md_step));
             (f + noise * (amplitude / divisor), cell)
         });
-        exchange(p, deposit, &self.forces, self.spreading, step.dt);
+        exchange(p, deposit, &self.forces, self.spreading, &step);
         Ok(())
     }
 
     fn validate(&self, scene: &CouplingContext) -> Result<()> {
+        let fluid = scene.fluid;
+        let gibbs = fluid.kt > 0.0 && fluid.noise == Noise::AllModes;
+        if !gibbs && !self.incomplete_noise {
+            let what = if fluid.kt == 0.0 || fluid.noise == Noise::None {
+                "a deterministic fluid (kT 0 or no noise)".to_string()
+            } else {
+                format!("a fluid with {:?} noise", fluid.noise)
+            };
+            return Err(Error::invalid(
+                "fluid noise of an FDT coupling",
+                what,
+                "a thermal fluid with Noise::AllModes (the random force takes the fluid's kT and needs every \
+                 mode at it); FdtFriction::accept_incomplete_noise accepts this combination by name, \
+                 PlainFriction is the coupling for a deterministic fluid",
+            ));
+        }
         check_limit::<L>(self.zeta, self.spreading, scene, self.update)
     }
 }

@@ -1,6 +1,8 @@
 //! Trilinear weights of the 8 lattice nodes around a point (AD98 section 2.3: "linear
 //! interpolation of the u values from the nearest neighbor grid points").
 
+use crate::lattice::{Fluid, Lattice};
+
 /// The lattice cell that holds a point: its lower and upper corner coordinates along each axis
 /// (periodic) and the point's fractional position in it.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -64,4 +66,26 @@ impl Cell {
 pub fn trilinear(size: [usize; 3], r: [f64; 3]) -> [(usize, f64); 8] {
     let cell = Cell::of(size, r);
     std::array::from_fn(|k| cell.corner(k))
+}
+
+/// The fluid velocity at `r` (lattice units, node coordinates; folded periodically), trilinearly
+/// interpolated from the 8 nodes around it: `u(r) = sum_n w_n u_n` (AD98 eq. 9's `u(R)`), with
+/// the velocity convention of the module documentation.
+///
+/// ```
+/// use lbmd::coupling::interpolate;
+/// use lbmd::lattice::{CollisionParams, D3Q19, Fluid, FluidParams};
+/// let mut fluid = Fluid::<D3Q19>::new(FluidParams::new([4; 3], CollisionParams::new(-1.0))).unwrap();
+/// fluid.set_equilibrium(|[x, _, _]| (1.0, [0.0, 1e-3 * x as f64, 0.0])).unwrap();
+/// assert!((interpolate(&fluid, [1.25, 0.5, 3.0])[1] - 1.25e-3).abs() < 1e-15);
+/// ```
+pub fn interpolate<L: Lattice>(fluid: &Fluid<L>, r: [f64; 3]) -> [f64; 3] {
+    let cell = Cell::of(fluid.size(), r);
+    let mut u = [0.0; 3];
+    for k in 0..8 {
+        let (node, w) = cell.corner(k);
+        let v = fluid.velocity(node);
+        (0..3).for_each(|a| u[a] += w * v[a]);
+    }
+    u
 }

@@ -24,7 +24,7 @@ mod temperature;
 mod update;
 
 pub use fdt::FdtFriction;
-pub use interpolation::trilinear;
+pub use interpolation::{interpolate, trilinear};
 pub use plain::PlainFriction;
 pub use spreading::Spreading;
 pub use stability::{FrictionLimit, friction_limit, friction_limit_at};
@@ -34,6 +34,7 @@ pub use update::Update;
 use crate::error::Result;
 use crate::lattice::{Fluid, FluidParams, Lattice};
 use crate::particles::Particles;
+use crate::units::Units;
 use interpolation::Cell;
 
 /// Impulses (momentum, lattice units) owed to fluid nodes, collected during the MD sub-steps of
@@ -92,16 +93,39 @@ impl Deposit {
 }
 
 /// What one MD sub-step tells a coupling.
+///
+/// Beads live in the scene's units (positions, velocities, masses, forces, `dt`, `kT`), the
+/// fluid in lattice units; `units` converts at the seam ([`Units::position_to_lattice`],
+/// [`Units::velocity_vector_from_lattice`], [`Units::impulse_to_lattice`]). In a scene built in
+/// lattice units every factor is one.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub struct SubStep {
-    /// MD time step in LB steps (`dt / tau = 1/k`).
+    /// MD time step `dt = tau / k` (scene units).
     pub dt: f64,
     /// Index of this MD step since the start (keys the random numbers).
     pub md_step: u64,
+    /// The lattice's base units in the scene's units.
+    pub units: Units,
+    /// The fluid's `k_B T` in scene units (0 for a deterministic fluid): the one temperature of
+    /// the scene, which a fluctuation-dissipation coupling takes for its random force.
+    pub kt: f64,
 }
 
-/// The force between beads and fluid. Implement it for another kernel or a per-type friction.
-pub trait Coupling<L: Lattice>: Send {
+impl SubStep {
+    /// Sub-step `md_step` of length `dt` (scene units) in a fluid of temperature `kt`.
+    pub fn new(dt: f64, md_step: u64, units: Units, kt: f64) -> Self {
+        SubStep { dt, md_step, units, kt }
+    }
+}
+
+/// The force between beads and fluid. Implement it for another kernel or a per-type friction
+/// (`examples/custom_coupling.rs` does, with the Peskin stencils, from outside the crate): the
+/// building blocks are [`interpolate`] and [`Spreading::spread_at`] (or [`Fluid::node_wrapped`]
+/// and [`Deposit::add`] for other stencils), [`SubStep::units`] for the seam between scene and
+/// lattice units, and [`crate::rng::Stream::User`] for random numbers. A coupling must be
+/// `Clone` (a [`crate::system::System`] clones with it).
+pub trait Coupling<L: Lattice>: CloneCoupling<L> + Send {
     /// Adds the fluid's force on every bead to `particles`' forces, and the opposite impulse
     /// (force times `step.dt`) to `deposit`. The fluid is read, not changed.
     fn couple(
@@ -120,13 +144,35 @@ pub trait Coupling<L: Lattice>: Send {
     }
 }
 
+/// Cloning behind `Box<dyn Coupling>`; implemented for every `Coupling + Clone`.
+pub trait CloneCoupling<L: Lattice> {
+    /// A boxed copy.
+    fn clone_box(&self) -> Box<dyn Coupling<L>>;
+}
+
+impl<L: Lattice, C: Coupling<L> + Clone + 'static> CloneCoupling<L> for C {
+    fn clone_box(&self) -> Box<dyn Coupling<L>> {
+        Box::new(self.clone())
+    }
+}
+
+impl<L: Lattice> Clone for Box<dyn Coupling<L>> {
+    fn clone(&self) -> Self {
+        self.clone_box()
+    }
+}
+
 /// What a coupling is told about a scene before its first step ([`Coupling::validate`]).
 #[derive(Debug, Clone, Copy)]
 #[non_exhaustive]
 pub struct CouplingContext<'a> {
-    /// The fluid.
+    /// The fluid (lattice units).
     pub fluid: &'a FluidParams,
-    /// Every bead's mass.
+    /// The lattice's base units in the scene's units (how bead quantities convert).
+    pub units: Units,
+    /// The fluid's `k_B T` in scene units.
+    pub kt: f64,
+    /// Every bead's mass (scene units).
     pub masses: &'a [f64],
     /// MD sub-steps per LB step.
     pub substeps: u32,
@@ -141,18 +187,19 @@ pub struct CouplingContext<'a> {
 pub struct Crowd {
     /// How many.
     pub beads: usize,
-    /// Their total mass.
+    /// Their total mass (scene units).
     pub mass: f64,
 }
 
 impl<'a> CouplingContext<'a> {
-    /// The context of `particles` in a fluid of `params` with `substeps` MD sub-steps per LB step.
-    pub(crate) fn new(fluid: &'a FluidParams, particles: &'a Particles, substeps: u32) -> Self {
+    /// The context of `particles` (scene units, converted by `units`) in a fluid of `params`
+    /// with `substeps` MD sub-steps per LB step.
+    pub fn new(fluid: &'a FluidParams, units: Units, particles: &'a Particles, substeps: u32) -> Self {
         let mut cells: Vec<(usize, f64)> = particles
             .positions()
             .iter()
             .zip(particles.masses())
-            .map(|(r, &m)| (Cell::of(fluid.size, [r.x, r.y, r.z]).node([0; 3]), m))
+            .map(|(r, &m)| (Cell::of(fluid.size, units.position_to_lattice(*r)).node([0; 3]), m))
             .collect();
         cells.sort_by_key(|c| c.0);
         let mut crowd = Crowd { beads: 0, mass: 0.0 };
@@ -162,6 +209,7 @@ impl<'a> CouplingContext<'a> {
                 crowd = Crowd { beads: run.len(), mass };
             }
         }
-        CouplingContext { fluid, masses: particles.masses(), substeps, crowd }
+        let kt = units.energy_from_lattice(fluid.kt);
+        CouplingContext { fluid, units, kt, masses: particles.masses(), substeps, crowd }
     }
 }

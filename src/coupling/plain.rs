@@ -4,7 +4,7 @@ use nalgebra::Vector3;
 
 use super::interpolation::Cell;
 use super::stability::friction_limits;
-use super::{Coupling, CouplingContext, Deposit, Spreading, SubStep, Update};
+use super::{Coupling, CouplingContext, Crowd, Deposit, Spreading, SubStep, Update};
 use crate::error::{Error, Result, check_positive, significant};
 use crate::lattice::{Fluid, Lattice};
 use crate::particles::Particles;
@@ -29,7 +29,7 @@ pub struct PlainFriction {
 }
 
 impl PlainFriction {
-    /// Bare friction `zeta > 0` (mass per LB time step, lattice units).
+    /// Bare friction `zeta > 0` (mass per time, in the scene's units: the beads').
     pub fn new(zeta: f64) -> Result<Self> {
         Ok(PlainFriction {
             zeta: check_positive("friction zeta", zeta)?,
@@ -54,18 +54,18 @@ impl PlainFriction {
     }
 }
 
-/// The friction force `-zeta (V - u(R))` on bead `i` by `update`, the cell it sits in, and the
-/// divisor the random force shares with it (1 for the explicit update).
+/// The friction force `-zeta (V - u(R))` on bead `i` by `update` (scene units), the cell it sits
+/// in, and the divisor the random force shares with it (1 for the explicit update).
 pub(super) fn drag<L: Lattice>(
     zeta: f64,
     update: Update,
     fluid: &Fluid<L>,
     p: &Particles,
     i: usize,
-    dt: f64,
+    step: &SubStep,
 ) -> (Vector3<f64>, Cell, f64) {
-    let r = p.positions()[i];
-    let cell = Cell::of(fluid.size(), [r.x, r.y, r.z]);
+    let units = step.units;
+    let cell = Cell::of(fluid.size(), units.position_to_lattice(p.positions()[i]));
     let (mut u, mut s) = (Vector3::zeros(), 0.0);
     for k in 0..8 {
         let (node, w) = cell.corner(k);
@@ -73,13 +73,16 @@ pub(super) fn drag<L: Lattice>(
         u += Vector3::from(v) * w;
         s += w * w / rho;
     }
+    // To scene units: u in a / tau, S (an inverse mass) in 1 / mu.
+    let u = u * (units.a / units.tau);
+    let s = s / units.mass;
     let m = p.masses()[i];
     let v = match update {
         Update::Explicit => p.velocities()[i],
         // The conservative force of this step is already in the bead's force.
-        Update::Midpoint => p.velocities()[i] + p.forces()[i] * (0.5 * dt / m),
+        Update::Midpoint => p.velocities()[i] + p.forces()[i] * (0.5 * step.dt / m),
     };
-    let divisor = update.divisor(zeta, dt, m, s);
+    let divisor = update.divisor(zeta, step.dt, m, s);
     (-(v - u) * (zeta / divisor), cell, divisor)
 }
 
@@ -106,12 +109,18 @@ pub(super) fn for_each_bead(n: usize, out: &mut Forces, force: impl Fn(usize) ->
     out.extend((0..n).map(force));
 }
 
-/// Adds each force of `forces` to its bead and owes the fluid `-f dt` around it, by
-/// `spreading` (serial: the deposit keeps bead order).
-pub(super) fn exchange(p: &mut Particles, deposit: &mut Deposit, forces: &Forces, spreading: Spreading, dt: f64) {
+/// Adds each force of `forces` to its bead and owes the fluid `-f dt` around it (in lattice
+/// units), by `spreading` (serial: the deposit keeps bead order).
+pub(super) fn exchange(
+    p: &mut Particles,
+    deposit: &mut Deposit,
+    forces: &Forces,
+    spreading: Spreading,
+    step: &SubStep,
+) {
     for (i, (f, cell)) in forces.iter().enumerate() {
         p.forces_mut()[i] += f;
-        spreading.spread(cell, [-dt * f.x, -dt * f.y, -dt * f.z], deposit);
+        spreading.spread(cell, step.units.impulse_to_lattice(f * -step.dt), deposit);
     }
 }
 
@@ -124,16 +133,18 @@ pub(super) fn check_limit<L: Lattice>(
     scene: &CouplingContext,
     update: Update,
 ) -> Result<()> {
-    let (fluid, substeps) = (scene.fluid, scene.substeps);
+    let (fluid, substeps, units) = (scene.fluid, scene.substeps, scene.units);
     update.check_substeps(substeps)?;
     if update == Update::Midpoint {
         // Stable for every zeta (module docs of `update`): no limit to check.
         return Ok(());
     }
-    let mut distinct = scene.masses.to_vec();
+    // The limit is computed in lattice units.
+    let zeta = units.friction_to_lattice(zeta);
+    let mut distinct: Vec<f64> = scene.masses.iter().map(|&m| units.mass_to_lattice(m)).collect();
     distinct.sort_by(f64::total_cmp);
     distinct.dedup();
-    let crowd = scene.crowd;
+    let crowd = Crowd { mass: units.mass_to_lattice(scene.crowd.mass), ..scene.crowd };
     let crowded = crowd.beads > 1;
     if crowded {
         distinct.push(crowd.mass);
@@ -149,22 +160,25 @@ pub(super) fn check_limit<L: Lattice>(
         if zeta >= per_bead {
             let [x, y, z] = limit.position;
             let who = if beads == 1 {
-                format!("for a bead of mass {m}")
+                format!("for a bead of mass {m} mu")
             } else {
                 format!(
-                    "for the {beads} beads of total mass {m} that share a cell at the start (together one bead of friction {beads} zeta)"
+                    "for the {beads} beads of total mass {m} mu that share a cell at the start (together one bead of friction {beads} zeta)"
                 )
             };
             return Err(Error::invalid(
                 "friction zeta",
-                zeta,
+                format!("{} mu/tau", significant(zeta)),
                 format!(
-                    "< {} (zeta dt / m < {}) {who} with {substeps} MD sub-step(s) per LB step: \
+                    "< {} mu/tau (zeta dt / m < {}) {who} with {substeps} MD sub-step(s) per LB step \
+                     (lattice units: mu = {} and tau = {} in scene units): \
                      the stability limit of the explicit friction update, tightest at cell position \
                      ({x:.3}, {y:.3}, {z:.3}); {} {spreading:?}, rho {}, lambda {}. Update::Midpoint has no limit; \
                      a smaller LB time step lowers zeta in lattice units",
                     significant(per_bead),
                     significant(limit.zeta / (substeps as f64 * m)),
+                    significant(units.mass),
+                    significant(units.tau),
                     L::NAME,
                     fluid.density,
                     fluid.collision.shear
@@ -177,14 +191,13 @@ pub(super) fn check_limit<L: Lattice>(
 
 impl<L: Lattice> Coupling<L> for PlainFriction {
     fn couple(&mut self, fluid: &Fluid<L>, p: &mut Particles, deposit: &mut Deposit, step: SubStep) -> Result<()> {
-        let zeta = self.zeta;
+        let (zeta, update) = (self.zeta, self.update);
         let beads: &Particles = p;
-        let (update, dt) = (self.update, step.dt);
         for_each_bead(p.len(), &mut self.forces, |i| {
-            let (f, cell, _) = drag(zeta, update, fluid, beads, i, dt);
+            let (f, cell, _) = drag(zeta, update, fluid, beads, i, &step);
             (f, cell)
         });
-        exchange(p, deposit, &self.forces, self.spreading, step.dt);
+        exchange(p, deposit, &self.forces, self.spreading, &step);
         Ok(())
     }
 

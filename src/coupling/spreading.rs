@@ -24,6 +24,20 @@ pub enum Spreading {
 }
 
 impl Spreading {
+    /// Owes `impulse` (lattice units, momentum `mu a / tau`) to the fluid of `size` nodes around
+    /// `r` (node coordinates, folded periodically): the public form of what the built-in
+    /// frictions do with their reaction.
+    ///
+    /// ```
+    /// use lbmd::coupling::{Deposit, Spreading};
+    /// let mut deposit = Deposit::default();
+    /// Spreading::Trilinear.spread_at([4; 3], [0.5, 0.5, 0.5], [1.0, 0.0, 0.0], &mut deposit);
+    /// assert_eq!(deposit.total(), [1.0, 0.0, 0.0]);
+    /// ```
+    pub fn spread_at(self, size: [usize; 3], r: [f64; 3], impulse: [f64; 3], deposit: &mut Deposit) {
+        self.spread(&Cell::of(size, r), impulse, deposit);
+    }
+
     /// Owes `impulse` to the fluid around the point whose cell is `cell`.
     #[inline]
     pub(crate) fn spread(self, cell: &Cell, impulse: [f64; 3], deposit: &mut Deposit) {

@@ -203,9 +203,23 @@ impl<L: Lattice> Fluid<L> {
         self.steps
     }
     /// Linear index of node `(x, y, z)`: `x + nx (y + ny z)`.
+    ///
+    /// # Panics
+    /// If a coordinate is outside the grid (like an index out of bounds: `cell(8, 0, 0)` on an
+    /// 8^3 grid would otherwise alias node `(0, 1, 0)`). For periodic stencils use
+    /// [`Fluid::node_wrapped`].
     pub fn cell(&self, x: usize, y: usize, z: usize) -> usize {
-        let [nx, ny, _] = self.params.size;
+        let [nx, ny, nz] = self.params.size;
+        assert!(x < nx && y < ny && z < nz, "node ({x}, {y}, {z}) is outside the {nx}x{ny}x{nz} grid");
         x + nx * (y + ny * z)
+    }
+    /// Linear index of the node at integer coordinates `r`, folded periodically into the grid
+    /// (any integers: `[-1, 0, 0]` is the node `(nx - 1, 0, 0)`): the addressing of a coupling
+    /// stencil that reaches across the box edge.
+    #[inline]
+    pub fn node_wrapped(&self, r: [i64; 3]) -> usize {
+        let [nx, ny, nz] = self.params.size.map(|n| n as i64);
+        (r[0].rem_euclid(nx) + nx * (r[1].rem_euclid(ny) + ny * r[2].rem_euclid(nz))) as usize
     }
     /// Coordinates of node `cell`.
     pub fn coords(&self, cell: usize) -> [usize; 3] {

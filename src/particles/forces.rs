@@ -31,6 +31,7 @@ pub struct ForceStats {
 /// let energy = ff.compute(&mut p, 0).unwrap();
 /// assert!(energy > 0.0 && p.forces()[0].x > 0.0); // FENE beats WCA at r = 1: bead 0 pulled to +x
 /// ```
+#[derive(Clone)]
 pub struct ForceField<P, B> {
     n_types: usize,
     pairs: Vec<Option<P>>,

@@ -45,7 +45,7 @@ pub fn polymer_in_fluid<L: Lattice>(chains: usize, box_len: usize, seed: u64, k:
     SystemBuilder::new()
         .fluid(fluid)
         .beads(beads, force_field)
-        .coupling(FdtFriction::new(0.1, POLYMER_KT, seed + 1).unwrap())
+        .coupling(FdtFriction::new(0.1, seed + 1).unwrap())
         .substeps(k)
         .build()
         .unwrap()

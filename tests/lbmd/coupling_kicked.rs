@@ -25,7 +25,7 @@ fn kicked<L: Lattice>(zeta: f64, k: u32, r: Vector3<f64>) -> System<L, LennardJo
 
 /// The half-step velocity `V + F dt / 2m`, the one the explicit friction map acts on.
 fn half_step_velocity<L: Lattice>(s: &System<L, LennardJones, Fene>) -> f64 {
-    let p = s.particles();
+    let p = s.particles().unwrap();
     p.velocities()[0].x + p.forces()[0].x * s.dt() / (2.0 * p.masses()[0])
 }
 
@@ -93,7 +93,7 @@ fn kicked_bead_tail_has_the_hydrodynamic_amplitude() {
     let p = kicked.plateau();
     let (mut sxy, mut sxx) = (0.0, 0.0);
     for t in 300..=1200 {
-        let theory = lbmd::validation::kicked_tail_periodic([l; 3], 1.0, 0.85, c.shear_viscosity(), t as f64) - p;
+        let theory = crate::validation::kicked_tail_periodic([l; 3], 1.0, 0.85, c.shear_viscosity(), t as f64) - p;
         sxy += (r[t] - p) * theory;
         sxx += theory * theory;
     }

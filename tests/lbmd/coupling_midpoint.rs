@@ -2,11 +2,11 @@
 //! map, the bead temperature is the fluid's for every `zeta` (FDT exact for one bead, one MD step
 //! per LB step), it is stable far past the explicit update's limit, and it refuses `k > 1`.
 
+use crate::validation::{ThermalBeads, thermal_beads};
 use lbmd::coupling::{FdtFriction, Friction, PlainFriction, Spreading, Update, bead_temperature, friction_limit};
 use lbmd::lattice::{CollisionParams, D3Q18, D3Q19, FluidParams, Lattice, Noise};
 use lbmd::particles::{Fene, ForceField, LennardJones, Particles, SimBox};
 use lbmd::system::SystemBuilder;
-use lbmd::validation::{ThermalBeads, thermal_beads};
 use nalgebra::Vector3;
 
 use crate::both_lattices;
@@ -31,7 +31,7 @@ fn first_step<L: Lattice>() {
         .build()
         .unwrap();
     s.step().unwrap();
-    let p = s.particles();
+    let p = s.particles().unwrap();
     let v1 = p.velocities()[0].x + p.forces()[0].x / (2.0 * m);
     // The force acts where the first drift took the bead: r + V0 dt.
     let w: f64 = lbmd::coupling::trilinear([8; 3], [r.x + 1e-3, r.y, r.z]).iter().map(|(_, w)| w * w).sum();
@@ -91,7 +91,7 @@ fn midpoint_is_stable_past_the_explicit_limit() {
             .unwrap();
         s.run(3000).unwrap();
         let plateau = m / (m + RHO * 512.0);
-        let v = s.particles().velocities()[0].x / 1e-3;
+        let v = s.particles().unwrap().velocities()[0].x / 1e-3;
         assert!((v / plateau - 1.0).abs() < 1e-3, "m {m}: V/V0 {v:e}, plateau {plateau:e}");
     }
     let mut crowd = Particles::new(SimBox::cubic(8.0).unwrap());
@@ -102,11 +102,11 @@ fn midpoint_is_stable_past_the_explicit_limit() {
     let mut s = SystemBuilder::<D3Q19, LennardJones, Fene>::new()
         .fluid(fluid(8).with_temperature(1e-4, Noise::AllModes))
         .beads(crowd, ForceField::new(1))
-        .coupling(FdtFriction::new(200.0, 1e-4, 3).unwrap().with_update(Update::Midpoint))
+        .coupling(FdtFriction::new(200.0, 3).unwrap().with_update(Update::Midpoint))
         .build()
         .unwrap();
     s.run(3000).unwrap();
-    let t = s.particles().temperature();
+    let t = s.particles().unwrap().temperature();
     assert!(t.is_finite() && t < 1e-2, "crowded beads: T = {t}");
 }
 

@@ -42,7 +42,9 @@ fn conserves<L: Lattice>(
     let ff: ForceField<LennardJones, Fene> = ForceField::new(1);
     let builder = SystemBuilder::<L, _, _>::new().fluid(fluid).beads(p, ff).substeps(k);
     let mut sys = if fdt {
-        builder.coupling(FdtFriction::new(0.5, kt, seed).unwrap().with_spreading(spreading)).build().unwrap()
+        // At kT = 0 the FDT coupling is asked for by name (it is then plain friction).
+        let fdt = FdtFriction::new(0.5, seed).unwrap().with_spreading(spreading);
+        builder.coupling(if thermal { fdt } else { fdt.accept_incomplete_noise() }).build().unwrap()
     } else {
         builder.coupling(PlainFriction::new(0.5).unwrap().with_spreading(spreading)).build().unwrap()
     };

@@ -27,6 +27,7 @@ fn fluid_at(lambda: f64, rho: f64) -> FluidParams {
 }
 
 /// `PlainFriction` without the builder's check: the trait's default `validate` accepts all.
+#[derive(Clone)]
 struct Unchecked(PlainFriction);
 
 impl<L: Lattice> Coupling<L> for Unchecked {
@@ -62,7 +63,7 @@ fn speeds<L: Lattice>(mut s: System<L, LennardJones, Fene>) -> (f64, f64) {
         if s.step().is_err() {
             return (f64::INFINITY, f64::INFINITY);
         }
-        let v = s.particles().velocities()[0].norm() / (3f64.sqrt() * KICK);
+        let v = s.particles().unwrap().velocities()[0].norm() / (3f64.sqrt() * KICK);
         peak = peak.max(v);
         if t >= 3500 {
             late = late.max(v);
@@ -166,7 +167,7 @@ fn builder_refuses_past_the_limit() {
             Err(e) => panic!("wrong error {e}"),
             Ok(_) => panic!("{spreading:?}: accepted zeta past the limit {limit}"),
         }
-        let c = lbmd::coupling::FdtFriction::new(1.01 * limit, 0.0, 1).unwrap().with_spreading(spreading);
+        let c = lbmd::coupling::FdtFriction::new(1.01 * limit, 1).unwrap().with_spreading(spreading);
         assert!(scene::<D3Q19>(fluid(), c, 1.0, 2, [0.0; 3]).is_err());
         let c = PlainFriction::new(0.99 * limit).unwrap().with_spreading(spreading);
         assert!(scene::<D3Q19>(fluid(), c, 1.0, 2, [0.0; 3]).is_ok());
@@ -190,7 +191,7 @@ fn unstable_scene_stops_with_an_error() {
 fn non_finite_bead_is_reported() {
     let mut s = scene::<D3Q19>(fluid(), PlainFriction::new(0.1).unwrap(), 1.0, 2, [0.0; 3]).unwrap();
     s.step().unwrap();
-    s.particles_mut().velocities_mut()[0].y = f64::NAN;
+    s.particles_mut().unwrap().velocities_mut()[0].y = f64::NAN;
     match s.step() {
         Err(Error::NonFinite { field, part, index, step }) => {
             assert_eq!((field, part, index, step), ("velocity", "bead", 0, 4))

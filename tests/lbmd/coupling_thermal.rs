@@ -4,11 +4,11 @@
 //! Tolerances: 3 standard errors from 20 block averages of 3000 LB steps (>= 30 relaxation
 //! times `m / zeta`).
 
+use crate::validation::{ThermalBeads, ThermalBeadsResult, thermal_beads};
 use lbmd::coupling::Friction;
 use lbmd::coupling::{Spreading, bead_temperature};
 use lbmd::lattice::{CollisionParams, D3Q18, D3Q19, FluidParams, Lattice, Noise};
 use lbmd::mapping::{KickedBead, cell_positions};
-use lbmd::validation::{ThermalBeads, ThermalBeadsResult, thermal_beads};
 
 fn fluid() -> FluidParams {
     FluidParams::new([8; 3], CollisionParams::new(-1.75)).with_density(0.85).with_temperature(1e-4, Noise::AllModes)

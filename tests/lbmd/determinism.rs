@@ -11,7 +11,7 @@ use crate::common::polymer_in_fluid;
 
 /// Every bead coordinate and velocity and every population, as bits.
 fn state<L: Lattice>(s: &System<L, LennardJones, Fene>) -> Vec<u64> {
-    let p = s.particles();
+    let p = s.particles().unwrap();
     let mut out: Vec<u64> =
         p.positions().iter().chain(p.velocities()).flat_map(|v| v.iter().map(|x| x.to_bits())).collect();
     let f = s.fluid().unwrap();

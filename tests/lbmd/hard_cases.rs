@@ -4,13 +4,13 @@
 //! a thermal coupled polymer soak. Each asserts finiteness, mass and momentum to round-off and a
 //! temperature or velocity bound.
 
+use crate::validation::equipartition_factor;
 use lbmd::Error;
 use lbmd::coupling::{Coupling, Deposit, FdtFriction, PlainFriction, Spreading, SubStep, friction_limit};
 use lbmd::lattice::{CollisionParams, D3Q19, Fluid, FluidParams, Lattice, Noise};
 use lbmd::observables::block_average;
 use lbmd::particles::{Fene, ForceField, LennardJones, Particles, SimBox, Topology, self_avoiding_chain};
 use lbmd::system::{System, SystemBuilder};
-use lbmd::validation::equipartition_factor;
 use nalgebra::Vector3;
 
 use crate::both_lattices;
@@ -52,12 +52,14 @@ fn free_beads(n: usize) -> Particles {
     p
 }
 
-/// Non-interacting `beads` in `fluid`, coupled by FDT friction `zeta` at the fluid's kT.
+/// Non-interacting `beads` in `fluid`, coupled by FDT friction `zeta` at the fluid's kT (a
+/// deterministic fluid asked for by name: the coupling is then plain friction).
 fn fdt_scene<L: Lattice>(fluid: FluidParams, beads: Particles, zeta: f64, seed: u64) -> System<L, LennardJones, Fene> {
+    let fdt = FdtFriction::new(zeta, seed).unwrap();
     SystemBuilder::new()
         .fluid(fluid)
         .beads(beads, ForceField::new(1))
-        .coupling(FdtFriction::new(zeta, fluid.kt, seed).unwrap())
+        .coupling(if fluid.kt > 0.0 { fdt } else { fdt.accept_incomplete_noise() })
         .build()
         .unwrap()
 }
@@ -81,7 +83,7 @@ fn viscosity_edge<L: Lattice>() {
                 let f = s.fluid().unwrap();
                 samples.push(kt_ratio(f, kt));
             }
-            let vmax = s.particles().velocities().iter().map(|v| v.norm()).fold(0.0, f64::max);
+            let vmax = s.particles().unwrap().velocities().iter().map(|v| v.norm()).fold(0.0, f64::max);
             if kt == 0.0 {
                 assert!(vmax < 3e-3, "{} nu {nu}: beads sped up to {vmax}", L::NAME);
             } else {
@@ -127,7 +129,7 @@ fn fast_flow<L: Lattice>() {
     let mut s = fdt_scene::<L>(fluid, beads, 0.1, 8);
     s.fluid_mut().unwrap().set_equilibrium(|_| (1.0, [u, 0.0, 0.0])).unwrap();
     run_conserving(&mut s, 2000);
-    let drift = s.particles().velocities().iter().map(|v| (v.x - u).abs()).fold(0.0, f64::max);
+    let drift = s.particles().unwrap().velocities().iter().map(|v| (v.x - u).abs()).fold(0.0, f64::max);
     assert!(drift < 0.05 * u, "beads left the flow by {drift}");
 
     let mut f = Fluid::<L>::new(fluid).unwrap();
@@ -148,6 +150,7 @@ fn fast_flow<L: Lattice>() {
 both_lattices!(fast_uniform_flow_with_beads, fast_flow);
 
 /// `PlainFriction` without the builder's check.
+#[derive(Clone)]
 struct Unchecked(PlainFriction);
 
 impl<L: Lattice> Coupling<L> for Unchecked {
@@ -193,7 +196,7 @@ fn a_crowded_cell_has_the_limit_of_its_total_mass() {
             if s.step().is_err() {
                 return f64::INFINITY;
             }
-            peak = peak.max(s.particles().velocities()[0].norm() / (3f64.sqrt() * 1e-6));
+            peak = peak.max(s.particles().unwrap().velocities()[0].norm() / (3f64.sqrt() * 1e-6));
         }
         peak
     };
@@ -202,6 +205,7 @@ fn a_crowded_cell_has_the_limit_of_its_total_mass() {
 }
 
 /// A boxed coupling as a coupling (the builder takes `impl Coupling`).
+#[derive(Clone)]
 struct BoxedCoupling(Box<dyn Coupling<D3Q19>>);
 
 impl Coupling<D3Q19> for BoxedCoupling {
@@ -245,10 +249,10 @@ fn crossing_the_boundary_is_seamless() {
         let v: Vec<f64> = (0..200)
             .map(|_| {
                 s.step().unwrap();
-                s.particles().velocities()[0].x
+                s.particles().unwrap().velocities()[0].x
             })
             .collect();
-        (v, s.particles().images()[0], s.particles().unwrapped(0).x)
+        (v, s.particles().unwrap().images()[0], s.particles().unwrap().unwrapped(0).x)
     };
     let (edge, images, x_edge) = run(8.0 - 1e-9);
     let (middle, _, x_middle) = run(4.0 - 1e-9);
@@ -278,12 +282,12 @@ fn a_chain_wrapped_around_the_box() {
     let mut s = SystemBuilder::<D3Q19, LennardJones, Fene>::new()
         .fluid(fluid)
         .beads(p, ff)
-        .coupling(FdtFriction::new(0.1, POLYMER_KT, 6).unwrap())
+        .coupling(FdtFriction::new(0.1, 6).unwrap())
         .substeps(2)
         .build()
         .unwrap();
     run_conserving(&mut s, 3000);
-    let p = s.particles();
+    let p = s.particles().unwrap();
     let longest = (1..80).map(|i| (p.unwrapped(i) - p.unwrapped(i - 1)).norm()).fold(0.0, f64::max);
     assert!(longest < 1.5, "an unwrapped bond is {longest} long");
     let span = (0..3)
@@ -307,7 +311,7 @@ fn a_thermal_polymer_soaks_without_drift() {
         run_conserving(&mut s, 100);
         let f = s.fluid().unwrap();
         fluid_kt.push(kt_ratio(f, POLYMER_KT));
-        bead_kt.push(s.particles().temperature() / POLYMER_KT);
+        bead_kt.push(s.particles().unwrap().temperature() / POLYMER_KT);
     }
     for (name, x) in [("fluid", &fluid_kt), ("beads", &bead_kt)] {
         let (first, second) = x.split_at(x.len() / 2);
@@ -337,7 +341,7 @@ fn a_failing_step_can_leave_the_state_before_it() {
         let pops: Vec<u64> = (0..f.n_cells())
             .flat_map(|c| f.populations(c).as_ref().iter().map(|x| x.to_bits()).collect::<Vec<_>>())
             .collect();
-        let p = s.particles();
+        let p = s.particles().unwrap();
         (pops, p.positions().to_vec(), p.velocities().to_vec(), p.forces().to_vec(), f.steps())
     };
     let mut before = snapshot(&s);

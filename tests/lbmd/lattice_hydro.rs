@@ -1,7 +1,7 @@
 //! Hydrodynamics: viscosity (eq. 3), sound speed and a forced flow, on both lattices.
 
+use crate::validation::{kolmogorov_flow, shear_wave, sound_wave};
 use lbmd::lattice::{CollisionParams, Lattice};
-use lbmd::validation::{kolmogorov_flow, shear_wave, sound_wave};
 
 use crate::both_lattices;
 

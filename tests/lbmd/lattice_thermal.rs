@@ -1,9 +1,9 @@
 //! Thermal equilibrium of the fluctuating fluid: equipartition with all-mode noise, the
 //! long-wavelength limits of the AD98 stress noise.
 
+use crate::validation::{equipartition_factor, thermal_equilibrium};
 use lbmd::lattice::{CollisionParams, FluidParams, Lattice, Noise};
 use lbmd::observables::BlockAverage;
-use lbmd::validation::{equipartition_factor, thermal_equilibrium};
 
 use crate::both_lattices;
 
@@ -51,7 +51,7 @@ fn stress_noise<L: Lattice>() {
     let c = CollisionParams::new(-1.0).with_bulk(-1.0);
     let p = FluidParams::new([24, 4, 4], c).with_temperature(1e-5, Noise::Stress).with_seed(5);
     let r = thermal_equilibrium::<L>(p, 500, 6000, 20, 20).unwrap();
-    let fit = |pick: fn(&lbmd::validation::SpectrumPoint) -> BlockAverage| {
+    let fit = |pick: fn(&crate::validation::SpectrumPoint) -> BlockAverage| {
         // Weighted least squares of y = a + b k^2; returns a with its error.
         let pts: Vec<(f64, BlockAverage)> = r.spectrum[..3].iter().map(|s| (s.k * s.k, pick(s))).collect();
         let (mut s, mut sx, mut sy, mut sxx, mut sxy) = (0.0, 0.0, 0.0, 0.0, 0.0);

@@ -15,4 +15,14 @@ mod lattice_hydro;
 mod lattice_thermal;
 mod mapping;
 mod particles_basics;
+/// The README's program, run by `polymer_solution`.
+#[allow(dead_code)]
+#[path = "../../examples/polymer_in_solvent.rs"]
+mod polymer_in_solvent;
+mod polymer_solution;
+mod scene;
 mod system_scenes;
+/// The validation experiments, shared with the examples (which run them at full size).
+#[allow(dead_code)]
+#[path = "../../examples/common/validation/mod.rs"]
+mod validation;

@@ -4,9 +4,7 @@
 use lbmd::Error;
 use lbmd::coupling::Spreading;
 use lbmd::lattice::{CollisionParams, D3Q18, FluidParams};
-use lbmd::mapping::{
-    KickedBead, PhysicalScene, bare_friction, cell_quadrature, effective_friction, effective_friction_of,
-};
+use lbmd::mapping::{KickedBead, bare_friction, cell_quadrature, effective_friction, effective_friction_of};
 
 fn kicked(l: usize, zeta: f64) -> KickedBead {
     KickedBead {
@@ -104,38 +102,4 @@ fn bare_friction_inverts_effective_friction() {
         Err(Error::InvalidParameter { name, .. }) => assert_eq!(name, "effective friction"),
         other => panic!("{other:?}"),
     }
-}
-
-/// Section 3.3's table: nu = 2.4 sigma^2/tau_0 gives lambda = -1.7483 at tau = 1e-2 tau_0 and
-/// -1.9716 at 1e-3 tau_0; zeta = 1 m/tau_0 is 1e-2 m/tau; tau/dt must be whole; the friction must
-/// be below its stability limit.
-#[test]
-fn physical_scene_follows_section_3_3() {
-    let base = PhysicalScene {
-        nu: 2.4,
-        rho: 0.85,
-        kt: 0.1,
-        bead_mass: 1.0,
-        zeta: 1.0,
-        a: 1.0,
-        tau: 0.01,
-        dt: 0.01,
-        update: lbmd::coupling::Update::Explicit,
-    };
-    let s = base.to_lattice::<D3Q18>([8; 3]).unwrap();
-    assert!((s.fluid.collision.shear + 1.7483).abs() < 5e-5, "{}", s.fluid.collision.shear);
-    assert!((s.zeta - 0.01).abs() < 1e-15 && (s.fluid.kt - 1e-5).abs() < 1e-18 && s.substeps == 1);
-    let fine = PhysicalScene { tau: 1e-3, dt: 2.5e-4, ..base }.to_lattice::<D3Q18>([8; 3]).unwrap();
-    assert!((fine.fluid.collision.shear + 1.9716).abs() < 5e-5 && fine.substeps == 4);
-    let err = |s: PhysicalScene| match s.to_lattice::<D3Q18>([8; 3]) {
-        Err(Error::InvalidParameter { name, .. }) => name,
-        other => panic!("{other:?}"),
-    };
-    assert_eq!(err(PhysicalScene { dt: 0.003, ..base }), "tau / dt");
-    assert_eq!(err(PhysicalScene { zeta: 500.0, ..base }), "friction zeta tau / m");
-    assert_eq!(err(PhysicalScene { nu: -1.0, ..base }), "kinematic viscosity nu");
-    // The midpoint update has no friction limit, but needs tau = dt.
-    let mid = PhysicalScene { zeta: 500.0, update: lbmd::coupling::Update::Midpoint, ..base };
-    assert!((mid.to_lattice::<D3Q18>([8; 3]).unwrap().zeta - 5.0).abs() < 1e-12);
-    assert_eq!(err(PhysicalScene { dt: 0.005, ..mid }), "tau / dt");
 }

@@ -19,13 +19,13 @@ fn beads() -> Particles {
     p
 }
 
-/// `FdtFriction` at kT = 0 draws nothing: it is `PlainFriction`, bit for bit.
+/// `FdtFriction` at kT = 0 (asked for by name) draws nothing: it is `PlainFriction`, bit for bit.
 #[test]
 fn fdt_friction_at_zero_temperature_is_plain_friction() {
     let build = |fdt: bool| {
         let b = SystemBuilder::<D3Q19, LennardJones, Fene>::new().fluid(fluid()).beads(beads(), ForceField::new(1));
         if fdt {
-            b.coupling(FdtFriction::new(0.3, 0.0, 9).unwrap())
+            b.coupling(FdtFriction::new(0.3, 9).unwrap().accept_incomplete_noise())
         } else {
             b.coupling(PlainFriction::new(0.3).unwrap())
         }
@@ -35,7 +35,7 @@ fn fdt_friction_at_zero_temperature_is_plain_friction() {
     let (mut a, mut b) = (build(true), build(false));
     a.run(50).unwrap();
     b.run(50).unwrap();
-    assert_eq!(a.particles().velocities(), b.particles().velocities());
+    assert_eq!(a.particles().unwrap().velocities(), b.particles().unwrap().velocities());
     assert_eq!(a.fluid().unwrap().populations(7), b.fluid().unwrap().populations(7));
 }
 
@@ -64,9 +64,9 @@ fn free_beads_run_no_force_loops_and_no_fluid() {
         .unwrap();
     s.run(10).unwrap();
     assert!(s.fluid().is_none());
-    let stats = s.force_field().stats();
+    let stats = s.force_field().unwrap().stats();
     assert_eq!((stats.pair_loops, stats.neighbor_builds, stats.bond_loops), (0, 0, 0));
-    assert!(s.particles().positions()[0] != Vector3::new(1.2, 3.4, 5.6));
+    assert!(s.particles().unwrap().positions()[0] != Vector3::new(1.2, 3.4, 5.6));
 }
 
 /// A coupling needs a fluid and beads, and the beads' box must be the fluid's grid.

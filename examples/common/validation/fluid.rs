@@ -4,9 +4,9 @@
 
 use std::f64::consts::PI;
 
-use crate::error::{Error, Result};
-use crate::lattice::{CollisionParams, Fluid, FluidParams, Lattice};
-use crate::observables::{BlockAverage, block_average, density_fluctuation, kinetic_energy_per_node};
+use lbmd::error::{Error, Result};
+use lbmd::lattice::{CollisionParams, Fluid, FluidParams, Lattice};
+use lbmd::observables::{BlockAverage, block_average, density_fluctuation, kinetic_energy_per_node};
 
 /// Amplitudes `(2/L) sum_x v(x) sin(k x)` and `(2/L) sum_x v(x) cos(k x)`.
 fn project(values: impl Iterator<Item = f64>, k: f64, length: usize) -> (f64, f64) {

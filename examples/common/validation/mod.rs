@@ -5,6 +5,8 @@
 //! - [`beads`]: the kicked bead's long-time tail (AD98 Fig. 1), the bead temperature and the
 //!   velocity autocorrelation in a thermal fluid (Figs. 2 and 3).
 
+#![allow(unused_imports)] // each example uses the part it needs
+
 pub mod beads;
 pub mod fluid;
 

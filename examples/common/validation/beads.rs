@@ -5,13 +5,13 @@ use std::f64::consts::PI;
 
 use nalgebra::Vector3;
 
-use crate::coupling::{FdtFriction, Friction, PlainFriction, Spreading, Update};
-use crate::error::{Error, Result};
-use crate::lattice::{FluidParams, Lattice};
-use crate::mapping::cell_positions;
-use crate::observables::{BlockAverage, block_average};
-use crate::particles::{Fene, ForceField, LennardJones, Particles, SimBox};
-use crate::system::SystemBuilder;
+use lbmd::coupling::{FdtFriction, Friction, PlainFriction, Spreading, Update};
+use lbmd::error::{Error, Result};
+use lbmd::lattice::{FluidParams, Lattice, Noise};
+use lbmd::mapping::cell_positions;
+use lbmd::observables::{BlockAverage, block_average};
+use lbmd::particles::{Fene, ForceField, LennardJones, Particles, SimBox};
+use lbmd::system::SystemBuilder;
 
 /// The long-time tail of a kicked point bead in an infinite fluid (docs/theory.md 7.4):
 /// `V(t)/V0 = (2m / 3 rho) (4 pi nu t)^(-3/2)`: the transverse two thirds of the injected momentum
@@ -109,11 +109,13 @@ pub fn thermal_beads<L: Lattice>(scene: &ThermalBeads) -> Result<ThermalBeadsRes
         Friction::Plain => {
             builder.coupling(PlainFriction::new(scene.zeta)?.with_spreading(scene.spreading).with_update(scene.update))
         }
-        Friction::Fdt => builder.coupling(
-            FdtFriction::new(scene.zeta, scene.fluid.kt, scene.seed ^ 0x5eed)?
+        Friction::Fdt => {
+            let fdt = FdtFriction::new(scene.zeta, scene.seed ^ 0x5eed)?
                 .with_spreading(scene.spreading)
-                .with_update(scene.update),
-        ),
+                .with_update(scene.update);
+            // The paper's stress-only fluid is one of the experiments: asked for by name.
+            builder.coupling(if scene.fluid.noise == Noise::AllModes { fdt } else { fdt.accept_incomplete_noise() })
+        }
     }
     .build()?;
     system.run(scene.equilibration)?;
@@ -124,7 +126,7 @@ pub fn thermal_beads<L: Lattice>(scene: &ThermalBeads) -> Result<ThermalBeadsRes
     let mut history: Vec<Vector3<f64>> = Vec::with_capacity(if scene.vacf_lags > 0 { scene.steps * n } else { 0 });
     for _ in 0..scene.steps {
         system.step()?;
-        let p = system.particles();
+        let p = system.particles().expect("the scene has beads");
         let (mut e_full, mut e_half) = (0.0, 0.0);
         for i in 0..n {
             let v = p.velocities()[i];

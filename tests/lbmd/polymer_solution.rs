@@ -1,0 +1,88 @@
+//! The headline scene: a Kremer-Grest chain in a thermal D3Q19 fluid with FDT friction, built
+//! from a `Scene` in Lennard-Jones units. Total momentum is conserved to round-off, the bead
+//! temperature is what the discrete scheme predicts (`bead_temperature`), and the chain's size
+//! is that of the same chain under a Langevin thermostat without fluid (statics do not depend
+//! on the solvent's dynamics), each within errors from block averages; and the README's program
+//! (`examples/polymer_in_solvent.rs`) runs.
+
+use lbmd::coupling::{Friction, Spreading, Update, bead_temperature};
+use lbmd::lattice::D3Q19;
+use lbmd::observables::block_average;
+use lbmd::prelude::*;
+
+const N: usize = 10;
+/// FDT friction, m / tau_LJ (AD99's 20.8 rounded).
+const ZETA: f64 = 20.0;
+
+/// `R_g^2` of the chain every tau_LJ for `samples` tau_LJ under a Langevin thermostat
+/// (kT 1, friction 1 m/tau_LJ, dt 0.01 tau_LJ), after 100 tau_LJ.
+fn langevin_rg2(samples: usize) -> Vec<f64> {
+    let (chain, force_field) = KremerGrest::chain(N, 10.0, 4).unwrap();
+    let mut s = SystemBuilder::<D3Q19>::new()
+        .beads(chain, force_field)
+        .units(Units::new(1.0, 0.01, 1.0).unwrap())
+        .thermostat(Langevin::new(1.0, 1.0, 5).unwrap())
+        .build()
+        .unwrap();
+    s.run(10_000).unwrap();
+    let mut rg2 = vec![];
+    s.run_with(100 * samples as u64, 100, |s| rg2.push(s.particles().unwrap().radius_of_gyration_sq(0..N))).unwrap();
+    rg2
+}
+
+#[test]
+fn chain_in_a_thermal_fluid() {
+    let scene = Scene { grid: [10; 3], seed: 11, ..Scene::default() };
+    let (chain, force_field) = KremerGrest::chain(N, 10.0, 3).unwrap();
+    let mut s = scene
+        .system()
+        .unwrap()
+        .beads(chain, force_field)
+        .coupling(FdtFriction::new(ZETA, 12).unwrap())
+        .build()
+        .unwrap();
+    s.run(5_000).unwrap();
+    let fluid_mass = s.units().mass_from_lattice(s.fluid().unwrap().total_mass());
+    let p0 = s.total_momentum();
+    let (mut rg2, mut kt, mut drift) = (vec![], vec![], 0.0f64);
+    s.run_with(100_000, 100, |s| {
+        let beads = s.particles().unwrap();
+        rg2.push(beads.radius_of_gyration_sq(0..N));
+        kt.push(beads.temperature());
+        drift = drift.max((s.total_momentum() - p0).norm());
+    })
+    .unwrap();
+    assert!(drift < 1e-13 * fluid_mass, "total momentum drifted by {drift:e} (fluid mass {fluid_mass})");
+
+    // Bead temperature: the linear-response prediction of the explicit scheme, lattice units.
+    let units = scene.units().unwrap();
+    let fluid = scene.fluid::<D3Q19>().unwrap();
+    let (m, zeta) = (units.mass_to_lattice(1.0), units.friction_to_lattice(ZETA));
+    let scheme = (Spreading::Trilinear, Update::Explicit);
+    let predicted = bead_temperature::<D3Q19>(&fluid, Friction::Fdt, scheme, m, zeta, 2).unwrap().full_step;
+    let kt = block_average(&kt, 20).unwrap();
+    assert!((kt.mean - predicted).abs() < 4.0 * kt.error, "bead kT {} +- {}, predicted {predicted}", kt.mean, kt.error);
+
+    let fluid_rg2 = block_average(&rg2, 20).unwrap();
+    let reference = block_average(&langevin_rg2(10_000), 20).unwrap();
+    let sigma = fluid_rg2.error.hypot(reference.error);
+    assert!(
+        (fluid_rg2.mean - reference.mean).abs() < 3.0 * sigma,
+        "R_g^2 {} +- {} in the fluid, {} +- {} under Langevin",
+        fluid_rg2.mean,
+        fluid_rg2.error,
+        reference.mean,
+        reference.error
+    );
+    eprintln!(
+        "bead kT {:.4} +- {:.4} (predicted {predicted:.4}); R_g^2 {:.3} +- {:.3} (Langevin {:.3} +- {:.3})",
+        kt.mean, kt.error, fluid_rg2.mean, fluid_rg2.error, reference.mean, reference.error
+    );
+}
+
+/// The README's program, shortened (1000 LB steps measured after its 10^4 of equilibration).
+#[test]
+fn the_readme_program_runs() {
+    let (rg2, kt) = crate::polymer_in_solvent::polymer_in_solvent(1_000).unwrap();
+    assert!(rg2.mean > 1.0 && rg2.mean < 20.0 && kt.mean > 0.5 && kt.mean < 2.0, "{rg2:?} {kt:?}");
+}

@@ -18,6 +18,7 @@
 mod common;
 
 use common::{Args, Curve, Scale, plot, write_csv};
+use lbmd::coupling::PlainFriction;
 use lbmd::lattice::{D3Q18, D3Q19, FluidParams, Lattice};
 use lbmd::mapping::{KickedBead, bare_friction, effective_friction_of};
 
@@ -31,7 +32,9 @@ fn sweep<L: Lattice>(
     target: f64,
 ) -> (Vec<(f64, f64)>, f64, Option<f64>) {
     let measure = |zeta| {
-        effective_friction_of::<L>(&KickedBead { zeta, ..*base }, order, steps).unwrap_or_else(|e| common::fail(e))
+        base.with_zeta(zeta)
+            .and_then(|scene| effective_friction_of::<L>(&scene, order, steps))
+            .unwrap_or_else(|e| common::fail(e))
     };
     let largest = base.largest_friction::<L>().unwrap_or_else(|e| common::fail(e));
     let points = zetas.iter().map(|&z| measure(z)).collect();
@@ -57,12 +60,11 @@ fn main() {
     let order: usize = args.in_range("quadrature", 3, (2, 4), "Gauss-Legendre points per axis of the cell average");
     args.threads();
     let out = args.finish("friction_mapping");
+    let coupling = PlainFriction::new(1.0).unwrap_or_else(|e| common::fail(e));
     let base = KickedBead {
         fluid: FluidParams::new([l; 3], c).with_density(rho),
         mass,
-        zeta: 1.0,
-        spreading,
-        update,
+        coupling: coupling.with_spreading(spreading).with_update(update),
         substeps,
     };
     let (points, highest, inverse) = if lattice == "d3q18" {

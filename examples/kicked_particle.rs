@@ -21,13 +21,14 @@ mod common;
 
 use common::validation::{kicked_tail, kicked_tail_periodic};
 use common::{Args, Curve, Scale, plot, write_csv};
+use lbmd::coupling::PlainFriction;
 use lbmd::lattice::{D3Q18, D3Q19, FluidParams, Lattice};
 use lbmd::mapping::{KickedBead, effective_friction};
 
 fn responses<L: Lattice>(base: &KickedBead, zetas: &[f64], r: [f64; 3], steps: usize) -> Vec<Vec<f64>> {
     zetas
         .iter()
-        .map(|&zeta| KickedBead { zeta, ..*base }.response::<L>(r, steps).unwrap_or_else(|e| common::fail(e)))
+        .map(|&zeta| base.with_zeta(zeta).and_then(|s| s.response::<L>(r, steps)).unwrap_or_else(|e| common::fail(e)))
         .collect()
 }
 
@@ -57,8 +58,9 @@ fn main() {
     if !zetas.contains(&zeta) {
         zetas.push(zeta);
     }
-    let base =
-        KickedBead { fluid: FluidParams::new([l; 3], c).with_density(rho), mass, zeta, spreading, update, substeps: k };
+    let coupling =
+        PlainFriction::new(zeta).unwrap_or_else(|e| common::fail(e)).with_spreading(spreading).with_update(update);
+    let base = KickedBead { fluid: FluidParams::new([l; 3], c).with_density(rho), mass, coupling, substeps: k };
     let r = [0, 1, 2].map(|a| (l / 2) as f64 + frac[a]);
     let all = if lattice == "d3q18" {
         responses::<D3Q18>(&base, &zetas, r, steps)

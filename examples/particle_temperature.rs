@@ -10,7 +10,7 @@
 //! `kt_bead_ratio`, `kt_bead_ratio_err`, `kt_half_step_ratio`, `kt_half_step_ratio_err` for
 //! `--zeta`, `kt_expected_ratio` (`1 - m/M`: equipartition with the total momentum fixed),
 //! `kt_predicted_ratio` and `kt_half_step_predicted_ratio` (the linear-response prediction of the
-//! discrete scheme, `lbmd::coupling::bead_temperature`, cell-averaged on a `(2 grid)^3` midpoint
+//! discrete scheme, `PlainFriction::bead_temperature` / `FdtFriction::bead_temperature`, cell-averaged on a `(2 grid)^3` midpoint
 //! grid, `--predict-grid`; one sub-step and all-mode noise only; the CSV has them as
 //! `kt_predicted,kt_half_step_predicted`) and the parameters.
 //!
@@ -21,7 +21,7 @@ mod common;
 
 use common::validation::{ThermalBeads, ThermalBeadsResult, thermal_beads};
 use common::{Args, Curve, Scale, plot, write_csv};
-use lbmd::coupling::{BeadTemperature, bead_temperature};
+use lbmd::coupling::BeadTemperature;
 use lbmd::lattice::{D3Q18, D3Q19, Noise};
 use lbmd::observables::BlockAverage;
 
@@ -36,12 +36,7 @@ fn predict(lattice: &str, scene: &ThermalBeads, grid: usize) -> BeadTemperature 
     if grid == 0 || scene.substeps != 1 || scene.fluid.noise != Noise::AllModes {
         return BeadTemperature { full_step: f64::NAN, half_step: f64::NAN };
     }
-    let (f, fr, sp, m, z) = (&scene.fluid, scene.friction, (scene.spreading, scene.update), scene.mass, scene.zeta);
-    let r = if lattice == "d3q18" {
-        bead_temperature::<D3Q18>(f, fr, sp, m, z, grid)
-    } else {
-        bead_temperature::<D3Q19>(f, fr, sp, m, z, grid)
-    };
+    let r = if lattice == "d3q18" { scene.predicted::<D3Q18>(grid) } else { scene.predicted::<D3Q19>(grid) };
     r.unwrap_or_else(|e| common::fail(e))
 }
 

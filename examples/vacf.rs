@@ -17,6 +17,7 @@ mod common;
 
 use common::validation::{ThermalBeads, ThermalBeadsResult, thermal_beads};
 use common::{Args, Curve, Scale, plot, write_csv};
+use lbmd::coupling::PlainFriction;
 use lbmd::lattice::{D3Q18, D3Q19, FluidParams, Lattice, Noise};
 use lbmd::mapping::{KickedBead, cell_positions};
 
@@ -42,9 +43,10 @@ fn main() {
     let kicked = KickedBead {
         fluid: FluidParams { kt: 0.0, noise: Noise::None, ..scene.fluid },
         mass: scene.mass,
-        zeta,
-        spreading: scene.spreading,
-        update: scene.update,
+        coupling: PlainFriction::new(zeta)
+            .unwrap_or_else(|e| common::fail(e))
+            .with_spreading(scene.spreading)
+            .with_update(scene.update),
         substeps: scene.substeps,
     };
     let (thermal, response) = if lattice == "d3q18" {

@@ -7,25 +7,24 @@
 
 use nalgebra::Vector3;
 
-use crate::coupling::{PlainFriction, Spreading, Update, friction_limit};
+use crate::coupling::{Coupling, FrictionCoupling, PlainFriction, Update};
 use crate::error::{Error, Result, check_positive};
 use crate::lattice::{FluidParams, Lattice, Noise};
-use crate::particles::{Fene, ForceField, LennardJones, Particles, SimBox};
-use crate::system::SystemBuilder;
+use crate::observables::{BlockAverage, block_average};
+use crate::particles::{ForceField, Particles, SimBox};
+use crate::system::{System, SystemBuilder};
 
-/// One bead kicked with velocity `V0` along x in a resting deterministic fluid (AD98 Fig. 1).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct KickedBead {
+/// One bead kicked with velocity `V0` along x in a resting deterministic fluid (AD98 Fig. 1),
+/// coupled by any [`FrictionCoupling`] (the built-in [`PlainFriction`] by default, a user's
+/// coupling as well: `examples/custom_coupling.rs`). Lattice units.
+#[derive(Debug, Clone, PartialEq)]
+pub struct KickedBead<C = PlainFriction> {
     /// The fluid (its temperature is ignored: the experiment is deterministic).
     pub fluid: FluidParams,
     /// Bead mass.
     pub mass: f64,
-    /// Bare friction.
-    pub zeta: f64,
-    /// How the reaction reaches the fluid.
-    pub spreading: Spreading,
-    /// The friction's time discretisation.
-    pub update: Update,
+    /// The coupling, with its bare friction.
+    pub coupling: C,
     /// MD sub-steps per LB step.
     pub substeps: u32,
 }
@@ -33,22 +32,7 @@ pub struct KickedBead {
 /// Kick of [`KickedBead::response`]: small, so that the response is linear.
 const KICK: f64 = 1e-6;
 
-/// The largest bare friction of a midpoint scene's mapping (it has no stability limit; its
-/// effective friction has saturated long before).
-const MIDPOINT_LARGEST_FRICTION: f64 = 1e4;
-
-impl KickedBead {
-    /// The largest bare friction the scene can be stepped with: 0.99 of the explicit update's
-    /// stability limit ([`friction_limit`]), or 1e4 for the midpoint update (no limit).
-    pub fn largest_friction<L: Lattice>(&self) -> Result<f64> {
-        match self.update {
-            Update::Explicit => {
-                Ok(0.99 * friction_limit::<L>(&self.fluid, self.spreading, self.mass, self.substeps)?.zeta)
-            }
-            Update::Midpoint => Ok(MIDPOINT_LARGEST_FRICTION),
-        }
-    }
-
+impl<C> KickedBead<C> {
     /// The lower corner of the cell in the middle of the box (where calibrations put the bead).
     pub fn middle_cell(&self) -> [f64; 3] {
         self.fluid.size.map(|n| (n / 2) as f64)
@@ -59,20 +43,28 @@ impl KickedBead {
         let volume: usize = self.fluid.size.iter().product();
         self.mass / (self.mass + self.fluid.density * volume as f64)
     }
+}
+
+impl<C: FrictionCoupling> KickedBead<C> {
+    /// The same scene with bare friction `zeta`.
+    pub fn with_zeta(&self, zeta: f64) -> Result<Self> {
+        Ok(KickedBead { coupling: self.coupling.with_zeta(zeta)?, ..self.clone() })
+    }
+
+    /// The largest bare friction the scene can be stepped with
+    /// ([`FrictionCoupling::largest_friction`]: 0.99 of [`crate::coupling::friction_limit`] for the
+    /// built-in explicit frictions, 1e4 for the midpoint update; infinite where unknown).
+    pub fn largest_friction<L: Lattice>(&self) -> Result<f64> {
+        self.coupling.largest_friction::<L>(&self.fluid, self.mass, self.substeps)
+    }
 
     /// `V_n / V0` for `n = 0..=steps` LB steps, the bead starting at `position`; `V_n` is the
     /// half-step velocity the friction acts on (docs/theory.md 7.4), `V_0 = V0`.
-    pub fn response<L: Lattice>(&self, position: [f64; 3], steps: usize) -> Result<Vec<f64>> {
-        let fluid = FluidParams { kt: 0.0, noise: Noise::None, ..self.fluid };
-        let length = fluid.size.map(|n| n as f64);
-        let mut beads = Particles::new(SimBox::new(length)?);
-        beads.add(Vector3::from(position), Vector3::new(KICK, 0.0, 0.0), self.mass, 0)?;
-        let mut system = SystemBuilder::<L, LennardJones, Fene>::new()
-            .fluid(fluid)
-            .beads(beads, ForceField::new(1))
-            .coupling(PlainFriction::new(self.zeta)?.with_spreading(self.spreading).with_update(self.update))
-            .substeps(self.substeps)
-            .build()?;
+    pub fn response<L: Lattice>(&self, position: [f64; 3], steps: usize) -> Result<Vec<f64>>
+    where
+        C: Coupling<L>,
+    {
+        let mut system = self.system::<L>(position, Vector3::new(KICK, 0.0, 0.0))?;
         let half = 0.5 * system.dt() / self.mass;
         let mut out = Vec::with_capacity(steps + 1);
         out.push(1.0);
@@ -83,6 +75,99 @@ impl KickedBead {
         }
         Ok(out)
     }
+
+    /// The scene with its bead at `position` moving with `velocity`, in the deterministic fluid.
+    fn system<L: Lattice>(&self, position: [f64; 3], velocity: Vector3<f64>) -> Result<System<L>>
+    where
+        C: Coupling<L>,
+    {
+        let fluid = FluidParams { kt: 0.0, noise: Noise::None, ..self.fluid };
+        let mut beads = Particles::new(SimBox::new(fluid.size.map(|n| n as f64))?);
+        beads.add(Vector3::from(position), velocity, self.mass, 0)?;
+        SystemBuilder::new()
+            .fluid(fluid)
+            .beads(beads, ForceField::new(1))
+            .coupling(self.coupling.clone())
+            .substeps(self.substeps)
+            .build()
+    }
+}
+
+/// Growth of the kicked response beyond which a friction counts as unstable in
+/// [`measured_friction_limit`].
+const UNSTABLE_GROWTH: f64 = 10.0;
+
+/// The stability limit of any coupling's bare friction, measured: the largest `zeta` (to 0.1 %)
+/// for which a bead kicked at `position` in `scene`'s fluid does not grow past ten times its
+/// kick within `steps` LB steps (a bisection of kicked runs, from `scene`'s friction upwards). For
+/// the built-in frictions [`crate::coupling::friction_limit`] computes it from linear response,
+/// minimised over the cell; this is the tool for a coupling without such an analysis. Refuses
+/// a scene already unstable at its own friction; reports `f64::INFINITY` if `zeta` up to
+/// `1e6` stays stable.
+pub fn measured_friction_limit<L: Lattice>(
+    scene: &KickedBead<impl FrictionCoupling + Coupling<L>>,
+    position: [f64; 3],
+    steps: usize,
+) -> Result<f64> {
+    let stable = |zeta: f64| -> Result<bool> {
+        match scene.with_zeta(zeta)?.response::<L>(position, steps) {
+            Ok(r) => Ok(r.iter().all(|v| v.abs() <= UNSTABLE_GROWTH)),
+            Err(Error::NonFinite { .. } | Error::NegativeDensity { .. }) => Ok(false),
+            Err(e) => Err(e),
+        }
+    };
+    let mut lo = scene.coupling.zeta();
+    if !stable(lo)? {
+        return Err(Error::invalid(
+            "friction zeta of the scene",
+            lo,
+            "a stable start for the search (a smaller bare friction)",
+        ));
+    }
+    let mut hi = 2.0 * lo;
+    while stable(hi)? {
+        (lo, hi) = (hi, 2.0 * hi);
+        if hi > 1e6 {
+            return Ok(f64::INFINITY);
+        }
+    }
+    while hi - lo > 1e-3 * lo {
+        let mid = 0.5 * (lo + hi);
+        if stable(mid)? { lo = mid } else { hi = mid }
+    }
+    Ok(lo)
+}
+
+/// The bead temperature any coupling gives, measured: `beads` non-interacting beads of `mass`
+/// spread over the box of the thermal `fluid` (lattice units) with `coupling`, `substeps` MD
+/// sub-steps per LB step, equilibrated for a quarter of `steps` and then sampled every LB step;
+/// returns `m <V^2> / 3 kT` of the full-step velocities with its standard error (20 block
+/// averages). The generic counterpart of [`crate::coupling::FdtFriction::bead_temperature`]'s
+/// prediction.
+pub fn measured_bead_temperature<L: Lattice>(
+    fluid: &FluidParams,
+    coupling: impl Coupling<L> + 'static,
+    mass: f64,
+    (beads, substeps): (usize, u32),
+    steps: usize,
+) -> Result<BlockAverage> {
+    let kt = check_positive("fluid temperature kT", fluid.kt)?;
+    let length = fluid.size.map(|n| n as f64);
+    let mut p = Particles::new(SimBox::new(length)?);
+    for r in cell_positions(beads, [0.0; 3]) {
+        let x = Vector3::from(std::array::from_fn(|a| r[a] * length[a]));
+        p.add(x, Vector3::zeros(), mass, 0)?;
+    }
+    let mut system: System<L> = SystemBuilder::new()
+        .fluid(*fluid)
+        .beads(p, ForceField::new(1))
+        .coupling(coupling)
+        .substeps(substeps)
+        .build()?;
+    system.run(steps as u64 / 4)?;
+    let mut samples = Vec::with_capacity(steps);
+    system.run_with(steps as u64, 1, |s| samples.push(s.particles().expect("beads").temperature() / kt))?;
+    block_average(&samples, 20)
 }
 
 /// The effective friction `zeta_eff = kT / D` of a kicked response (lattice units), with
@@ -145,7 +230,11 @@ pub fn cell_quadrature(order: usize, origin: [f64; 3]) -> Result<Vec<([f64; 3], 
 /// (2 to 4), returned as `(zeta_eff, error)` with `error` the change from the rule one order
 /// lower (the rules converge fast: the error is an upper bound of the quadrature error).
 /// Costs `order^3 + (order - 1)^3` kicked responses of `steps` LB steps.
-pub fn effective_friction_of<L: Lattice>(scene: &KickedBead, order: usize, steps: usize) -> Result<(f64, f64)> {
+pub fn effective_friction_of<L: Lattice>(
+    scene: &KickedBead<impl FrictionCoupling + Coupling<L>>,
+    order: usize,
+    steps: usize,
+) -> Result<(f64, f64)> {
     if !(2..=4).contains(&order) {
         return Err(Error::invalid(
             "quadrature order",
@@ -159,10 +248,15 @@ pub fn effective_friction_of<L: Lattice>(scene: &KickedBead, order: usize, steps
 }
 
 /// `sum_i w_i / zeta_eff(r_i)` over the quadrature `rule`.
-fn mean_mobility<L: Lattice>(scene: &KickedBead, rule: &[([f64; 3], f64)], steps: usize) -> Result<f64> {
+fn mean_mobility<L: Lattice>(
+    scene: &KickedBead<impl FrictionCoupling + Coupling<L>>,
+    rule: &[([f64; 3], f64)],
+    steps: usize,
+) -> Result<f64> {
+    let update = scene.coupling.update();
     rule.iter().try_fold(0.0, |sum, &(r, w)| {
         let response = scene.response::<L>(r, steps)?;
-        Ok(sum + w / effective_friction(&response, scene.mass, scene.plateau(), scene.update))
+        Ok(sum + w / effective_friction(&response, scene.mass, scene.plateau(), update))
     })
 }
 
@@ -185,19 +279,28 @@ pub fn cell_positions(count: usize, origin: [f64; 3]) -> Vec<[f64; 3]> {
 /// (cell-averaged by the [`cell_quadrature`] of `order`, `steps` LB steps each). Uses that
 /// `1/zeta_eff - 1/zeta` (the lattice's and the box's share of the mobility) depends only weakly
 /// on `zeta`: iterates `zeta <- 1 / (1/zeta_eff - c(zeta))` until `zeta_eff` is matched to `1e-6`
-/// relative. Refuses a target the scene cannot reach ([`KickedBead::largest_friction`]).
-pub fn bare_friction<L: Lattice>(zeta_eff: f64, scene: &KickedBead, order: usize, steps: usize) -> Result<f64> {
+/// relative. Refuses a target the scene cannot reach: above the effective friction at
+/// [`KickedBead::largest_friction`] where that is known, or above `1 / c` (the lattice's own
+/// mobility share, the limit of infinite bare friction) otherwise.
+pub fn bare_friction<L: Lattice>(
+    zeta_eff: f64,
+    scene: &KickedBead<impl FrictionCoupling + Coupling<L>>,
+    order: usize,
+    steps: usize,
+) -> Result<f64> {
     let target = check_positive("effective friction", zeta_eff)?;
     let largest = scene.largest_friction::<L>()?;
     let rule = cell_quadrature(order, scene.middle_cell())?;
-    let measure = |zeta: f64| mean_mobility::<L>(&KickedBead { zeta, ..*scene }, &rule, steps).map(|b| 1.0 / b);
-    let highest = measure(largest)?;
-    if target >= highest {
-        return Err(Error::invalid(
-            "effective friction",
-            target,
-            format!("< {highest:.5}, the effective friction at the largest usable bare friction {largest:.4}"),
-        ));
+    let measure = |zeta: f64| mean_mobility::<L>(&scene.with_zeta(zeta)?, &rule, steps).map(|b| 1.0 / b);
+    if largest.is_finite() {
+        let highest = measure(largest)?;
+        if target >= highest {
+            return Err(Error::invalid(
+                "effective friction",
+                target,
+                format!("< {highest:.5}, the effective friction at the largest usable bare friction {largest:.4}"),
+            ));
+        }
     }
     let mut zeta = target;
     for _ in 0..50 {
@@ -205,7 +308,18 @@ pub fn bare_friction<L: Lattice>(zeta_eff: f64, scene: &KickedBead, order: usize
         if ((got - target) / target).abs() < 1e-6 {
             return Ok(zeta);
         }
-        let d = 1.0 / target - (1.0 / got - 1.0 / zeta);
+        let share = 1.0 / got - 1.0 / zeta;
+        let d = 1.0 / target - share;
+        if d <= 0.0 {
+            return Err(Error::invalid(
+                "effective friction",
+                target,
+                format!(
+                    "< {:.5}, the effective friction of infinite bare friction (1 / the lattice's mobility share)",
+                    1.0 / share
+                ),
+            ));
+        }
         zeta = if d * largest > 1.0 { 1.0 / d } else { largest };
     }
     Err(Error::NotConverged { what: "bare friction", iterations: 50, target })

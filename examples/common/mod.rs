@@ -11,12 +11,11 @@ use std::fmt::Display;
 use std::path::{Path, PathBuf};
 use std::str::FromStr;
 
-use lbmd::coupling::Friction;
 use lbmd::coupling::{Spreading, Update};
 use lbmd::lattice::{CollisionParams, FluidParams, Noise};
 use plotters::prelude::*;
 use serde_json::{Value, json};
-use validation::ThermalBeads;
+use validation::{Friction, ThermalBeads};
 
 /// Command-line flags `--name value`; each `get` documents one for `--help`.
 pub struct Args {

@@ -2,10 +2,11 @@
 
 use nalgebra::Vector3;
 
-use super::plain::{Forces, check_limit, drag, exchange, for_each_bead};
-use super::{Coupling, CouplingContext, Deposit, Spreading, SubStep, Update};
+use super::plain::{Forces, check_limit, drag, exchange, for_each_bead, largest_friction};
+use super::temperature::{self, BeadTemperature};
+use super::{Coupling, CouplingContext, Deposit, FrictionCoupling, Spreading, SubStep, Update};
 use crate::error::{Error, Result, check_positive};
-use crate::lattice::{Fluid, Lattice, Noise};
+use crate::lattice::{Fluid, FluidParams, Lattice, Noise};
 use crate::particles::Particles;
 use crate::rng::{self, Stream};
 
@@ -58,6 +59,28 @@ impl FdtFriction {
     pub fn zeta(&self) -> f64 {
         self.zeta
     }
+    /// The bead temperature over the fluid's that this friction gives a bead of `mass` in a
+    /// thermal `fluid` with all-mode noise (lattice units, one MD step per LB step), predicted by
+    /// linear response and averaged over the cell on `(2 grid)^3` positions
+    /// (`src/coupling/temperature.rs`). One in the continuum limit; the explicit update exceeds
+    /// it by a discretisation error that grows with `zeta tau / (rho a^3)`, the midpoint update
+    /// gives exactly the fluid's (times `1 - m/M`, the zero mode's share).
+    ///
+    /// ```
+    /// use lbmd::coupling::{FdtFriction, Update};
+    /// use lbmd::lattice::{CollisionParams, D3Q18, FluidParams, Noise};
+    /// let fluid = FluidParams::new([5; 3], CollisionParams::new(-1.75))
+    ///     .with_density(0.85)
+    ///     .with_temperature(1e-5, Noise::AllModes);
+    /// let t = FdtFriction::new(0.01, 1).unwrap().bead_temperature::<D3Q18>(&fluid, 1.0, 1).unwrap();
+    /// assert!((t.full_step - 1.0).abs() < 0.01); // small zeta: the FDT holds
+    /// let mid = FdtFriction::new(5.0, 1).unwrap().with_update(Update::Midpoint);
+    /// let t = mid.bead_temperature::<D3Q18>(&fluid, 1.0, 1).unwrap();
+    /// assert!((t.half_step - (1.0 - 1.0 / (0.85 * 125.0 + 1.0))).abs() < 1e-4);
+    /// ```
+    pub fn bead_temperature<L: Lattice>(&self, fluid: &FluidParams, mass: f64, grid: usize) -> Result<BeadTemperature> {
+        temperature::bead_temperature::<L>(fluid, (self.zeta, self.spreading, self.update), true, mass, grid)
+    }
     /// The same, with the time discretisation `update` ([`Update::Midpoint`]: exact FDT).
     #[must_use = "builder methods return the changed value"]
     pub fn with_update(self, update: Update) -> Self {
@@ -67,6 +90,21 @@ impl FdtFriction {
     #[must_use = "builder methods return the changed value"]
     pub fn with_spreading(self, spreading: Spreading) -> Self {
         FdtFriction { spreading, ..self }
+    }
+}
+
+impl FrictionCoupling for FdtFriction {
+    fn zeta(&self) -> f64 {
+        self.zeta
+    }
+    fn with_zeta(&self, zeta: f64) -> Result<Self> {
+        Ok(FdtFriction { zeta: check_positive("friction zeta", zeta)?, ..self.clone() })
+    }
+    fn update(&self) -> Update {
+        self.update
+    }
+    fn largest_friction<L: Lattice>(&self, fluid: &FluidParams, mass: f64, substeps: u32) -> Result<f64> {
+        largest_friction::<L>(fluid, self.spreading, self.update, mass, substeps)
     }
 }
 

@@ -7,7 +7,9 @@
 //! [`FdtFriction`] (plus the random force of eq. 17, given to the fluid too, eq. 20). Either
 //! hands the reaction to the fluid by trilinear spreading or by AD98's population pairs
 //! ([`Spreading`]); [`friction_limit`] is the stability limit of the explicit friction update and
-//! [`bead_temperature`] the bead temperature the discrete scheme gives (both from linear response).
+//! [`PlainFriction::bead_temperature`] / [`FdtFriction::bead_temperature`] the bead temperature
+//! the discrete scheme gives (both from linear response). [`FrictionCoupling`] is what
+//! [`crate::mapping`]'s calibration needs of any coupling, a user's included.
 //!
 //! **Velocity convention.** The fluid velocity a coupling sees is [`crate::lattice::Fluid::velocity`]
 //! at the start of the LB step: `(j + f_ext / 2) / rho` with only the external force in `f`
@@ -28,7 +30,7 @@ pub use interpolation::{interpolate, trilinear};
 pub use plain::PlainFriction;
 pub use spreading::Spreading;
 pub use stability::{FrictionLimit, friction_limit, friction_limit_at};
-pub use temperature::{BeadTemperature, Friction, bead_temperature};
+pub use temperature::BeadTemperature;
 pub use update::Update;
 
 use crate::error::Result;
@@ -141,6 +143,28 @@ pub trait Coupling<L: Lattice>: CloneCoupling<L> + Send {
     /// everything.
     fn validate(&self, _scene: &CouplingContext) -> Result<()> {
         Ok(())
+    }
+}
+
+/// A coupling with one bare friction coefficient `zeta`: what the calibration in
+/// [`crate::mapping`] (kicked response, effective friction, the inverse map, the measured bead
+/// temperature and stability limit) varies and needs to know. Implemented by both built-in
+/// frictions; a user's coupling implements it to be calibrated with the same tools.
+pub trait FrictionCoupling: Clone + 'static {
+    /// The bare friction.
+    fn zeta(&self) -> f64;
+    /// The same coupling with bare friction `zeta` (refusing an invalid one).
+    fn with_zeta(&self, zeta: f64) -> Result<Self>;
+    /// Its time discretisation: the Green-Kubo sum of [`crate::mapping::effective_friction`]
+    /// follows it. Default: explicit.
+    fn update(&self) -> Update {
+        Update::Explicit
+    }
+    /// The largest bare friction it can be stepped with for a bead of `mass` with `substeps`
+    /// MD sub-steps per LB step in `fluid` (lattice units). Default: no known limit
+    /// (`f64::INFINITY`); [`crate::mapping::measured_friction_limit`] measures one.
+    fn largest_friction<L: Lattice>(&self, _fluid: &FluidParams, _mass: f64, _substeps: u32) -> Result<f64> {
+        Ok(f64::INFINITY)
     }
 }
 

@@ -4,9 +4,10 @@ use nalgebra::Vector3;
 
 use super::interpolation::Cell;
 use super::stability::friction_limits;
-use super::{Coupling, CouplingContext, Crowd, Deposit, Spreading, SubStep, Update};
+use super::temperature::{self, BeadTemperature};
+use super::{Coupling, CouplingContext, Crowd, Deposit, FrictionCoupling, Spreading, SubStep, Update};
 use crate::error::{Error, Result, check_positive, significant};
-use crate::lattice::{Fluid, Lattice};
+use crate::lattice::{Fluid, FluidParams, Lattice};
 use crate::particles::Particles;
 
 /// `F = -zeta [V - u(R)]` (eq. 9) with `u` interpolated trilinearly, and the reaction `-F`
@@ -51,6 +52,57 @@ impl PlainFriction {
     /// The bare friction.
     pub fn zeta(&self) -> f64 {
         self.zeta
+    }
+    /// The bead temperature over the fluid's that this friction gives a bead of `mass` in a
+    /// thermal `fluid` with all-mode noise (lattice units, one MD step per LB step), predicted by
+    /// linear response and averaged over the cell on `(2 grid)^3` positions
+    /// (`src/coupling/temperature.rs`): below one, and the more so the smaller `zeta` (AD98 Fig. 2).
+    ///
+    /// ```
+    /// use lbmd::coupling::PlainFriction;
+    /// use lbmd::lattice::{CollisionParams, D3Q18, FluidParams, Noise};
+    /// let fluid = FluidParams::new([5; 3], CollisionParams::new(-1.75))
+    ///     .with_density(0.85)
+    ///     .with_temperature(1e-5, Noise::AllModes);
+    /// let t = PlainFriction::new(0.1).unwrap().bead_temperature::<D3Q18>(&fluid, 1.0, 1).unwrap();
+    /// assert!(t.full_step < 0.9); // the plain friction cools the bead
+    /// ```
+    pub fn bead_temperature<L: Lattice>(&self, fluid: &FluidParams, mass: f64, grid: usize) -> Result<BeadTemperature> {
+        temperature::bead_temperature::<L>(fluid, (self.zeta, self.spreading, self.update), false, mass, grid)
+    }
+}
+
+impl FrictionCoupling for PlainFriction {
+    fn zeta(&self) -> f64 {
+        self.zeta
+    }
+    fn with_zeta(&self, zeta: f64) -> Result<Self> {
+        Ok(PlainFriction { zeta: check_positive("friction zeta", zeta)?, ..self.clone() })
+    }
+    fn update(&self) -> Update {
+        self.update
+    }
+    fn largest_friction<L: Lattice>(&self, fluid: &FluidParams, mass: f64, substeps: u32) -> Result<f64> {
+        largest_friction::<L>(fluid, self.spreading, self.update, mass, substeps)
+    }
+}
+
+/// The largest bare friction of a midpoint scene's mapping (it has no stability limit; its
+/// effective friction has saturated long before).
+const MIDPOINT_LARGEST_FRICTION: f64 = 1e4;
+
+/// The largest usable bare friction of the built-in frictions: 0.99 of the explicit update's
+/// stability limit ([`super::friction_limit`]), or 1e4 for the midpoint update (no limit).
+pub(super) fn largest_friction<L: Lattice>(
+    fluid: &FluidParams,
+    spreading: Spreading,
+    update: Update,
+    mass: f64,
+    substeps: u32,
+) -> Result<f64> {
+    match update {
+        Update::Explicit => Ok(0.99 * super::friction_limit::<L>(fluid, spreading, mass, substeps)?.zeta),
+        Update::Midpoint => Ok(MIDPOINT_LARGEST_FRICTION),
     }
 }
 

@@ -16,8 +16,8 @@
 //!
 //! `m <V^2> / kT = (m / 2 pi) int [zeta^2 U(theta) + 2 zeta c] / |D(e^{i theta})|^2 d theta`
 //!
-//! with `c = 1` for [`Friction::Fdt`] (the random force, `<f^2> = 2 kT zeta`) and `c = 0` for
-//! [`Friction::Plain`]; the full-step velocity `(V_n + V_{n+1}) / 2` adds the factor
+//! with `c = 1` for [`super::FdtFriction`] (the random force, `<f^2> = 2 kT zeta`) and `c = 0` for
+//! [`super::PlainFriction`]; the full-step velocity `(V_n + V_{n+1}) / 2` adds the factor
 //! `|1 + e^{i theta}|^2 / 4`. In the continuum limit the FDT ratio is 1; on the lattice it is not,
 //! by an error that grows with `zeta tau / (rho a^3)`. The bead moves slowly compared with its
 //! velocity correlation time, so what a run measures is the average over the bead's position in
@@ -39,16 +39,8 @@ use super::{Spreading, Update};
 use crate::error::{Error, Result, check_positive};
 use crate::lattice::{FluidParams, Lattice, Noise};
 
-/// Which friction couples the bead: with or without the random force of eqs. 17 and 20.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Friction {
-    /// Eqs. 9-10 only (AD98 Fig. 2: the bead temperature depends on `zeta`).
-    Plain,
-    /// With the random force of eqs. 17 and 20.
-    Fdt,
-}
-
-/// Bead temperature over fluid temperature, `m <V_x^2> / kT`, predicted by [`bead_temperature`].
+/// Bead temperature over fluid temperature, `m <V_x^2> / kT`, predicted by
+/// [`super::PlainFriction::bead_temperature`] and [`super::FdtFriction::bead_temperature`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BeadTemperature {
     /// Of the full-step velocity Verlet `V(t)` (what [`crate::particles::Particles::temperature`] sees).
@@ -62,31 +54,16 @@ const LAGS: usize = 512;
 /// Points on `[0, pi]` of the frequency integral (the integrand is even in `theta`).
 const ANGLES: usize = 2048;
 
-/// The bead temperature (relative to the fluid's `kT`) that the coupled scheme (`friction`,
-/// spreading and update) gives for a bead of `mass` with bare friction `zeta`, one MD step per LB
-/// step, in `fluid` (its box, density and
-/// collision; all-mode noise), averaged over the cell on a midpoint grid of `(2 grid)^3` positions
-/// (`grid^3` probes of `LAGS` = 512 LB steps each, using the cell's mirror symmetry).
-///
-/// ```
-/// use lbmd::coupling::{Friction, Spreading, Update, bead_temperature};
-/// use lbmd::lattice::{CollisionParams, D3Q18, FluidParams, Noise};
-/// let fluid = FluidParams::new([5; 3], CollisionParams::new(-1.75))
-///     .with_density(0.85)
-///     .with_temperature(1e-5, Noise::AllModes);
-/// let scheme = (Spreading::Trilinear, Update::Explicit);
-/// let t = bead_temperature::<D3Q18>(&fluid, Friction::Fdt, scheme, 1.0, 0.01, 1).unwrap();
-/// assert!((t.full_step - 1.0).abs() < 0.01); // small zeta: the FDT holds
-/// let mid = bead_temperature::<D3Q18>(&fluid, Friction::Fdt, (Spreading::Trilinear, Update::Midpoint), 1.0, 5.0, 1).unwrap();
-/// // The midpoint update: the fluid's kT for any zeta (times 1 - m/M, the zero mode's share).
-/// assert!((mid.half_step - (1.0 - 1.0 / (0.85 * 125.0 + 1.0))).abs() < 1e-4);
-/// ```
-pub fn bead_temperature<L: Lattice>(
+/// The bead temperature (relative to the fluid's `kT`) that the coupled scheme (friction `zeta`
+/// with the random force or without, `spreading`, `update`) gives for a bead of `mass`, one MD
+/// step per LB step, in `fluid` (its box, density and collision; all-mode noise; lattice units),
+/// averaged over the cell on a midpoint grid of `(2 grid)^3` positions (`grid^3` probes of
+/// `LAGS` = 512 LB steps each, using the cell's mirror symmetry).
+pub(super) fn bead_temperature<L: Lattice>(
     fluid: &FluidParams,
-    friction: Friction,
-    (spreading, update): (Spreading, Update),
+    (zeta, spreading, update): (f64, Spreading, Update),
+    random_force: bool,
     mass: f64,
-    zeta: f64,
     grid: usize,
 ) -> Result<BeadTemperature> {
     let m = check_positive("bead mass", mass)?;
@@ -100,7 +77,7 @@ pub fn bead_temperature<L: Lattice>(
     let nodes: usize = fluid.size.iter().product();
     let plateau = 1.0 / (fluid.density * nodes as f64);
     let origin = fluid.size.map(|n| (n / 2) as f64);
-    let noise = if friction == Friction::Fdt { 2.0 * zeta } else { 0.0 };
+    let noise = if random_force { 2.0 * zeta } else { 0.0 };
     let at = |i: usize| -> Result<(f64, f64)> {
         let frac = [i % grid, (i / grid) % grid, i / (grid * grid)].map(|k| (k as f64 + 0.5) / (2 * grid) as f64);
         let r = std::array::from_fn(|a| origin[a] + frac[a]);

@@ -84,9 +84,7 @@ fn kicked_bead_tail_has_the_hydrodynamic_amplitude() {
     let kicked = lbmd::mapping::KickedBead {
         fluid: FluidParams::new([l; 3], c).with_density(0.85),
         mass: 1.0,
-        zeta: 0.1,
-        spreading: lbmd::coupling::Spreading::Trilinear,
-        update: lbmd::coupling::Update::Explicit,
+        coupling: PlainFriction::new(0.1).unwrap(),
         substeps: 1,
     };
     let r = kicked.response::<lbmd::lattice::D3Q18>([16.3, 16.6, 16.45], 1200).unwrap();

@@ -2,8 +2,8 @@
 //! map, the bead temperature is the fluid's for every `zeta` (FDT exact for one bead, one MD step
 //! per LB step), it is stable far past the explicit update's limit, and it refuses `k > 1`.
 
-use crate::validation::{ThermalBeads, thermal_beads};
-use lbmd::coupling::{FdtFriction, Friction, PlainFriction, Spreading, Update, bead_temperature, friction_limit};
+use crate::validation::{Friction, ThermalBeads, thermal_beads};
+use lbmd::coupling::{FdtFriction, PlainFriction, Spreading, Update, friction_limit};
 use lbmd::lattice::{CollisionParams, D3Q18, D3Q19, FluidParams, Lattice, Noise};
 use lbmd::particles::{Fene, ForceField, LennardJones, Particles, SimBox};
 use lbmd::system::SystemBuilder;
@@ -68,9 +68,7 @@ fn midpoint_bead_temperature_is_the_fluids_for_any_zeta() {
         let r = thermal_beads::<D3Q18>(&scene).unwrap();
         let (got, err, want) = (r.kt_half_step_ratio.mean, r.kt_half_step_ratio.error, r.kt_expected_ratio);
         assert!((got - want).abs() < 3.0 * err, "zeta {zeta}: {got:.4} +- {err:.4}, want {want:.4}");
-        let predicted =
-            bead_temperature::<D3Q18>(&fluid, Friction::Fdt, (Spreading::Trilinear, Update::Midpoint), 1.0, zeta, 2)
-                .unwrap();
+        let predicted = scene.predicted::<D3Q18>(2).unwrap();
         assert!((predicted.half_step - want).abs() < 1e-4, "zeta {zeta}: predicted {predicted:?}, want {want}");
     }
 }

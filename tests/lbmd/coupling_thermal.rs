@@ -4,9 +4,9 @@
 //! Tolerances: 3 standard errors from 20 block averages of 3000 LB steps (>= 30 relaxation
 //! times `m / zeta`).
 
+use crate::validation::Friction;
 use crate::validation::{ThermalBeads, ThermalBeadsResult, thermal_beads};
-use lbmd::coupling::Friction;
-use lbmd::coupling::{Spreading, bead_temperature};
+use lbmd::coupling::{PlainFriction, Spreading};
 use lbmd::lattice::{CollisionParams, D3Q18, D3Q19, FluidParams, Lattice, Noise};
 use lbmd::mapping::{KickedBead, cell_positions};
 
@@ -59,9 +59,7 @@ fn fdt_vacf_is_the_kicked_response() {
     let kicked = KickedBead {
         fluid: FluidParams { kt: 0.0, noise: Noise::None, ..fluid() },
         mass: 1.0,
-        zeta,
-        spreading: Spreading::Trilinear,
-        update: lbmd::coupling::Update::Explicit,
+        coupling: PlainFriction::new(zeta).unwrap(),
         substeps: 1,
     };
     let positions = cell_positions(8, [4.0; 3]);
@@ -122,15 +120,7 @@ fn bead_temperature_follows_linear_response() {
             seed,
         };
         let got = thermal_beads::<D3Q18>(&scene).unwrap();
-        let want = bead_temperature::<D3Q18>(
-            &fluid,
-            friction,
-            (Spreading::Trilinear, lbmd::coupling::Update::Explicit),
-            1.0,
-            zeta,
-            6,
-        )
-        .unwrap();
+        let want = scene.predicted::<D3Q18>(6).unwrap();
         for (name, g, w) in
             [("full", got.kt_bead_ratio, want.full_step), ("half", got.kt_half_step_ratio, want.half_step)]
         {

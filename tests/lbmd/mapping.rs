@@ -1,8 +1,8 @@
-//! Section 3.3: physical scenes, the effective friction from the kicked response (eq. 21), and
+//! Section 3.3: the effective friction from the kicked response (eq. 21), and
 //! the inverse map to the bare friction.
 
 use lbmd::Error;
-use lbmd::coupling::Spreading;
+use lbmd::coupling::{PlainFriction, Update};
 use lbmd::lattice::{CollisionParams, D3Q18, FluidParams};
 use lbmd::mapping::{KickedBead, bare_friction, cell_quadrature, effective_friction, effective_friction_of};
 
@@ -10,9 +10,7 @@ fn kicked(l: usize, zeta: f64) -> KickedBead {
     KickedBead {
         fluid: FluidParams::new([l; 3], CollisionParams::new(-1.75)).with_density(0.85),
         mass: 1.0,
-        zeta,
-        spreading: Spreading::Trilinear,
-        update: lbmd::coupling::Update::Explicit,
+        coupling: PlainFriction::new(zeta).unwrap(),
         substeps: 1,
     }
 }
@@ -48,7 +46,8 @@ fn lattice_mobility_does_not_depend_on_zeta() {
     let r = [4.3, 4.2, 4.1];
     let share = |zeta: f64| {
         let s = kicked(8, zeta);
-        1.0 / effective_friction(&s.response::<D3Q18>(r, 4000).unwrap(), 1.0, s.plateau(), s.update) - 1.0 / zeta
+        1.0 / effective_friction(&s.response::<D3Q18>(r, 4000).unwrap(), 1.0, s.plateau(), Update::Explicit)
+            - 1.0 / zeta
     };
     let (small, large) = (share(0.01), share(0.1));
     assert!((small / large - 1.0).abs() < 1e-3, "{small} at zeta 0.01, {large} at zeta 0.1");
@@ -86,13 +85,13 @@ fn effective_friction_has_the_hasimoto_size_dependence() {
 /// a target above what the scene reaches below its stability limit.
 #[test]
 fn bare_friction_inverts_effective_friction() {
-    let scene = kicked(8, 0.0);
+    let scene = kicked(8, 0.05);
     let fine = cell_quadrature(2, scene.middle_cell()).unwrap();
     let mobility: f64 = fine
         .iter()
         .map(|&(r, w)| {
-            let s = KickedBead { zeta: 0.2, ..scene };
-            w / effective_friction(&s.response::<D3Q18>(r, 1500).unwrap(), 1.0, s.plateau(), s.update)
+            let s = scene.with_zeta(0.2).unwrap();
+            w / effective_friction(&s.response::<D3Q18>(r, 1500).unwrap(), 1.0, s.plateau(), Update::Explicit)
         })
         .sum();
     let zeta_eff = 1.0 / mobility;

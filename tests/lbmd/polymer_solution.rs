@@ -5,7 +5,6 @@
 //! on the solvent's dynamics), each within errors from block averages; and the README's program
 //! (`examples/polymer_in_solvent.rs`) runs.
 
-use lbmd::coupling::{Friction, Spreading, Update, bead_temperature};
 use lbmd::lattice::D3Q19;
 use lbmd::observables::block_average;
 use lbmd::prelude::*;
@@ -58,8 +57,8 @@ fn chain_in_a_thermal_fluid() {
     let units = scene.units().unwrap();
     let fluid = scene.fluid::<D3Q19>().unwrap();
     let (m, zeta) = (units.mass_to_lattice(1.0), units.friction_to_lattice(ZETA));
-    let scheme = (Spreading::Trilinear, Update::Explicit);
-    let predicted = bead_temperature::<D3Q19>(&fluid, Friction::Fdt, scheme, m, zeta, 2).unwrap().full_step;
+    let coupling = FdtFriction::new(zeta, 0).unwrap();
+    let predicted = coupling.bead_temperature::<D3Q19>(&fluid, m, 2).unwrap().full_step;
     let kt = block_average(&kt, 20).unwrap();
     assert!((kt.mean - predicted).abs() < 4.0 * kt.error, "bead kT {} +- {}, predicted {predicted}", kt.mean, kt.error);
 

@@ -5,13 +5,31 @@ use std::f64::consts::PI;
 
 use nalgebra::Vector3;
 
-use lbmd::coupling::{FdtFriction, Friction, PlainFriction, Spreading, Update};
+use lbmd::coupling::{BeadTemperature, FdtFriction, PlainFriction, Spreading, Update};
 use lbmd::error::{Error, Result};
 use lbmd::lattice::{FluidParams, Lattice, Noise};
 use lbmd::mapping::cell_positions;
 use lbmd::observables::{BlockAverage, block_average};
 use lbmd::particles::{Fene, ForceField, LennardJones, Particles, SimBox};
 use lbmd::system::SystemBuilder;
+
+impl ThermalBeads {
+    /// The linear-response prediction of the bead temperature for this scene (one MD step per
+    /// LB step, all-mode noise), on `(2 grid)^3` positions per cell.
+    pub fn predicted<L: Lattice>(&self, grid: usize) -> Result<BeadTemperature> {
+        let (f, m) = (&self.fluid, self.mass);
+        match self.friction {
+            Friction::Plain => PlainFriction::new(self.zeta)?
+                .with_spreading(self.spreading)
+                .with_update(self.update)
+                .bead_temperature::<L>(f, m, grid),
+            Friction::Fdt => FdtFriction::new(self.zeta, 0)?
+                .with_spreading(self.spreading)
+                .with_update(self.update)
+                .bead_temperature::<L>(f, m, grid),
+        }
+    }
+}
 
 /// The long-time tail of a kicked point bead in an infinite fluid (docs/theory.md 7.4):
 /// `V(t)/V0 = (2m / 3 rho) (4 pi nu t)^(-3/2)`: the transverse two thirds of the injected momentum
@@ -39,6 +57,16 @@ pub fn kicked_tail_periodic(size: [usize; 3], mass: f64, rho: f64, nu: f64, t: f
         }
     }
     mass / (mass + rho * volume) + mass / (rho * volume) * sum
+}
+
+/// Which built-in friction an experiment couples with: with or without the random force of
+/// eqs. 17 and 20.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Friction {
+    /// Eqs. 9-10 only (AD98 Fig. 2: the bead temperature depends on `zeta`).
+    Plain,
+    /// With the random force of eqs. 17 and 20.
+    Fdt,
 }
 
 /// Non-interacting beads in a thermal fluid (AD98 section 3.2).

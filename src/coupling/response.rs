@@ -1,5 +1,5 @@
 //! The lattice's linear answer to a bead's impulse, the common ground of the coupled scheme's
-//! linear analyses ([`super::friction_limit`], [`super::bead_temperature`]).
+//! linear analyses ([`super::friction_limit`], [`super::FdtFriction::bead_temperature`]).
 
 use nalgebra::{Complex, Matrix3};
 

@@ -9,7 +9,7 @@ use crate::error::{Error, Result};
 ///   the fluid velocity at the start of the LB step, without this step's reaction. The bead
 ///   temperature then exceeds the fluid's by a discretisation error that grows with
 ///   `zeta tau / (rho a^3)` (1 % at 0.1 for `m = 1`, `rho = 0.85`; see
-///   [`super::bead_temperature`]), and the update has a stability limit ([`super::friction_limit`]).
+///   [`super::FdtFriction::bead_temperature`]), and the update has a stability limit ([`super::friction_limit`]).
 /// - [`Update::Midpoint`]: both velocities at the middle of the step: the bead's
 ///   `(V_n + V_{n+1})/2` and the fluid's observed velocity `(j + f/2)/rho` with the bead's own
 ///   reaction `f` included. Solved exactly for the bead's own share,

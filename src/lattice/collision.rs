@@ -7,6 +7,7 @@
 
 use super::Lattice;
 use super::forcing::add_stress_source;
+use super::{SLOTS, VARIATES};
 use crate::error::{Result, check_open};
 
 /// The collision eigenvalues (AD98's `lambda` and its bulk and ghost siblings).
@@ -109,7 +110,7 @@ pub(crate) struct Relaxation {
     pub odd: f64,
     pub even: f64,
     /// `sqrt(kT b_k (1 - gamma_k^2) / c_s^2)`: times `sqrt(rho)` and a unit variate.
-    pub amplitude: [f64; 19],
+    pub amplitude: [f64; SLOTS],
 }
 
 /// One collision in mode space of the (pre-collision) populations `f`, in place, with the force
@@ -118,9 +119,9 @@ pub(crate) struct Relaxation {
 /// `NOISE`: 0 none, 1 the five shear modes (AD98 eqs. 4-7), 2 every non-conserved slot 4..=18.
 #[inline(always)]
 pub(crate) fn collide<L: Lattice, const NOISE: u8, const FORCE: bool>(
-    f: &mut [f64; 19],
+    f: &mut [f64; SLOTS],
     force: [f64; 3],
-    rnd: &[f64; 16],
+    rnd: &[f64; VARIATES],
     r: &Relaxation,
 ) -> f64 {
     let mut m = L::to_modes(f);

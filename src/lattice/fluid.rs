@@ -1,5 +1,6 @@
 //! [`Fluid`]: a periodic box of lattice-Boltzmann nodes and its time step.
 
+use super::SLOTS;
 use std::marker::PhantomData;
 
 use rand::SeedableRng;
@@ -286,7 +287,7 @@ impl<L: Lattice> Fluid<L> {
         let rho = self.params.density;
         let mu = self.params.kt / L::CS2;
         let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
-        let mut modes = vec![[0.0f64; 19]; n];
+        let mut modes = vec![[0.0f64; SLOTS]; n];
         for m in &mut modes {
             for mode in L::MODES {
                 let g: f64 = StandardNormal.sample(&mut rng);

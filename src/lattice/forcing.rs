@@ -16,11 +16,12 @@
 //! ([`crate::lattice::Fluid::velocity`] and everything built on it) is this one. Under a constant
 //! uniform force from rest, `u_obs = (t + 1/2) f / rho` after `t` steps.
 
+use super::SLOTS;
 use super::collision::Relaxation;
 
 /// Step 4 above, in mode space (slots 4..=9), together with step 3 (slots 1..=3).
 #[inline(always)]
-pub(crate) fn add_stress_source(m: &mut [f64; 19], u: [f64; 3], f: [f64; 3], r: &Relaxation) {
+pub(crate) fn add_stress_source(m: &mut [f64; SLOTS], u: [f64; 3], f: [f64; 3], r: &Relaxation) {
     let cs = 1.0 + r.shear;
     let cb = 1.0 + r.bulk;
     let half_cs = 0.5 * (1.0 + r.shear);

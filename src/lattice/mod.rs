@@ -25,14 +25,23 @@ pub use modes::{Mode, ModeGroup, polynomial};
 pub use noise::Noise;
 pub use velocities::{D3Q18, D3Q19};
 
+/// Population and mode slots of the kernel: D3Q19's 19 (D3Q18 leaves the last population slot
+/// and one even ghost mode empty), so that both lattices share one kernel shape.
+pub(crate) const SLOTS: usize = 19;
+
+/// Random variates per node and step: D3Q19's 15 non-conserved modes rounded up to four Philox
+/// blocks of four.
+pub(crate) const VARIATES: usize = 16;
+
 pub(crate) mod sealed {
+    use super::SLOTS;
 
     /// The kernel's side of a lattice: the factorised mode transforms.
     pub trait Kernel {
-        /// Populations (first `Q` entries) -> the 19 mode slots.
-        fn to_modes(f: &[f64; 19]) -> [f64; 19];
+        /// Populations (first `Q` entries) -> the mode slots.
+        fn to_modes(f: &[f64; SLOTS]) -> [f64; SLOTS];
         /// Mode slots -> populations (first `Q` entries).
-        fn from_modes(m: &[f64; 19], f: &mut [f64; 19]);
+        fn from_modes(m: &[f64; SLOTS], f: &mut [f64; SLOTS]);
     }
 }
 

@@ -6,6 +6,8 @@
 //! so `n_i = w_i sum_k e_k(c_i) m_k / b_k`. Every lattice uses the same 19 slots; D3Q18 has no
 //! slot 16 (the `c^4` ghost needs a third speed shell).
 
+use super::SLOTS;
+
 /// What a mode is, physically: conserved, hydrodynamic stress, or kinetic ("ghost").
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ModeGroup {
@@ -70,7 +72,7 @@ pub fn polynomial(slot: usize, c: [i32; 3], cs2: f64) -> f64 {
 /// differences. `REST` adds the rest population at index 0; `e4q1`, `e4q2` are the bulk row on
 /// the two moving shells (`c^2 - 3 c_s^2`). Slot 16 is zero without a rest population.
 #[inline(always)]
-pub(crate) fn to_modes<const REST: bool>(f: &[f64; 19], e4q1: f64, e4q2: f64) -> [f64; 19] {
+pub(crate) fn to_modes<const REST: bool>(f: &[f64; SLOTS], e4q1: f64, e4q2: f64) -> [f64; SLOTS] {
     let s = REST as usize;
     let pair = |p: usize| (f[s + 2 * p] + f[s + 2 * p + 1], f[s + 2 * p] - f[s + 2 * p + 1]);
     let (sx, dx) = pair(0);
@@ -127,14 +129,14 @@ pub(crate) fn to_modes<const REST: bool>(f: &[f64; 19], e4q1: f64, e4q2: f64) ->
 /// `inv_norm[k] = 1 / b_k` (zero for an absent slot), `w = [rest, shell 1, shell 2]`.
 #[inline(always)]
 pub(crate) fn from_modes<const REST: bool>(
-    m: &[f64; 19],
-    f: &mut [f64; 19],
-    inv_norm: &[f64; 19],
+    m: &[f64; SLOTS],
+    f: &mut [f64; SLOTS],
+    inv_norm: &[f64; SLOTS],
     e4q1: f64,
     e4q2: f64,
     w: &[f64; 3],
 ) {
-    let mm: [f64; 19] = std::array::from_fn(|k| m[k] * (inv_norm[k]));
+    let mm: [f64; SLOTS] = std::array::from_fn(|k| m[k] * (inv_norm[k]));
     let two = 2.0;
     let base1 = mm[0] + (e4q1) * mm[4] - two * mm[16];
     let base2 = mm[0] + (e4q2) * mm[4] + mm[16];

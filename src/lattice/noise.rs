@@ -9,6 +9,7 @@
 //! Each variate is a pure function of (seed, step, global cell id): see [`crate::rng`].
 
 use super::Lattice;
+use super::SLOTS;
 use super::collision::{CollisionParams, Relaxation};
 use super::modes::ModeGroup;
 
@@ -40,7 +41,7 @@ impl Noise {
 /// The collision constants of lattice `L` at temperature `kt` with noise `noise`.
 pub(crate) fn relaxation<L: Lattice>(c: &CollisionParams, kt: f64, noise: Noise) -> Relaxation {
     let kind = noise.effective(kt);
-    let mut amplitude = [0.0; 19];
+    let mut amplitude = [0.0; SLOTS];
     for mode in L::MODES {
         let lambda = match mode.group {
             ModeGroup::Mass | ModeGroup::Momentum => continue,

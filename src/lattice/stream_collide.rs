@@ -16,6 +16,7 @@
 
 use super::Lattice;
 use super::collision::{Relaxation, collide};
+use super::{SLOTS, VARIATES};
 use crate::rng::{self, Stream};
 
 /// Cells per chunk along x: each chunk's collision is one loop over its cells that the
@@ -50,9 +51,9 @@ pub(crate) fn source<L: Lattice>(size: [usize; 3], cell: usize, q: usize, after_
 
 /// [`source`] for all `Q` populations of node `cell` at once (its coordinates computed once).
 #[inline]
-pub(crate) fn sources<L: Lattice>(size: [usize; 3], cell: usize, after_even: bool) -> [usize; 19] {
+pub(crate) fn sources<L: Lattice>(size: [usize; 3], cell: usize, after_even: bool) -> [usize; SLOTS] {
     let n = size[0] * size[1] * size[2];
-    let mut out = [0; 19];
+    let mut out = [0; SLOTS];
     if !after_even {
         (0..L::Q).for_each(|q| out[q] = q * n + cell);
         return out;
@@ -220,8 +221,8 @@ const MIN_PARALLEL_NODES: usize = 2048;
 /// Unit variates for the non-conserved modes of the cells `cell0 .. cell0 + LANES`, as
 /// `u[k][lane]`: 4 per Philox block, 2 blocks for the stress modes, 4 for all modes.
 #[inline(always)]
-fn variates<const NOISE: u8, const LANES: usize>(input: &StepInput, cell0: usize) -> [[f64; W]; 16] {
-    let mut u = [[0.0; W]; 16];
+fn variates<const NOISE: u8, const LANES: usize>(input: &StepInput, cell0: usize) -> [[f64; W]; VARIATES] {
+    let mut u = [[0.0; W]; VARIATES];
     let blocks = if NOISE == 1 { 2 } else { 4 };
     for b in 0..blocks {
         for l in 0..LANES {
@@ -239,7 +240,7 @@ fn variates<const NOISE: u8, const LANES: usize>(input: &StepInput, cell0: usize
 /// pre-collision densities.
 #[inline(always)]
 fn collide_chunk<L: Lattice, const NOISE: u8, const FORCE: bool, const LANES: usize>(
-    f: &mut [[f64; W]; 19],
+    f: &mut [[f64; W]; SLOTS],
     cell0: usize,
     input: &StepInput,
 ) -> [f64; LANES] {
@@ -251,14 +252,14 @@ fn collide_chunk<L: Lattice, const NOISE: u8, const FORCE: bool, const LANES: us
         }
         _ => (zero, zero, zero),
     };
-    let u = if NOISE > 0 { variates::<NOISE, LANES>(input, cell0) } else { [[0.0; W]; 16] };
+    let u = if NOISE > 0 { variates::<NOISE, LANES>(input, cell0) } else { [[0.0; W]; VARIATES] };
     let mut rho = zero;
     for l in 0..LANES {
-        let mut p = [0.0; 19];
+        let mut p = [0.0; SLOTS];
         for q in 0..L::Q {
             p[q] = f[q][l];
         }
-        let rnd: [f64; 16] = std::array::from_fn(|k| u[k][l]);
+        let rnd: [f64; VARIATES] = std::array::from_fn(|k| u[k][l]);
         rho[l] = collide::<L, NOISE, FORCE>(&mut p, [fx[l], fy[l], fz[l]], &rnd, input.relax);
         for q in 0..L::Q {
             f[q][l] = p[q];
@@ -272,7 +273,7 @@ fn even_plane<L: Lattice, const NOISE: u8, const FORCE: bool>(sh: Shared, z: usi
     let n = nx * ny * nz;
     let (start, end) = (z * nx * ny, (z + 1) * nx * ny);
     let mut sum = Accumulator::new();
-    let mut f = [[0.0; W]; 19];
+    let mut f = [[0.0; W]; SLOTS];
     let mut cell = start;
     // SAFETY (all accesses): cells of this plane belong to this task (module docs), in bounds.
     while cell + W <= end {
@@ -303,11 +304,11 @@ fn odd_plane<L: Lattice, const NOISE: u8, const FORCE: bool>(sh: Shared, z: usiz
     let [nx, ny, nz] = input.size;
     let n = nx * ny * nz;
     let mut sum = Accumulator::new();
-    let mut f = [[0.0; W]; 19];
+    let mut f = [[0.0; W]; SLOTS];
     for y in 0..ny {
         // Row starts of the source (x - c) and destination (x + c) rows of every velocity.
-        let mut src = [0usize; 19];
-        let mut dst = [0usize; 19];
+        let mut src = [0usize; SLOTS];
+        let mut dst = [0usize; SLOTS];
         for q in 0..L::Q {
             let c = L::VELOCITIES[q];
             let row = |dy: i32, dz: i32| (wrap(y, dy, ny) + ny * wrap(z, dz, nz)) * nx;

@@ -3,6 +3,7 @@
 //! Order: (D3Q19 only: the rest vector), then the six `(+-1,0,0)`-type vectors, then the twelve
 //! `(+-1,+-1,0)`-type vectors; opposite vectors are neighbours (`i ^ 1` after the rest vector).
 
+use super::SLOTS;
 use super::equilibrium::EquilibriumCoefficients;
 use super::modes::{Mode, ModeGroup, from_modes, to_modes};
 use super::{Lattice, sealed};
@@ -137,28 +138,28 @@ const Q18_MODES: [Mode; 18] = {
 
 impl sealed::Kernel for D3Q18 {
     #[inline(always)]
-    fn to_modes(f: &[f64; 19]) -> [f64; 19] {
+    fn to_modes(f: &[f64; SLOTS]) -> [f64; SLOTS] {
         to_modes::<false>(f, -0.5, 0.5)
     }
     #[inline(always)]
-    fn from_modes(m: &[f64; 19], f: &mut [f64; 19]) {
+    fn from_modes(m: &[f64; SLOTS], f: &mut [f64; SLOTS]) {
         from_modes::<false>(m, f, &Q18_INV_NORMS, -0.5, 0.5, &[0.0, 1.0 / 12.0, 1.0 / 24.0])
     }
 }
 
 impl sealed::Kernel for D3Q19 {
     #[inline(always)]
-    fn to_modes(f: &[f64; 19]) -> [f64; 19] {
+    fn to_modes(f: &[f64; SLOTS]) -> [f64; SLOTS] {
         to_modes::<true>(f, 0.0, 1.0)
     }
     #[inline(always)]
-    fn from_modes(m: &[f64; 19], f: &mut [f64; 19]) {
+    fn from_modes(m: &[f64; SLOTS], f: &mut [f64; SLOTS]) {
         from_modes::<true>(m, f, &Q19_INV_NORMS, 0.0, 1.0, &[1.0 / 3.0, 1.0 / 18.0, 1.0 / 36.0])
     }
 }
 
-const fn inv_norms<const N: usize>(modes: &[Mode; N]) -> [f64; 19] {
-    let mut inv = [0.0; 19];
+const fn inv_norms<const N: usize>(modes: &[Mode; N]) -> [f64; SLOTS] {
+    let mut inv = [0.0; SLOTS];
     let mut k = 0;
     while k < N {
         inv[modes[k].slot] = 1.0 / modes[k].norm;
@@ -166,8 +167,8 @@ const fn inv_norms<const N: usize>(modes: &[Mode; N]) -> [f64; 19] {
     }
     inv
 }
-const Q18_INV_NORMS: [f64; 19] = inv_norms(&Q18_MODES);
-const Q19_INV_NORMS: [f64; 19] = inv_norms(&Q19_MODES);
+const Q18_INV_NORMS: [f64; SLOTS] = inv_norms(&Q18_MODES);
+const Q19_INV_NORMS: [f64; SLOTS] = inv_norms(&Q19_MODES);
 
 impl Lattice for D3Q18 {
     const Q: usize = 18;

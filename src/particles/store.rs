@@ -155,6 +155,13 @@ impl Particles {
         self.vel.iter().zip(&self.mass).map(|(v, m)| v * *m).sum()
     }
 
+    /// Centre of mass of beads `range` (unwrapped, mass-weighted): it moves continuously across
+    /// the periodic boundary.
+    pub fn center_of_mass(&self, range: std::ops::Range<usize>) -> Vector3<f64> {
+        let mass: f64 = self.mass[range.clone()].iter().sum();
+        range.map(|i| self.unwrapped(i) * self.mass[i]).sum::<Vector3<f64>>() / mass
+    }
+
     /// Squared radius of gyration of beads `range` (unwrapped), `(1/N) sum |r_i - r_cm|^2`.
     pub fn radius_of_gyration_sq(&self, range: std::ops::Range<usize>) -> f64 {
         let n = range.len() as f64;

@@ -7,9 +7,14 @@ mod coupling_midpoint;
 mod coupling_momentum;
 mod coupling_stability;
 mod coupling_thermal;
+mod custom_coupling;
 mod determinism;
 mod example_flags;
 mod hard_cases;
+/// The user's coupling of `examples/custom_coupling`, tested by `custom_coupling`.
+#[allow(dead_code)]
+#[path = "../../examples/custom_coupling/kernel.rs"]
+mod kernel;
 mod lattice_basics;
 mod lattice_hydro;
 mod lattice_thermal;

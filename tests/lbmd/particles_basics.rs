@@ -326,3 +326,14 @@ fn msd_is_unaffected_by_wrapping() {
     assert!(p.positions()[0].iter().all(|&c| (0.0..4.0).contains(&c)));
     assert!((p.mean_square_displacement(&start) - 200.0).abs() < 1e-9, "{}", p.mean_square_displacement(&start));
 }
+
+/// The centre of mass is mass-weighted and unwrapped: a pair straddling the boundary has its
+/// centre at the boundary, not in the middle of the box.
+#[test]
+fn center_of_mass_is_unwrapped_and_mass_weighted() {
+    let mut p = Particles::new(SimBox::cubic(10.0).unwrap());
+    p.add(Vector3::new(9.5, 1.0, 1.0), Vector3::zeros(), 1.0, 0).unwrap();
+    p.add(Vector3::new(10.5, 1.0, 1.0), Vector3::zeros(), 3.0, 0).unwrap();
+    assert_eq!(p.positions()[1].x, 0.5);
+    assert!((p.center_of_mass(0..2) - Vector3::new(10.25, 1.0, 1.0)).norm() < 1e-12);
+}

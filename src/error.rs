@@ -57,6 +57,20 @@ pub enum Error {
         /// Its length.
         length: f64,
     },
+    /// Two parts of a scene disagree (the bead box and the fluid's grid, a force field and the
+    /// scene's units, a coupling and the fluid's noise, a thermostat and a coupling): both sides
+    /// named, and what would make them fit.
+    #[error("{what}: {this} does not fit {that}: {fix}")]
+    SceneMismatch {
+        /// What disagrees.
+        what: &'static str,
+        /// One side, with its value.
+        this: String,
+        /// The other side, with its value.
+        that: String,
+        /// What would make them fit.
+        fix: String,
+    },
     /// An iterative solve (the inverse friction map) did not reach its tolerance.
     #[error("{what} did not converge in {iterations} iterations (target {target})")]
     NotConverged {
@@ -85,6 +99,15 @@ pub enum Error {
 pub type Result<T> = std::result::Result<T, Error>;
 
 impl Error {
+    /// An [`Error::SceneMismatch`]: `this` does not fit `that` in `what`; `fix` says what would.
+    pub fn mismatch(
+        what: &'static str,
+        this: impl Into<String>,
+        that: impl Into<String>,
+        fix: impl Into<String>,
+    ) -> Self {
+        Error::SceneMismatch { what, this: this.into(), that: that.into(), fix: fix.into() }
+    }
     /// An [`Error::InvalidParameter`] for `name = value`, valid range `valid`.
     pub fn invalid(name: &'static str, value: impl Display, valid: impl Into<String>) -> Self {
         Error::InvalidParameter { name, value: value.to_string(), valid: valid.into() }

@@ -167,11 +167,12 @@ impl<L: Lattice, P: PairPotential, B: BondPotential> SystemBuilder<L, P, B> {
             return Err(Error::invalid("coupling", "set", "a scene with both a fluid and beads"));
         }
         if self.coupling.is_some() && self.thermostat.is_some() && !self.thermostat_with_coupling {
-            return Err(Error::invalid(
+            return Err(Error::mismatch(
                 "thermostat",
-                "a Langevin thermostat together with a fluid coupling",
-                "one of them: the fluid already thermostats the beads (keep the coupling, drop the \
-                 thermostat), or SystemBuilder::allow_thermostat_with_coupling to accept both",
+                "a Langevin thermostat on the beads",
+                "their coupling to a thermal fluid, which thermostats them already",
+                "keep the coupling and drop the thermostat, or accept both with \
+                 SystemBuilder::allow_thermostat_with_coupling",
             ));
         }
         let dt = units.tau / self.substeps as f64;
@@ -179,14 +180,15 @@ impl<L: Lattice, P: PairPotential, B: BondPotential> SystemBuilder<L, P, B> {
         if let (Some(f), Some((particles, _))) = (&fluid, &beads) {
             let grid = f.size().map(|n| n as f64 * units.a);
             if particles.simbox().length() != grid {
-                return Err(Error::invalid(
+                return Err(Error::mismatch(
                     "bead box",
-                    format!("{:?} (scene units)", particles.simbox().length()),
+                    format!("the beads' box {:?} (scene units)", particles.simbox().length()),
                     format!(
                         "the fluid's grid {:?} nodes times the spacing a = {}: {grid:?}",
                         f.size(),
                         significant(units.a)
                     ),
+                    "the same box: SimBox::new(grid * a), or Scene::simbox()",
                 ));
             }
         }
@@ -228,19 +230,19 @@ fn check_first_step(p: &Particles, cutoff: f64, dt: f64) -> Result<()> {
     let moves = p.forces().iter().zip(p.masses()).map(|(f, m)| f.norm() * dt * dt / m);
     let (i, largest) = moves.enumerate().fold((0, 0.0), |best, (i, x)| if x > best.1 { (i, x) } else { best });
     if largest > FIRST_STEP_LIMIT * cutoff {
-        return Err(Error::invalid(
-            "initial force on a bead",
+        return Err(Error::mismatch(
+            "force field and scene",
             format!(
-                "{} on bead {i}, which moves it by |F| dt^2 / m = {} in the first MD step (dt = {})",
+                "the initial force {} on bead {i}, which moves it by |F| dt^2 / m = {} in the first MD step",
                 significant(p.forces()[i].norm()),
-                significant(largest),
-                significant(dt)
+                significant(largest)
             ),
             format!(
-                "a move below {FIRST_STEP_LIMIT} of the force field's cut-off {}: are the force field and the \
-                 scene in the same units (energies, lengths, dt)? Otherwise the start overlaps",
+                "the MD step dt = {} and the force field's cut-off {} (a move below {FIRST_STEP_LIMIT} of it)",
+                significant(dt),
                 significant(cutoff)
             ),
+            "the force field in the scene's units (energies, lengths, dt), or a start without overlaps",
         ));
     }
     Ok(())
@@ -332,6 +334,28 @@ impl<L: Lattice, P: PairPotential, B: BondPotential> System<L, P, B> {
     /// The beads' potential energy at the last force evaluation (scene units; 0 without beads).
     pub fn potential_energy(&self) -> f64 {
         self.potential_energy
+    }
+
+    /// A uniform body force on the fluid, `force_density` in scene units (force per volume: a
+    /// pressure gradient driving a flow, or gravity times the density), applied every step from
+    /// now on (AD98's external force, with the second-order forcing). Refused without a fluid.
+    ///
+    /// ```
+    /// # use lbmd::prelude::*;
+    /// let scene = Scene { grid: [4; 3], kt: 0.0, ..Scene::default() };
+    /// let mut system = scene.system()?.build()?;
+    /// system.set_body_force(Vector3::new(1e-3, 0.0, 0.0))?; // epsilon / sigma^4
+    /// system.run(100)?; // 1 tau_LJ
+    /// // Momentum grows by f V t: 1e-3 * 64 sigma^3 * 1 tau_LJ.
+    /// assert!((system.total_momentum().x / 0.064 - 1.0).abs() < 1e-9);
+    /// # Ok::<(), lbmd::Error>(())
+    /// ```
+    pub fn set_body_force(&mut self, force_density: Vector3<f64>) -> Result<()> {
+        let lattice = force_density.map(|f| self.units.force_density_to_lattice(f));
+        let Some(fluid) = self.fluid.as_mut() else {
+            return Err(Error::invalid("body force", "on a scene without a fluid", "a scene with a fluid"));
+        };
+        fluid.set_external_force_density(|_| lattice.into())
     }
 
     /// One LB step: `k` MD sub-steps, then the fluid (only the parts the scene has run). Fails

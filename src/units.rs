@@ -75,6 +75,10 @@ impl Units {
     pub fn force_to_lattice(&self, f: f64) -> f64 {
         f * self.tau * self.tau / (self.mass * self.a)
     }
+    /// Force density (force per volume, a body force on the fluid) in units of `mu / (a^2 tau^2)`.
+    pub fn force_density_to_lattice(&self, f: f64) -> f64 {
+        f * self.tau * self.tau * self.a * self.a / self.mass
+    }
     /// Friction coefficient (force per velocity) in units of `mu / tau`.
     pub fn friction_to_lattice(&self, zeta: f64) -> f64 {
         zeta * self.tau / self.mass
@@ -86,19 +90,18 @@ impl Units {
     }
     /// A position in units of `a` (the lattice's node coordinates).
     #[inline]
-    pub fn position_to_lattice(&self, r: Vector3<f64>) -> [f64; 3] {
-        [r.x / self.a, r.y / self.a, r.z / self.a]
+    pub fn position_to_lattice(&self, r: Vector3<f64>) -> Vector3<f64> {
+        r / self.a
     }
     /// A lattice velocity (units of `a / tau`) in the scene's units.
     #[inline]
-    pub fn velocity_vector_from_lattice(&self, u: [f64; 3]) -> Vector3<f64> {
-        Vector3::from(u) * (self.a / self.tau)
+    pub fn velocity_vector_from_lattice(&self, u: Vector3<f64>) -> Vector3<f64> {
+        u * (self.a / self.tau)
     }
     /// An impulse (momentum) in lattice units `mu a / tau`, as the fluid's force density takes it.
     #[inline]
-    pub fn impulse_to_lattice(&self, p: Vector3<f64>) -> [f64; 3] {
-        let s = self.tau / (self.mass * self.a);
-        [p.x * s, p.y * s, p.z * s]
+    pub fn impulse_to_lattice(&self, p: Vector3<f64>) -> Vector3<f64> {
+        p * (self.tau / (self.mass * self.a))
     }
 
     /// Inverse of [`Units::momentum_to_lattice`].

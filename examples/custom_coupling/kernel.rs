@@ -94,17 +94,16 @@ impl<L: Lattice> Coupling<L> for KernelFriction {
         let n = self.kernel.width();
         for i in 0..p.len() {
             let r = units.position_to_lattice(p.positions()[i]);
-            let axes = r.map(|x| self.kernel.axis(x));
+            let axes = [r.x, r.y, r.z].map(|x| self.kernel.axis(x));
             self.stencil.clear();
-            let mut u = [0.0; 3];
+            let mut u = Vector3::zeros();
             for c in 0..n {
                 for b in 0..n {
                     for a in 0..n {
                         let w = axes[0].1[a] * axes[1].1[b] * axes[2].1[c];
                         let node =
                             fluid.node_wrapped([axes[0].0 + a as i64, axes[1].0 + b as i64, axes[2].0 + c as i64]);
-                        let v = fluid.velocity(node);
-                        (0..3).for_each(|d| u[d] += w * v[d]);
+                        u += Vector3::from(fluid.velocity(node)) * w;
                         self.stencil.push((node, w));
                     }
                 }
@@ -117,7 +116,7 @@ impl<L: Lattice> Coupling<L> for KernelFriction {
             p.forces_mut()[i] += f;
             let impulse = units.impulse_to_lattice(f * -step.dt);
             for &(node, w) in &self.stencil {
-                deposit.add(node, impulse.map(|j| j * w));
+                deposit.add(node, impulse * w);
             }
         }
         Ok(())

@@ -136,12 +136,12 @@ impl<L: Lattice> Coupling<L> for FdtFriction {
             } else {
                 format!("a fluid with {:?} noise", fluid.noise)
             };
-            return Err(Error::invalid(
-                "fluid noise of an FDT coupling",
+            return Err(Error::mismatch(
+                "FDT coupling and fluid noise",
+                "the fluctuation-dissipation friction (its random force takes the fluid's kT and needs every mode at it)",
                 what,
-                "a thermal fluid with Noise::AllModes (the random force takes the fluid's kT and needs every \
-                 mode at it); FdtFriction::accept_incomplete_noise accepts this combination by name, \
-                 PlainFriction is the coupling for a deterministic fluid",
+                "a thermal fluid with Noise::AllModes; PlainFriction for a deterministic fluid; or accept this \
+                 combination by name with FdtFriction::accept_incomplete_noise",
             ));
         }
         check_limit::<L>(self.zeta, self.spreading, scene, self.update)

@@ -1,6 +1,8 @@
 //! Trilinear weights of the 8 lattice nodes around a point (AD98 section 2.3: "linear
 //! interpolation of the u values from the nearest neighbor grid points").
 
+use nalgebra::Vector3;
+
 use crate::lattice::{Fluid, Lattice};
 
 /// The lattice cell that holds a point: its lower and upper corner coordinates along each axis
@@ -77,15 +79,15 @@ pub fn trilinear(size: [usize; 3], r: [f64; 3]) -> [(usize, f64); 8] {
 /// use lbmd::lattice::{CollisionParams, D3Q19, Fluid, FluidParams};
 /// let mut fluid = Fluid::<D3Q19>::new(FluidParams::new([4; 3], CollisionParams::new(-1.0))).unwrap();
 /// fluid.set_equilibrium(|[x, _, _]| (1.0, [0.0, 1e-3 * x as f64, 0.0])).unwrap();
-/// assert!((interpolate(&fluid, [1.25, 0.5, 3.0])[1] - 1.25e-3).abs() < 1e-15);
+/// use lbmd::nalgebra::Vector3;
+/// assert!((interpolate(&fluid, Vector3::new(1.25, 0.5, 3.0)).y - 1.25e-3).abs() < 1e-15);
 /// ```
-pub fn interpolate<L: Lattice>(fluid: &Fluid<L>, r: [f64; 3]) -> [f64; 3] {
-    let cell = Cell::of(fluid.size(), r);
-    let mut u = [0.0; 3];
-    for k in 0..8 {
-        let (node, w) = cell.corner(k);
-        let v = fluid.velocity(node);
-        (0..3).for_each(|a| u[a] += w * v[a]);
-    }
-    u
+pub fn interpolate<L: Lattice>(fluid: &Fluid<L>, r: Vector3<f64>) -> Vector3<f64> {
+    let cell = Cell::of(fluid.size(), r.into());
+    (0..8)
+        .map(|k| {
+            let (node, w) = cell.corner(k);
+            Vector3::from(fluid.velocity(node)) * w
+        })
+        .sum()
 }

@@ -33,6 +33,8 @@ pub use stability::{FrictionLimit, friction_limit, friction_limit_at};
 pub use temperature::BeadTemperature;
 pub use update::Update;
 
+use nalgebra::Vector3;
+
 use crate::error::Result;
 use crate::lattice::{Fluid, FluidParams, Lattice};
 use crate::particles::Particles;
@@ -51,10 +53,10 @@ pub struct Deposit {
 }
 
 impl Deposit {
-    /// Owes `impulse` to node `cell`, as a force density of the next LB step.
+    /// Owes `impulse` (lattice units) to node `cell`, as a force density of the next LB step.
     #[inline]
-    pub fn add(&mut self, cell: usize, impulse: [f64; 3]) {
-        self.forces.push((cell, impulse));
+    pub fn add(&mut self, cell: usize, impulse: Vector3<f64>) {
+        self.forces.push((cell, impulse.into()));
     }
     /// Owes the momentum `2 delta` along `axis` to the link from `lower` to `upper` (its
     /// upper neighbour along `axis`), as the population pair of AD98 eq. 11.
@@ -223,7 +225,7 @@ impl<'a> CouplingContext<'a> {
             .positions()
             .iter()
             .zip(particles.masses())
-            .map(|(r, &m)| (Cell::of(fluid.size, units.position_to_lattice(*r)).node([0; 3]), m))
+            .map(|(r, &m)| (Cell::of(fluid.size, units.position_to_lattice(*r).into()).node([0; 3]), m))
             .collect();
         cells.sort_by_key(|c| c.0);
         let mut crowd = Crowd { beads: 0, mass: 0.0 };

@@ -117,7 +117,7 @@ pub(super) fn drag<L: Lattice>(
     step: &SubStep,
 ) -> (Vector3<f64>, Cell, f64) {
     let units = step.units;
-    let cell = Cell::of(fluid.size(), units.position_to_lattice(p.positions()[i]));
+    let cell = Cell::of(fluid.size(), units.position_to_lattice(p.positions()[i]).into());
     let (mut u, mut s) = (Vector3::zeros(), 0.0);
     for k in 0..8 {
         let (node, w) = cell.corner(k);

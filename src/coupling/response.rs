@@ -24,7 +24,7 @@ pub(super) fn response<L: Lattice>(
     let mut f = Fluid::<L>::new(probe)?;
     let cell = Cell::of(probe.size, r);
     let mut deposit = Deposit::default();
-    spreading.spread(&cell, [PROBE_IMPULSE, 0.0, 0.0], &mut deposit);
+    spreading.spread(&cell, nalgebra::Vector3::new(PROBE_IMPULSE, 0.0, 0.0), &mut deposit);
     deposit.apply(&mut f);
     let read = trilinear(probe.size, r);
     (0..lags)
@@ -87,7 +87,7 @@ impl Green {
             if kind < 3 {
                 let mut impulse = [0.0; 3];
                 impulse[axis] = PROBE_IMPULSE;
-                deposit.add(node(source), impulse);
+                deposit.add(node(source), impulse.into());
             } else {
                 let mut upper = source;
                 upper[axis] += 1;
@@ -133,7 +133,7 @@ impl Green {
             let mut unit = [0.0; 3];
             unit[b] = 1.0;
             let mut deposit = Deposit::default();
-            spreading.spread(&cell, unit, &mut deposit);
+            spreading.spread(&cell, unit.into(), &mut deposit);
             for &(read, w) in &reads {
                 for &(n, impulse) in &deposit.forces {
                     for (kind, &p) in impulse.iter().enumerate().filter(|(_, p)| **p != 0.0) {

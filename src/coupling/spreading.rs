@@ -1,5 +1,7 @@
 //! How the fluid receives a bead's reaction impulse (AD98 eq. 10 leaves the choice open).
 
+use nalgebra::Vector3;
+
 use super::Deposit;
 use super::interpolation::Cell;
 
@@ -31,21 +33,22 @@ impl Spreading {
     /// ```
     /// use lbmd::coupling::{Deposit, Spreading};
     /// let mut deposit = Deposit::default();
-    /// Spreading::Trilinear.spread_at([4; 3], [0.5, 0.5, 0.5], [1.0, 0.0, 0.0], &mut deposit);
+    /// use lbmd::nalgebra::Vector3;
+    /// Spreading::Trilinear.spread_at([4; 3], Vector3::repeat(0.5), Vector3::x(), &mut deposit);
     /// assert_eq!(deposit.total(), [1.0, 0.0, 0.0]);
     /// ```
-    pub fn spread_at(self, size: [usize; 3], r: [f64; 3], impulse: [f64; 3], deposit: &mut Deposit) {
-        self.spread(&Cell::of(size, r), impulse, deposit);
+    pub fn spread_at(self, size: [usize; 3], r: Vector3<f64>, impulse: Vector3<f64>, deposit: &mut Deposit) {
+        self.spread(&Cell::of(size, r.into()), impulse, deposit);
     }
 
     /// Owes `impulse` to the fluid around the point whose cell is `cell`.
     #[inline]
-    pub(crate) fn spread(self, cell: &Cell, impulse: [f64; 3], deposit: &mut Deposit) {
+    pub(crate) fn spread(self, cell: &Cell, impulse: Vector3<f64>, deposit: &mut Deposit) {
         match self {
             Spreading::Trilinear => {
                 for k in 0..8 {
                     let (node, w) = cell.corner(k);
-                    deposit.add(node, impulse.map(|p| p * w));
+                    deposit.add(node, impulse * w);
                 }
             }
             Spreading::PairDeposit => {

@@ -9,10 +9,11 @@ use lbmd::scene::Scene;
 use lbmd::system::{System, SystemBuilder};
 use nalgebra::Vector3;
 
-/// The message of an `InvalidParameter`, with its name.
+/// The name and message of a refusal (a parameter out of range or two parts that disagree).
 fn refusal<T>(r: lbmd::Result<T>) -> (String, String) {
     match r {
         Err(Error::InvalidParameter { name, value, valid }) => (name.to_string(), format!("{value}: {valid}")),
+        Err(Error::SceneMismatch { what, this, that, fix }) => (what.to_string(), format!("{this} | {that} | {fix}")),
         Err(e) => panic!("another error: {e}"),
         Ok(_) => panic!("accepted"),
     }
@@ -99,8 +100,8 @@ fn a_force_field_in_other_units_is_refused() {
     let (chain, ff) = KremerGrest::chain(20, 16.0, 1).unwrap();
     let built = SystemBuilder::<D3Q19>::new().fluid(fluid).beads(chain, ff).coupling(FdtFriction::new(0.1, 2).unwrap());
     let (name, why) = refusal(built.build());
-    assert_eq!(name, "initial force on a bead");
-    assert!(why.contains("in the first MD step (dt = 1.0000)") && why.contains("same units"), "{why}");
+    assert_eq!(name, "force field and scene");
+    assert!(why.contains("the MD step dt = 1.0000") && why.contains("in the scene's units"), "{why}");
 }
 
 /// A bead box that is not the grid times `a` is refused, naming both.
@@ -122,7 +123,7 @@ fn fdt_friction_needs_an_all_mode_thermal_fluid() {
         let scene = Scene { grid: [8; 3], kt, noise, ..Scene::default() };
         let build = |fdt: FdtFriction| scene.system().unwrap().beads(chain.clone(), ff.clone()).coupling(fdt).build();
         let (name, why) = refusal(build(FdtFriction::new(20.0, 1).unwrap()));
-        assert_eq!(name, "fluid noise of an FDT coupling");
+        assert_eq!(name, "FDT coupling and fluid noise");
         assert!(why.contains(what) && why.contains("accept_incomplete_noise"), "{why}");
         assert!(build(FdtFriction::new(20.0, 1).unwrap().accept_incomplete_noise()).is_ok());
     }

@@ -31,8 +31,13 @@ fn main() {
     let thermostat = Langevin::new(kt, zeta, seed).unwrap_or_else(|e| common::fail(e));
     ff.compute(&mut p, 0).unwrap_or_else(|e| common::fail(e));
     let (mut rows, mut rg2, mut re2, mut bond, mut temp) = (vec![], vec![], vec![], vec![], vec![]);
+    let bar = common::progress(warmup + steps, "MD steps");
     for s in 0..warmup + steps {
         integrator::step(&mut p, &mut ff, dt, Some(&thermostat), s).unwrap_or_else(|e| common::fail(e));
+        if s % 1000 == 0 {
+            bar.set_position(s);
+            bar.set_message(format!("kT {:.3}, |P| {:.2e}", p.temperature(), p.total_momentum().norm()));
+        }
         if s >= warmup && (s - warmup).is_multiple_of(every) {
             let g = p.radius_of_gyration_sq(0..n);
             let e = p.end_to_end(0, n - 1).norm_squared();
@@ -44,6 +49,7 @@ fn main() {
             temp.push(p.temperature());
         }
     }
+    bar.finish_and_clear();
     write_csv(&out.join("chain.csv"), "time,rg2,re2,mean_bond (tau_LJ, sigma^2, sigma^2, sigma)", rows.iter().cloned());
     plot(
         &out.join("rg.png"),

@@ -53,7 +53,17 @@ fn main() {
     }
     zetas.sort_by(f64::total_cmp);
     let scene = |zeta| ThermalBeads { zeta, ..base };
-    let results: Vec<ThermalBeadsResult> = zetas.iter().map(|&z| run(&lattice, &scene(z))).collect();
+    let bar = common::progress(zetas.len() as u64, "frictions");
+    let results: Vec<ThermalBeadsResult> = zetas
+        .iter()
+        .map(|&z| {
+            bar.set_message(format!("zeta {z}"));
+            let r = run(&lattice, &scene(z));
+            bar.inc(1);
+            r
+        })
+        .collect();
+    bar.finish_and_clear();
     let predicted: Vec<BeadTemperature> = zetas.iter().map(|&z| predict(&lattice, &scene(z), grid)).collect();
     let row = |i: usize| {
         let (a, b, p) = (results[i].kt_bead_ratio, results[i].kt_half_step_ratio, predicted[i]);

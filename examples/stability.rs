@@ -79,8 +79,10 @@ fn run<L: Lattice>(
     let p0 = s.total_momentum();
     let (mut mass_drift, mut momentum_drift): (f64, f64) = (0.0, 0.0);
     let carried = 1.0 + p0.norm() / m0;
+    let bar = common::progress(steps, L::NAME);
     for t in 1..=steps {
         if s.step().is_err() {
+            bar.finish_and_clear();
             return Run { steps, failed_at: Some(t), mass_drift, momentum_drift, carried };
         }
         each(s, t);
@@ -88,8 +90,12 @@ fn run<L: Lattice>(
             let m = s.fluid().map_or(m0, |f| f.total_mass());
             mass_drift = mass_drift.max(((m - m0) / m0).abs());
             momentum_drift = momentum_drift.max((s.total_momentum() - p0).norm() / m0);
+            let beads = s.particles().map_or(String::new(), |p| format!("bead kT {:.3e}, ", p.temperature()));
+            bar.set_position(t);
+            bar.set_message(format!("{beads}momentum drift {momentum_drift:.1e}"));
         }
     }
+    bar.finish_and_clear();
     Run { steps, failed_at: None, mass_drift, momentum_drift, carried }
 }
 

@@ -11,38 +11,29 @@ use std::fmt::Display;
 use std::path::{Path, PathBuf};
 use std::str::FromStr;
 
+use clap::parser::ValueSource;
+use clap::{Arg, Command};
+use indicatif::{ProgressBar, ProgressStyle};
 use lbmd::coupling::{Spreading, Update};
 use lbmd::lattice::{CollisionParams, FluidParams, Noise};
 use plotters::prelude::*;
 use serde_json::{Value, json};
 use validation::{Friction, ThermalBeads};
 
-/// Command-line flags `--name value`; each `get` documents one for `--help`.
+/// Command-line flags `--name value`, parsed by clap: each `get` declares one (with its
+/// documentation, default and range for `--help`) and reads it at once, so that later flags can
+/// depend on earlier ones; [`Args::finish`] parses strictly (unknown flags, `--help`).
 pub struct Args {
-    given: BTreeMap<String, String>,
-    help: Vec<String>,
-    used: Vec<String>,
-    about: &'static str,
+    argv: Vec<String>,
+    command: Command,
     summary: BTreeMap<String, Value>,
 }
 
 impl Args {
-    /// Parses `std::env::args()`.
+    /// Reads `std::env::args()`; `about` is the first line of `--help`.
     pub fn parse(about: &'static str) -> Self {
-        let mut given = BTreeMap::new();
-        let mut it = std::env::args().skip(1);
-        while let Some(a) = it.next() {
-            let Some(name) = a.strip_prefix("--") else {
-                fail(format!("unexpected argument {a:?} (flags are --name value)"))
-            };
-            let value = if name == "help" {
-                String::new()
-            } else {
-                it.next().unwrap_or_else(|| fail(format!("--{name} needs a value")))
-            };
-            given.insert(name.to_string(), value);
-        }
-        Args { given, help: vec![], used: vec![], about, summary: BTreeMap::new() }
+        let command = Command::new("example").about(about).args_override_self(true);
+        Args { argv: std::env::args().collect(), command, summary: BTreeMap::new() }
     }
 
     /// Flag `--name` (default `default`), documented as `doc`; recorded in `summary.json`.
@@ -50,9 +41,24 @@ impl Args {
     where
         T::Err: Display,
     {
-        self.help.push(format!("  --{name:<14} {doc} [default: {default}]"));
-        self.used.push(name.to_string());
-        let v = match self.given.get(name) {
+        let arg = Arg::new(name.to_string())
+            .long(name.to_string())
+            .value_name("VALUE")
+            .help(doc.to_string())
+            .default_value(default.to_string())
+            .allow_negative_numbers(true);
+        self.command = std::mem::replace(&mut self.command, Command::new("example")).arg(arg);
+        // A lenient parse of the flags declared so far (the strict one is in `finish`).
+        let given = self
+            .command
+            .clone()
+            .ignore_errors(true)
+            .disable_help_flag(true)
+            .try_get_matches_from(&self.argv)
+            .ok()
+            .filter(|m| m.value_source(name) == Some(ValueSource::CommandLine))
+            .and_then(|m| m.get_one::<String>(name).cloned());
+        let v = match given {
             Some(s) => s.parse().unwrap_or_else(|e| fail(format!("--{name} {s:?}: {e}"))),
             None => default,
         };
@@ -252,19 +258,17 @@ impl Args {
         rayon::ThreadPoolBuilder::new().num_threads(n).build_global().expect("thread pool set up once");
     }
 
-    /// Ends parsing: prints `--help` and exits, or refuses unknown flags; returns `--out`
-    /// (created).
+    /// Ends parsing: prints `--help` and exits, or refuses unknown flags (clap's messages, exit
+    /// status 2); returns `--out` (created).
     pub fn finish(&mut self, example: &str) -> PathBuf {
         let out: String = self.get("out", format!("out/{example}"), "output folder (CSV, PNG, summary.json)");
-        if self.given.contains_key("help") {
-            println!("{}\n\nUsage: cargo run --release --example {example} -- [flags]\n", self.about);
-            println!("{}", self.help.join("\n"));
-            std::process::exit(0);
-        }
-        for k in self.given.keys() {
-            if !self.used.contains(k) {
-                fail(format!("unknown flag --{k}; --help lists the valid ones"));
-            }
+        let command = self
+            .command
+            .clone()
+            .name(example.to_string())
+            .bin_name(format!("cargo run --release --example {example} --"));
+        if let Err(e) = command.try_get_matches_from(&self.argv) {
+            e.exit();
         }
         let out = PathBuf::from(out);
         std::fs::create_dir_all(&out).unwrap_or_else(|e| fail(format!("cannot create {}: {e}", out.display())));
@@ -282,6 +286,17 @@ impl Args {
         std::fs::write(out.join("summary.json"), &text).unwrap_or_else(|e| fail(format!("summary.json: {e}")));
         println!("{text}");
     }
+}
+
+/// A progress bar on stderr for `total` steps of `what`, with the elapsed time, the ETA and a
+/// message the run updates (temperature, momentum drift); hidden when stderr is not a terminal.
+pub fn progress(total: u64, what: &str) -> ProgressBar {
+    let style = ProgressStyle::with_template("{prefix:>12} [{bar:30}] {pos}/{len} {elapsed} ETA {eta} {msg}")
+        .expect("a valid template")
+        .progress_chars("=> ");
+    let bar = ProgressBar::new(total).with_style(style);
+    bar.set_prefix(what.to_string());
+    bar
 }
 
 /// Prints `msg` and exits with status 2.

@@ -200,7 +200,17 @@ fn main() {
     };
     let run =
         |kernel| if lattice == "d3q18" { measure::<D3Q18>(&study, kernel) } else { measure::<D3Q19>(&study, kernel) };
-    let rows: Vec<(Kernel, Row)> = Kernel::ALL.iter().map(|&k| (k, run(k))).collect();
+    let bar = common::progress(Kernel::ALL.len() as u64, "kernels");
+    let rows: Vec<(Kernel, Row)> = Kernel::ALL
+        .iter()
+        .map(|&k| {
+            bar.set_message(k.name());
+            let row = (k, run(k));
+            bar.inc(1);
+            row
+        })
+        .collect();
+    bar.finish_and_clear();
     // The built-in trilinear friction, for the check and the cost comparison.
     let builtin = PlainFriction::new(zeta).unwrap_or_else(|e| common::fail(e));
     let scene = KickedBead { fluid: study.fluid, mass: 1.0, coupling: builtin.clone(), substeps: 1 };

@@ -37,6 +37,9 @@ fn examples_refuse_bad_flags_by_name() {
         ("kicked_particle", &["--zeta-list", ""][..], "--zeta-list []: valid is one or more numbers > 0"),
         ("kicked_particle", &["--position", "2,0,0"][..], "valid is three fractions of the cell edge in [0, 1)"),
         ("kicked_particle", &["--lambda", "-2"][..], "--lambda -2: valid is -2 < lambda < 0"),
+        // Parsed by clap: unknown flags and missing values are refused with its messages.
+        ("kicked_particle", &["--bogus", "1"][..], "unexpected argument '--bogus' found"),
+        ("custom_coupling", &["--kernel-steps", "1"][..], "unexpected argument '--kernel-steps' found"),
     ] {
         let Some((code, stderr)) = refuse(name, args) else { continue };
         assert_eq!(code, 2, "{name} {args:?}: exit code {code}, stderr {stderr}");

@@ -13,9 +13,14 @@
 //! - The coupling ([`coupling`]): the friction force `F = -zeta (V - u(R))` (eq. 9) with its
 //!   reaction on the fluid (eq. 10), and the random force that restores fluctuation-dissipation
 //!   (eqs. 17, 20); [`system::System`] steps a scene with `k` MD sub-steps per LB step.
-//! - Lattice units throughout: `a = tau = mu = 1`; [`units::Units`] converts, and
-//!   [`mapping`] builds a scene from physical parameters (section 3.3) and maps the bare
-//!   friction to the effective one (eq. 21) and back.
+//! - Units: a [`scene::Scene`] states the solvent, the grid and the time steps once in the
+//!   user's units (Lennard-Jones by default); the fluid runs in lattice units
+//!   (`a = tau = mu = 1`), the beads, force fields, frictions and observables in the scene's,
+//!   converted at the coupling by [`units::Units`]. [`mapping`] maps the bare friction of any
+//!   coupling to the effective one (eq. 21) and back (section 3.3).
+//!
+//! The usual way in is `use lbmd::prelude::*;` and a [`scene::Scene`] (the README's program,
+//! `examples/polymer_in_solvent.rs`: a Kremer-Grest chain in a thermal solvent).
 //!
 //! ```
 //! use lbmd::lattice::{CollisionParams, D3Q19, Fluid, FluidParams};

@@ -1,6 +1,9 @@
-//! Mapping to an MD simulation (AD98 section 3.3): a coupled scene from physical parameters, the
-//! kicked-bead response (section 3.1), the effective friction it implies by the Green-Kubo
-//! integral (eq. 21) and the Einstein relation, and the inverse map `zeta_eff -> zeta_bare`.
+//! Mapping to an MD simulation (AD98 section 3.3), for any coupling with one bare friction
+//! ([`FrictionCoupling`]): the kicked-bead response (section 3.1), the effective friction it
+//! implies by the Green-Kubo integral (eq. 21) and the Einstein relation, the inverse map
+//! `zeta_eff -> zeta_bare`, and the measured stability limit and bead temperature of a coupling
+//! that has no linear-response analysis. Lattice units (a scene in physical units converts with
+//! [`crate::scene::Scene::units`]).
 //!
 //! The user's workflow: "my explicit-solvent MD gives `D`; which bare `zeta` do I put in?" is
 //! `bare_friction(kT / D, ...)`.

@@ -90,6 +90,11 @@ impl Particles {
                 self.image[i][2] as f64 * l[2],
             )
     }
+    /// The unwrapped positions of beads `range` (a chain in bond order, for
+    /// [`crate::observables::polymer`]).
+    pub fn unwrapped_positions(&self, range: std::ops::Range<usize>) -> Vec<Vector3<f64>> {
+        range.map(|i| self.unwrapped(i)).collect()
+    }
     /// Velocities.
     pub fn velocities(&self) -> &[Vector3<f64>] {
         &self.vel

@@ -2,6 +2,7 @@
 #![allow(clippy::needless_range_loop)]
 
 mod common;
+mod correlator;
 mod coupling_kicked;
 mod coupling_midpoint;
 mod coupling_momentum;

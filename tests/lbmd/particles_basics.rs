@@ -337,3 +337,25 @@ fn center_of_mass_is_unwrapped_and_mass_weighted() {
     assert_eq!(p.positions()[1].x, 0.5);
     assert!((p.center_of_mass(0..2) - Vector3::new(10.25, 1.0, 1.0)).norm() < 1e-12);
 }
+
+/// Chain observables on known configurations: a straight chain of 3 beads one apart
+/// (R_g^2 = 2/3, R_e^2 = 4, 1/R_h = (2/9)(1 + 1 + 1/2)), and the Rouse modes of a straight chain
+/// (the p = 1 mode carries the stretch, p = 2 is zero by symmetry).
+#[test]
+fn chain_observables_on_a_straight_chain() {
+    use lbmd::observables::polymer::{
+        center, end_to_end_sq, gyration_radius_sq, inverse_hydrodynamic_radius, rouse_mode,
+    };
+    let r: Vec<Vector3<f64>> = (0..3).map(|i| Vector3::new(i as f64, 0.0, 0.0)).collect();
+    assert!((gyration_radius_sq(&r) - 2.0 / 3.0).abs() < 1e-15);
+    assert!((end_to_end_sq(&r) - 4.0).abs() < 1e-15);
+    assert!((inverse_hydrodynamic_radius(&r) - 2.0 / 9.0 * 2.5).abs() < 1e-15);
+    assert!((rouse_mode(&r, 0) - center(&r)).norm() < 1e-15);
+    let x1 = rouse_mode(&r, 1);
+    assert!(
+        (x1.x - (0.0 * (std::f64::consts::PI / 6.0).cos() + 2.0 * (5.0 * std::f64::consts::PI / 6.0).cos()) / 3.0)
+            .abs()
+            < 1e-15
+    );
+    assert!(rouse_mode(&r, 2).x.abs() < 1e-15);
+}

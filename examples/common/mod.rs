@@ -26,6 +26,9 @@ use validation::{Friction, ThermalBeads};
 pub struct Args {
     argv: Vec<String>,
     command: Command,
+    /// Each flag read so far and the value given on the command line, if any (checked against
+    /// clap's strict parse in `finish`).
+    read: Vec<(String, Option<String>)>,
     summary: BTreeMap<String, Value>,
 }
 
@@ -33,7 +36,7 @@ impl Args {
     /// Reads `std::env::args()`; `about` is the first line of `--help`.
     pub fn parse(about: &'static str) -> Self {
         let command = Command::new("example").about(about).args_override_self(true);
-        Args { argv: std::env::args().collect(), command, summary: BTreeMap::new() }
+        Args { argv: std::env::args().collect(), command, read: vec![], summary: BTreeMap::new() }
     }
 
     /// Flag `--name` (default `default`), documented as `doc`; recorded in `summary.json`.
@@ -48,16 +51,10 @@ impl Args {
             .default_value(default.to_string())
             .allow_negative_numbers(true);
         self.command = std::mem::replace(&mut self.command, Command::new("example")).arg(arg);
-        // A lenient parse of the flags declared so far (the strict one is in `finish`).
-        let given = self
-            .command
-            .clone()
-            .ignore_errors(true)
-            .disable_help_flag(true)
-            .try_get_matches_from(&self.argv)
-            .ok()
-            .filter(|m| m.value_source(name) == Some(ValueSource::CommandLine))
-            .and_then(|m| m.get_one::<String>(name).cloned());
+        // The value given now (later flags are not declared yet); clap's strict parse in `finish`
+        // checks it.
+        let given = self.given(name);
+        self.read.push((name.to_string(), given.clone()));
         let v = match given {
             Some(s) => s.parse().unwrap_or_else(|e| fail(format!("--{name} {s:?}: {e}"))),
             None => default,
@@ -68,6 +65,21 @@ impl Args {
             shown.parse::<f64>().map_or(json!(shown), |x| json!(x)),
         );
         v
+    }
+
+    /// The last value given for `--name` (as `--name value` or `--name=value`).
+    fn given(&self, name: &str) -> Option<String> {
+        let (flag, joined) = (format!("--{name}"), format!("--{name}="));
+        let mut found = None;
+        let mut it = self.argv.iter().skip(1);
+        while let Some(a) = it.next() {
+            if *a == flag {
+                found = it.next().cloned();
+            } else if let Some(v) = a.strip_prefix(&joined) {
+                found = Some(v.to_string());
+            }
+        }
+        found
     }
 
     /// A numeric flag that must lie in `valid` (described as `range`, shown in `--help` and in
@@ -154,9 +166,14 @@ impl Args {
         }
     }
 
-    /// The shared `--lattice`.
+    /// The shared `--lattice` (default D3Q18, the paper's).
     pub fn lattice(&mut self) -> String {
-        let l = self.get("lattice", "d3q18".to_string(), "d3q18 | d3q19");
+        self.lattice_default("d3q18")
+    }
+
+    /// The shared `--lattice` with another default.
+    pub fn lattice_default(&mut self, default: &str) -> String {
+        let l = self.get("lattice", default.to_string(), "d3q18 | d3q19");
         if l != "d3q18" && l != "d3q19" {
             fail(format!("--lattice {l}: valid are d3q18, d3q19"));
         }
@@ -267,8 +284,14 @@ impl Args {
             .clone()
             .name(example.to_string())
             .bin_name(format!("cargo run --release --example {example} --"));
-        if let Err(e) = command.try_get_matches_from(&self.argv) {
-            e.exit();
+        let matches = command.try_get_matches_from(&self.argv).unwrap_or_else(|e| e.exit());
+        for (name, given) in &self.read {
+            let parsed = (matches.value_source(name) == Some(ValueSource::CommandLine))
+                .then(|| matches.get_one::<String>(name).cloned())
+                .flatten();
+            if parsed != *given {
+                fail(format!("--{name}: read as {given:?} but parsed as {parsed:?}; give it as --{name} VALUE"));
+            }
         }
         let out = PathBuf::from(out);
         std::fs::create_dir_all(&out).unwrap_or_else(|e| fail(format!("cannot create {}: {e}", out.display())));

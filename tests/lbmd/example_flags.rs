@@ -31,6 +31,9 @@ fn examples_refuse_bad_flags_by_name() {
         ("thermal_fluid", &["--steps", "0"][..], "--steps 0: valid is >= 40"),
         ("thermal_fluid", &["--steps", "1"][..], "--steps 1: valid is >= 40"),
         ("thermal_fluid", &["--every", "0"][..], "--every 0: valid is >= 1"),
+        // A flag read before another one is declared: regression, the lenient parse stopped at
+        // the first flag it did not know yet and took the default.
+        ("thermal_fluid", &["--every", "5", "--steps", "0"][..], "--steps 0: valid is >= 40"),
         ("friction_mapping", &["--steps", "0"][..], "--steps 0: valid is >= 10"),
         ("kicked_particle", &["--steps", "0"][..], "--steps 0: valid is >= 3"),
         ("kicked_particle", &["--box", "1"][..], "--box 1: valid is >= 3"),

@@ -5,7 +5,9 @@
 //! periodic-box correction of Hasimoto and Duenweg & Kremer 1993,
 //! `D_inf = D_L + 2.837297 kT / (6 pi eta L)`), Kirkwood's estimate
 //! `D_K = kT / (N zeta_eff) + kT <1/R_h> / (6 pi eta)` (zeta_eff from the kicked bead, AD98 eq. 21),
-//! the slowest Rouse mode's relaxation time and the bead temperature.
+//! the slowest Rouse mode's relaxation time and the bead temperature. `--solvent langevin` runs
+//! the same chain under a Langevin thermostat of friction `--zeta` without fluid (the statics
+//! must agree; the dynamics are Rouse's: no box correction, `d_kirkwood = kT / (N zeta)`).
 //!
 //! Output in `--out`: `chain.csv` (`time,rg2,re2,inv_rh,kt`), `msd.csv` (`lag,msd_com`),
 //! `rouse.csv` (`lag,c1` normalised), `msd.png`, and `summary.json` with `rg2`, `rg2_err`, `re2`,
@@ -25,9 +27,9 @@ use lbmd::lattice::{D3Q18, D3Q19, Lattice};
 use lbmd::mapping::{KickedBead, effective_friction_of};
 use lbmd::observables::polymer::{center, end_to_end_sq, gyration_radius_sq, inverse_hydrodynamic_radius, rouse_mode};
 use lbmd::observables::{Correlation, Correlator, block_average};
-use lbmd::particles::KremerGrest;
+use lbmd::particles::{KremerGrest, Langevin};
 use lbmd::scene::Scene;
-use lbmd::system::System;
+use lbmd::system::{System, SystemBuilder};
 
 /// Hasimoto's constant of the periodic-box correction (simple cubic lattice of images).
 const HASIMOTO: f64 = 2.837297;
@@ -37,6 +39,8 @@ const BLOCKS: usize = 10;
 /// The flags of a run.
 struct Run {
     scene: Scene,
+    /// A Langevin thermostat instead of the fluid (Rouse dynamics, the same statics).
+    langevin: bool,
     n: usize,
     zeta: f64,
     equilibration: f64,
@@ -58,11 +62,23 @@ fn simulate<L: Lattice>(run: &Run) -> Measured {
     let fail = |e: lbmd::Error| -> ! { common::fail(e) };
     let edge = run.scene.grid[0] as f64 * run.scene.a;
     let (chain, force_field) = KremerGrest::chain(run.n, edge, run.seed).unwrap_or_else(|e| fail(e));
-    let mut system: System<L> = run
-        .scene
-        .system_on::<L, _, _>()
-        .and_then(|b| b.beads(chain, force_field).coupling(FdtFriction::new(run.zeta, run.seed + 1)?).build())
-        .unwrap_or_else(|e| fail(e));
+    let built = if run.langevin {
+        // The same chain, time steps and friction under a Langevin thermostat, without fluid.
+        let (units, k) = (run.scene.units(), run.scene.substeps());
+        units.and_then(|u| {
+            SystemBuilder::<L>::new()
+                .beads(chain, force_field)
+                .units(u)
+                .substeps(k?)
+                .thermostat(Langevin::new(run.scene.kt, run.zeta, run.seed + 1)?)
+                .build()
+        })
+    } else {
+        run.scene
+            .system_on::<L, _, _>()
+            .and_then(|b| b.beads(chain, force_field).coupling(FdtFriction::new(run.zeta, run.seed + 1)?).build())
+    };
+    let mut system: System<L> = built.unwrap_or_else(|e| fail(e));
     let steps = |t: f64| (t / run.scene.tau).round() as u64;
     let (warm, measured) = (steps(run.equilibration), steps(run.measured));
     let bar = common::progress(warm + measured, "LB steps");
@@ -158,6 +174,12 @@ fn main() {
     let nu: f64 = args.positive("nu", 2.4, "solvent kinematic viscosity (sigma^2 / tau_LJ)");
     let kt: f64 = args.positive("kt", 1.0, "temperature k_B T (epsilon)");
     let zeta: f64 = args.positive("zeta", 20.8, "bare friction (m / tau_LJ; AD99's 20.8)");
+    let solvent = args.get("solvent", "lb".to_string(), "lb (the fluid, FDT friction) | langevin (no fluid, Rouse)");
+    let langevin = match solvent.as_str() {
+        "lb" => false,
+        "langevin" => true,
+        other => common::fail(format!("--solvent {other}: valid are lb, langevin")),
+    };
     let equilibration: f64 = args.non_negative("equilibration", 100.0, "equilibration time (tau_LJ)");
     let measured: f64 = args.positive("tau-lj", 1000.0, "measured time (tau_LJ)");
     let every: u64 = args.at_least("every", 10, 1, "LB steps between samples");
@@ -165,7 +187,7 @@ fn main() {
     args.threads();
     let out = args.finish("polymer_chain");
     let scene = Scene { grid: [grid; 3], a, tau, dt, density: rho, viscosity: nu, kt, seed, ..Scene::default() };
-    let run = Run { scene, n, zeta, equilibration, measured, every, seed };
+    let run = Run { scene, langevin, n, zeta, equilibration, measured, every, seed };
     let samples = (measured / tau).round() as u64 / every;
     if samples < 20 * BLOCKS as u64 {
         common::fail(format!(
@@ -173,10 +195,10 @@ fn main() {
             20 * BLOCKS
         ));
     }
-    let (m, zeta_eff) = if lattice == "d3q18" {
-        (simulate::<D3Q18>(&run), effective_zeta::<D3Q18>(&run))
-    } else {
-        (simulate::<D3Q19>(&run), effective_zeta::<D3Q19>(&run))
+    let (m, zeta_eff) = match (lattice.as_str(), langevin) {
+        (_, true) => (simulate::<D3Q19>(&run), zeta),
+        ("d3q18", false) => (simulate::<D3Q18>(&run), effective_zeta::<D3Q18>(&run)),
+        _ => (simulate::<D3Q19>(&run), effective_zeta::<D3Q19>(&run)),
     };
     let sample_dt = every as f64 * tau;
     let column = |k: usize| m.times.iter().map(|r| r[k]).collect::<Vec<f64>>();
@@ -191,8 +213,11 @@ fn main() {
     let (d, d_err) = diffusion(&m.com, lag, sample_dt);
     let eta = rho * nu;
     let l = grid as f64 * a;
-    let d_hasimoto = d + HASIMOTO * kt / (6.0 * std::f64::consts::PI * eta * l);
-    let d_kirkwood = kt / (n as f64 * zeta_eff) + kt * inv_rh.mean / (6.0 * std::f64::consts::PI * eta);
+    // Without fluid there is no hydrodynamic interaction: no box correction, and Kirkwood's
+    // formula is its Rouse term alone.
+    let hi = if langevin { 0.0 } else { 1.0 };
+    let d_hasimoto = d + hi * HASIMOTO * kt / (6.0 * std::f64::consts::PI * eta * l);
+    let d_kirkwood = kt / (n as f64 * zeta_eff) + hi * kt * inv_rh.mean / (6.0 * std::f64::consts::PI * eta);
     write_csv(
         &out.join("chain.csv"),
         "time,rg2,re2,inv_rh,kt (tau_LJ, sigma^2, sigma^2, 1/sigma, epsilon)",

@@ -10,9 +10,9 @@
 //! must agree; the dynamics are Rouse's: no box correction, `d_kirkwood = kT / (N zeta)`).
 //!
 //! Output in `--out`: `chain.csv` (`time,rg2,re2,inv_rh,kt`), `msd.csv` (`lag,msd_com`),
-//! `rouse.csv` (`lag,c1` normalised), `msd.png`, and `summary.json` with `rg2`, `rg2_err`, `re2`,
+//! `rouse.csv` (`lag,c1,c2,...` normalised, modes 1 to `MODES`), `msd.png`, and `summary.json` with `rg2`, `rg2_err`, `re2`,
 //! `re2_err`, `rh`, `d_com`, `d_com_err`, `d_hasimoto`, `d_kirkwood`, `zeta_eff`,
-//! `bead_kt_ratio` (with `_err`), `tau_rouse_1`, `wall_s_per_tau_lj` and the parameters. Errors
+//! `bead_kt_ratio` (with `_err`), `tau_rouse_1` (and `tau_rouse_p` up to `MODES`), `wall_s_per_tau_lj` and the parameters. Errors
 //! are standard errors of 10 block averages. Progress on stderr.
 //!
 //! `cargo run --release --example polymer_chain -- --n 20 --tau-lj 2000`
@@ -35,6 +35,8 @@ use lbmd::system::{System, SystemBuilder};
 const HASIMOTO: f64 = 2.837297;
 /// Blocks of the block averages.
 const BLOCKS: usize = 10;
+/// Rouse modes correlated (at most `N / 2`).
+const MODES: usize = 4;
 
 /// The flags of a run.
 struct Run {
@@ -54,7 +56,8 @@ struct Measured {
     times: Vec<[f64; 5]>,
     com: Vec<[f64; 3]>,
     msd: Vec<(u64, f64)>,
-    rouse: Vec<(u64, f64)>,
+    /// Each mode's autocorrelation, modes 1 to `MODES` (at most `N / 2`).
+    rouse: Vec<Vec<(u64, f64)>>,
     wall: f64,
 }
 
@@ -94,7 +97,9 @@ fn simulate<L: Lattice>(run: &Run) -> Measured {
     (0..warm / chunk).for_each(|_| advance(&mut system, chunk));
     advance(&mut system, warm % chunk);
     let mut msd = Correlator::new(Correlation::SquareDistance, 3, 16, 2).unwrap_or_else(|e| fail(e));
-    let mut rouse = Correlator::new(Correlation::Product, 3, 16, 2).unwrap_or_else(|e| fail(e));
+    let modes = MODES.min(run.n / 2).max(1);
+    let mut rouse: Vec<Correlator> =
+        (0..modes).map(|_| Correlator::new(Correlation::Product, 3, 16, 2).unwrap_or_else(|e| fail(e))).collect();
     let (mut times, mut com) = (vec![], vec![]);
     let start = Instant::now();
     for k in 0..measured / run.every {
@@ -103,7 +108,9 @@ fn simulate<L: Lattice>(run: &Run) -> Measured {
         let r = beads.unwrapped_positions(0..run.n);
         let c = center(&r);
         msd.push(c.as_slice()).unwrap_or_else(|e| fail(e));
-        rouse.push(rouse_mode(&r, 1).as_slice()).unwrap_or_else(|e| fail(e));
+        for (p, c) in rouse.iter_mut().enumerate() {
+            c.push(rouse_mode(&r, p + 1).as_slice()).unwrap_or_else(|e| fail(e));
+        }
         let t = (k + 1) as f64 * run.every as f64 * run.scene.tau;
         times.push([
             t,
@@ -115,7 +122,8 @@ fn simulate<L: Lattice>(run: &Run) -> Measured {
         com.push([c.x, c.y, c.z]);
     }
     bar.finish_and_clear();
-    Measured { times, com, msd: msd.result(), rouse: rouse.result(), wall: start.elapsed().as_secs_f64() }
+    let rouse = rouse.iter().map(Correlator::result).collect();
+    Measured { times, com, msd: msd.result(), rouse, wall: start.elapsed().as_secs_f64() }
 }
 
 /// `D` from the mean-square displacement of the centre of mass over `lag` samples within each of
@@ -204,7 +212,8 @@ fn main() {
     let column = |k: usize| m.times.iter().map(|r| r[k]).collect::<Vec<f64>>();
     let average = |k: usize| block_average(&column(k), BLOCKS).unwrap_or_else(|e| common::fail(e));
     let (rg2, re2, inv_rh, bead_kt) = (average(1), average(2), average(3), average(4));
-    let tau_1 = decay_time(&m.rouse) * sample_dt;
+    let tau_p: Vec<f64> = m.rouse.iter().map(|c| decay_time(c) * sample_dt).collect();
+    let tau_1 = tau_p[0];
     // D from displacements over a lag of three Rouse times, or a tenth of a block if that is
     // shorter or the Rouse time was not resolved (the MSD is diffusive well before either).
     let block = m.com.len() / BLOCKS;
@@ -228,11 +237,15 @@ fn main() {
         "lag,msd_com (tau_LJ, sigma^2; multiple-tau correlator)",
         m.msd.iter().map(|&(k, v)| vec![k as f64 * sample_dt, v]),
     );
-    let c0 = m.rouse.first().map_or(1.0, |p| p.1);
+    let header = (1..=m.rouse.len()).map(|p| format!(",c{p}")).collect::<String>();
     write_csv(
         &out.join("rouse.csv"),
-        "lag,c1 (tau_LJ; <X_1(t) X_1(0)> / <X_1^2>)",
-        m.rouse.iter().map(|&(k, v)| vec![k as f64 * sample_dt, v / c0]),
+        &format!("lag{header} (tau_LJ; <X_p(t) . X_p(0)> / <X_p^2>)"),
+        (0..m.rouse[0].len()).map(|k| {
+            let mut row = vec![m.rouse[0][k].0 as f64 * sample_dt];
+            row.extend(m.rouse.iter().map(|c| c[k].1 / c[0].1));
+            row
+        }),
     );
     let positive: Vec<(f64, f64)> =
         m.msd.iter().filter(|p| p.0 > 0 && p.1 > 0.0).map(|&(k, v)| (k as f64 * sample_dt, v)).collect();
@@ -265,6 +278,9 @@ fn main() {
         ("wall_s_per_tau_lj", m.wall / measured),
     ] {
         args.report(key, value);
+    }
+    for (p, t) in tau_p.iter().enumerate().skip(1) {
+        args.report(&format!("tau_rouse_{}", p + 1), *t);
     }
     args.write_summary(&out);
 }

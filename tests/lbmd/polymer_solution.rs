@@ -85,3 +85,43 @@ fn the_readme_program_runs() {
     let (rg2, kt) = crate::polymer_in_solvent::polymer_in_solvent(1_000).unwrap();
     assert!(rg2.mean > 1.0 && rg2.mean < 20.0 && kt.mean > 0.5 && kt.mean < 2.0, "{rg2:?} {kt:?}");
 }
+
+/// Rouse dynamics without fluid (the reduced version of `polymer_chain --solvent langevin`): the
+/// centre of mass of a Langevin chain diffuses with `D = kT / (N zeta)` whatever its internal
+/// forces (they cancel), measured from the multiple-tau correlator's MSD at lags of 10-100
+/// tau_LJ, within 4 standard errors of 10 blocks of the run.
+#[test]
+fn langevin_chain_diffuses_with_the_rouse_coefficient() {
+    use lbmd::observables::{Correlation, Correlator, polymer::center};
+    let (zeta, kt) = (20.8, 1.0);
+    let (chain, force_field) = KremerGrest::chain(N, 24.0, 6).unwrap();
+    let mut s = SystemBuilder::<D3Q19>::new()
+        .beads(chain, force_field)
+        .units(Units::new(1.0, 0.01, 1.0).unwrap())
+        .thermostat(Langevin::new(kt, zeta, 7).unwrap())
+        .build()
+        .unwrap();
+    s.run(10_000).unwrap();
+    // Ten blocks of 1000 tau_LJ, each with its own correlator, sampled every 0.1 tau_LJ.
+    let d: Vec<f64> = (0..10)
+        .map(|_| {
+            let mut msd = Correlator::new(Correlation::SquareDistance, 3, 16, 2).unwrap();
+            s.run_with(100_000, 10, |s| {
+                let r = s.particles().unwrap().unwrapped_positions(0..N);
+                msd.push(center(&r).as_slice()).unwrap();
+            })
+            .unwrap();
+            let fit: Vec<f64> = msd
+                .result()
+                .into_iter()
+                .filter(|&(lag, _)| (100..=1000).contains(&lag))
+                .map(|(lag, v)| v / (6.0 * lag as f64 * 0.1))
+                .collect();
+            fit.iter().sum::<f64>() / fit.len() as f64
+        })
+        .collect();
+    let d = block_average(&d, 10).unwrap();
+    let rouse = kt / (N as f64 * zeta);
+    assert!((d.mean - rouse).abs() < 4.0 * d.error, "D = {} +- {}, Rouse {rouse}", d.mean, d.error);
+    eprintln!("D = {:.5} +- {:.5}, Rouse {rouse:.5}", d.mean, d.error);
+}

@@ -84,10 +84,6 @@ impl Units {
         zeta * self.tau / self.mass
     }
 
-    /// Momentum (or impulse) in units of `mu a / tau`.
-    pub fn momentum_to_lattice(&self, p: f64) -> f64 {
-        p * self.tau / (self.mass * self.a)
-    }
     /// A position in units of `a` (the lattice's node coordinates).
     #[inline]
     pub fn position_to_lattice(&self, r: Vector3<f64>) -> Vector3<f64> {
@@ -104,13 +100,9 @@ impl Units {
         p * (self.tau / (self.mass * self.a))
     }
 
-    /// Inverse of [`Units::momentum_to_lattice`].
+    /// A momentum in lattice units `mu a / tau` in the scene's (the inverse of [`Units::impulse_to_lattice`], per component).
     pub fn momentum_from_lattice(&self, p: f64) -> f64 {
         p * self.mass * self.a / self.tau
-    }
-    /// Inverse of [`Units::time_to_lattice`].
-    pub fn time_from_lattice(&self, t: f64) -> f64 {
-        t * self.tau
     }
     /// Inverse of [`Units::mass_to_lattice`].
     pub fn mass_from_lattice(&self, m: f64) -> f64 {

@@ -91,6 +91,8 @@ impl<L: Lattice> Coupling<L> for KernelFriction {
     ) -> lbmd::Result<()> {
         let units = step.units;
         let amplitude = (2.0 * step.kt * self.zeta / step.dt).sqrt();
+        // Decided once per step: no random numbers without a seed or at kT = 0.
+        let key = self.seed.filter(|_| step.kt > 0.0).map(rng::key);
         let n = self.kernel.width();
         for i in 0..p.len() {
             let r = units.position_to_lattice(p.positions()[i]);
@@ -109,8 +111,8 @@ impl<L: Lattice> Coupling<L> for KernelFriction {
                 }
             }
             let mut f = -(p.velocities()[i] - units.velocity_vector_from_lattice(u)) * self.zeta;
-            if let (Some(seed), true) = (self.seed, step.kt > 0.0) {
-                let g = rng::gaussians3(rng::key(seed), Stream::User(0), i as u64, step.md_step);
+            if let Some(key) = key {
+                let g = rng::gaussians3(key, Stream::User(0), i as u64, step.md_step);
                 f += Vector3::from(g) * amplitude;
             }
             p.forces_mut()[i] += f;

@@ -32,6 +32,8 @@ fn scene_converts_as_section_3_3() {
     assert!((fine.fluid::<D3Q18>().unwrap().collision.shear + 1.9716).abs() < 5e-5);
     assert_eq!(fine.substeps().unwrap(), 4);
     assert_eq!(Scene { kt: 0.0, ..base }.fluid::<D3Q19>().unwrap().noise, Noise::None);
+    // zeta = 1 m/tau_0 is zeta tau / mu = 0.01 / 0.85 in lattice units (mu = rho a^3).
+    assert!((base.units().unwrap().friction_to_lattice(1.0) - 0.01 / 0.85).abs() < 1e-15);
     let (name, why) = refusal(Scene { dt: 0.003, ..base }.substeps());
     assert_eq!(name, "tau / dt");
     assert!(why.contains("3.3333: a whole number"), "{why}");
@@ -102,6 +104,22 @@ fn a_force_field_in_other_units_is_refused() {
     let (name, why) = refusal(built.build());
     assert_eq!(name, "force field and scene");
     assert!(why.contains("the MD step dt = 1.0000") && why.contains("in the scene's units"), "{why}");
+}
+
+/// A friction past the explicit update's stability limit is refused when the scene is built
+/// (500 m/tau_LJ is 5.9 in lattice units); the midpoint update has no limit but needs tau = dt.
+#[test]
+fn a_friction_past_its_limit_is_refused() {
+    let scene = Scene { grid: [8; 3], ..Scene::default() };
+    let (chain, ff) = KremerGrest::chain(4, 8.0, 1).unwrap();
+    let build =
+        |scene: Scene, fdt: FdtFriction| scene.system().unwrap().beads(chain.clone(), ff.clone()).coupling(fdt).build();
+    let (name, why) = refusal(build(scene, FdtFriction::new(500.0, 1).unwrap()));
+    assert_eq!(name, "friction zeta");
+    assert!(why.contains("stability limit of the explicit friction update"), "{why}");
+    let midpoint = || FdtFriction::new(500.0, 1).unwrap().with_update(lbmd::coupling::Update::Midpoint);
+    assert!(build(scene, midpoint()).is_ok());
+    assert_eq!(refusal(build(Scene { dt: 0.005, ..scene }, midpoint())).0, "MD sub-steps per LB step");
 }
 
 /// A bead box that is not the grid times `a` is refused, naming both.

@@ -43,6 +43,7 @@ pub mod lattice;
 pub mod mapping;
 pub mod observables;
 pub mod output;
+mod parallel;
 pub mod particles;
 pub mod prelude;
 pub mod rng;

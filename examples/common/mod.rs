@@ -280,7 +280,11 @@ impl Args {
     /// The shared `--threads` (0: all cores); sets up the thread pool.
     pub fn threads(&mut self) {
         let n: usize = self.get("threads", 0, "worker threads (0: one per core)");
-        rayon::ThreadPoolBuilder::new().num_threads(n).build_global().expect("thread pool set up once");
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .use_current_thread()
+            .build_global()
+            .expect("thread pool set up once");
     }
 
     /// Ends parsing: prints `--help` and exits, or refuses unknown flags (clap's messages, exit

@@ -7,7 +7,9 @@
 //! kicked bead, AD98 eq. 21), the Rouse modes' relaxation times and the bead temperature.
 //!
 //! `--solvent` picks what moves the chain, to compare the methods a user would pick:
-//! - `lb` (default): the thermal D3Q19 fluid (all-mode noise) with FDT friction `--zeta`;
+//! - `lb` (default): the thermal D3Q19 fluid (all-mode noise) with FDT friction `--zeta`,
+//!   time-discretised by `--update` (`midpoint`: exact bead temperature for any `--tau / --dt`;
+//!   the bead temperature is then that of the half-step velocities);
 //! - `langevin`: a Langevin thermostat of friction `--zeta` without fluid: the same statics,
 //!   Rouse dynamics (no box correction, `d_kirkwood = kT / (N zeta)`);
 //! - `explicit`: WCA solvent particles at `--solvent-density` in a box of the fcc cells closest
@@ -39,7 +41,7 @@ use std::time::Instant;
 use brownian::Brownian;
 use common::{Args, Curve, Scale, plot, write_csv};
 use indicatif::ProgressBar;
-use lbmd::coupling::{FdtFriction, PlainFriction};
+use lbmd::coupling::{FdtFriction, PlainFriction, Update};
 use lbmd::lattice::{D3Q18, D3Q19, Lattice};
 use lbmd::mapping::{KickedBead, effective_friction_of};
 use lbmd::observables::polymer::{center, end_to_end_sq, gyration_radius_sq, inverse_hydrodynamic_radius, rouse_mode};
@@ -72,6 +74,8 @@ struct Run {
     solvent: Kind,
     n: usize,
     zeta: f64,
+    /// The friction's time discretisation (`--solvent lb`).
+    update: Update,
     equilibration: f64,
     measured: f64,
     every: u64,
@@ -116,6 +120,8 @@ struct Md<L: Lattice> {
     n: usize,
     /// Steps taken before this system was built (the explicit solvent's equilibration).
     offset: u64,
+    /// Whether the thermal velocity is the half-step one (the midpoint coupling).
+    half_step: bool,
 }
 
 impl<L: Lattice> Solvent for Md<L> {
@@ -146,7 +152,9 @@ impl<L: Lattice> Solvent for Md<L> {
     }
     fn temperature(&self) -> f64 {
         let p = self.system.particles().expect("the scene has beads");
-        let twice_kinetic: f64 = (0..self.n).map(|i| p.masses()[i] * p.velocities()[i].norm_squared()).sum();
+        let dt = self.system.dt();
+        let v = |i: usize| if self.half_step { p.half_step_velocity(i, dt) } else { p.velocities()[i] };
+        let twice_kinetic: f64 = (0..self.n).map(|i| p.masses()[i] * v(i).norm_squared()).sum();
         twice_kinetic / (3.0 * self.n as f64)
     }
     fn status(&self) -> String {
@@ -203,11 +211,13 @@ fn implicit<L: Lattice>(run: &Run) -> Md<L> {
         // The same chain, time steps and friction under a Langevin thermostat, without fluid.
         without_fluid(run, chain, force_field, Some(run.zeta))
     } else {
-        run.scene
-            .system_on::<L, _, _>()
-            .and_then(|b| b.beads(chain, force_field).coupling(FdtFriction::new(run.zeta, run.seed + 1)?).build())
+        run.scene.system_on::<L, _, _>().and_then(|b| {
+            let coupling = FdtFriction::new(run.zeta, run.seed + 1)?.with_update(run.update);
+            b.beads(chain, force_field).coupling(coupling).build()
+        })
     };
-    Md { system: built.unwrap_or_else(|e| fail(e)), n: run.n, offset: 0 }
+    let half_step = run.solvent == Kind::Lb && run.update == Update::Midpoint;
+    Md { system: built.unwrap_or_else(|e| fail(e)), n: run.n, offset: 0, half_step }
 }
 
 /// A bead system without fluid, with a Langevin thermostat of friction `zeta` if given.
@@ -239,12 +249,13 @@ fn explicit_solvent(run: &Run, out: &mut Outputs, bar: &ProgressBar) -> Md<D3Q19
         system: without_fluid::<D3Q19>(run, beads, force_field, Some(1.0)).unwrap_or_else(|e| common::fail(e)),
         n: run.n,
         offset: 0,
+        half_step: false,
     };
     equilibrate(&mut warm, run, out, bar);
     let beads = warm.system.particles().expect("the scene has beads").clone();
     let force_field = warm.system.force_field().expect("the scene has beads").clone();
     let system = without_fluid::<D3Q19>(run, beads, force_field, None).unwrap_or_else(|e| common::fail(e));
-    Md { system, n: run.n, offset: warm.steps() }
+    Md { system, n: run.n, offset: warm.steps(), half_step: false }
 }
 
 /// Brownian dynamics of the chain with RPY hydrodynamic interaction, beads of the hydrodynamic
@@ -388,7 +399,7 @@ fn effective_zeta<L: Lattice>(run: &Run) -> f64 {
     let units = run.scene.units().unwrap_or_else(|e| fail(e));
     let fluid = run.scene.fluid::<L>().unwrap_or_else(|e| fail(e));
     let zeta = units.friction_to_lattice(run.zeta);
-    let coupling = PlainFriction::new(zeta).unwrap_or_else(|e| fail(e));
+    let coupling = PlainFriction::new(zeta).unwrap_or_else(|e| fail(e)).with_update(run.update);
     let substeps = if run.solvent == Kind::Lb { run.scene.substeps().unwrap_or_else(|e| fail(e)) } else { 1 };
     let kicked = KickedBead { fluid, mass: units.mass_to_lattice(1.0), coupling, substeps };
     let (z, _) = effective_friction_of::<L>(&kicked, 2, 3000).unwrap_or_else(|e| fail(e));
@@ -409,6 +420,7 @@ fn main() {
     let nu: f64 = args.positive("nu", 2.4, "solvent kinematic viscosity (sigma^2 / tau_LJ)");
     let kt: f64 = args.positive("kt", 1.0, "temperature k_B T (epsilon)");
     let zeta: f64 = args.positive("zeta", 20.8, "bare friction (m / tau_LJ; AD99's 20.8)");
+    let update = args.update();
     let solvent = args.get("solvent", "lb".to_string(), "lb | langevin | explicit | brownian (see the docs)");
     let kind = match solvent.as_str() {
         "lb" => Kind::Lb,
@@ -438,7 +450,19 @@ fn main() {
     let out = args.finish("polymer_chain");
     let scene = Scene { grid: [grid; 3], a, tau, dt, density: rho, viscosity: nu, kt, seed, ..Scene::default() };
     let lammps_data = (!lammps_data.is_empty()).then(|| PathBuf::from(lammps_data));
-    let run = Run { scene, solvent: kind, n, zeta, equilibration, measured, every, seed, solvent_density, lammps_data };
+    let run = Run {
+        scene,
+        solvent: kind,
+        n,
+        zeta,
+        update,
+        equilibration,
+        measured,
+        every,
+        seed,
+        solvent_density,
+        lammps_data,
+    };
     let samples = (measured / tau).round() as u64 / every;
     if samples < 20 * BLOCKS as u64 {
         common::fail(format!(

@@ -2,7 +2,7 @@
 
 use nalgebra::Vector3;
 
-use super::plain::{Forces, OwnImpulse, check_limit, drag, exchange, for_each_bead, largest_friction};
+use super::plain::{Forces, WithinStep, check_limit, drag, exchange, for_each_bead, largest_friction};
 use super::temperature::{self, BeadTemperature};
 use super::{Coupling, CouplingContext, Deposit, FrictionCoupling, Spreading, SubStep, Update};
 use crate::error::{Error, Result, check_positive};
@@ -35,7 +35,7 @@ pub struct FdtFriction {
     #[cfg_attr(feature = "serde", serde(skip))]
     forces: Forces,
     #[cfg_attr(feature = "serde", serde(skip))]
-    own: OwnImpulse,
+    within: WithinStep,
 }
 
 impl FdtFriction {
@@ -48,7 +48,7 @@ impl FdtFriction {
             update: Update::default(),
             incomplete_noise: false,
             forces: Forces::default(),
-            own: OwnImpulse::default(),
+            within: WithinStep::default(),
         })
     }
     /// Accepts a fluid at `kT = 0` (the random force is then zero: plain friction) or with noise
@@ -66,11 +66,13 @@ impl FdtFriction {
         self.zeta
     }
     /// The bead temperature over the fluid's that this friction gives a bead of `mass` in a
-    /// thermal `fluid` with all-mode noise (lattice units, one MD step per LB step), predicted by
-    /// linear response and averaged over the cell on `(2 grid)^3` positions
+    /// thermal `fluid` with all-mode noise (lattice units) with `substeps` MD steps per LB step,
+    /// as a run sampled after each LB step sees it, predicted by linear response and averaged
+    /// over the cell on `(2 grid)^3` positions
     /// (`src/coupling/temperature.rs`). One in the continuum limit; the explicit update exceeds
-    /// it by a discretisation error that grows with `zeta tau / (rho a^3)`, the midpoint update
-    /// gives exactly the fluid's (times `1 - m/M`, the zero mode's share).
+    /// it by a discretisation error that grows with `zeta tau / (rho a^3)` and with the sub-steps
+    /// (the velocity the bead reads is older), the midpoint update gives exactly the fluid's
+    /// (times `1 - m/M`, the zero mode's share) for the half-step velocity at any `substeps`.
     ///
     /// ```
     /// use lbmd::coupling::{FdtFriction, Update};
@@ -78,14 +80,28 @@ impl FdtFriction {
     /// let fluid = FluidParams::new([5; 3], CollisionParams::new(-1.75))
     ///     .with_density(0.85)
     ///     .with_temperature(1e-5, Noise::AllModes);
-    /// let t = FdtFriction::new(0.01, 1).unwrap().bead_temperature::<D3Q18>(&fluid, 1.0, 1).unwrap();
+    /// let t = FdtFriction::new(0.01, 1).unwrap().bead_temperature::<D3Q18>(&fluid, 1.0, 1, 1).unwrap();
     /// assert!((t.full_step - 1.0).abs() < 0.01); // small zeta: the FDT holds
     /// let mid = FdtFriction::new(5.0, 1).unwrap().with_update(Update::Midpoint);
-    /// let t = mid.bead_temperature::<D3Q18>(&fluid, 1.0, 1).unwrap();
+    /// let t = mid.bead_temperature::<D3Q18>(&fluid, 1.0, 1, 1).unwrap();
+    /// assert!((t.half_step - (1.0 - 1.0 / (0.85 * 125.0 + 1.0))).abs() < 1e-4);
+    /// let t = mid.bead_temperature::<D3Q18>(&fluid, 1.0, 4, 1).unwrap(); // 4 MD steps per LB step
     /// assert!((t.half_step - (1.0 - 1.0 / (0.85 * 125.0 + 1.0))).abs() < 1e-4);
     /// ```
-    pub fn bead_temperature<L: Lattice>(&self, fluid: &FluidParams, mass: f64, grid: usize) -> Result<BeadTemperature> {
-        temperature::bead_temperature::<L>(fluid, (self.zeta, self.spreading, self.update), true, mass, grid)
+    pub fn bead_temperature<L: Lattice>(
+        &self,
+        fluid: &FluidParams,
+        mass: f64,
+        substeps: u32,
+        grid: usize,
+    ) -> Result<BeadTemperature> {
+        temperature::bead_temperature::<L>(
+            fluid,
+            (self.zeta, self.spreading, self.update),
+            true,
+            (mass, substeps),
+            grid,
+        )
     }
     /// The same, with the time discretisation `update` ([`Update::Midpoint`]: exact FDT).
     #[must_use = "builder methods return the changed value"]
@@ -128,16 +144,16 @@ impl<L: Lattice> Coupling<L> for FdtFriction {
         let (zeta, thermal) = (self.zeta, step.kt > 0.0);
         let beads: &Particles = p;
         let update = self.update;
-        let own = self.own.at(update, fluid.steps(), step.md_step, p.len());
-        for_each_bead(p.len(), &mut self.forces, |i| {
-            let (f, cell, divisor) = drag(zeta, update, fluid, beads, i, &step, own);
+        let scratch = self.within.at(fluid.steps(), step.md_step, p.len());
+        for_each_bead(scratch, &mut self.forces, |i, bead| {
+            let (f, cell, divisor) = drag(zeta, update, fluid, beads, i, &step, bead);
             if !thermal {
                 return (f, cell);
             }
             let noise = Vector3::from(rng::gaussians3(key, Stream::Coupling, i as u64, step.md_step));
             (f + noise * (amplitude / divisor), cell)
         });
-        self.own.record(update, &self.forces, step.dt);
+        self.within.record(update, &self.forces, step.dt);
         exchange(p, deposit, &self.forces, self.spreading, &step);
         Ok(())
     }

@@ -43,8 +43,13 @@ impl Cell {
     /// weight `prod_a (1 - |r_a - x_a|)`.
     #[inline]
     pub(crate) fn corner(&self, k: usize) -> (usize, f64) {
-        let pick = [k & 1, (k >> 1) & 1, (k >> 2) & 1];
-        (self.node(pick), (0..3).map(|a| self.weight(a, pick[a])).product())
+        (self.node([k & 1, (k >> 1) & 1, (k >> 2) & 1]), self.corner_weight(k))
+    }
+
+    /// The trilinear weight of corner `k` (numbered as in [`Cell::corner`]).
+    #[inline]
+    pub(crate) fn corner_weight(&self, k: usize) -> f64 {
+        (0..3).map(|a| self.weight(a, (k >> a) & 1)).product()
     }
 
     /// The linear weight of corner side `pick_a` along axis `a`.

@@ -31,7 +31,7 @@ pub struct PlainFriction {
     #[cfg_attr(feature = "serde", serde(skip))]
     forces: Forces,
     #[cfg_attr(feature = "serde", serde(skip))]
-    own: OwnImpulse,
+    within: WithinStep,
 }
 
 impl PlainFriction {
@@ -42,7 +42,7 @@ impl PlainFriction {
             spreading: Spreading::default(),
             update: Update::default(),
             forces: Forces::default(),
-            own: OwnImpulse::default(),
+            within: WithinStep::default(),
         })
     }
     /// The same, giving the reaction to the fluid by `spreading`.
@@ -60,8 +60,9 @@ impl PlainFriction {
         self.zeta
     }
     /// The bead temperature over the fluid's that this friction gives a bead of `mass` in a
-    /// thermal `fluid` with all-mode noise (lattice units, one MD step per LB step), predicted by
-    /// linear response and averaged over the cell on `(2 grid)^3` positions
+    /// thermal `fluid` with all-mode noise (lattice units) with `substeps` MD steps per LB step,
+    /// as a run sampled after each LB step sees it, predicted by linear response and averaged
+    /// over the cell on `(2 grid)^3` positions
     /// (`src/coupling/temperature.rs`): below one, and the more so the smaller `zeta` (AD98 Fig. 2).
     ///
     /// ```
@@ -70,11 +71,23 @@ impl PlainFriction {
     /// let fluid = FluidParams::new([5; 3], CollisionParams::new(-1.75))
     ///     .with_density(0.85)
     ///     .with_temperature(1e-5, Noise::AllModes);
-    /// let t = PlainFriction::new(0.1).unwrap().bead_temperature::<D3Q18>(&fluid, 1.0, 1).unwrap();
+    /// let t = PlainFriction::new(0.1).unwrap().bead_temperature::<D3Q18>(&fluid, 1.0, 1, 1).unwrap();
     /// assert!(t.full_step < 0.9); // the plain friction cools the bead
     /// ```
-    pub fn bead_temperature<L: Lattice>(&self, fluid: &FluidParams, mass: f64, grid: usize) -> Result<BeadTemperature> {
-        temperature::bead_temperature::<L>(fluid, (self.zeta, self.spreading, self.update), false, mass, grid)
+    pub fn bead_temperature<L: Lattice>(
+        &self,
+        fluid: &FluidParams,
+        mass: f64,
+        substeps: u32,
+        grid: usize,
+    ) -> Result<BeadTemperature> {
+        temperature::bead_temperature::<L>(
+            fluid,
+            (self.zeta, self.spreading, self.update),
+            false,
+            (mass, substeps),
+            grid,
+        )
     }
 }
 
@@ -113,7 +126,8 @@ pub(super) fn largest_friction<L: Lattice>(
 }
 
 /// The friction force `-zeta (V - u(R))` on bead `i` by `update` (scene units), the cell it sits
-/// in, and the divisor the random force shares with it (1 for the explicit update).
+/// in, and the divisor the random force shares with it (1 for the explicit update). `bead` is
+/// the bead's scratch of the current LB step.
 pub(super) fn drag<L: Lattice>(
     zeta: f64,
     update: Update,
@@ -121,23 +135,28 @@ pub(super) fn drag<L: Lattice>(
     p: &Particles,
     i: usize,
     step: &SubStep,
-    own: &[Vector3<f64>],
+    bead: &mut BeadScratch,
 ) -> (Vector3<f64>, Cell, f64) {
     let units = step.units;
     let cell = Cell::of(fluid.size(), units.position_to_lattice(p.positions()[i]).into());
+    // The fluid does not change within an LB step: gather the 8 nodes once per cell visited.
+    let corner = cell.node([0; 3]);
+    if bead.corner != corner {
+        bead.nodes = std::array::from_fn(|k| fluid.density_velocity(cell.corner(k).0));
+        bead.corner = corner;
+    }
     let (mut u, mut s) = (Vector3::zeros(), 0.0);
-    for k in 0..8 {
-        let (node, w) = cell.corner(k);
-        let (rho, v) = fluid.density_velocity(node);
-        u += Vector3::from(v) * w;
+    for (k, (rho, v)) in bead.nodes.iter().enumerate() {
+        let w = cell.corner_weight(k);
+        u += Vector3::from(*v) * w;
         s += w * w / rho;
     }
     // To scene units: u in a / tau, S (an inverse mass) in 1 / mu.
     let s = s / units.mass;
     // The midpoint update reads the fluid as it is after the bead's own impulses of the earlier
-    // sub-steps of this LB step (`own[i]`, given to its nodes: `-own s` at the bead).
-    let own = own.get(i).copied().unwrap_or_else(Vector3::zeros);
-    let u = u * (units.a / units.tau) - own * s;
+    // sub-steps of this LB step (given to its nodes: `-impulse s` at the bead; zero for the
+    // explicit update, which does not record them).
+    let u = u * (units.a / units.tau) - bead.impulse * s;
     let m = p.masses()[i];
     let v = match update {
         Update::Explicit => p.velocities()[i],
@@ -152,36 +171,52 @@ pub(super) fn drag<L: Lattice>(
 /// bead loop allocates nothing after the first step.
 pub(super) type Forces = Vec<(Vector3<f64>, Cell)>;
 
-/// The impulse each bead has given the fluid (as `-impulse`) in the earlier MD sub-steps of the
-/// current LB step: the midpoint update with `k > 1` reads the fluid's answer to it. It starts
-/// from zero at every LB step, and after a step that went back in time (a state restored by
-/// `keep_previous_state`), so no checkpoint needs it.
-#[derive(Debug, Clone, Default)]
-pub(super) struct OwnImpulse {
-    /// The LB step and the last MD step recorded.
-    at: Option<(u64, u64)>,
-    impulse: Vec<Vector3<f64>>,
+/// What a friction keeps about one bead within an LB step.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct BeadScratch {
+    /// The node at the lower corner of the cell whose 8 nodes `nodes` holds (`usize::MAX`: none).
+    corner: usize,
+    /// Density and observed velocity of the cell's nodes, in the order of [`Cell::corner`].
+    nodes: [(f64, [f64; 3]); 8],
+    /// The impulse the bead has given the fluid (as `-impulse`) in the earlier sub-steps of this
+    /// LB step (the midpoint update only).
+    impulse: Vector3<f64>,
 }
 
-impl OwnImpulse {
-    /// The impulses of LB step `lb_step` before MD step `md_step`, for `n` beads; none (an
-    /// empty slice, read as zero) for the explicit update, which does not read them.
-    pub(super) fn at(&mut self, update: Update, lb_step: u64, md_step: u64, n: usize) -> &[Vector3<f64>] {
-        if update != Update::Midpoint {
-            return &[];
-        }
+impl Default for BeadScratch {
+    fn default() -> Self {
+        BeadScratch { corner: usize::MAX, nodes: [(0.0, [0.0; 3]); 8], impulse: Vector3::zeros() }
+    }
+}
+
+/// Each bead's [`BeadScratch`] for the current LB step. The fluid steps once per `k` MD
+/// sub-steps, so within an LB step a bead that stays in its cell reads the same 8 nodes (gathered
+/// once), and the midpoint update with `k > 1` reads the fluid's answer to the bead's own
+/// impulses of the earlier sub-steps. It starts afresh at every LB step and after a step that
+/// went back in time (a state restored by `keep_previous_state` or from a checkpoint), so no
+/// checkpoint needs it.
+#[derive(Debug, Clone, Default)]
+pub(super) struct WithinStep {
+    /// The LB step and the last MD step served.
+    at: Option<(u64, u64)>,
+    beads: Vec<BeadScratch>,
+}
+
+impl WithinStep {
+    /// The scratch of `n` beads for MD step `md_step` of LB step `lb_step`.
+    pub(super) fn at(&mut self, lb_step: u64, md_step: u64, n: usize) -> &mut [BeadScratch] {
         let current = self.at.is_some_and(|(lb, md)| lb == lb_step && md < md_step);
-        if !current || self.impulse.len() != n {
-            self.impulse.clear();
-            self.impulse.resize(n, Vector3::zeros());
+        if !current || self.beads.len() != n {
+            self.beads.clear();
+            self.beads.resize(n, BeadScratch::default());
         }
         self.at = Some((lb_step, md_step));
-        &self.impulse
+        &mut self.beads
     }
-    /// Adds this sub-step's forces times `dt` (the midpoint update only).
+    /// Adds this sub-step's forces times `dt` to the beads' impulses (the midpoint update only).
     pub(super) fn record(&mut self, update: Update, forces: &Forces, dt: f64) {
         if update == Update::Midpoint {
-            self.impulse.iter_mut().zip(forces).for_each(|(j, (f, _))| *j += f * dt);
+            self.beads.iter_mut().zip(forces).for_each(|(b, (f, _))| b.impulse += f * dt);
         }
     }
 }
@@ -191,18 +226,23 @@ impl OwnImpulse {
 #[cfg(feature = "parallel")]
 const MIN_PARALLEL_BEADS: usize = 128;
 
-/// Fills `out` with `force(i)` for every bead `i < n`, in parallel with the `parallel` feature
-/// (the 8 node-velocity gathers per bead are the coupling's cost; each bead's force depends
-/// only on its own state, so the result does not depend on the thread count).
-pub(super) fn for_each_bead(n: usize, out: &mut Forces, force: impl Fn(usize) -> (Vector3<f64>, Cell) + Sync + Send) {
+/// Fills `out` with `force(i, scratch_i)` for every bead `i`, in parallel with the `parallel`
+/// feature (the 8 node-velocity gathers per bead are the coupling's cost; each bead's force
+/// depends only on its own state, so the result does not depend on the thread count).
+pub(super) fn for_each_bead(
+    scratch: &mut [BeadScratch],
+    out: &mut Forces,
+    force: impl Fn(usize, &mut BeadScratch) -> (Vector3<f64>, Cell) + Sync + Send,
+) {
     out.clear();
     #[cfg(feature = "parallel")]
-    if n >= MIN_PARALLEL_BEADS {
+    if crate::parallel::worth_it(scratch.len(), MIN_PARALLEL_BEADS) {
         use rayon::prelude::*;
-        out.par_extend((0..n).into_par_iter().with_min_len(MIN_PARALLEL_BEADS / 2).map(force));
+        let each = scratch.par_iter_mut().enumerate().with_min_len(MIN_PARALLEL_BEADS / 2);
+        out.par_extend(each.map(|(i, b)| force(i, b)));
         return;
     }
-    out.extend((0..n).map(force));
+    out.extend(scratch.iter_mut().enumerate().map(|(i, b)| force(i, b)));
 }
 
 /// Adds each force of `forces` to its bead and owes the fluid `-f dt` around it (in lattice
@@ -292,12 +332,12 @@ impl<L: Lattice> Coupling<L> for PlainFriction {
     fn couple(&mut self, fluid: &Fluid<L>, p: &mut Particles, deposit: &mut Deposit, step: SubStep) -> Result<()> {
         let (zeta, update) = (self.zeta, self.update);
         let beads: &Particles = p;
-        let own = self.own.at(update, fluid.steps(), step.md_step, p.len());
-        for_each_bead(p.len(), &mut self.forces, |i| {
-            let (f, cell, _) = drag(zeta, update, fluid, beads, i, &step, own);
+        let scratch = self.within.at(fluid.steps(), step.md_step, p.len());
+        for_each_bead(scratch, &mut self.forces, |i, bead| {
+            let (f, cell, _) = drag(zeta, update, fluid, beads, i, &step, bead);
             (f, cell)
         });
-        self.own.record(update, &self.forces, step.dt);
+        self.within.record(update, &self.forces, step.dt);
         exchange(p, deposit, &self.forces, self.spreading, &step);
         Ok(())
     }

@@ -22,9 +22,18 @@
 ///   bead then reads, besides the fluid's velocity at the start of the LB step, the answer to
 ///   its own impulses of the earlier sub-steps of this LB step (`-S` times their sum: the
 ///   momentum they left at its nodes until the fluid steps), so that every sub-step is the same
-///   time-centred map as for `k = 1`. Measured: the half-step temperature stays exact at
-///   `k = 2` and `4` (docs/validation.md 7.3b). Other beads' reactions of the same step are not
-///   included (they enter one LB step later, as in the explicit update).
+///   time-centred map as for `k = 1`; linear response ([`super::FdtFriction::bead_temperature`])
+///   gives the fluid's temperature at every `k`, and so do the runs (docs/validation.md 7.3b).
+///   Other beads' reactions of the same step are not included (they enter one LB step later, as
+///   in the explicit update).
+///
+/// **Which velocity is thermal.** The midpoint update makes the half-step velocity
+/// ([`crate::particles::Particles::half_step_velocity`], `V + F dt/2m`, the velocity of each
+/// drift) Maxwell-distributed at `kT`; the stored full-step velocity, the mean of two half
+/// steps, is colder by about `1 / (1 + zeta dt / 2m)`. Measure the bead temperature with
+/// [`crate::particles::Particles::half_step_temperature`] (as LAMMPS's `fix langevin ... gjf
+/// vhalf` reports the half-step velocity of its time-centred Langevin integrator). Positions,
+/// and so every static and diffusive observable, do not depend on that choice.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum Update {

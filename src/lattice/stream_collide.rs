@@ -203,7 +203,7 @@ fn run<L: Lattice, const NOISE: u8>(pops: &mut [f64], even: bool, input: &StepIn
         }
     };
     #[cfg(feature = "parallel")]
-    if nx * ny * nz >= MIN_PARALLEL_NODES {
+    if crate::parallel::worth_it(nx * ny * nz, MIN_PARALLEL_NODES) {
         use rayon::prelude::*;
         planes.par_iter_mut().enumerate().for_each(|(z, m)| *m = plane(z));
         return;

@@ -1,6 +1,6 @@
 //! [`ForceField`]: pair potentials per type pair and bonds -> forces and potential energy.
 
-use super::{BondPotential, PairPotential, Particles, Topology, VerletList};
+use super::{BondPotential, MIN_PARALLEL_BEADS, PairPotential, Particles, Topology, VerletList};
 use crate::error::{Error, Result};
 
 /// Default Verlet skin (sigma): measured fastest for a Kremer-Grest melt, docs/performance.md.
@@ -224,20 +224,25 @@ impl<P: PairPotential, B: BondPotential> ForceField<P, B> {
                 }
             });
         };
+        let serial = !crate::parallel::worth_it(pos.len(), MIN_PARALLEL_BEADS);
+        if serial {
+            for (i, (f, e)) in forces.iter_mut().zip(self.energy.iter_mut()).enumerate() {
+                *e = 0.0;
+                bead(i, f, e);
+            }
+        }
         #[cfg(feature = "parallel")]
-        {
+        if !serial {
             use rayon::prelude::*;
-            forces.par_iter_mut().zip(self.energy.par_iter_mut()).enumerate().with_min_len(512).for_each(
-                |(i, (f, e))| {
+            forces
+                .par_iter_mut()
+                .zip(self.energy.par_iter_mut())
+                .enumerate()
+                .with_min_len(MIN_PARALLEL_BEADS / 2)
+                .for_each(|(i, (f, e))| {
                     *e = 0.0;
                     bead(i, f, e)
-                },
-            );
-        }
-        #[cfg(not(feature = "parallel"))]
-        for (i, (f, e)) in forces.iter_mut().zip(self.energy.iter_mut()).enumerate() {
-            *e = 0.0;
-            bead(i, f, e);
+                });
         }
         let energy: f64 = self.energy.iter().sum();
         if energy.is_finite() && forces.iter().all(|f| f.iter().all(|c| c.is_finite())) {

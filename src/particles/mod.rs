@@ -25,3 +25,7 @@ pub use simbox::SimBox;
 pub use store::Particles;
 pub use thermostat::Langevin;
 pub use topology::{Bond, KremerGrest, Topology, self_avoiding_chain};
+
+/// Fewer beads run the pair loop and the neighbour-list build on the calling thread
+/// ([`crate::parallel::worth_it`]); more run in tasks of half as many.
+const MIN_PARALLEL_BEADS: usize = 512;

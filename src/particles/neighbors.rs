@@ -2,7 +2,7 @@
 
 use nalgebra::Vector3;
 
-use super::SimBox;
+use super::{MIN_PARALLEL_BEADS, SimBox};
 use crate::error::{Error, Result};
 
 /// The minimum-image separation `a - b` and its square, if closer than `sqrt(rc2)`.
@@ -249,19 +249,21 @@ impl VerletList {
                     *count += 1;
                 });
             };
+            let serial = !crate::parallel::worth_it(pos.len(), MIN_PARALLEL_BEADS);
+            if serial {
+                for (i, (l, c)) in self.neighbors.chunks_mut(cap).zip(self.count.iter_mut()).enumerate() {
+                    fill(i, l, c);
+                }
+            }
             #[cfg(feature = "parallel")]
-            {
+            if !serial {
                 use rayon::prelude::*;
                 self.neighbors
                     .par_chunks_mut(cap)
                     .zip(self.count.par_iter_mut())
                     .enumerate()
-                    .with_min_len(256)
+                    .with_min_len(MIN_PARALLEL_BEADS / 2)
                     .for_each(|(i, (l, c))| fill(i, l, c));
-            }
-            #[cfg(not(feature = "parallel"))]
-            for (i, (l, c)) in self.neighbors.chunks_mut(cap).zip(self.count.iter_mut()).enumerate() {
-                fill(i, l, c);
             }
             match self.count.iter().copied().max() {
                 Some(m) if m > cap => self.capacity = m.next_power_of_two(),

@@ -151,9 +151,30 @@ impl Particles {
         self.vel.iter().zip(&self.mass).map(|(v, m)| 0.5 * m * v.norm_squared()).sum()
     }
 
-    /// Kinetic temperature `2 E_kin / (3 N)` (all 3N velocity components counted).
+    /// Kinetic temperature `2 E_kin / (3 N)` of the stored (full-step) velocities, all 3N
+    /// components counted. For beads coupled by the midpoint update use
+    /// [`Particles::half_step_temperature`].
     pub fn temperature(&self) -> f64 {
         2.0 * self.kinetic_energy() / (3.0 * self.len() as f64)
+    }
+
+    /// The half-step velocity `V + F dt / 2m` of bead `i` after a velocity-Verlet step of `dt`
+    /// (forces current): the velocity of the next drift, and the one a friction coupling acts
+    /// on. Under the time-centred coupling ([`crate::coupling::Update::Midpoint`]) it is the
+    /// velocity that is Maxwell-distributed at the fluid's `kT`; the stored full-step velocity
+    /// is the mean of two such half steps and colder by about `1 / (1 + zeta dt / 2m)` (the
+    /// on-site against the half-step velocity of Groenbech-Jensen-Farago Langevin integrators).
+    pub fn half_step_velocity(&self, i: usize, dt: f64) -> Vector3<f64> {
+        self.vel[i] + self.force[i] * (0.5 * dt / self.mass[i])
+    }
+
+    /// Kinetic temperature `sum m |V + F dt / 2m|^2 / (3 N)` of the half-step velocities
+    /// ([`Particles::half_step_velocity`]): the bead temperature of a scene coupled by
+    /// [`crate::coupling::Update::Midpoint`]; [`Particles::temperature`] there reads low.
+    pub fn half_step_temperature(&self, dt: f64) -> f64 {
+        let twice_kinetic: f64 =
+            (0..self.len()).map(|i| self.mass[i] * self.half_step_velocity(i, dt).norm_squared()).sum();
+        twice_kinetic / (3.0 * self.len() as f64)
     }
 
     /// Total momentum `sum m v`.

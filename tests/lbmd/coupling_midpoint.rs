@@ -115,7 +115,9 @@ fn midpoint_is_stable_past_the_explicit_limit() {
 /// With `k` = 2 and 4 MD sub-steps per LB step the bead reads its own impulses of the earlier
 /// sub-steps (the fluid steps once per `k`), and the temperature of the velocity the friction
 /// acts on stays `1 - m/M` within 3 standard errors: one bead in 9^3, zeta = 10 per LB step
-/// (the explicit update is unstable there at k = 1), 150 000 LB steps at kT = 1e-5. Without the
+/// (the explicit update is unstable there at k = 1), 150 000 LB steps at kT = 1e-5, as
+/// `bead_temperature` predicts; the stored full-step velocity is colder, also as predicted
+/// (0.70 at k = 2, 0.81 at k = 4: `1 / (1 + zeta dt / 2m)` roughly). Without the
 /// bead's own impulses the same scheme runs 12 % cold at k = 2 (0.875(5)). Total momentum is
 /// conserved to round-off with the sub-steps too.
 #[test]
@@ -125,9 +127,13 @@ fn midpoint_with_substeps_keeps_the_fluids_temperature() {
         let r = thermal_beads::<D3Q18>(&scene).unwrap();
         let (got, err, want) = (r.kt_half_step_ratio.mean, r.kt_half_step_ratio.error, r.kt_expected_ratio);
         assert!((got - want).abs() < 3.0 * err, "k = {substeps}: {got:.4} +- {err:.4}, want {want:.4}");
-        eprintln!(
-            "k = {substeps}: half-step kT {got:.4} +- {err:.4} (want {want:.4}), full step {:.4}",
-            r.kt_bead_ratio.mean
+        let predicted = scene.predicted::<D3Q18>(2).unwrap();
+        assert!((predicted.half_step - want).abs() < 1e-4, "k = {substeps}: predicted {predicted:?}, want {want}");
+        let (full, full_err) = (r.kt_bead_ratio.mean, r.kt_bead_ratio.error);
+        assert!(
+            (full - predicted.full_step).abs() < 3.0 * full_err,
+            "k = {substeps}: full step {full:.4} +- {full_err:.4}, predicted {:.4}",
+            predicted.full_step
         );
     }
     let mut beads = Particles::new(SimBox::cubic(8.0).unwrap());
@@ -143,4 +149,58 @@ fn midpoint_with_substeps_keeps_the_fluids_temperature() {
     s.run(500).unwrap();
     let drift = (s.total_momentum() - p0).norm();
     assert!(drift < 1e-12 * RHO * 512.0, "momentum drifted by {drift:e}");
+}
+
+/// At k = 4 sub-steps and zeta = 1 per LB step (zeta dt / m = 1/4 per sub-step) the exact
+/// temperature does not cost dynamics. The midpoint update's normalised VACF lies closer to its
+/// kicked response than the explicit update's to its own: averaged over lags 2..10, by more
+/// than 3 standard errors (each scheme's error taken as the mean of its lags' errors, as if the
+/// lags were fully correlated, which they nearly are). Neither is its response exactly, as a
+/// discrete scheme's VACF need not be (docs/validation.md 7.3b, 400 000 steps: the midpoint
+/// 2-4 % low, the explicit 4-25 %). And the kicked response itself, whose sum is the effective
+/// friction, hardly depends on how the LB step is split with the midpoint update:
+/// `zeta_eff` at k = 4 is within 0.2 % of k = 1 at zeta 0.1 (measured 0.12 %), where the
+/// explicit update's is 3 % lower.
+#[test]
+fn midpoint_with_substeps_keeps_the_dynamics() {
+    let lags = 10;
+    let off = |update: Update, seed: u64| -> (f64, f64) {
+        let scene = ThermalBeads { update, steps: 200_000, vacf_lags: lags, ..one_bead(1.0, 4, seed) };
+        let r = thermal_beads::<D3Q18>(&scene).unwrap();
+        let kicked = lbmd::mapping::KickedBead {
+            fluid: fluid(9),
+            mass: 1.0,
+            coupling: PlainFriction::new(1.0).unwrap().with_update(update),
+            substeps: 4,
+        };
+        let positions = lbmd::mapping::cell_positions(8, [4.5; 3]);
+        let mut response = vec![0.0; lags + 1];
+        for &p in &positions {
+            for (avg, v) in response.iter_mut().zip(kicked.response::<D3Q18>(p, lags).unwrap()) {
+                *avg += v / positions.len() as f64;
+            }
+        }
+        let n = (lags - 1) as f64;
+        let mean = (2..=lags).map(|l| r.vacf[l].mean - response[l]).sum::<f64>() / n;
+        (mean, (2..=lags).map(|l| r.vacf[l].error).sum::<f64>() / n)
+    };
+    let (m, m_err) = off(Update::Midpoint, 51);
+    let (e, e_err) = off(Update::Explicit, 52);
+    assert!(
+        e.abs() - m.abs() > 3.0 * m_err.hypot(e_err),
+        "VACF - kicked over lags 2..10: {m:.4} +- {m_err:.4} (midpoint), {e:.4} +- {e_err:.4} (explicit)"
+    );
+    let zeta_eff = |update: Update, k: u32| {
+        let kicked = lbmd::mapping::KickedBead {
+            fluid: fluid(16),
+            mass: 1.0,
+            coupling: PlainFriction::new(0.1).unwrap().with_update(update),
+            substeps: k,
+        };
+        lbmd::mapping::effective_friction_of::<D3Q18>(&kicked, 2, 3000).unwrap().0
+    };
+    let midpoint = zeta_eff(Update::Midpoint, 4) / zeta_eff(Update::Midpoint, 1) - 1.0;
+    let explicit = zeta_eff(Update::Explicit, 4) / zeta_eff(Update::Explicit, 1) - 1.0;
+    assert!(midpoint.abs() < 2e-3, "midpoint: zeta_eff at k = 4 {:+.3} % off k = 1", 100.0 * midpoint);
+    assert!(explicit < -0.02, "explicit: zeta_eff at k = 4 {:+.3} % off k = 1", 100.0 * explicit);
 }

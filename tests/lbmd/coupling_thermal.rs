@@ -97,13 +97,22 @@ fn plain_friction_bead_is_colder_than_the_fluid() {
 /// grid, whose truncation error is below 1e-3 here: 1.1430, 1.1483, 1.1502, 1.1515 for grids of
 /// 4^3 .. 12^3 at zeta = 1). One bead in an odd 9^3 box (no staggered modes), 200 000 LB steps:
 /// full- and half-step temperatures within 3 standard errors of the prediction, for the FDT
-/// coupling at zeta = 0.3 and 1 (predicted 3.7 % and 15 % hot) and for the plain one at zeta = 1.
+/// coupling at zeta = 0.3 and 1 (predicted 3.7 % and 15 % hot), for the plain one at zeta = 1,
+/// and for the FDT coupling at zeta = 1 with 4 MD sub-steps per LB step (predicted 15 % hot at
+/// the full step, 31 % at the half step: the fluid velocity the bead reads is 4 sub-steps old
+/// at the end of the LB step).
 #[test]
 fn bead_temperature_follows_linear_response() {
     let fluid = FluidParams::new([9; 3], CollisionParams::new(-1.75))
         .with_density(0.85)
         .with_temperature(1e-4, Noise::AllModes);
-    for (friction, zeta, seed) in [(Friction::Fdt, 0.3, 21), (Friction::Fdt, 1.0, 22), (Friction::Plain, 1.0, 23)] {
+    let cases = [
+        (Friction::Fdt, 0.3, 1, 21),
+        (Friction::Fdt, 1.0, 1, 22),
+        (Friction::Plain, 1.0, 1, 23),
+        (Friction::Fdt, 1.0, 4, 24),
+    ];
+    for (friction, zeta, substeps, seed) in cases {
         let scene = ThermalBeads {
             fluid: fluid.with_seed(seed),
             beads: 1,
@@ -112,7 +121,7 @@ fn bead_temperature_follows_linear_response() {
             zeta,
             spreading: Spreading::Trilinear,
             update: lbmd::coupling::Update::Explicit,
-            substeps: 1,
+            substeps,
             equilibration: 2000,
             steps: 200_000,
             vacf_lags: 0,
@@ -126,10 +135,26 @@ fn bead_temperature_follows_linear_response() {
         {
             assert!(
                 (g.mean - w).abs() < 3.0 * g.error,
-                "{friction:?} zeta {zeta} {name}-step: measured {:.4} +- {:.4}, predicted {w:.4}",
+                "{friction:?} zeta {zeta}, {substeps} sub-steps, {name}-step: measured {:.4} +- {:.4}, predicted {w:.4}",
                 g.mean,
                 g.error
             );
         }
     }
+}
+
+/// The prediction's response covers 8 relaxation times `m / zeta` of the bead (a fixed 512 LB
+/// steps gave 0.967 for `m / zeta` = 1000, where the scheme gives 0.9997), and a bead slower
+/// than 4096 LB steps is refused by name.
+#[test]
+fn bead_temperature_resolves_slow_beads_and_refuses_slower() {
+    let fluid = FluidParams::new([9; 3], CollisionParams::new(-1.75))
+        .with_density(0.85)
+        .with_temperature(1e-4, Noise::AllModes);
+    let want = 1.0 - 1.0 / (0.85 * 729.0 + 1.0);
+    let slow = lbmd::coupling::FdtFriction::new(1e-3, 1).unwrap().with_update(lbmd::coupling::Update::Midpoint);
+    let t = slow.bead_temperature::<D3Q18>(&fluid, 1.0, 1, 1).unwrap();
+    assert!((t.half_step - want).abs() < 1e-3, "m / zeta = 1000: {t:?}, want {want}");
+    let err = slow.bead_temperature::<D3Q18>(&fluid, 5.0, 1, 1).unwrap_err().to_string();
+    assert!(err.contains("bead relaxation time m / zeta") && err.contains("4096"), "{err}");
 }

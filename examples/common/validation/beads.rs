@@ -22,11 +22,11 @@ impl ThermalBeads {
             Friction::Plain => PlainFriction::new(self.zeta)?
                 .with_spreading(self.spreading)
                 .with_update(self.update)
-                .bead_temperature::<L>(f, m, grid),
+                .bead_temperature::<L>(f, m, self.substeps, grid),
             Friction::Fdt => FdtFriction::new(self.zeta, 0)?
                 .with_spreading(self.spreading)
                 .with_update(self.update)
-                .bead_temperature::<L>(f, m, grid),
+                .bead_temperature::<L>(f, m, self.substeps, grid),
         }
     }
 }

@@ -227,7 +227,8 @@ fn keep_previous_state(c: &mut Criterion) {
 /// its chains of 32), beads coupled
 /// (20 free beads, plain friction on the deterministic fluid, FDT on the thermal one) and a
 /// 20-bead chain in the thermal fluid. Every scene with a fluid also with a body force; a
-/// scene without a fluid has nothing to apply one to. One `System::step` per iteration.
+/// scene without a fluid has nothing to apply one to. One `System::step` per iteration; and one
+/// force evaluation of the frozen melt without and with its bonds (the bond loop alone).
 fn scenes_by_content(c: &mut Criterion) {
     use lbmd::scene::Scene;
     let mut g = c.benchmark_group("scenes");
@@ -280,6 +281,14 @@ fn scenes_by_content(c: &mut Criterion) {
                 .expect("valid"),
         ),
     ];
+    // The bond loop alone: one force evaluation of the same frozen melt, pairs only and pairs
+    // with the bonds (stepping the two confounds the loop with neighbour-list rebuilds: the
+    // bonded melt heats up from its lattice start).
+    let (frozen, bonded) = KremerGrest::melt(16, 32, 0.85).expect("valid melt");
+    for (name, mut ff) in [("forces-pairs", wca()), ("forces-pairs-and-bonds", bonded)] {
+        let mut p = frozen.clone();
+        g.bench_function(name, |b| pool.install(|| b.iter(|| ff.compute(&mut p, 0).expect("finite"))));
+    }
     for (name, mut s) in scenes {
         g.bench_function(name, |b| pool.install(|| b.iter(|| s.step().expect("stable"))));
         if s.fluid().is_some() {

@@ -14,24 +14,9 @@
 
 mod common;
 
-use std::time::Instant;
-
-use common::{Args, Curve, Scale, plot, write_csv};
+use common::{Args, Curve, Scale, plot, timed, write_csv};
 use lbmd::output::{Positions, VtkSeries, XyzWriter};
 use lbmd::prelude::*;
-
-/// Median, min and max of `f` timed `n` times.
-fn timed(n: usize, mut f: impl FnMut()) -> [f64; 3] {
-    let mut t: Vec<f64> = (0..n)
-        .map(|_| {
-            let start = Instant::now();
-            f();
-            start.elapsed().as_secs_f64()
-        })
-        .collect();
-    t.sort_by(f64::total_cmp);
-    [t[n / 2], t[0], t[n - 1]]
-}
 
 fn main() {
     let mut args = Args::parse("Checkpoint, VTK and XYZ cost for a large coupled scene.");

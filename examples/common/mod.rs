@@ -407,6 +407,19 @@ pub enum Scale {
     LogLog,
 }
 
+/// Median, min and max wall seconds of `f` timed `n` times.
+pub fn timed(n: usize, mut f: impl FnMut()) -> [f64; 3] {
+    let mut t: Vec<f64> = (0..n)
+        .map(|_| {
+            let start = std::time::Instant::now();
+            f();
+            start.elapsed().as_secs_f64()
+        })
+        .collect();
+    t.sort_by(f64::total_cmp);
+    [t[n / 2], t[0], t[n - 1]]
+}
+
 /// Draws `curves` into a PNG with axis labels and `scale`.
 pub fn plot(path: &Path, title: &str, x_label: &str, y_label: &str, curves: &[Curve], scale: Scale) {
     let (log_x, log_y) = (scale == Scale::LogLog, scale != Scale::Linear);

@@ -91,3 +91,34 @@ fn polymer_chain_resumes_bit_for_bit() {
     let (a, b) = (std::fs::read(&straight).unwrap(), std::fs::read(&resumed).unwrap());
     assert!(a.len() > 1000 && a == b, "the resumed run's final state differs from the straight run's");
 }
+
+/// The reduced `accuracy_cost` (the tau knob): it skips an LB step the thermal scene refuses,
+/// naming the refusal, and its shear-wave errors are the lattice's O(k^2) term
+/// `(1 - 6 nu)^2 k^2 / 12` (docs/theory.md 7.1) within 2 %, the size of the O(k^4) remainder at
+/// `k = 2 pi / 16` (measured: 0.4 % and 0.6 %); the cheaper, larger tau is the more accurate one.
+#[test]
+fn accuracy_cost_measures_the_tau_knob() {
+    let Some(exe) = example("accuracy_cost") else {
+        eprintln!("skipped: example accuracy_cost not built next to the tests");
+        return;
+    };
+    let dir = std::env::temp_dir().join("lbmd-example-accuracy-cost");
+    let args = ["--knob", "tau", "--tau-list", "0.01,0.04,0.08", "--repeats", "1", "--threads", "1"];
+    let out = Command::new(exe).args(args).arg("--out").arg(&dir).output().expect("runs");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    assert!(stderr.contains("tau = 0.08 skipped") && stderr.contains("invalid kT"), "{stderr}");
+    let csv = std::fs::read_to_string(dir.join("accuracy_cost.csv")).unwrap();
+    let rows: Vec<Vec<f64>> = csv.lines().skip(1).map(|l| l.split(',').map(|x| x.parse().unwrap()).collect()).collect();
+    assert_eq!(rows.len(), 2, "{csv}");
+    let k = 2.0 * std::f64::consts::PI / 16.0;
+    for row in &rows {
+        let (tau, error) = (row[2], row[3]);
+        let nu = 2.4 * tau;
+        let want = (1.0 - 6.0 * nu).powi(2) * k * k / 12.0;
+        assert!((error / want - 1.0).abs() < 0.02, "tau {tau}: error {error:e}, the O(k^2) term {want:e}");
+    }
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["tau_cheapest_setting"].as_f64(), Some(0.04), "{summary}");
+}

@@ -125,4 +125,16 @@ fn scenes_without_noise_draw_no_random_number() {
         .build()
         .unwrap();
     assert_eq!(count(&mut || coupled.run(steps).unwrap()), 0, "plain friction on a deterministic fluid");
+    // The FDT friction draws its random force only in a thermal fluid (at kT = 0, accepted by
+    // name, it is plain friction and draws nothing).
+    for (kt, blocks) in [(0.0, 0), (1e-5, 216 * 4 + 2 * 2)] {
+        let mut fdt = SystemBuilder::<D3Q19>::new()
+            .fluid(fluid().with_temperature(kt, Noise::AllModes))
+            .beads(beads(), ForceField::<LennardJones, Fene>::new(1))
+            .coupling(FdtFriction::new(0.1, 4).unwrap().accept_incomplete_noise())
+            .build()
+            .unwrap();
+        let n = count(&mut || fdt.run(steps).unwrap());
+        assert_eq!(n, steps * blocks, "FDT friction at kT {kt}: {n} Philox blocks");
+    }
 }

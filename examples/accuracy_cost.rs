@@ -1,0 +1,379 @@
+//! What accuracy costs in time, knob by knob: for each setting of a knob, the error against a
+//! known answer and the wall time per unit of simulated physical time (tau_LJ), measured side by
+//! side in one run, with the Pareto front marked (no other setting of the knob is both more
+//! accurate and cheaper). The scene is the polymer runs' solvent in Lennard-Jones units:
+//! D3Q19, rho 0.85, nu 2.4, kT 1, a = 1 sigma, tau = dt = 0.01 tau_LJ unless the knob varies it.
+//!
+//! `--knob` picks one or `all`:
+//! - `resolution` (`--a-list`, sigma): a 16 sigma box, lattice spacing a, diffusive scaling
+//!   `tau = 0.01 a^2` (so lambda stays -1.748). Error: the shear wave of wavelength 16 sigma,
+//!   its decay rate against `nu k^2` (the lattice's O(k^2 a^2) term). Cost: the thermal 3D box.
+//! - `tau` (`--tau-list`, tau_LJ): a = 1, nu fixed, so `lambda = -2 / (6 nu tau / a^2 + 1)` moves
+//!   towards -2 as tau shrinks. Error: the same shear wave. The stability margin `2 + lambda` is
+//!   in the CSV. A tau the thermal scene refuses (above 0.044 tau_LJ the lattice temperature
+//!   `kT tau^2 / rho a^5` leaves the fluid's range) is skipped with the refusal on stderr, in
+//!   this knob and in `substeps`.
+//! - `substeps` (`--k-list`): tau = k dt with dt = 0.01, FDT friction `--zeta` 20.8. Error: the
+//!   free bead's temperature from linear response (`FdtFriction::bead_temperature`, validated
+//!   in docs/validation.md 7.3b), explicit and midpoint update. Cost: a 20-bead KG chain in 16^3.
+//! - `coupling`: update (explicit, midpoint) x spreading (trilinear, pair deposit) at tau 0.04,
+//!   k = 4, the same error and cost.
+//! - `noise` (stress, all): a thermal 15^3 fluid. Error: `|S_T(k) - 1|` of the transverse
+//!   spectrum at the shortest wavelength along x (`k = 14 pi / 15`, where stress-only noise
+//!   leaves the fluid coldest), with its standard error, and in the CSV the excess kurtosis of
+//!   a node velocity component (the fluid draws variance-matched uniform variates: the fourth
+//!   moment is the check). Cost: the LB step.
+//! - `skin` (`--skin-list`, sigma): a KG melt (`--melt-chains` of 20 beads at density 0.85),
+//!   NVE at dt 0.005. Error: the largest relative difference of the pair energy from skin 0 (a
+//!   list rebuilt every step) over the run. Cost per tau_LJ.
+//!
+//! Output in `--out`: `accuracy_cost.csv` (`knob,series,setting,error,error_err,cost,pareto,extra`;
+//! knob and series as indices, named in the header), `accuracy_cost_<knob>.png` per knob and
+//! `accuracy_cost.png` with all (error against cost, log-log, Pareto points marked, errors
+//! below 1e-5 drawn at 1e-5), `summary.json` with, per knob, the cheapest setting whose
+//! error is at most `--target` (default 1 %; within two standard errors where the error is a
+//! statistical measurement) and its cost. Timings are medians of
+//! `--repeats` runs. Progress on stderr.
+//!
+//! `cargo run --release --example accuracy_cost -- --knob all`
+
+mod common;
+
+use common::{Args, Curve, Scale, plot, validation, write_csv};
+use lbmd::coupling::{FdtFriction, Spreading, Update};
+use lbmd::lattice::{CollisionParams, D3Q19, Fluid, FluidParams, Noise};
+use lbmd::particles::{Fene, ForceField, KremerGrest, LennardJones, Particles};
+use lbmd::scene::Scene;
+use lbmd::system::SystemBuilder;
+
+const KNOBS: [&str; 6] = ["resolution", "tau", "substeps", "coupling", "noise", "skin"];
+
+/// One setting of a knob.
+struct Row {
+    knob: usize,
+    /// Which curve of the knob (for example the update of `substeps`).
+    series: &'static str,
+    setting: f64,
+    error: f64,
+    error_err: f64,
+    /// Wall seconds per tau_LJ.
+    cost: f64,
+    /// A second number the knob reports (stability margin, kurtosis, ...; NaN if none).
+    extra: f64,
+}
+
+/// The median of `repeats` wall times of `f`, after one untimed call.
+fn median_time(repeats: usize, mut f: impl FnMut()) -> f64 {
+    f();
+    common::timed(repeats, f)[0]
+}
+
+/// Wall seconds per LB step of a thermal (all-mode) D3Q19 fluid of `n^3` nodes with `lambda`.
+fn fluid_step_cost(n: usize, lambda: f64, noise: Noise, repeats: usize) -> f64 {
+    let params = FluidParams::new([n; 3], CollisionParams::new(lambda)).with_density(1.0).with_temperature(1e-4, noise);
+    let mut fluid = Fluid::<D3Q19>::new(params).unwrap_or_else(|e| common::fail(e));
+    let steps = (200_000 / (n * n * n)).clamp(2, 200) as u64;
+    median_time(repeats, || fluid.run(steps).unwrap_or_else(|e| common::fail(e))) / steps as f64
+}
+
+/// `lambda` of viscosity `nu` (sigma^2/tau_LJ) at spacing `a` and step `tau` (eq. 3).
+fn shear_eigenvalue(nu: f64, a: f64, tau: f64) -> f64 {
+    -2.0 / (6.0 * nu * tau / (a * a) + 1.0)
+}
+
+/// The shear wave of wavelength `nodes` lattice nodes: `|rate / (nu k^2) - 1|`.
+fn shear_wave_error(lambda: f64, nodes: usize) -> f64 {
+    let w =
+        validation::shear_wave::<D3Q19>(CollisionParams::new(lambda), nodes, 2.0).unwrap_or_else(|e| common::fail(e));
+    (w.nu_uncorrected / w.nu_theory - 1.0).abs()
+}
+
+fn resolution(knob: usize, a_list: &[f64], (box_sigma, nu, repeats): (f64, f64, usize)) -> Vec<Row> {
+    a_list
+        .iter()
+        .map(|&a| {
+            let nodes = (box_sigma / a).round() as usize;
+            let tau = 0.01 * a * a;
+            let lambda = shear_eigenvalue(nu, a, tau);
+            let error = shear_wave_error(lambda, nodes);
+            let cost = fluid_step_cost(nodes, lambda, Noise::AllModes, repeats) / tau;
+            eprintln!("resolution a = {a}: {nodes} nodes per edge, error {error:.2e}, {cost:.3e} s/tau_LJ");
+            Row { knob, series: "shear wave", setting: a, error, error_err: 0.0, cost, extra: f64::NAN }
+        })
+        .collect()
+}
+
+fn tau_knob(knob: usize, tau_list: &[f64], (box_sigma, nu, repeats): (f64, f64, usize)) -> Vec<Row> {
+    let nodes = box_sigma.round() as usize;
+    tau_list
+        .iter()
+        .filter(|&&tau| refused(tau).is_none())
+        .map(|&tau| {
+            let lambda = shear_eigenvalue(nu, 1.0, tau);
+            let error = shear_wave_error(lambda, nodes);
+            let cost = fluid_step_cost(nodes, lambda, Noise::AllModes, repeats) / tau;
+            eprintln!("tau = {tau}: lambda {lambda:.4}, error {error:.2e}, {cost:.3e} s/tau_LJ");
+            Row { knob, series: "shear wave", setting: tau, error, error_err: 0.0, cost, extra: 2.0 + lambda }
+        })
+        .collect()
+}
+
+/// Why the thermal LJ scene (kT 1) refuses an LB step `tau`, if it does (printed): the lattice
+/// temperature `kT tau^2 / (rho a^5)` must stay in the fluid's range, so `tau <= 0.044 tau_LJ`.
+fn refused(tau: f64) -> Option<lbmd::Error> {
+    let refusal = Scene { tau, dt: tau, ..Scene::default() }.fluid::<D3Q19>().err();
+    if let Some(e) = &refusal {
+        eprintln!("tau = {tau} skipped: {e}");
+    }
+    refusal
+}
+
+/// The predicted free-bead temperature error `|T / (1 - m/M) - 1|` and the cost of a 20-bead KG
+/// chain in 16^3 per tau_LJ, for `update`, `spreading` and `k` sub-steps of dt = 0.01.
+fn coupled(update: Update, spreading: Spreading, k: u32, zeta: f64, repeats: usize) -> (f64, f64) {
+    let scene = Scene { tau: 0.01 * k as f64, ..Scene::default() };
+    let fail = |e: lbmd::Error| -> ! { common::fail(e) };
+    let units = scene.units().unwrap_or_else(|e| fail(e));
+    let fluid = scene.fluid::<D3Q19>().unwrap_or_else(|e| fail(e));
+    let (m, z) = (units.mass_to_lattice(1.0), units.friction_to_lattice(zeta));
+    let friction = FdtFriction::new(z, 1).unwrap_or_else(|e| fail(e)).with_update(update).with_spreading(spreading);
+    let t = friction.bead_temperature::<D3Q19>(&fluid, m, k, 2).unwrap_or_else(|e| fail(e));
+    let nodes: usize = fluid.size.iter().product();
+    let kt = if update == Update::Midpoint { t.half_step } else { t.full_step };
+    let error = (kt / (1.0 - m / (fluid.density * nodes as f64 + m)) - 1.0).abs();
+    let (chain, force_field) = KremerGrest::chain(20, 16.0, 1).unwrap_or_else(|e| fail(e));
+    let coupling = FdtFriction::new(zeta, 2).unwrap_or_else(|e| fail(e)).with_update(update).with_spreading(spreading);
+    let mut system =
+        scene.system().and_then(|b| b.beads(chain, force_field).coupling(coupling).build()).unwrap_or_else(|e| fail(e));
+    system.run(200).unwrap_or_else(|e| fail(e));
+    let steps = (2.0 / scene.tau).round() as u64; // 2 tau_LJ
+    let cost = median_time(repeats, || system.run(steps).unwrap_or_else(|e| fail(e))) / 2.0;
+    (error, cost)
+}
+
+fn substeps(knob: usize, k_list: &[f64], zeta: f64, repeats: usize) -> Vec<Row> {
+    let mut rows = vec![];
+    for (update, series) in [(Update::Explicit, "explicit"), (Update::Midpoint, "midpoint")] {
+        for &k in k_list.iter().filter(|&&k| refused(0.01 * k).is_none()) {
+            let (error, cost) = coupled(update, Spreading::Trilinear, k as u32, zeta, repeats);
+            eprintln!("k = {k} {series}: bead kT error {error:.2e}, {cost:.3e} s/tau_LJ");
+            rows.push(Row { knob, series, setting: k, error, error_err: 0.0, cost, extra: f64::NAN });
+        }
+    }
+    rows
+}
+
+fn coupling(knob: usize, zeta: f64, repeats: usize) -> Vec<Row> {
+    let cases = [
+        (Update::Explicit, Spreading::Trilinear, "explicit trilinear"),
+        (Update::Midpoint, Spreading::Trilinear, "midpoint trilinear"),
+        (Update::Explicit, Spreading::PairDeposit, "explicit pair"),
+        (Update::Midpoint, Spreading::PairDeposit, "midpoint pair"),
+    ];
+    cases
+        .iter()
+        .enumerate()
+        .map(|(i, &(update, spreading, series))| {
+            let (error, cost) = coupled(update, spreading, 4, zeta, repeats);
+            eprintln!("coupling {series} (tau 0.04, k 4): bead kT error {error:.2e}, {cost:.3e} s/tau_LJ");
+            Row { knob, series, setting: i as f64, error, error_err: 0.0, cost, extra: f64::NAN }
+        })
+        .collect()
+}
+
+fn noise(knob: usize, samples: usize, repeats: usize) -> Vec<Row> {
+    let lambda = shear_eigenvalue(2.4, 1.0, 0.01);
+    let mut rows = vec![];
+    for (i, (model, series)) in [(Noise::Stress, "stress"), (Noise::AllModes, "all modes")].into_iter().enumerate() {
+        let params = FluidParams::new([15; 3], CollisionParams::new(lambda))
+            .with_density(1.0)
+            .with_temperature(1e-4, model)
+            .with_seed(3);
+        let eq =
+            validation::thermal_equilibrium::<D3Q19>(params, 500, samples, 5, 20).unwrap_or_else(|e| common::fail(e));
+        // The shortest wavelength, where stress-only noise leaves the fluid coldest (AD98 Fig. 4).
+        let shortest = eq.spectrum.last().expect("a box of 15 has 7 wave numbers").transverse;
+        let (error, error_err) = ((shortest.mean - 1.0).abs(), shortest.error);
+        // The fourth moment of one velocity component over all nodes, a few snapshots.
+        let mut fluid = Fluid::<D3Q19>::new(params).unwrap_or_else(|e| common::fail(e));
+        fluid.thermalize(7);
+        let (mut m2, mut m4, mut n) = (0.0, 0.0, 0.0);
+        for _ in 0..20 {
+            fluid.run(50).unwrap_or_else(|e| common::fail(e));
+            for c in 0..fluid.n_cells() {
+                let u = fluid.velocity(c)[0];
+                (m2, m4, n) = (m2 + u * u, m4 + u.powi(4), n + 1.0);
+            }
+        }
+        let kurtosis = (m4 / n) / (m2 / n).powi(2) - 3.0;
+        let cost = fluid_step_cost(15, lambda, model, repeats) / 0.01;
+        eprintln!(
+            "noise {series}: |S_T(k_max) - 1| {error:.3} +- {error_err:.3}, excess kurtosis {kurtosis:.3}, {cost:.3e} s/tau_LJ"
+        );
+        rows.push(Row { knob, series, setting: i as f64, error, error_err, cost, extra: kurtosis });
+    }
+    rows
+}
+
+fn skin(knob: usize, skin_list: &[f64], chains: usize, repeats: usize) -> Vec<Row> {
+    let fail = |e: lbmd::Error| -> ! { common::fail(e) };
+    let (melt, force_field) = KremerGrest::melt(chains, 20, 0.85).unwrap_or_else(|e| fail(e));
+    let steps = 200u64;
+    let run = |skin: f64| -> (Vec<f64>, f64) {
+        let build = |p: Particles, ff: ForceField<LennardJones, Fene>| {
+            SystemBuilder::<D3Q19>::new()
+                .beads(p, ff.with_skin(skin))
+                .units(lbmd::units::Units::new(1.0, 0.005, 1.0).unwrap_or_else(|e| fail(e)))
+                .build()
+                .unwrap_or_else(|e| fail(e))
+        };
+        let mut system = build(melt.clone(), force_field.clone());
+        let mut energy = Vec::with_capacity(steps as usize);
+        system.run_with(steps, 1, |s| energy.push(s.potential_energy())).unwrap_or_else(|e| fail(e));
+        let cost = median_time(repeats, || {
+            let mut s = build(system.particles().expect("beads").clone(), force_field.clone());
+            s.run(steps).unwrap_or_else(|e| fail(e));
+        }) / (steps as f64 * 0.005);
+        (energy, cost)
+    };
+    let (reference, _) = run(0.0);
+    skin_list
+        .iter()
+        .map(|&s| {
+            let (energy, cost) = run(s);
+            let error = energy.iter().zip(&reference).map(|(e, r)| ((e - r) / r).abs()).fold(0.0, f64::max);
+            eprintln!("skin {s}: max relative pair-energy difference {error:.2e}, {cost:.3e} s/tau_LJ");
+            Row { knob, series: "melt", setting: s, error, error_err: 0.0, cost, extra: f64::NAN }
+        })
+        .collect()
+}
+
+/// Errors below this are drawn at it (an exact scheme's 1e-16 would squash the log axis).
+const ERROR_FLOOR: f64 = 1e-5;
+
+/// Marks the rows of each knob that no other row of the same knob beats in both error and cost.
+fn pareto(rows: &[Row]) -> Vec<bool> {
+    rows.iter()
+        .map(|r| {
+            !rows.iter().any(|o| {
+                o.knob == r.knob && o.error <= r.error && o.cost <= r.cost && (o.error < r.error || o.cost < r.cost)
+            })
+        })
+        .collect()
+}
+
+/// One curve per series of the knobs `pick` accepts, and the Pareto points among them.
+fn knob_curves(rows: &[Row], front: &[bool], series: &[(usize, &str)], pick: impl Fn(usize) -> bool) -> Vec<Curve> {
+    let mut curves: Vec<Curve> = series
+        .iter()
+        .filter(|(k, _)| pick(*k))
+        .map(|&(k, s)| {
+            let points = rows
+                .iter()
+                .filter(|r| (r.knob, r.series) == (k, s))
+                .map(|r| (r.cost, r.error.max(ERROR_FLOOR)))
+                .collect();
+            let name = format!("{} {s}", KNOBS[k]);
+            // A series of one setting is a point, not a line.
+            if rows.iter().filter(|r| (r.knob, r.series) == (k, s)).count() == 1 {
+                Curve::markers(name, points)
+            } else {
+                Curve::line(name, points)
+            }
+        })
+        .collect();
+    let on_front = rows
+        .iter()
+        .zip(front)
+        .filter(|(r, p)| **p && pick(r.knob))
+        .map(|(r, _)| (r.cost, r.error.max(ERROR_FLOOR)))
+        .collect();
+    curves.push(Curve::markers("Pareto front", on_front));
+    curves
+}
+
+fn main() {
+    let mut args = Args::parse("What accuracy costs in time, knob by knob (error against cost, Pareto front).");
+    let knob = args.get("knob", "all".to_string(), "resolution | tau | substeps | coupling | noise | skin | all");
+    let a_list = args.positive_list("a-list", "2,1,0.5,0.25", "lattice spacings of the resolution knob (sigma)");
+    let tau_list =
+        args.positive_list("tau-list", "0.0025,0.005,0.01,0.02,0.03,0.04", "LB time steps of the tau knob (tau_LJ)");
+    let k_list = args.positive_list("k-list", "1,2,3,4", "MD sub-steps per LB step of the substeps knob (dt 0.01)");
+    let skin_list = args.list("skin-list", "0.1,0.2,0.3,0.4,0.6,0.8", "Verlet skins of the skin knob (sigma)");
+    let zeta: f64 = args.positive("zeta", 20.8, "bare friction of the coupling knobs (m / tau_LJ)");
+    let box_sigma: f64 = args.positive("box", 16.0, "box edge of the resolution and tau knobs (sigma)");
+    let nu: f64 = args.positive("nu", 2.4, "kinematic viscosity (sigma^2 / tau_LJ)");
+    let samples: usize = args.at_least("samples", 4000, 40, "samples of the noise knob's spectrum (every 5 LB steps)");
+    let chains: usize = args.at_least("melt-chains", 50, 1, "chains of 20 beads in the skin knob's melt");
+    let repeats: usize = args.at_least("repeats", 3, 1, "timed repeats (median)");
+    let target: f64 = args.positive("target", 0.01, "error the summary's recommendation must reach");
+    args.threads();
+    let out = args.finish("accuracy_cost");
+    let chosen: Vec<usize> = if knob == "all" {
+        (0..KNOBS.len()).collect()
+    } else {
+        match KNOBS.iter().position(|k| *k == knob) {
+            Some(i) => vec![i],
+            None => common::fail(format!("--knob {knob}: valid are {} or all", KNOBS.join(", "))),
+        }
+    };
+    let mut rows = vec![];
+    for &i in &chosen {
+        rows.extend(match KNOBS[i] {
+            "resolution" => resolution(i, &a_list, (box_sigma, nu, repeats)),
+            "tau" => tau_knob(i, &tau_list, (box_sigma, nu, repeats)),
+            "substeps" => substeps(i, &k_list, zeta, repeats),
+            "coupling" => coupling(i, zeta, repeats),
+            "noise" => noise(i, samples, repeats),
+            _ => skin(i, &skin_list, chains, repeats),
+        });
+    }
+    let front = pareto(&rows);
+    let mut series: Vec<(usize, &str)> = rows.iter().map(|r| (r.knob, r.series)).collect();
+    series.dedup();
+    let series_index = |r: &Row| series.iter().position(|s| *s == (r.knob, r.series)).expect("listed") as f64;
+    let names: Vec<String> = series.iter().enumerate().map(|(i, (k, s))| format!("{i} = {} {s}", KNOBS[*k])).collect();
+    write_csv(
+        &out.join("accuracy_cost.csv"),
+        &format!(
+            "knob,series,setting,error,error_err,cost,pareto,extra (knob: {}; series: {}; cost in wall s per tau_LJ; \
+             extra: stability margin 2 + lambda for tau, excess kurtosis for noise)",
+            KNOBS.iter().enumerate().map(|(i, k)| format!("{i} = {k}")).collect::<Vec<_>>().join(", "),
+            names.join(", ")
+        ),
+        rows.iter().zip(&front).map(|(r, &p)| {
+            vec![r.knob as f64, series_index(r), r.setting, r.error, r.error_err, r.cost, p as u8 as f64, r.extra]
+        }),
+    );
+    for &i in &chosen {
+        let curves = knob_curves(&rows, &front, &series, |k| k == i);
+        let file = format!("accuracy_cost_{}.png", KNOBS[i]);
+        plot(
+            &out.join(file),
+            &format!("{}: error against cost", KNOBS[i]),
+            "wall s per tau_LJ",
+            "error",
+            &curves,
+            Scale::LogLog,
+        );
+    }
+    let all = knob_curves(&rows, &front, &series, |_| true);
+    plot(
+        &out.join("accuracy_cost.png"),
+        "Error against cost, knob by knob",
+        "wall s per tau_LJ",
+        "error",
+        &all,
+        Scale::LogLog,
+    );
+    for &i in &chosen {
+        let best = rows
+            .iter()
+            .filter(|r| r.knob == i && r.error - 2.0 * r.error_err <= target)
+            .min_by(|a, b| a.cost.total_cmp(&b.cost));
+        args.report(&format!("{}_cheapest_setting", KNOBS[i]), best.map_or(f64::NAN, |r| r.setting));
+        args.report(&format!("{}_cheapest_error", KNOBS[i]), best.map_or(f64::NAN, |r| r.error));
+        args.report(&format!("{}_cheapest_cost", KNOBS[i]), best.map_or(f64::NAN, |r| r.cost));
+    }
+    args.write_summary(&out);
+}

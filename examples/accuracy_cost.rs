@@ -16,6 +16,11 @@
 //! - `substeps` (`--k-list`): tau = k dt with dt = 0.01, FDT friction `--zeta` 20.8. Error: the
 //!   free bead's temperature from linear response (`FdtFriction::bead_temperature`, validated
 //!   in docs/validation.md 7.3b), explicit and midpoint update. Cost: a 20-bead KG chain in 16^3.
+//! - `md-step` (`--dt-list`, tau_LJ): the LB step fixed at 0.04, dt = 0.04 / k, midpoint
+//!   update. Error: the 20-bead chain's half-step temperature over 200 tau_LJ (free beads are
+//!   exact, so this is the MD step's error on the stiff bond, docs/theory.md 6.7); the mean
+//!   bond length in the CSV's `extra`. Cost: that run. A dt the chain does not survive is
+//!   skipped with the error on stderr.
 //! - `coupling`: update (explicit, midpoint) x spreading (trilinear, pair deposit) at tau 0.04,
 //!   k = 4, the same error and cost.
 //! - `noise` (stress, all): a thermal 15^3 fluid. Error: `|S_T(k) - 1|` of the transverse
@@ -46,7 +51,7 @@ use lbmd::particles::{Fene, ForceField, KremerGrest, LennardJones, Particles};
 use lbmd::scene::Scene;
 use lbmd::system::SystemBuilder;
 
-const KNOBS: [&str; 6] = ["resolution", "tau", "substeps", "coupling", "noise", "skin"];
+const KNOBS: [&str; 7] = ["resolution", "tau", "substeps", "md-step", "coupling", "noise", "skin"];
 
 /// One setting of a knob.
 struct Row {
@@ -158,6 +163,63 @@ fn substeps(knob: usize, k_list: &[f64], zeta: f64, repeats: usize) -> Vec<Row> 
             let (error, cost) = coupled(update, Spreading::Trilinear, k as u32, zeta, repeats);
             eprintln!("k = {k} {series}: bead kT error {error:.2e}, {cost:.3e} s/tau_LJ");
             rows.push(Row { knob, series, setting: k, error, error_err: 0.0, cost, extra: f64::NAN });
+        }
+    }
+    rows
+}
+
+/// The MD step at a fixed LB step of 0.04 tau_LJ (k = 0.04 / dt), midpoint update: the chain's
+/// half-step temperature over 200 tau_LJ (exact for free beads, so what is left is the MD step's
+/// error on the stiff bond), its mean bond length in `extra`, and the cost of that run.
+fn md_step(knob: usize, dt_list: &[f64], zeta: f64) -> Vec<Row> {
+    let fail = |e: lbmd::Error| -> ! { common::fail(e) };
+    let mut rows = vec![];
+    for &dt in dt_list {
+        let scene = Scene { tau: 0.04, dt, ..Scene::default() };
+        let (chain, force_field) = KremerGrest::chain(20, 16.0, 1).unwrap_or_else(|e| fail(e));
+        let coupling = FdtFriction::new(zeta, 2).unwrap_or_else(|e| fail(e)).with_update(Update::Midpoint);
+        let built = scene.system().and_then(|b| b.beads(chain, force_field).coupling(coupling).build());
+        let mut system = match built {
+            Ok(s) => s,
+            Err(e) => {
+                eprintln!("dt = {dt} skipped: {e}");
+                continue;
+            }
+        };
+        let (mut kt, mut bond) = (vec![], vec![]);
+        let mut sample = |s: &lbmd::system::System| {
+            let p = s.particles().expect("beads");
+            kt.push(p.half_step_temperature(s.dt()));
+            let bonds = s.force_field().expect("beads").topology().bonds();
+            let mean: f64 =
+                bonds.iter().map(|b| p.simbox().minimum_image(&p.positions()[b.i], &p.positions()[b.j]).norm()).sum();
+            bond.push(mean / bonds.len() as f64);
+        };
+        let run = system.run(500).and_then(|_| {
+            let start = std::time::Instant::now();
+            system.run_with(5000, 1, &mut sample).map(|_| start.elapsed().as_secs_f64() / 200.0)
+        });
+        match run {
+            Ok(cost) => {
+                let t = lbmd::observables::block_average(&kt, 20).unwrap_or_else(|e| fail(e));
+                let b = bond.iter().sum::<f64>() / bond.len() as f64;
+                eprintln!(
+                    "dt = {dt} (k {}): chain kT {:.4} +- {:.4}, mean bond {b:.4}, {cost:.3e} s/tau_LJ",
+                    (0.04 / dt).round(),
+                    t.mean,
+                    t.error
+                );
+                rows.push(Row {
+                    knob,
+                    series: "chain, midpoint",
+                    setting: dt,
+                    error: (t.mean - 1.0).abs(),
+                    error_err: t.error,
+                    cost,
+                    extra: b,
+                });
+            }
+            Err(e) => eprintln!("dt = {dt} skipped: {e}"),
         }
     }
     rows
@@ -294,11 +356,14 @@ fn knob_curves(rows: &[Row], front: &[bool], series: &[(usize, &str)], pick: imp
 
 fn main() {
     let mut args = Args::parse("What accuracy costs in time, knob by knob (error against cost, Pareto front).");
-    let knob = args.get("knob", "all".to_string(), "resolution | tau | substeps | coupling | noise | skin | all");
+    let knob =
+        args.get("knob", "all".to_string(), "resolution | tau | substeps | md-step | coupling | noise | skin | all");
     let a_list = args.positive_list("a-list", "2,1,0.5,0.25", "lattice spacings of the resolution knob (sigma)");
     let tau_list =
         args.positive_list("tau-list", "0.0025,0.005,0.01,0.02,0.03,0.04", "LB time steps of the tau knob (tau_LJ)");
     let k_list = args.positive_list("k-list", "1,2,3,4", "MD sub-steps per LB step of the substeps knob (dt 0.01)");
+    let dt_list =
+        args.positive_list("dt-list", "0.02,0.01,0.005,0.0025", "MD steps of the md-step knob at tau 0.04 (tau_LJ)");
     let skin_list = args.list("skin-list", "0.1,0.2,0.3,0.4,0.6,0.8", "Verlet skins of the skin knob (sigma)");
     let zeta: f64 = args.positive("zeta", 20.8, "bare friction of the coupling knobs (m / tau_LJ)");
     let box_sigma: f64 = args.positive("box", 16.0, "box edge of the resolution and tau knobs (sigma)");
@@ -323,6 +388,7 @@ fn main() {
             "resolution" => resolution(i, &a_list, (box_sigma, nu, repeats)),
             "tau" => tau_knob(i, &tau_list, (box_sigma, nu, repeats)),
             "substeps" => substeps(i, &k_list, zeta, repeats),
+            "md-step" => md_step(i, &dt_list, zeta),
             "coupling" => coupling(i, zeta, repeats),
             "noise" => noise(i, samples, repeats),
             _ => skin(i, &skin_list, chains, repeats),
@@ -337,7 +403,7 @@ fn main() {
         &out.join("accuracy_cost.csv"),
         &format!(
             "knob,series,setting,error,error_err,cost,pareto,extra (knob: {}; series: {}; cost in wall s per tau_LJ; \
-             extra: stability margin 2 + lambda for tau, excess kurtosis for noise)",
+             extra: stability margin 2 + lambda for tau, mean bond length for md-step, excess kurtosis for noise)",
             KNOBS.iter().enumerate().map(|(i, k)| format!("{i} = {k}")).collect::<Vec<_>>().join(", "),
             names.join(", ")
         ),

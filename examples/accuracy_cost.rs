@@ -25,8 +25,8 @@
 //!   k = 4, the same error and cost.
 //! - `noise` (stress, all): a thermal 15^3 fluid. Error: `|S_T(k) - 1|` of the transverse
 //!   spectrum at the shortest wavelength along x (`k = 14 pi / 15`, where stress-only noise
-//!   leaves the fluid coldest), with its standard error, and in the CSV the excess kurtosis of
-//!   a node velocity component (the fluid draws variance-matched uniform variates: the fourth
+//!   leaves the fluid coldest), with its standard error (S_L there on stderr), and in the CSV
+//!   the excess kurtosis of a node velocity component (the fluid draws variance-matched uniform variates: the fourth
 //!   moment is the check). Cost: the LB step.
 //! - `skin` (`--skin-list`, sigma): a KG melt (`--melt-chains` of 20 beads at density 0.85),
 //!   NVE at dt 0.005. Error: the largest relative difference of the pair energy from skin 0 (a
@@ -254,8 +254,9 @@ fn noise(knob: usize, samples: usize, repeats: usize) -> Vec<Row> {
         let eq =
             validation::thermal_equilibrium::<D3Q19>(params, 500, samples, 5, 20).unwrap_or_else(|e| common::fail(e));
         // The shortest wavelength, where stress-only noise leaves the fluid coldest (AD98 Fig. 4).
-        let shortest = eq.spectrum.last().expect("a box of 15 has 7 wave numbers").transverse;
-        let (error, error_err) = ((shortest.mean - 1.0).abs(), shortest.error);
+        let shortest = eq.spectrum.last().expect("a box of 15 has 7 wave numbers");
+        let (error, error_err) = ((shortest.transverse.mean - 1.0).abs(), shortest.transverse.error);
+        let longitudinal = shortest.longitudinal;
         // The fourth moment of one velocity component over all nodes, a few snapshots.
         let mut fluid = Fluid::<D3Q19>::new(params).unwrap_or_else(|e| common::fail(e));
         fluid.thermalize(7);
@@ -270,7 +271,10 @@ fn noise(knob: usize, samples: usize, repeats: usize) -> Vec<Row> {
         let kurtosis = (m4 / n) / (m2 / n).powi(2) - 3.0;
         let cost = fluid_step_cost(15, lambda, model, repeats) / 0.01;
         eprintln!(
-            "noise {series}: |S_T(k_max) - 1| {error:.3} +- {error_err:.3}, excess kurtosis {kurtosis:.3}, {cost:.3e} s/tau_LJ"
+            "noise {series}: |S_T(k_max) - 1| {error:.3} +- {error_err:.3}, S_L(k_max) - 1 {:.3} +- {:.3}, \
+             excess kurtosis {kurtosis:.3}, {cost:.3e} s/tau_LJ",
+            longitudinal.mean - 1.0,
+            longitudinal.error
         );
         rows.push(Row { knob, series, setting: i as f64, error, error_err, cost, extra: kurtosis });
     }

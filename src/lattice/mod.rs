@@ -25,6 +25,7 @@ pub(crate) use fluid::FluidState;
 pub use fluid::{Fluid, FluidParams};
 pub use modes::{Mode, ModeGroup, polynomial};
 pub use noise::Noise;
+pub use stream_collide::{Simd, set_simd, simd};
 pub use velocities::{D3Q18, D3Q19};
 
 /// Population and mode slots of the kernel: D3Q19's 19 (D3Q18 leaves the last population slot

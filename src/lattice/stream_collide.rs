@@ -14,6 +14,8 @@
 //! reads and writes the same set of locations in either step, and these sets are disjoint
 //! between nodes: planes can run in parallel without races.
 
+use std::sync::atomic::{AtomicU8, Ordering};
+
 use super::Lattice;
 use super::collision::{Relaxation, collide};
 use super::{SLOTS, VARIATES};
@@ -193,13 +195,13 @@ fn run<L: Lattice, const NOISE: u8>(pops: &mut [f64], even: bool, input: &StepIn
     assert_eq!(pops.len(), L::Q * nx * ny * nz);
     assert_eq!(planes.len(), nz);
     let shared = Shared(pops.as_mut_ptr());
+    let isa = simd();
     let plane = |z: usize| {
         let sh = shared;
-        match (even, input.force.is_some() && input.forced_planes[z]) {
-            (true, false) => even_plane::<L, NOISE, false>(sh, z, input),
-            (true, true) => even_plane::<L, NOISE, true>(sh, z, input),
-            (false, false) => odd_plane::<L, NOISE, false>(sh, z, input),
-            (false, true) => odd_plane::<L, NOISE, true>(sh, z, input),
+        if input.force.is_some() && input.forced_planes[z] {
+            isa.plane::<L, NOISE, true>(even, sh, z, input)
+        } else {
+            isa.plane::<L, NOISE, false>(even, sh, z, input)
         }
     };
     #[cfg(feature = "parallel")]
@@ -212,6 +214,142 @@ fn run<L: Lattice, const NOISE: u8>(pops: &mut [f64], even: bool, input: &StepIn
         *m = plane(z);
     }
 }
+
+/// The instruction sets the LB kernel is compiled for, picked at run time ([`simd`],
+/// [`set_simd`]): a crate that depends on lbmd builds it for the baseline x86-64 (SSE2) unless it
+/// asks for more, and the kernel's 8-lane loops and the Philox generator's 64-bit multiplies want
+/// AVX-512 or AVX2. Every variant does the same arithmetic in the same order (Rust never fuses
+/// `a * b + c` on its own), so the results are bit-identical.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Simd {
+    /// AVX-512 F/DQ/VL/BW with AVX2, FMA and BMI2, 512-bit vectors.
+    Avx512,
+    /// AVX2 with FMA and BMI2.
+    Avx2,
+    /// What the crate was compiled for (SSE2 in a plain build of a dependent crate).
+    Baseline,
+}
+
+/// The variant in use: 0 not yet chosen, else `1 + Simd as u8` in the order of [`Simd`].
+static CHOSEN: AtomicU8 = AtomicU8::new(0);
+
+impl Simd {
+    const ALL: [Simd; 3] = [Simd::Avx512, Simd::Avx2, Simd::Baseline];
+
+    /// Whether this CPU runs the variant.
+    pub fn available(self) -> bool {
+        #[cfg(target_arch = "x86_64")]
+        {
+            use std::arch::is_x86_feature_detected as has;
+            let avx2 = has!("avx2") && has!("fma") && has!("bmi2");
+            match self {
+                Simd::Avx512 => avx2 && has!("avx512f") && has!("avx512dq") && has!("avx512vl") && has!("avx512bw"),
+                Simd::Avx2 => avx2,
+                Simd::Baseline => true,
+            }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            self == Simd::Baseline
+        }
+    }
+}
+
+/// The LB kernel's instruction set in use: the best this CPU has, unless [`set_simd`] chose
+/// another.
+///
+/// ```
+/// assert!(lbmd::lattice::simd().available());
+/// ```
+pub fn simd() -> Simd {
+    match CHOSEN.load(Ordering::Relaxed) {
+        0 => {
+            let best = Simd::ALL.into_iter().find(|s| s.available()).unwrap_or(Simd::Baseline);
+            CHOSEN.store(1 + best as u8, Ordering::Relaxed);
+            best
+        }
+        k => Simd::ALL[k as usize - 1],
+    }
+}
+
+/// Makes every fluid of this process step with `variant` (for benchmarks and checks: the
+/// variants give bit-identical results, only their speed differs). Refuses a variant this CPU
+/// cannot run.
+///
+/// ```
+/// use lbmd::lattice::{Simd, set_simd, simd};
+/// let best = simd();
+/// set_simd(Simd::Baseline).unwrap();
+/// assert_eq!(simd(), Simd::Baseline);
+/// set_simd(best).unwrap();
+/// ```
+pub fn set_simd(variant: Simd) -> crate::error::Result<()> {
+    if !variant.available() {
+        let have: Vec<String> = Simd::ALL.iter().filter(|s| s.available()).map(|s| format!("{s:?}")).collect();
+        return Err(crate::error::Error::invalid(
+            "SIMD variant",
+            format!("{variant:?}"),
+            format!("one this CPU runs: {}", have.join(", ")),
+        ));
+    }
+    CHOSEN.store(1 + variant as u8, Ordering::Relaxed);
+    Ok(())
+}
+
+impl Simd {
+    /// One plane of the even or odd step with this variant.
+    #[inline]
+    fn plane<L: Lattice, const NOISE: u8, const FORCE: bool>(
+        self,
+        even: bool,
+        sh: Shared,
+        z: usize,
+        input: &StepInput,
+    ) -> PlaneSummary {
+        match self {
+            // SAFETY: `simd` and `set_simd` choose only a variant this CPU runs.
+            #[cfg(target_arch = "x86_64")]
+            Simd::Avx512 => unsafe { plane_avx512::<L, NOISE, FORCE>(even, sh, z, input) },
+            #[cfg(target_arch = "x86_64")]
+            Simd::Avx2 => unsafe { plane_avx2::<L, NOISE, FORCE>(even, sh, z, input) },
+            _ => plane_baseline::<L, NOISE, FORCE>(even, sh, z, input),
+        }
+    }
+}
+
+/// A plane of the even ([`even_plane`]) or odd ([`odd_plane`]) step as a function of its own,
+/// with the attributes given: the plane kernels are inlined into it, so they are compiled with
+/// its target features.
+macro_rules! plane_variant {
+    ($(#[$attr:meta])* $name:ident) => {
+        $(#[$attr])*
+        fn $name<L: Lattice, const NOISE: u8, const FORCE: bool>(
+            even: bool,
+            sh: Shared,
+            z: usize,
+            input: &StepInput,
+        ) -> PlaneSummary {
+            if even { even_plane::<L, NOISE, FORCE>(sh, z, input) } else { odd_plane::<L, NOISE, FORCE>(sh, z, input) }
+        }
+    };
+}
+
+plane_variant!(
+    /// Compiled for the crate's own target features.
+    plane_baseline
+);
+plane_variant!(
+    /// Compiled with AVX2 + FMA.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma,bmi2")]
+    plane_avx2
+);
+plane_variant!(
+    /// Compiled with AVX-512.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f,avx512dq,avx512vl,avx512bw,avx2,fma,bmi2")]
+    plane_avx512
+);
 
 /// Smaller boxes step on the calling thread: handing a step of a few hundred nodes to the thread
 /// pool costs more than it saves (all-mode noise, 2 threads: 8^3 took 26 us per step through the
@@ -269,6 +407,7 @@ fn collide_chunk<L: Lattice, const NOISE: u8, const FORCE: bool, const LANES: us
     rho
 }
 
+#[inline(always)]
 fn even_plane<L: Lattice, const NOISE: u8, const FORCE: bool>(sh: Shared, z: usize, input: &StepInput) -> PlaneSummary {
     let [nx, ny, nz] = input.size;
     let n = nx * ny * nz;
@@ -301,6 +440,7 @@ fn even_plane<L: Lattice, const NOISE: u8, const FORCE: bool>(sh: Shared, z: usi
     sum.finish()
 }
 
+#[inline(always)]
 fn odd_plane<L: Lattice, const NOISE: u8, const FORCE: bool>(sh: Shared, z: usize, input: &StepInput) -> PlaneSummary {
     let [nx, ny, nz] = input.size;
     let n = nx * ny * nz;

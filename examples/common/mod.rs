@@ -277,7 +277,9 @@ impl Args {
             .collect()
     }
 
-    /// The shared `--threads` (0: all cores); sets up the thread pool.
+    /// The shared `--threads` (0: all cores); sets up the thread pool with the main thread as
+    /// one of its workers, so that a step works on the calling thread instead of waking the
+    /// pool and waiting (docs/performance.md, "Large LB time steps").
     pub fn threads(&mut self) {
         let n: usize = self.get("threads", 0, "worker threads (0: one per core)");
         rayon::ThreadPoolBuilder::new()

@@ -150,14 +150,18 @@ pub(super) fn bead_temperature<L: Lattice>(
     })
 }
 
-/// The `k` MD sub-steps of one LB step as linear maps: each sub-step's half-step velocity
-/// `V_j` (`j = 0..=k`) as coefficients of `[V_0, u, f_0 .. f_{k-1}]`, with `u` the fluid velocity
-/// the bead reads during the LB step (without its own impulses of this LB step) and `f_i` the raw
-/// random force of sub-step `i` (variance `2 zeta / dt`, `kT = 1`).
+/// The `k` MD sub-steps of one LB step as linear maps: half-step velocities `V_j` as
+/// coefficients of `[V_0, u, f_0 .. f_{k-1}]`, with `u` the fluid velocity the bead reads during
+/// the LB step (without its own impulses of this LB step) and `f_i` the raw random force of
+/// sub-step `i` (variance `2 zeta / dt`, `kT = 1`).
 struct SubSteps {
     mass: f64,
-    /// `V_j` for `j = 0..=k`.
-    velocity: Vec<Vec<f64>>,
+    /// `V_0`.
+    start: Vec<f64>,
+    /// `V_k`, which is `V_0` of the next LB step.
+    end: Vec<f64>,
+    /// The full-step velocity at the end of the LB step, `(V_{k-1} + V_k) / 2`.
+    full_step: Vec<f64>,
     /// The variance of each raw random force (0 without it).
     noise: f64,
 }
@@ -172,9 +176,11 @@ impl SubSteps {
         let own_share = if update == Update::Midpoint { s } else { 0.0 };
         let mut v = vec![0.0; k + 2];
         v[0] = 1.0;
+        let start = v.clone();
         let mut own = vec![0.0; k + 2];
-        let mut velocity = vec![v.clone()];
+        let mut before_last = v.clone();
         for j in 0..k {
+            before_last.clone_from(&v);
             let force: Vec<f64> = (0..k + 2)
                 .map(|b| {
                     let read = if b == 1 { 1.0 } else { 0.0 } - own_share * own[b];
@@ -186,9 +192,10 @@ impl SubSteps {
                 own[b] += force[b] * dt;
                 v[b] += force[b] * dt / m;
             }
-            velocity.push(v.clone());
         }
-        SubSteps { mass: m, velocity, noise: if random_force { 2.0 * zeta / dt } else { 0.0 } }
+        let full_step = before_last.iter().zip(&v).map(|(a, b)| 0.5 * (a + b)).collect();
+        let noise = if random_force { 2.0 * zeta / dt } else { 0.0 };
+        SubSteps { mass: m, start, end: v, full_step, noise }
     }
 
     /// `<V^2>` of the linear form `v` (coefficients of `[V_0, u, f..]`) at `z = e^{i theta}`:
@@ -196,7 +203,7 @@ impl SubSteps {
     /// `Q = (z - 1) R(z)` and `u = u^th - m Q V_0`, so the form is
     /// `P V_0 + v_u u^th + sum v_i f_i` with `P = v_0 - v_u m Q`; `spectrum` is `U(theta)`.
     fn variance(&self, v: &[f64], (delta, q, spectrum): (Complex<f64>, Complex<f64>, f64)) -> f64 {
-        let end = self.velocity.last().expect("k >= 1 sub-steps");
+        let end = &self.end;
         let p = (v[0] - q * v[1] * self.mass) / delta;
         let thermal = (p * end[1] + v[1]).norm_sqr() * spectrum;
         let noise: f64 = (2..v.len()).map(|i| (p * end[i] + v[i]).norm_sqr()).sum();
@@ -208,10 +215,7 @@ impl SubSteps {
 /// end of an LB step (what a run sampled after each [`crate::system::System::step`] sees): the
 /// full-step velocity `(V_{k-1} + V_k) / 2` and the half-step `V_k`, which is `V_0` of the next.
 fn spectral_variance(own: &[f64], thermal: &[f64], (u0, plateau): (f64, f64), step: &SubSteps) -> (f64, f64) {
-    let k = step.velocity.len() - 1;
-    let m = step.mass;
-    let end = &step.velocity[k];
-    let full_step: Vec<f64> = step.velocity[k - 1].iter().zip(end).map(|(a, b)| 0.5 * (a + b)).collect();
+    let (m, end) = (step.mass, &step.end);
     let angles = ANGLES_PER_LAG * own.len();
     let (mut full, mut half) = (0.0, 0.0);
     for i in 0..angles {
@@ -227,8 +231,8 @@ fn spectral_variance(own: &[f64], thermal: &[f64], (u0, plateau): (f64, f64), st
         // (z - 1) R(z), the zero mode's share plateau / (z - 1) included.
         let q = (z - 1.0) * r + plateau;
         let delta = z - end[0] + q * (end[1] * m);
-        half += step.variance(&step.velocity[0], (delta, q, u));
-        full += step.variance(&full_step, (delta, q, u));
+        half += step.variance(&step.start, (delta, q, u));
+        full += step.variance(&step.full_step, (delta, q, u));
     }
     (m * full / angles as f64, m * half / angles as f64)
 }

@@ -253,6 +253,25 @@ impl Simd {
             self == Simd::Baseline
         }
     }
+
+    /// One plane of the even or odd step with this variant.
+    #[inline]
+    fn plane<L: Lattice, const NOISE: u8, const FORCE: bool>(
+        self,
+        even: bool,
+        sh: Shared,
+        z: usize,
+        input: &StepInput,
+    ) -> PlaneSummary {
+        match self {
+            // SAFETY: `simd` and `set_simd` choose only a variant this CPU runs.
+            #[cfg(target_arch = "x86_64")]
+            Simd::Avx512 => unsafe { plane_avx512::<L, NOISE, FORCE>(even, sh, z, input) },
+            #[cfg(target_arch = "x86_64")]
+            Simd::Avx2 => unsafe { plane_avx2::<L, NOISE, FORCE>(even, sh, z, input) },
+            _ => plane_baseline::<L, NOISE, FORCE>(even, sh, z, input),
+        }
+    }
 }
 
 /// The LB kernel's instruction set in use: the best this CPU has, unless [`set_simd`] chose
@@ -294,27 +313,6 @@ pub fn set_simd(variant: Simd) -> crate::error::Result<()> {
     }
     CHOSEN.store(1 + variant as u8, Ordering::Relaxed);
     Ok(())
-}
-
-impl Simd {
-    /// One plane of the even or odd step with this variant.
-    #[inline]
-    fn plane<L: Lattice, const NOISE: u8, const FORCE: bool>(
-        self,
-        even: bool,
-        sh: Shared,
-        z: usize,
-        input: &StepInput,
-    ) -> PlaneSummary {
-        match self {
-            // SAFETY: `simd` and `set_simd` choose only a variant this CPU runs.
-            #[cfg(target_arch = "x86_64")]
-            Simd::Avx512 => unsafe { plane_avx512::<L, NOISE, FORCE>(even, sh, z, input) },
-            #[cfg(target_arch = "x86_64")]
-            Simd::Avx2 => unsafe { plane_avx2::<L, NOISE, FORCE>(even, sh, z, input) },
-            _ => plane_baseline::<L, NOISE, FORCE>(even, sh, z, input),
-        }
-    }
 }
 
 /// A plane of the even ([`even_plane`]) or odd ([`odd_plane`]) step as a function of its own,

@@ -6,7 +6,7 @@
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use lbmd::coupling::{FdtFriction, PlainFriction, Spreading};
-use lbmd::lattice::{CollisionParams, D3Q18, D3Q19, Fluid, FluidParams, Lattice, Noise};
+use lbmd::lattice::{CollisionParams, D3Q18, D3Q19, Fluid, FluidParams, Lattice, Noise, Variates};
 use lbmd::mapping::cell_positions;
 use lbmd::particles::{
     Fene, ForceField, KremerGrest, LennardJones, PairPotential, Particles, SimBox, Topology, integrator,
@@ -16,7 +16,14 @@ use nalgebra::Vector3;
 use std::time::Duration;
 
 fn fluid<L: Lattice>(n: usize, kt: f64, noise: Noise) -> Fluid<L> {
-    let p = FluidParams::new([n, n, n], CollisionParams::new(-1.75)).with_temperature(kt, noise).with_seed(1);
+    fluid_with::<L>(n, kt, noise, Variates::Uniform)
+}
+
+fn fluid_with<L: Lattice>(n: usize, kt: f64, noise: Noise, variates: Variates) -> Fluid<L> {
+    let p = FluidParams::new([n, n, n], CollisionParams::new(-1.75))
+        .with_temperature(kt, noise)
+        .with_variates(variates)
+        .with_seed(1);
     let mut f = Fluid::<L>::new(p).expect("valid parameters");
     if kt > 0.0 {
         f.thermalize(2);
@@ -33,10 +40,14 @@ fn lattice_step<L: Lattice>(c: &mut Criterion) {
         g.throughput(Throughput::Elements((n * n * n) as u64));
         for threads in [1, 2] {
             let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("pool");
-            for (name, kt, noise) in
-                [("none", 0.0, Noise::None), ("stress", 1e-5, Noise::Stress), ("all-modes", 1e-5, Noise::AllModes)]
-            {
-                let mut f = fluid::<L>(n, kt, noise);
+            let uniform = Variates::Uniform;
+            for (name, kt, noise, variates) in [
+                ("none", 0.0, Noise::None, uniform),
+                ("stress", 1e-5, Noise::Stress, uniform),
+                ("all-modes", 1e-5, Noise::AllModes, uniform),
+                ("all-modes-gaussian", 1e-5, Noise::AllModes, Variates::Gaussian),
+            ] {
+                let mut f = fluid_with::<L>(n, kt, noise, variates);
                 let id = BenchmarkId::new(format!("{name}/{threads}t"), n);
                 g.bench_function(id, |b| b.iter(|| pool.install(|| f.step().expect("stable"))));
             }

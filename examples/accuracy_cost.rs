@@ -7,7 +7,11 @@
 //! `--knob` picks one or `all`:
 //! - `resolution` (`--a-list`, sigma): a 16 sigma box, lattice spacing a, diffusive scaling
 //!   `tau = 0.01 a^2` (so lambda stays -1.748). Error: the shear wave of wavelength 16 sigma,
-//!   its decay rate against `nu k^2` (the lattice's O(k^2 a^2) term). Cost: the thermal 3D box.
+//!   its decay rate against `nu k^2` (the lattice's O(k^2 a^2) term). In the CSV's extras: a
+//!   bead (mass 1, bare friction `--zeta`) kicked in the same deterministic box, its mean
+//!   `V / V0` over 1-3 tau_LJ against the periodic box's point-bead prediction with and
+//!   without the sound modes (docs/accuracy-cost.md says why this is not an error measure of the
+//!   grid). Cost: the thermal 3D box.
 //! - `tau` (`--tau-list`, tau_LJ): a = 1, nu fixed, so `lambda = -2 / (6 nu tau / a^2 + 1)` moves
 //!   towards -2 as tau shrinks. Error: the same shear wave. The stability margin `2 + lambda` is
 //!   in the CSV. A tau the thermal scene refuses (above 0.044 tau_LJ the lattice temperature
@@ -18,21 +22,24 @@
 //!   in docs/validation.md 7.3b), explicit and midpoint update. Cost: a 20-bead KG chain in 16^3.
 //! - `md-step` (`--dt-list`, tau_LJ): the LB step fixed at 0.04, dt = 0.04 / k, midpoint
 //!   update. Error: the 20-bead chain's half-step temperature over 200 tau_LJ (free beads are
-//!   exact, so this is the MD step's error on the stiff bond, docs/theory.md 6.7); the mean
-//!   bond length in the CSV's `extra`. Cost: that run. A dt the chain does not survive is
+//!   exact, so this is the MD step's error on the stiff bond, docs/theory.md 6.7); in the CSV's
+//!   extras the mean bond length and the energy drift per bead of the same chain run on without
+//!   fluid (NVE) for 200 tau_LJ (its rms fluctuation on stderr). Cost: the coupled run. A dt the chain does not survive is
 //!   skipped with the error on stderr.
 //! - `coupling`: update (explicit, midpoint) x spreading (trilinear, pair deposit) at tau 0.04,
 //!   k = 4, the same error and cost.
 //! - `noise` (stress, all): a thermal 15^3 fluid. Error: `|S_T(k) - 1|` of the transverse
 //!   spectrum at the shortest wavelength along x (`k = 14 pi / 15`, where stress-only noise
 //!   leaves the fluid coldest), with its standard error (S_L there on stderr), and in the CSV
-//!   the excess kurtosis of a node velocity component (the fluid draws variance-matched uniform variates: the fourth
-//!   moment is the check). Cost: the LB step.
+//!   the excess kurtosis of a node velocity component. Cost: the LB step.
+//! - `variates` (uniform, Gaussian): the same fluid with all-mode noise. Error: the node kT
+//!   against equipartition; in the CSV the excess kurtosis of `u_x` and of an even ghost mode
+//!   (Gaussian: 0). Cost: the LB step.
 //! - `skin` (`--skin-list`, sigma): a KG melt (`--melt-chains` of 20 beads at density 0.85),
 //!   NVE at dt 0.005. Error: the largest relative difference of the pair energy from skin 0 (a
 //!   list rebuilt every step) over the run. Cost per tau_LJ.
 //!
-//! Output in `--out`: `accuracy_cost.csv` (`knob,series,setting,error,error_err,cost,pareto,extra`;
+//! Output in `--out`: `accuracy_cost.csv` (`knob,series,setting,error,error_err,cost,pareto,extra1,extra2`;
 //! knob and series as indices, named in the header), `accuracy_cost_<knob>.png` per knob and
 //! `accuracy_cost.png` with all (error against cost, log-log, Pareto points marked, errors
 //! below 1e-5 drawn at 1e-5), `summary.json` with, per knob, the cheapest setting whose
@@ -45,13 +52,14 @@
 mod common;
 
 use common::{Args, Curve, Scale, plot, validation, write_csv};
-use lbmd::coupling::{FdtFriction, Spreading, Update};
-use lbmd::lattice::{CollisionParams, D3Q19, Fluid, FluidParams, Noise};
+use lbmd::coupling::{FdtFriction, PlainFriction, Spreading, Update};
+use lbmd::lattice::{CollisionParams, D3Q19, Fluid, FluidParams, Noise, Variates};
+use lbmd::mapping::KickedBead;
 use lbmd::particles::{Fene, ForceField, KremerGrest, LennardJones, Particles};
 use lbmd::scene::Scene;
 use lbmd::system::SystemBuilder;
 
-const KNOBS: [&str; 7] = ["resolution", "tau", "substeps", "md-step", "coupling", "noise", "skin"];
+const KNOBS: [&str; 8] = ["resolution", "tau", "substeps", "md-step", "coupling", "noise", "variates", "skin"];
 
 /// One setting of a knob.
 struct Row {
@@ -63,8 +71,8 @@ struct Row {
     error_err: f64,
     /// Wall seconds per tau_LJ.
     cost: f64,
-    /// A second number the knob reports (stability margin, kurtosis, ...; NaN if none).
-    extra: f64,
+    /// Up to two more numbers the knob reports (stability margin, kurtosis, ...; NaN if none).
+    extra: [f64; 2],
 }
 
 /// The median of `repeats` wall times of `f`, after one untimed call.
@@ -73,11 +81,15 @@ fn median_time(repeats: usize, mut f: impl FnMut()) -> f64 {
     common::timed(repeats, f)[0]
 }
 
-/// Wall seconds per LB step of a thermal (all-mode) D3Q19 fluid of `n^3` nodes with `lambda`.
-fn fluid_step_cost(n: usize, lambda: f64, noise: Noise, repeats: usize) -> f64 {
-    let params = FluidParams::new([n; 3], CollisionParams::new(lambda)).with_density(1.0).with_temperature(1e-4, noise);
+/// A thermal (all-mode) D3Q19 fluid of `n^3` nodes with `lambda`, density 1.
+fn thermal(n: usize, lambda: f64) -> FluidParams {
+    FluidParams::new([n; 3], CollisionParams::new(lambda)).with_density(1.0).with_temperature(1e-4, Noise::AllModes)
+}
+
+/// Wall seconds per LB step of a D3Q19 fluid with `params`.
+fn fluid_step_cost(params: FluidParams, repeats: usize) -> f64 {
     let mut fluid = Fluid::<D3Q19>::new(params).unwrap_or_else(|e| common::fail(e));
-    let steps = (200_000 / (n * n * n)).clamp(2, 200) as u64;
+    let steps = (200_000 / fluid.n_cells()).clamp(2, 200) as u64;
     median_time(repeats, || fluid.run(steps).unwrap_or_else(|e| common::fail(e))) / steps as f64
 }
 
@@ -93,7 +105,43 @@ fn shear_wave_error(lambda: f64, nodes: usize) -> f64 {
     (w.nu_uncorrected / w.nu_theory - 1.0).abs()
 }
 
-fn resolution(knob: usize, a_list: &[f64], (box_sigma, nu, repeats): (f64, f64, usize)) -> Vec<Row> {
+/// The kicked-tail window, tau_LJ: long after the bead's own relaxation (m / zeta = 0.05), and
+/// over several periods of the slowest sound mode (0.55 tau_LJ at a = 2).
+const TAIL_WINDOW: (f64, f64) = (1.0, 3.0);
+
+/// A bead of mass 1 and bare friction `zeta` (m / tau_LJ) kicked in the deterministic fluid of
+/// the resolution knob (spacing `a`, LB step `tau`, shear eigenvalue `lambda`, `nodes` per
+/// edge): the mean of `V / V0` minus the momentum plateau over [`TAIL_WINDOW`] (200 instants),
+/// divided by the same mean of the periodic box's prediction with the sound modes and without.
+fn kicked_tail_ratios(a: f64, tau: f64, lambda: f64, nodes: usize, zeta: f64) -> [f64; 2] {
+    let fail = |e: lbmd::Error| -> ! { common::fail(e) };
+    let collision = CollisionParams::new(lambda);
+    let rho = 0.85 * a * a * a;
+    let bead = KickedBead {
+        fluid: FluidParams::new([nodes; 3], collision).with_density(rho),
+        mass: 1.0,
+        coupling: PlainFriction::new(zeta * tau).unwrap_or_else(|e| fail(e)),
+        substeps: 1,
+    };
+    let corner = bead.middle_cell();
+    let start = [corner[0] + 0.3, corner[1] + 0.6, corner[2] + 0.45];
+    let response = bead.response::<D3Q19>(start, (TAIL_WINDOW.1 / tau).ceil() as usize).unwrap_or_else(|e| fail(e));
+    let plateau = bead.plateau();
+    let nu = collision.shear_viscosity();
+    let viscosities = (nu, collision.bulk_viscosity::<D3Q19>(), 1.0 / 3.0);
+    let (mut measured, mut sound, mut shear) = (0.0, 0.0, 0.0);
+    for i in 0..200 {
+        let t = TAIL_WINDOW.0 + (TAIL_WINDOW.1 - TAIL_WINDOW.0) * i as f64 / 199.0;
+        let step = (t / tau).round() as usize;
+        measured += response[step] - plateau;
+        sound +=
+            validation::kicked_tail_periodic_with_sound([nodes; 3], (1.0, rho), viscosities, step as f64) - plateau;
+        shear += validation::kicked_tail_periodic([nodes; 3], 1.0, rho, nu, step as f64) - plateau;
+    }
+    [measured / sound, measured / shear]
+}
+
+fn resolution(knob: usize, a_list: &[f64], (box_sigma, nu, zeta, repeats): (f64, f64, f64, usize)) -> Vec<Row> {
     a_list
         .iter()
         .map(|&a| {
@@ -101,9 +149,14 @@ fn resolution(knob: usize, a_list: &[f64], (box_sigma, nu, repeats): (f64, f64, 
             let tau = 0.01 * a * a;
             let lambda = shear_eigenvalue(nu, a, tau);
             let error = shear_wave_error(lambda, nodes);
-            let cost = fluid_step_cost(nodes, lambda, Noise::AllModes, repeats) / tau;
-            eprintln!("resolution a = {a}: {nodes} nodes per edge, error {error:.2e}, {cost:.3e} s/tau_LJ");
-            Row { knob, series: "shear wave", setting: a, error, error_err: 0.0, cost, extra: f64::NAN }
+            let tail = kicked_tail_ratios(a, tau, lambda, nodes, zeta);
+            let cost = fluid_step_cost(thermal(nodes, lambda), repeats) / tau;
+            eprintln!(
+                "resolution a = {a}: {nodes} nodes per edge, viscosity error {error:.2e}, kicked tail / theory {:.3} \
+                 (shear modes only: {:.3}), {cost:.3e} s/tau_LJ",
+                tail[0], tail[1]
+            );
+            Row { knob, series: "shear wave", setting: a, error, error_err: 0.0, cost, extra: tail }
         })
         .collect()
 }
@@ -116,9 +169,17 @@ fn tau_knob(knob: usize, tau_list: &[f64], (box_sigma, nu, repeats): (f64, f64, 
         .map(|&tau| {
             let lambda = shear_eigenvalue(nu, 1.0, tau);
             let error = shear_wave_error(lambda, nodes);
-            let cost = fluid_step_cost(nodes, lambda, Noise::AllModes, repeats) / tau;
+            let cost = fluid_step_cost(thermal(nodes, lambda), repeats) / tau;
             eprintln!("tau = {tau}: lambda {lambda:.4}, error {error:.2e}, {cost:.3e} s/tau_LJ");
-            Row { knob, series: "shear wave", setting: tau, error, error_err: 0.0, cost, extra: 2.0 + lambda }
+            Row {
+                knob,
+                series: "shear wave",
+                setting: tau,
+                error,
+                error_err: 0.0,
+                cost,
+                extra: [2.0 + lambda, f64::NAN],
+            }
         })
         .collect()
 }
@@ -162,15 +223,37 @@ fn substeps(knob: usize, k_list: &[f64], zeta: f64, repeats: usize) -> Vec<Row> 
         for &k in k_list.iter().filter(|&&k| refused(0.01 * k).is_none()) {
             let (error, cost) = coupled(update, Spreading::Trilinear, k as u32, zeta, repeats);
             eprintln!("k = {k} {series}: bead kT error {error:.2e}, {cost:.3e} s/tau_LJ");
-            rows.push(Row { knob, series, setting: k, error, error_err: 0.0, cost, extra: f64::NAN });
+            rows.push(Row { knob, series, setting: k, error, error_err: 0.0, cost, extra: [f64::NAN; 2] });
         }
     }
     rows
 }
 
+/// The energy of the chain `particles` run without fluid (NVE, velocity Verlet at `dt`) for 200
+/// tau_LJ: its drift (least-squares slope) and its rms fluctuation, both per bead, in kT = 1; an
+/// error where the chain does not survive without the fluid's friction.
+fn nve_energy(particles: Particles, force_field: ForceField<LennardJones, Fene>, dt: f64) -> lbmd::Result<(f64, f64)> {
+    let n = particles.len() as f64;
+    let units = lbmd::units::Units::new(1.0, dt, 1.0)?;
+    let mut system = SystemBuilder::<D3Q19>::new().beads(particles, force_field).units(units).build()?;
+    let (mut t, mut e) = (vec![], vec![]);
+    let steps = (200.0 / dt).round() as u64;
+    system.run_with(steps, 1, |s| {
+        t.push(s.time());
+        e.push((s.particles().expect("beads").kinetic_energy() + s.potential_energy()) / n);
+    })?;
+    let m = e.len() as f64;
+    let (mt, me) = (t.iter().sum::<f64>() / m, e.iter().sum::<f64>() / m);
+    let sxy: f64 = t.iter().zip(&e).map(|(a, b)| (a - mt) * (b - me)).sum();
+    let sxx: f64 = t.iter().map(|a| (a - mt).powi(2)).sum();
+    let rms = (e.iter().map(|x| (x - me).powi(2)).sum::<f64>() / m).sqrt();
+    Ok((sxy / sxx, rms))
+}
+
 /// The MD step at a fixed LB step of 0.04 tau_LJ (k = 0.04 / dt), midpoint update: the chain's
 /// half-step temperature over 200 tau_LJ (exact for free beads, so what is left is the MD step's
-/// error on the stiff bond), its mean bond length in `extra`, and the cost of that run.
+/// error on the stiff bond), its mean bond length and the energy drift of the same chain
+/// without fluid ([`nve_energy`]) in `extra`, and the cost of the coupled run.
 fn md_step(knob: usize, dt_list: &[f64], zeta: f64) -> Vec<Row> {
     let fail = |e: lbmd::Error| -> ! { common::fail(e) };
     let mut rows = vec![];
@@ -178,7 +261,7 @@ fn md_step(knob: usize, dt_list: &[f64], zeta: f64) -> Vec<Row> {
         let scene = Scene { tau: 0.04, dt, ..Scene::default() };
         let (chain, force_field) = KremerGrest::chain(20, 16.0, 1).unwrap_or_else(|e| fail(e));
         let coupling = FdtFriction::new(zeta, 2).unwrap_or_else(|e| fail(e)).with_update(Update::Midpoint);
-        let built = scene.system().and_then(|b| b.beads(chain, force_field).coupling(coupling).build());
+        let built = scene.system().and_then(|b| b.beads(chain, force_field.clone()).coupling(coupling).build());
         let mut system = match built {
             Ok(s) => s,
             Err(e) => {
@@ -203,8 +286,14 @@ fn md_step(knob: usize, dt_list: &[f64], zeta: f64) -> Vec<Row> {
             Ok(cost) => {
                 let t = lbmd::observables::block_average(&kt, 20).unwrap_or_else(|e| fail(e));
                 let b = bond.iter().sum::<f64>() / bond.len() as f64;
+                let nve = nve_energy(system.particles().expect("beads").clone(), force_field, dt);
+                let (drift, nve) = match nve {
+                    Ok((drift, rms)) => (drift, format!("drift {drift:.2e} kT/tau_LJ, rms {rms:.2e} kT")),
+                    Err(e) => (f64::NAN, format!("unstable without the fluid ({e})")),
+                };
                 eprintln!(
-                    "dt = {dt} (k {}): chain kT {:.4} +- {:.4}, mean bond {b:.4}, {cost:.3e} s/tau_LJ",
+                    "dt = {dt} (k {}): chain kT {:.4} +- {:.4}, mean bond {b:.4}, NVE energy per bead: {nve}; \
+                     {cost:.3e} s/tau_LJ",
                     (0.04 / dt).round(),
                     t.mean,
                     t.error
@@ -216,7 +305,7 @@ fn md_step(knob: usize, dt_list: &[f64], zeta: f64) -> Vec<Row> {
                     error: (t.mean - 1.0).abs(),
                     error_err: t.error,
                     cost,
-                    extra: b,
+                    extra: [b, drift],
                 });
             }
             Err(e) => eprintln!("dt = {dt} skipped: {e}"),
@@ -238,7 +327,7 @@ fn coupling(knob: usize, zeta: f64, repeats: usize) -> Vec<Row> {
         .map(|(i, &(update, spreading, series))| {
             let (error, cost) = coupled(update, spreading, 4, zeta, repeats);
             eprintln!("coupling {series} (tau 0.04, k 4): bead kT error {error:.2e}, {cost:.3e} s/tau_LJ");
-            Row { knob, series, setting: i as f64, error, error_err: 0.0, cost, extra: f64::NAN }
+            Row { knob, series, setting: i as f64, error, error_err: 0.0, cost, extra: [f64::NAN; 2] }
         })
         .collect()
 }
@@ -257,26 +346,45 @@ fn noise(knob: usize, samples: usize, repeats: usize) -> Vec<Row> {
         let shortest = eq.spectrum.last().expect("a box of 15 has 7 wave numbers");
         let (error, error_err) = ((shortest.transverse.mean - 1.0).abs(), shortest.transverse.error);
         let longitudinal = shortest.longitudinal;
-        // The fourth moment of one velocity component over all nodes, a few snapshots.
-        let mut fluid = Fluid::<D3Q19>::new(params).unwrap_or_else(|e| common::fail(e));
-        fluid.thermalize(7);
-        let (mut m2, mut m4, mut n) = (0.0, 0.0, 0.0);
-        for _ in 0..20 {
-            fluid.run(50).unwrap_or_else(|e| common::fail(e));
-            for c in 0..fluid.n_cells() {
-                let u = fluid.velocity(c)[0];
-                (m2, m4, n) = (m2 + u * u, m4 + u.powi(4), n + 1.0);
-            }
-        }
-        let kurtosis = (m4 / n) / (m2 / n).powi(2) - 3.0;
-        let cost = fluid_step_cost(15, lambda, model, repeats) / 0.01;
+        let kurtosis = eq.velocity_kurtosis;
+        let cost = fluid_step_cost(params, repeats) / 0.01;
         eprintln!(
             "noise {series}: |S_T(k_max) - 1| {error:.3} +- {error_err:.3}, S_L(k_max) - 1 {:.3} +- {:.3}, \
-             excess kurtosis {kurtosis:.3}, {cost:.3e} s/tau_LJ",
+             excess kurtosis of u_x {:.3} +- {:.3}, {cost:.3e} s/tau_LJ",
             longitudinal.mean - 1.0,
-            longitudinal.error
+            longitudinal.error,
+            kurtosis.mean,
+            kurtosis.error
         );
-        rows.push(Row { knob, series, setting: i as f64, error, error_err, cost, extra: kurtosis });
+        rows.push(Row { knob, series, setting: i as f64, error, error_err, cost, extra: [kurtosis.mean, f64::NAN] });
+    }
+    rows
+}
+
+/// Uniform against Gaussian variates, all-mode noise on the noise knob's 15^3 fluid. Error: the
+/// node kT against its exact equipartition factor. Extras: the excess kurtosis of `u_x` and of
+/// an even ghost mode (Gaussian: 0).
+fn variates(knob: usize, samples: usize, repeats: usize) -> Vec<Row> {
+    let lambda = shear_eigenvalue(2.4, 1.0, 0.01);
+    let mut rows = vec![];
+    for (i, (v, series)) in [(Variates::Uniform, "uniform"), (Variates::Gaussian, "Gaussian")].into_iter().enumerate() {
+        let params = FluidParams::new([15; 3], CollisionParams::new(lambda))
+            .with_density(1.0)
+            .with_temperature(1e-4, Noise::AllModes)
+            .with_variates(v)
+            .with_seed(3);
+        let eq =
+            validation::thermal_equilibrium::<D3Q19>(params, 500, samples, 5, 20).unwrap_or_else(|e| common::fail(e));
+        let want = validation::equipartition_factor([15; 3]);
+        let (error, error_err) = ((eq.kt_node_ratio.mean / want - 1.0).abs(), eq.kt_node_ratio.error / want);
+        let (ku, kg) = (eq.velocity_kurtosis, eq.ghost_kurtosis);
+        let cost = fluid_step_cost(params, repeats) / 0.01;
+        eprintln!(
+            "variates {series}: |kT / equipartition - 1| {error:.4} +- {error_err:.4}, excess kurtosis of u_x \
+             {:.4} +- {:.4}, of an even ghost {:.4} +- {:.4}, {cost:.3e} s/tau_LJ",
+            ku.mean, ku.error, kg.mean, kg.error
+        );
+        rows.push(Row { knob, series, setting: i as f64, error, error_err, cost, extra: [ku.mean, kg.mean] });
     }
     rows
 }
@@ -309,7 +417,7 @@ fn skin(knob: usize, skin_list: &[f64], chains: usize, repeats: usize) -> Vec<Ro
             let (energy, cost) = run(s);
             let error = energy.iter().zip(&reference).map(|(e, r)| ((e - r) / r).abs()).fold(0.0, f64::max);
             eprintln!("skin {s}: max relative pair-energy difference {error:.2e}, {cost:.3e} s/tau_LJ");
-            Row { knob, series: "melt", setting: s, error, error_err: 0.0, cost, extra: f64::NAN }
+            Row { knob, series: "melt", setting: s, error, error_err: 0.0, cost, extra: [f64::NAN; 2] }
         })
         .collect()
 }
@@ -360,8 +468,11 @@ fn knob_curves(rows: &[Row], front: &[bool], series: &[(usize, &str)], pick: imp
 
 fn main() {
     let mut args = Args::parse("What accuracy costs in time, knob by knob (error against cost, Pareto front).");
-    let knob =
-        args.get("knob", "all".to_string(), "resolution | tau | substeps | md-step | coupling | noise | skin | all");
+    let knob = args.get(
+        "knob",
+        "all".to_string(),
+        "resolution | tau | substeps | md-step | coupling | noise | variates | skin | all",
+    );
     let a_list = args.positive_list("a-list", "2,1,0.5,0.25", "lattice spacings of the resolution knob (sigma)");
     let tau_list =
         args.positive_list("tau-list", "0.0025,0.005,0.01,0.02,0.03,0.04", "LB time steps of the tau knob (tau_LJ)");
@@ -369,7 +480,7 @@ fn main() {
     let dt_list =
         args.positive_list("dt-list", "0.02,0.01,0.005,0.0025", "MD steps of the md-step knob at tau 0.04 (tau_LJ)");
     let skin_list = args.list("skin-list", "0.1,0.2,0.3,0.4,0.6,0.8", "Verlet skins of the skin knob (sigma)");
-    let zeta: f64 = args.positive("zeta", 20.8, "bare friction of the coupling knobs (m / tau_LJ)");
+    let zeta: f64 = args.positive("zeta", 20.8, "bare friction of the coupling knobs and the kicked bead (m / tau_LJ)");
     let box_sigma: f64 = args.positive("box", 16.0, "box edge of the resolution and tau knobs (sigma)");
     let nu: f64 = args.positive("nu", 2.4, "kinematic viscosity (sigma^2 / tau_LJ)");
     let samples: usize = args.at_least("samples", 4000, 40, "samples of the noise knob's spectrum (every 5 LB steps)");
@@ -389,12 +500,13 @@ fn main() {
     let mut rows = vec![];
     for &i in &chosen {
         rows.extend(match KNOBS[i] {
-            "resolution" => resolution(i, &a_list, (box_sigma, nu, repeats)),
+            "resolution" => resolution(i, &a_list, (box_sigma, nu, zeta, repeats)),
             "tau" => tau_knob(i, &tau_list, (box_sigma, nu, repeats)),
             "substeps" => substeps(i, &k_list, zeta, repeats),
             "md-step" => md_step(i, &dt_list, zeta),
             "coupling" => coupling(i, zeta, repeats),
             "noise" => noise(i, samples, repeats),
+            "variates" => variates(i, samples, repeats),
             _ => skin(i, &skin_list, chains, repeats),
         });
     }
@@ -406,13 +518,26 @@ fn main() {
     write_csv(
         &out.join("accuracy_cost.csv"),
         &format!(
-            "knob,series,setting,error,error_err,cost,pareto,extra (knob: {}; series: {}; cost in wall s per tau_LJ; \
-             extra: stability margin 2 + lambda for tau, mean bond length for md-step, excess kurtosis for noise)",
+            "knob,series,setting,error,error_err,cost,pareto,extra1,extra2 (knob: {}; series: {}; cost in wall s per \
+             tau_LJ; extra1, extra2: the kicked tail over its theory with and without sound for resolution; stability \
+             margin 2 + lambda for tau; mean bond length and NVE energy drift per \
+             bead per tau_LJ (kT) for md-step; excess kurtosis of u_x for noise; that of u_x and of an even ghost \
+             mode for variates)",
             KNOBS.iter().enumerate().map(|(i, k)| format!("{i} = {k}")).collect::<Vec<_>>().join(", "),
             names.join(", ")
         ),
         rows.iter().zip(&front).map(|(r, &p)| {
-            vec![r.knob as f64, series_index(r), r.setting, r.error, r.error_err, r.cost, p as u8 as f64, r.extra]
+            vec![
+                r.knob as f64,
+                series_index(r),
+                r.setting,
+                r.error,
+                r.error_err,
+                r.cost,
+                p as u8 as f64,
+                r.extra[0],
+                r.extra[1],
+            ]
         }),
     );
     for &i in &chosen {

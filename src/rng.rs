@@ -102,19 +102,23 @@ pub fn unit_uniform(x: u32) -> f64 {
     (2 * x as i64 - 0xFFFF_FFFF) as f64 * SCALE
 }
 
+/// Two standard normal variates from two uniform words (Box-Muller): `sqrt(-2 ln u1)` times the
+/// cosine and the sine of `2 pi u2`, with `u1, u2` in (0, 1) (never 0, so the logarithm is finite).
+#[inline]
+pub fn gaussian_pair(x1: u32, x2: u32) -> (f64, f64) {
+    let open = |x: u32| (x as f64 + 0.5) / 4_294_967_296.0;
+    let r = (-2.0 * open(x1).ln()).sqrt();
+    let (s, c) = (2.0 * std::f64::consts::PI * open(x2)).sin_cos();
+    (r * c, r * s)
+}
+
 /// Three standard normal variates (Box-Muller on two Philox blocks) for `id` at `counter`.
 #[inline]
 pub fn gaussians3(key: [u32; 2], stream: Stream, id: u64, counter: u64) -> [f64; 3] {
     let a = block(key, stream, 0, id, counter);
     let b = block(key, stream, 1, id, counter);
-    let open = |x: u32| (x as f64 + 0.5) / 4_294_967_296.0;
-    let pair = |u1: u32, u2: u32| {
-        let r = (-2.0 * open(u1).ln()).sqrt();
-        let t = 2.0 * std::f64::consts::PI * open(u2);
-        (r * t.cos(), r * t.sin())
-    };
-    let (g0, g1) = pair(a[0], a[1]);
-    let (g2, _) = pair(b[0], b[1]);
+    let (g0, g1) = gaussian_pair(a[0], a[1]);
+    let (g2, _) = gaussian_pair(b[0], b[1]);
     [g0, g1, g2]
 }
 
@@ -150,5 +154,25 @@ mod tests {
         // Standard errors: 1/sqrt(n) for the mean, sqrt(0.8/n) for the variance of a uniform.
         assert!(mean.abs() < 4.0 / (n as f64).sqrt(), "mean {mean}");
         assert!((var - 1.0).abs() < 4.0 * (0.8 / n as f64).sqrt(), "var {var}");
+    }
+
+    #[test]
+    fn gaussian_pairs_have_normal_moments() {
+        let k = key(42);
+        let (mut s, mut s2, mut s4, n) = (0.0, 0.0, 0.0, 200_000u64);
+        for i in 0..n / 4 {
+            let r = block(k, Stream::FluidModes, 0, i, 7);
+            let (a, b) = gaussian_pair(r[0], r[1]);
+            let (c, d) = gaussian_pair(r[2], r[3]);
+            for g in [a, b, c, d] {
+                (s, s2, s4) = (s + g, s2 + g * g, s4 + g.powi(4));
+            }
+        }
+        let n = n as f64;
+        let (mean, var, kurt) = (s / n, s2 / n, s4 / n / (s2 / n).powi(2) - 3.0);
+        // Standard errors of a normal sample: 1/sqrt(n), sqrt(2/n), sqrt(24/n).
+        assert!(mean.abs() < 4.0 / n.sqrt(), "mean {mean}");
+        assert!((var - 1.0).abs() < 4.0 * (2.0 / n).sqrt(), "var {var}");
+        assert!(kurt.abs() < 4.0 * (24.0 / n).sqrt(), "excess kurtosis {kurt}");
     }
 }

@@ -11,7 +11,7 @@ use super::Lattice;
 use super::collision::{CollisionParams, Relaxation, shear_eigenvalue};
 use super::equilibrium::equilibrium;
 use super::flow_limit::check_flow;
-use super::noise::{Noise, relaxation};
+use super::noise::{Noise, Variates, relaxation};
 use super::stream_collide::{self, PlaneSummary, StepInput, source, sources};
 use crate::error::{Error, Result, check_non_negative, check_positive};
 use crate::units::Units;
@@ -59,6 +59,9 @@ pub struct FluidParams {
     pub collision: CollisionParams,
     /// Which modes are thermalised.
     pub noise: Noise,
+    /// How the noise's variates are drawn (uniform unless asked; docs/accuracy-cost.md).
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub variates: Variates,
     /// Seed of the noise (and of [`Fluid::thermalize`] when asked for).
     pub seed: u64,
 }
@@ -66,7 +69,7 @@ pub struct FluidParams {
 impl FluidParams {
     /// A deterministic fluid of density 1.
     pub fn new(size: [usize; 3], collision: CollisionParams) -> Self {
-        FluidParams { size, density: 1.0, kt: 0.0, collision, noise: Noise::None, seed: 0 }
+        FluidParams { size, density: 1.0, kt: 0.0, collision, noise: Noise::None, variates: Variates::Uniform, seed: 0 }
     }
 
     /// From physical parameters: kinematic viscosity `nu`, density `rho` and `kT` in the
@@ -92,6 +95,11 @@ impl FluidParams {
     #[must_use = "builder methods return the changed value"]
     pub fn with_temperature(self, kt: f64, noise: Noise) -> Self {
         FluidParams { kt, noise, ..self }
+    }
+
+    /// The same with the noise's variates drawn as `variates`.
+    pub fn with_variates(self, variates: Variates) -> Self {
+        FluidParams { variates, ..self }
     }
 
     /// The same with seed `seed`.
@@ -465,6 +473,7 @@ impl<L: Lattice> Fluid<L> {
             relax: &self.relax,
             key: crate::rng::key(self.params.seed),
             step: self.steps,
+            gaussian: self.params.variates == Variates::Gaussian,
             force: forced.then(|| [&self.force[0][..], &self.force[1][..], &self.force[2][..]]),
             forced_planes: &self.forced_planes,
         };

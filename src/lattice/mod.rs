@@ -24,7 +24,7 @@ pub use flow_limit::flow_limit;
 pub(crate) use fluid::FluidState;
 pub use fluid::{Fluid, FluidParams};
 pub use modes::{Mode, ModeGroup, polynomial};
-pub use noise::Noise;
+pub use noise::{Noise, Variates};
 pub use stream_collide::{Simd, set_simd, simd};
 pub use velocities::{D3Q18, D3Q19};
 

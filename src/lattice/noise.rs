@@ -27,6 +27,22 @@ pub enum Noise {
     AllModes,
 }
 
+/// How each thermal variate of the fluid is drawn: both have mean 0 and variance 1, which is
+/// all the fluctuation-dissipation theorem asks of the noise (Duenweg & Paul 1991). Four
+/// variates per Philox block either way.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub enum Variates {
+    /// Uniform on (-sqrt 3, sqrt 3): one multiply per variate. A node's velocity sums many of
+    /// them and is Gaussian, but a mode relaxed to zero memory (eigenvalue -1) takes the
+    /// uniform's shape (excess kurtosis -1.2; docs/accuracy-cost.md).
+    #[default]
+    Uniform,
+    /// Standard normal (Box-Muller): a logarithm, a square root, a sine and a cosine per two
+    /// variates. Every mode is Gaussian; the noise step costs several times more.
+    Gaussian,
+}
+
 impl Noise {
     /// The kernel's noise switch: what actually runs at temperature `kt` (`kT = 0` draws nothing).
     pub(crate) fn effective(self, kt: f64) -> u8 {

@@ -36,6 +36,8 @@ pub(crate) struct StepInput<'a> {
     pub relax: &'a Relaxation,
     pub key: [u32; 2],
     pub step: u64,
+    /// Gaussian variates instead of uniform ones ([`super::Variates`]).
+    pub gaussian: bool,
     /// Force density components (x, y, z), each `n_cells` long; `None` when there is none.
     pub force: Option<[&'a [f64]; 3]>,
     /// Which planes `z` carry a force: the others run the unforced kernel.
@@ -359,13 +361,39 @@ const MIN_PARALLEL_NODES: usize = 2048;
 /// `u[k][lane]`: 4 per Philox block, 2 blocks for the stress modes, 4 for all modes.
 #[inline(always)]
 fn variates<const NOISE: u8, const LANES: usize>(input: &StepInput, cell0: usize) -> [[f64; W]; VARIATES] {
+    if input.gaussian {
+        return gaussian_variates::<NOISE, LANES>(input, cell0);
+    }
     let mut u = [[0.0; W]; VARIATES];
-    let blocks = if NOISE == 1 { 2 } else { 4 };
-    for b in 0..blocks {
+    for b in 0..blocks::<NOISE>() {
         for l in 0..LANES {
             let r = rng::block(input.key, Stream::FluidModes, b as u32, (cell0 + l) as u64, input.step);
             for j in 0..4 {
                 u[4 * b + j][l] = rng::unit_uniform(r[j]);
+            }
+        }
+    }
+    u
+}
+
+/// Philox blocks per cell: 2 for the stress modes, 4 for all modes.
+#[inline(always)]
+const fn blocks<const NOISE: u8>() -> usize {
+    if NOISE == 1 { 2 } else { 4 }
+}
+
+/// The Gaussian variates of [`variates`] (Box-Muller on the same words), out of line: its
+/// transcendental functions cost far more than the call, and the uniform loop stays small.
+#[inline(never)]
+fn gaussian_variates<const NOISE: u8, const LANES: usize>(input: &StepInput, cell0: usize) -> [[f64; W]; VARIATES] {
+    let mut u = [[0.0; W]; VARIATES];
+    for b in 0..blocks::<NOISE>() {
+        for l in 0..LANES {
+            let r = rng::block(input.key, Stream::FluidModes, b as u32, (cell0 + l) as u64, input.step);
+            let (g0, g1) = rng::gaussian_pair(r[0], r[1]);
+            let (g2, g3) = rng::gaussian_pair(r[2], r[3]);
+            for (j, g) in [g0, g1, g2, g3].into_iter().enumerate() {
+                u[4 * b + j][l] = g;
             }
         }
     }

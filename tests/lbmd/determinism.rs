@@ -48,11 +48,12 @@ fn coupled_thermal_polymer_is_bit_identical_for_1_2_4_threads() {
 /// which is the point.
 #[test]
 fn every_simd_variant_gives_the_same_state() {
-    use lbmd::lattice::{D3Q18, Simd, set_simd, simd};
+    use lbmd::lattice::{D3Q18, Simd, Variates, set_simd, simd};
     let fluid18 = || {
         let params = FluidParams::new([9, 8, 7], CollisionParams::new(-1.6))
             .with_density(0.9)
             .with_temperature(1e-4, Noise::AllModes)
+            .with_variates(Variates::Gaussian)
             .with_seed(3);
         let mut f = Fluid::<D3Q18>::new(params).unwrap();
         f.set_external_force_density(|_| [1e-6, 0.0, -2e-6]).unwrap();
@@ -74,7 +75,7 @@ fn every_simd_variant_gives_the_same_state() {
     set_simd(best).unwrap();
     for (v, polymer, fluid) in &runs[1..] {
         assert!(polymer == &runs[0].1, "{v:?} differs from {:?} (polymer in fluid)", runs[0].0);
-        assert!(fluid == &runs[0].2, "{v:?} differs from {:?} (D3Q18 with a body force)", runs[0].0);
+        assert!(fluid == &runs[0].2, "{v:?} differs from {:?} (D3Q18, Gaussian variates, a body force)", runs[0].0);
     }
 }
 

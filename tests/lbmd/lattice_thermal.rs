@@ -2,7 +2,7 @@
 //! long-wavelength limits of the AD98 stress noise.
 
 use crate::validation::{equipartition_factor, thermal_equilibrium};
-use lbmd::lattice::{CollisionParams, FluidParams, Lattice, Noise};
+use lbmd::lattice::{CollisionParams, D3Q19, FluidParams, Lattice, Noise, Variates};
 use lbmd::observables::BlockAverage;
 
 use crate::both_lattices;
@@ -74,3 +74,23 @@ fn stress_noise<L: Lattice>() {
     assert!(r.kt_node_ratio.mean < 0.6, "{}: {:?}", L::NAME, r.kt_node_ratio);
 }
 both_lattices!(stress_noise_long_wavelength_limits, stress_noise);
+
+/// Gaussian variates: the same equipartition as the uniform ones, and every node's velocity and
+/// ghost mode normal (excess kurtosis 0). With uniform variates the ghost mode, relaxed to zero
+/// memory at eigenvalue -1, keeps a measurable deficit (docs/accuracy-cost.md).
+#[test]
+fn gaussian_variates_give_equipartition_and_normal_modes() {
+    let p = FluidParams::new([5, 5, 5], CollisionParams::new(-1.0))
+        .with_temperature(1e-5, Noise::AllModes)
+        .with_variates(Variates::Gaussian)
+        .with_seed(21);
+    let r = thermal_equilibrium::<D3Q19>(p, 50, 4000, 5, 20).unwrap();
+    let want = equipartition_factor([5, 5, 5]);
+    assert_within("Gaussian variates: kT per node", r.kt_node_ratio, want);
+    assert_within("Gaussian variates: density variance", r.density_var_ratio, want);
+    assert_within("Gaussian variates: kurtosis of u_x", r.velocity_kurtosis, 0.0);
+    assert_within("Gaussian variates: kurtosis of a ghost", r.ghost_kurtosis, 0.0);
+    let uniform = thermal_equilibrium::<D3Q19>(p.with_variates(Variates::Uniform), 50, 16000, 5, 20).unwrap();
+    let z = uniform.ghost_kurtosis.mean / uniform.ghost_kurtosis.error;
+    assert!(z < -3.5, "uniform variates: ghost kurtosis {:?}", uniform.ghost_kurtosis);
+}

@@ -41,6 +41,35 @@ pub fn kicked_tail(mass: f64, rho: f64, nu: f64, t: f64) -> f64 {
 /// The same in a periodic box of `size` nodes: `m/(m + rho V) + (m / rho V) sum_{k != 0} (1 - k_x^2/k^2)
 /// exp(-nu k^2 t)`, the shear modes only (the sound modes add echoes, left out; docs/theory.md 7.4).
 pub fn kicked_tail_periodic(size: [usize; 3], mass: f64, rho: f64, nu: f64, t: f64) -> f64 {
+    mode_sum(size, mass, rho, |k, k2| (1.0 - k[0] * k[0] / k2) * (-nu * k2 * t).exp())
+}
+
+/// [`kicked_tail_periodic`] with the sound modes (docs/theory.md 7.4): the longitudinal share
+/// `k_x^2 / k^2` of each mode oscillates as `exp(-g t) [cos(w t) - (g / w) sin(w t)]`, with the
+/// damping `g = (4 nu / 3 + nu_b) k^2 / 2` and `w^2 = c_s^2 k^2 - g^2` (cosh and sinh where
+/// `w^2 < 0`), starting at rest density (linearised Navier-Stokes, lattice units).
+pub fn kicked_tail_periodic_with_sound(
+    size: [usize; 3],
+    (mass, rho): (f64, f64),
+    (nu, nu_bulk, cs2): (f64, f64, f64),
+    t: f64,
+) -> f64 {
+    mode_sum(size, mass, rho, |k, k2| {
+        let shear = (1.0 - k[0] * k[0] / k2) * (-nu * k2 * t).exp();
+        let g = 0.5 * (4.0 * nu / 3.0 + nu_bulk) * k2;
+        let w2 = cs2 * k2 - g * g;
+        let w = w2.abs().sqrt();
+        let sound = match w2 {
+            _ if w2 > 0.0 => (w * t).cos() - g / w * (w * t).sin(),
+            _ if w2 < 0.0 => (w * t).cosh() - g / w * (w * t).sinh(),
+            _ => 1.0 - g * t,
+        };
+        shear + k[0] * k[0] / k2 * (-g * t).exp() * sound
+    })
+}
+
+/// `m/(m + rho V) + (m / rho V) sum_{k != 0} term(k, k^2)` over the box's wave vectors.
+fn mode_sum(size: [usize; 3], mass: f64, rho: f64, term: impl Fn([f64; 3], f64) -> f64) -> f64 {
     let volume = (size[0] * size[1] * size[2]) as f64;
     let wave = |n: usize, l: usize| 2.0 * PI * (n as f64 - if 2 * n >= l { l as f64 } else { 0.0 }) / l as f64;
     let mut sum = 0.0;
@@ -51,8 +80,7 @@ pub fn kicked_tail_periodic(size: [usize; 3], mass: f64, rho: f64, nu: f64, t: f
                     continue;
                 }
                 let k = [wave(nx, size[0]), wave(ny, size[1]), wave(nz, size[2])];
-                let k2 = k[0] * k[0] + k[1] * k[1] + k[2] * k[2];
-                sum += (1.0 - k[0] * k[0] / k2) * (-nu * k2 * t).exp();
+                sum += term(k, k[0] * k[0] + k[1] * k[1] + k[2] * k[2]);
             }
         }
     }

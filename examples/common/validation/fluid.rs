@@ -5,7 +5,7 @@
 use std::f64::consts::PI;
 
 use lbmd::error::{Error, Result};
-use lbmd::lattice::{CollisionParams, Fluid, FluidParams, Lattice};
+use lbmd::lattice::{CollisionParams, Fluid, FluidParams, Lattice, ModeGroup, polynomial};
 use lbmd::observables::{BlockAverage, block_average, density_fluctuation, kinetic_energy_per_node};
 
 /// Amplitudes `(2/L) sum_x v(x) sin(k x)` and `(2/L) sum_x v(x) cos(k x)`.
@@ -176,6 +176,24 @@ pub struct ThermalEquilibrium {
     /// `S_L = <|j_x(k)|^2> / (N rho kT)`, each with its standard error, for the modes
     /// `(n, 0, 0)`. Equipartition gives 1.
     pub spectrum: Vec<SpectrumPoint>,
+    /// Excess kurtosis `<x^4> / <x^2>^2 - 3` of a node's `u_x` over nodes and samples, per block
+    /// (so the estimate's small-sample bias is that of a whole block). Gaussian: 0.
+    pub velocity_kurtosis: BlockAverage,
+    /// The same for the first even ghost mode of a node's (streamed) populations.
+    pub ghost_kurtosis: BlockAverage,
+}
+
+/// Excess kurtosis from per-sample second and fourth moments, one estimate per block.
+fn kurtosis(m2: &[f64], m4: &[f64], blocks: usize) -> Result<BlockAverage> {
+    let per = m2.len() / blocks;
+    let k: Vec<f64> = (0..blocks)
+        .map(|b| {
+            let (s2, s4) =
+                (m2[b * per..(b + 1) * per].iter().sum::<f64>(), m4[b * per..(b + 1) * per].iter().sum::<f64>());
+            s4 * per as f64 / (s2 * s2) - 3.0
+        })
+        .collect();
+    block_average(&k, blocks)
 }
 
 /// One wave number of [`ThermalEquilibrium::spectrum`].
@@ -220,8 +238,20 @@ pub fn thermal_equilibrium<L: Lattice>(
     let mut st = vec![Vec::with_capacity(samples); modes];
     let mut sl = vec![Vec::with_capacity(samples); modes];
     let mut plane = vec![[0.0f64; 3]; nx];
+    let ghost = L::MODES.iter().find(|m| m.group == ModeGroup::EvenGhost).expect("every lattice has even ghosts");
+    let ghost_weights: Vec<f64> = L::VELOCITIES.iter().map(|&c| polynomial(ghost.slot, c, L::CS2)).collect();
+    let (mut u2, mut u4, mut g2, mut g4) = (vec![], vec![], vec![], vec![]);
     for _ in 0..samples {
         fluid.run(every)?;
+        let (mut su2, mut su4, mut sg2, mut sg4) = (0.0, 0.0, 0.0, 0.0);
+        for cell in 0..fluid.n_cells() {
+            let u = fluid.velocity(cell)[0];
+            let g: f64 = fluid.populations(cell).as_ref().iter().zip(&ghost_weights).map(|(f, w)| f * w).sum();
+            (su2, su4, sg2, sg4) = (su2 + u * u, su4 + u.powi(4), sg2 + g * g, sg4 + g.powi(4));
+        }
+        for (series, sum) in [(&mut u2, su2), (&mut u4, su4), (&mut g2, sg2), (&mut g4, sg4)] {
+            series.push(sum / n);
+        }
         energy.push(kinetic_energy_per_node(&fluid).iter().sum::<f64>() / (3.0 * kt));
         density.push(density_fluctuation(&fluid) / (rho * kt / L::CS2));
         plane.iter_mut().for_each(|p| *p = [0.0; 3]);
@@ -256,5 +286,7 @@ pub fn thermal_equilibrium<L: Lattice>(
         kt_node_ratio: block_average(&energy, blocks)?,
         density_var_ratio: block_average(&density, blocks)?,
         spectrum,
+        velocity_kurtosis: kurtosis(&u2, &u4, blocks)?,
+        ghost_kurtosis: kurtosis(&g2, &g4, blocks)?,
     })
 }

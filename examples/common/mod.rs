@@ -4,6 +4,7 @@
 
 #![allow(dead_code)] // each example uses the part it needs
 
+pub mod lammps;
 pub mod validation;
 
 use std::collections::BTreeMap;

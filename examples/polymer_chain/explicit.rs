@@ -5,7 +5,6 @@
 //! nearest-neighbour sites (bond `a_fcc / sqrt 2 = 1.18 sigma` at 0.864), so no pair overlaps.
 
 use std::collections::HashSet;
-use std::io::Write;
 use std::path::Path;
 
 use lbmd::particles::{Fene, ForceField, LennardJones, Particles, SimBox, Topology};
@@ -98,22 +97,10 @@ fn walk(n: usize, side: i64, seed: u64) -> Result<Vec<[i64; 3]>, String> {
     Err(format!("--n {n}: no self-avoiding walk found in 1000 attempts"))
 }
 
-/// Writes `particles` as a LAMMPS data file (`atom_style bond`: the chain `0..n` is molecule 1,
-/// type 1; the solvent molecule 2, type 2; FENE bonds of type 1), so that LAMMPS starts from the
-/// same state.
+/// Writes `particles` as a LAMMPS data file: the chain `0..n` is molecule 1, type 1; the
+/// solvent molecule 2, type 2; FENE bonds along the chain.
 pub fn write_lammps_data(path: &Path, particles: &Particles, n: usize) -> std::io::Result<()> {
-    let mut out = std::io::BufWriter::new(std::fs::File::create(path)?);
-    let l = particles.simbox().length()[0];
-    writeln!(out, "KG chain of {n} in WCA solvent (written by lbmd's polymer_chain)\n")?;
-    writeln!(out, "{} atoms\n{} bonds\n2 atom types\n1 bond types\n", particles.len(), n - 1)?;
-    writeln!(out, "0 {l} xlo xhi\n0 {l} ylo yhi\n0 {l} zlo zhi\n\nMasses\n\n1 1.0\n2 1.0\n\nAtoms # bond\n")?;
-    for (i, x) in particles.positions().iter().enumerate() {
-        let kind = if i < n { 1 } else { 2 };
-        writeln!(out, "{} {kind} {kind} {} {} {}", i + 1, x.x, x.y, x.z)?;
-    }
-    writeln!(out, "\nBonds\n")?;
-    for b in 0..n - 1 {
-        writeln!(out, "{} 1 {} {}", b + 1, b + 1, b + 2)?;
-    }
-    out.flush()
+    let kinds: Vec<usize> = (0..particles.len()).map(|i| if i < n { 1 } else { 2 }).collect();
+    let title = format!("KG chain of {n} in WCA solvent");
+    crate::common::lammps::write_data(path, &title, particles, (&kinds, &kinds), &Topology::linear_chain(0, n))
 }

@@ -2,6 +2,7 @@
 
 use super::{BondPotential, MIN_PARALLEL_BEADS, PairPotential, Particles, Topology, VerletList};
 use crate::error::{Error, Result};
+use nalgebra::Vector3;
 
 /// Default Verlet skin (sigma): measured fastest for a Kremer-Grest melt, docs/performance.md.
 pub const DEFAULT_SKIN: f64 = 0.4;
@@ -43,6 +44,10 @@ pub struct ForceField<P, B> {
     neighbors: Option<VerletList>,
     /// Per-bead pair energy (scratch of the force loop).
     energy: Vec<f64>,
+    /// The force of each neighbour-list entry (scratch of the parallel force loop).
+    #[cfg(feature = "parallel")]
+    pair_force: Vec<Vector3<f64>>,
+
     stats: ForceStats,
     /// The first invalid setting, refused by [`ForceField::compute`] (so that the builder
     /// methods stay chainable; `SystemBuilder::build` computes the first forces before step 1).
@@ -61,6 +66,8 @@ impl<P: PairPotential, B: BondPotential> ForceField<P, B> {
             skin: DEFAULT_SKIN,
             neighbors: None,
             energy: vec![],
+            #[cfg(feature = "parallel")]
+            pair_force: vec![],
             stats: ForceStats::default(),
             invalid: None,
         }
@@ -171,7 +178,7 @@ impl<P: PairPotential, B: BondPotential> ForceField<P, B> {
         if let Some(e) = &self.invalid {
             return Err(e.clone());
         }
-        particles.forces_mut().iter_mut().for_each(|f| *f = nalgebra::Vector3::zeros());
+        particles.forces_mut().iter_mut().for_each(|f| *f = Vector3::zeros());
         let mut energy = 0.0;
         if self.pairs.iter().any(Option::is_some) {
             energy += self.pair_forces(particles, step)?;
@@ -180,7 +187,7 @@ impl<P: PairPotential, B: BondPotential> ForceField<P, B> {
             self.stats.bond_loops += 1;
             let simbox = *particles.simbox();
             for (k, b) in self.topology.bonds().iter().enumerate() {
-                let r = simbox.minimum_image(&particles.positions()[b.i], &particles.positions()[b.j]);
+                let r = simbox.minimum_image_in_box(&particles.positions()[b.i], &particles.positions()[b.j]);
                 let r2 = r.norm_squared();
                 let Some((u, fr)) = bond.energy_force(r2) else {
                     return Err(Error::BondBroken { step, bond: k, i: b.i, j: b.j, length: r2.sqrt() });
@@ -195,16 +202,20 @@ impl<P: PairPotential, B: BondPotential> ForceField<P, B> {
         Ok(energy)
     }
 
-    /// Pair forces, bead by bead over the full stencil (each pair from both sides): beads run
-    /// in parallel without sharing a force, and the energy is summed in bead order, so the
-    /// result does not depend on the thread count.
+    /// Pair forces over the half list, each pair evaluated once (Newton's third law). With one
+    /// thread a loop over beads and their partners scatters `+F` to `i` and `-F` to `j`. With
+    /// more, each bead's pairs are evaluated in parallel into a force per list entry, and each
+    /// bead then gathers its force in the scatter's order: first `-F` from every bead `k < i`
+    /// that lists it (increasing `k`), then `+F` of its own entries. Both add the same numbers
+    /// in the same order, so the forces are bit-identical for any thread count; the energy is
+    /// summed per bead and then in bead order, the same way in both.
     fn pair_forces(&mut self, particles: &mut Particles, step: u64) -> Result<f64> {
         let simbox = *particles.simbox();
         if self.neighbors.is_none() {
             self.neighbors = Some(VerletList::new(&simbox, self.cutoff, self.skin)?);
         }
-        let Some(cells) = self.neighbors.as_mut() else { unreachable!("built above") };
-        self.stats.neighbor_builds += cells.update(particles.positions(), &simbox) as u64;
+        let Some(list) = self.neighbors.as_mut() else { unreachable!("built above") };
+        self.stats.neighbor_builds += list.update(particles.positions(), &simbox) as u64;
         self.stats.pair_loops += 1;
         let nt = self.n_types;
         if let Some(&t) = particles.kinds().iter().find(|&&t| t as usize >= nt) {
@@ -212,51 +223,103 @@ impl<P: PairPotential, B: BondPotential> ForceField<P, B> {
         }
         let (pos, kinds, forces) = particles.positions_kinds_forces();
         self.energy.resize(pos.len(), 0.0);
-        let (cells, pairs) = (&*cells, &self.pairs);
-        let bead = |i: usize, f: &mut nalgebra::Vector3<f64>, e: &mut f64| {
-            cells.for_each_neighbor(i, pos, &simbox, |j, r, r2| {
-                if let Some(p) = &pairs[kinds[i] as usize * nt + kinds[j] as usize]
-                    && r2 < p.cutoff() * p.cutoff()
-                {
-                    let (u, fr) = p.energy_force(r2);
-                    *e += 0.5 * u;
-                    *f += r * fr;
-                }
-            });
-        };
+        let (list, pairs) = (&*list, &self.pairs);
+        let pair = |i: usize, e: usize| pair_force(list, pairs, nt, (pos, kinds, &simbox), i, e);
         let serial = !crate::parallel::worth_it(pos.len(), MIN_PARALLEL_BEADS);
         if serial {
-            for (i, (f, e)) in forces.iter_mut().zip(self.energy.iter_mut()).enumerate() {
-                *e = 0.0;
-                bead(i, f, e);
+            for i in 0..pos.len() {
+                let mut e_i = 0.0;
+                for e in list.entries(i) {
+                    let (f, u) = pair(i, e);
+                    e_i += u;
+                    forces[i] += f;
+                    forces[list.partner(e)] -= f;
+                }
+                self.energy[i] = e_i;
             }
         }
         #[cfg(feature = "parallel")]
         if !serial {
             use rayon::prelude::*;
-            forces
-                .par_iter_mut()
-                .zip(self.energy.par_iter_mut())
-                .enumerate()
-                .with_min_len(MIN_PARALLEL_BEADS / 2)
-                .for_each(|(i, (f, e))| {
-                    *e = 0.0;
-                    bead(i, f, e)
-                });
+            let per_entry = &mut self.pair_force;
+            per_entry.resize(list.len(), Vector3::zeros());
+            let out = EntryWriter(per_entry.as_mut_ptr());
+            self.energy.par_iter_mut().enumerate().with_min_len(MIN_PARALLEL_BEADS / 2).for_each(|(i, e_i)| {
+                *e_i = 0.0;
+                for e in list.entries(i) {
+                    let (f, u) = pair(i, e);
+                    *e_i += u;
+                    // SAFETY: entry `e` belongs to bead `i` alone (the list's ranges are disjoint)
+                    // and lies within `per_entry`, which outlives the loop.
+                    unsafe { out.write(e, f) };
+                }
+            });
+            let per_entry = &self.pair_force;
+            forces.par_iter_mut().enumerate().with_min_len(MIN_PARALLEL_BEADS / 2).for_each(|(i, f)| {
+                for &e in list.entries_naming(i) {
+                    *f -= per_entry[e as usize];
+                }
+                for e in list.entries(i) {
+                    *f += per_entry[e];
+                }
+            });
         }
         let energy: f64 = self.energy.iter().sum();
         if energy.is_finite() && forces.iter().all(|f| f.iter().all(|c| c.is_finite())) {
             return Ok(energy);
         }
         // Find the offending pair for the message (rare path).
-        let i = (0..pos.len()).find(|&i| !(self.energy[i].is_finite() && forces[i].iter().all(|c| c.is_finite())));
-        let i = i.unwrap_or(0);
-        let mut closest = (usize::MAX, f64::INFINITY);
-        cells.for_each_neighbor(i, pos, &simbox, |j, _, r2| {
-            if r2 < closest.1 {
-                closest = (j, r2);
+        let mut closest = (0, 0, f64::INFINITY);
+        list.for_each_pair(pos, &simbox, |i, j, _, r2| {
+            if r2 < closest.2 {
+                closest = (i, j, r2);
             }
         });
-        Err(Error::Overlap { step, i: i.min(closest.0), j: i.max(closest.0), distance: closest.1.sqrt() })
+        Err(Error::Overlap { step, i: closest.0, j: closest.1, distance: closest.2.sqrt() })
+    }
+}
+
+/// The force on bead `i` from its list entry `e`, and the pair's energy (zero for both beyond
+/// the pair's cut-off or without a potential for the two types); inlined into the pair loops.
+#[inline(always)]
+fn pair_force<P: PairPotential>(
+    list: &VerletList,
+    pairs: &[Option<P>],
+    n_types: usize,
+    (pos, kinds, simbox): (&[Vector3<f64>], &[u32], &super::SimBox),
+    i: usize,
+    e: usize,
+) -> (Vector3<f64>, f64) {
+    let j = list.partner(e);
+    let r = simbox.minimum_image_in_box(&pos[i], &pos[j]);
+    let r2 = r.norm_squared();
+    match &pairs[kinds[i] as usize * n_types + kinds[j] as usize] {
+        Some(p) if r2 < p.cutoff() * p.cutoff() => {
+            let (u, fr) = p.energy_force(r2);
+            (r * fr, u)
+        }
+        _ => (Vector3::zeros(), 0.0),
+    }
+}
+
+/// Writes the per-entry pair forces from the parallel loop over beads; each entry is written
+/// by the one bead that owns it.
+#[cfg(feature = "parallel")]
+#[derive(Clone, Copy)]
+struct EntryWriter(*mut Vector3<f64>);
+
+// SAFETY: the threads write disjoint entries (see `EntryWriter::write`'s callers).
+#[cfg(feature = "parallel")]
+unsafe impl Send for EntryWriter {}
+#[cfg(feature = "parallel")]
+unsafe impl Sync for EntryWriter {}
+
+#[cfg(feature = "parallel")]
+impl EntryWriter {
+    /// # Safety
+    /// `e` is in bounds of the buffer and no other thread writes or reads it meanwhile.
+    #[inline(always)]
+    unsafe fn write(self, e: usize, f: Vector3<f64>) {
+        unsafe { self.0.add(e).write(f) }
     }
 }

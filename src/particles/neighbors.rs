@@ -5,10 +5,11 @@ use nalgebra::Vector3;
 use super::{MIN_PARALLEL_BEADS, SimBox};
 use crate::error::{Error, Result};
 
-/// The minimum-image separation `a - b` and its square, if closer than `sqrt(rc2)`.
+/// The minimum-image separation `a - b` of two folded positions and its square, if closer
+/// than `sqrt(rc2)`.
 #[inline(always)]
 fn close(simbox: &SimBox, a: &Vector3<f64>, b: &Vector3<f64>, rc2: f64) -> Option<(Vector3<f64>, f64)> {
-    let r = simbox.minimum_image(a, b);
+    let r = simbox.minimum_image_in_box(a, b);
     let r2 = r.norm_squared();
     (r2 < rc2).then_some((r, r2))
 }
@@ -138,6 +139,21 @@ impl CellList {
         }
     }
 
+    /// Calls `f(j)` for every bead `j > i` closer than the cut-off: the half list's partners of
+    /// `i`, found over the full stencil (so that beads can be processed in parallel), the index
+    /// compared before the distance.
+    #[inline]
+    fn for_each_partner(&self, i: usize, pos: &[Vector3<f64>], simbox: &SimBox, mut f: impl FnMut(usize)) {
+        let rc2 = self.cutoff * self.cutoff;
+        for &d in &self.all[self.cell_of[i]] {
+            for &j in &self.order[self.start[d]..self.start[d + 1]] {
+                if j > i && close(simbox, &pos[i], &pos[j], rc2).is_some() {
+                    f(j);
+                }
+            }
+        }
+    }
+
     /// Calls `f(j, r_i - r_j, r^2)` for every bead `j != i` closer than the cut-off (full
     /// stencil: each pair is seen from both sides, so beads can be processed in parallel).
     #[inline]
@@ -161,10 +177,17 @@ impl CellList {
     }
 }
 
-/// A Verlet neighbour list with a skin: for every bead, the beads within `cutoff + skin` at
-/// the last build, found with a [`CellList`]. It stays valid until a bead has moved by more
-/// than `skin / 2`, so most steps only walk the short lists (about 10 candidates per bead in a
-/// melt at density 0.85 with skin 0.4, against 32 in the 27 cells of a cell list).
+/// A half Verlet neighbour list with a skin: for every bead `i`, the beads `j > i` within
+/// `cutoff + skin` at the last build, found with a [`CellList`], so that each pair is listed
+/// once (Newton's third law: one evaluation per pair, as LAMMPS's `newton on`). It stays valid
+/// until a bead has moved by more than `skin / 2`, so most steps only walk the short lists
+/// (about 5 candidates per bead in a melt at density 0.85 with skin 0.4).
+///
+/// Besides the lists (`pairs`, in bead order) it keeps, with the `parallel` feature, their
+/// transpose: for every bead `j`, the
+/// entries that name it, in increasing order. A parallel force loop can then gather each
+/// bead's force in exactly the order a serial loop over the pairs scatters it
+/// (`ForceField::compute`), so the forces are bit-identical for any thread count.
 #[derive(Debug, Clone)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct VerletList {
@@ -173,11 +196,25 @@ pub struct VerletList {
     cells: CellList,
     cutoff: f64,
     skin: f64,
-    /// `neighbors[i * capacity..][..count[i]]` are the candidates of bead `i` (fixed stride so
-    /// that beads fill their lists in parallel; the stride doubles when a bead overflows it).
-    capacity: usize,
+    /// `pairs[offsets[i]..offsets[i + 1]]` are the candidates `j > i` of bead `i`.
+    offsets: Vec<usize>,
+    pairs: Vec<u32>,
+    /// `partners[partner_offsets[j]..partner_offsets[j + 1]]` are the indices into `pairs` of
+    /// the entries equal to `j`, increasing. Rebuilt from `pairs` after a restore.
+    #[cfg(feature = "parallel")]
+    #[cfg_attr(feature = "serde", serde(skip))]
+    partner_offsets: Vec<usize>,
+    #[cfg(feature = "parallel")]
+    #[cfg_attr(feature = "serde", serde(skip))]
+    partners: Vec<u32>,
+    /// Scratch of the parallel build: `scratch[i * capacity..][..count[i]]` are bead `i`'s
+    /// candidates (a fixed stride, so that beads fill their lists in parallel; the stride
+    /// doubles when a bead overflows it).
+    #[cfg_attr(feature = "serde", serde(skip))]
+    scratch: Vec<u32>,
+    #[cfg_attr(feature = "serde", serde(skip))]
     count: Vec<usize>,
-    neighbors: Vec<u32>,
+    capacity: usize,
     /// Positions at the last build.
     reference: Vec<Vector3<f64>>,
     builds: u64,
@@ -204,18 +241,26 @@ impl VerletList {
             cells: CellList::new(simbox, cutoff + skin)?,
             cutoff,
             skin,
-            capacity: 32,
+            offsets: vec![],
+            pairs: vec![],
+            #[cfg(feature = "parallel")]
+            partner_offsets: vec![],
+            #[cfg(feature = "parallel")]
+            partners: vec![],
+            scratch: vec![],
             count: vec![],
-            neighbors: vec![],
+            capacity: 16,
             reference: vec![],
             builds: 0,
         })
     }
 
-    /// Re-creates the cell grid of a list read from a checkpoint.
+    /// Re-creates the cell grid and the transpose of a list read from a checkpoint.
     #[cfg(feature = "serde")]
     pub(crate) fn restore_cells(&mut self, simbox: &SimBox) -> Result<()> {
         self.cells = CellList::new(simbox, self.cutoff + self.skin)?;
+        #[cfg(feature = "parallel")]
+        self.transpose();
         Ok(())
     }
 
@@ -224,13 +269,18 @@ impl VerletList {
         self.builds
     }
 
+    /// The pair cut-off (without the skin).
+    pub fn cutoff(&self) -> f64 {
+        self.cutoff
+    }
+
     /// Rebuilds the list if a bead moved by more than half the skin since the last build (or
     /// the number of beads changed). Returns whether it rebuilt.
     pub fn update(&mut self, pos: &[Vector3<f64>], simbox: &SimBox) -> bool {
         let limit = 0.25 * self.skin * self.skin;
         let fresh = self.reference.len() == pos.len()
             && self.builds > 0
-            && pos.iter().zip(&self.reference).all(|(x, r)| simbox.minimum_image(x, r).norm_squared() <= limit);
+            && pos.iter().zip(&self.reference).all(|(x, r)| simbox.minimum_image_in_box(x, r).norm_squared() <= limit);
         if fresh {
             return false;
         }
@@ -238,27 +288,29 @@ impl VerletList {
         self.count.resize(pos.len(), 0);
         loop {
             let cap = self.capacity;
-            self.neighbors.resize(pos.len() * cap, 0);
+            self.scratch.resize(pos.len() * cap, 0);
             let cells = &self.cells;
             let fill = |i: usize, list: &mut [u32], count: &mut usize| {
                 *count = 0;
-                cells.for_each_neighbor(i, pos, simbox, |j, _, _| {
+                cells.for_each_partner(i, pos, simbox, |j| {
                     if *count < cap {
                         list[*count] = j as u32;
                     }
                     *count += 1;
                 });
+                // Increasing j: the pair loop then walks memory forward.
+                list[..(*count).min(cap)].sort_unstable();
             };
             let serial = !crate::parallel::worth_it(pos.len(), MIN_PARALLEL_BEADS);
             if serial {
-                for (i, (l, c)) in self.neighbors.chunks_mut(cap).zip(self.count.iter_mut()).enumerate() {
+                for (i, (l, c)) in self.scratch.chunks_mut(cap).zip(self.count.iter_mut()).enumerate() {
                     fill(i, l, c);
                 }
             }
             #[cfg(feature = "parallel")]
             if !serial {
                 use rayon::prelude::*;
-                self.neighbors
+                self.scratch
                     .par_chunks_mut(cap)
                     .zip(self.count.par_iter_mut())
                     .enumerate()
@@ -270,33 +322,94 @@ impl VerletList {
                 _ => break,
             }
         }
+        self.offsets.clear();
+        self.offsets.push(0);
+        self.pairs.clear();
+        for (i, &c) in self.count.iter().enumerate() {
+            self.pairs.extend_from_slice(&self.scratch[i * self.capacity..][..c]);
+            self.offsets.push(self.pairs.len());
+        }
+        #[cfg(feature = "parallel")]
+        self.transpose();
         self.reference.clear();
         self.reference.extend_from_slice(pos);
         self.builds += 1;
         log::trace!(
-            "neighbour list rebuilt ({} beads, {} candidates at most, build {})",
+            "neighbour list rebuilt ({} beads, {} pairs within cut-off + skin, build {})",
             pos.len(),
-            self.capacity,
+            self.pairs.len(),
             self.builds
         );
         true
     }
 
-    /// Calls `f(j, r_i - r_j, r^2)` for every bead `j != i` closer than the cut-off (both
-    /// orders of each pair), after [`VerletList::update`] with the same positions.
+    /// Fills the transpose of `pairs` (a counting sort by partner, in entry order).
+    #[cfg(feature = "parallel")]
+    fn transpose(&mut self) {
+        let n = self.offsets.len().saturating_sub(1);
+        self.partner_offsets.clear();
+        self.partner_offsets.resize(n + 1, 0);
+        for &j in &self.pairs {
+            self.partner_offsets[j as usize + 1] += 1;
+        }
+        for j in 0..n {
+            self.partner_offsets[j + 1] += self.partner_offsets[j];
+        }
+        self.partners.resize(self.pairs.len(), 0);
+        // `count` is free scratch here: the fill pointer of each partner.
+        self.count.clear();
+        self.count.extend_from_slice(&self.partner_offsets[..n]);
+        for (entry, &j) in self.pairs.iter().enumerate() {
+            self.partners[self.count[j as usize]] = entry as u32;
+            self.count[j as usize] += 1;
+        }
+    }
+
+    /// The number of listed pairs (candidates within `cutoff + skin` at the last build).
+    pub fn len(&self) -> usize {
+        self.pairs.len()
+    }
+
+    /// Whether no pair is listed.
+    pub fn is_empty(&self) -> bool {
+        self.pairs.is_empty()
+    }
+
+    /// The entries `offsets[i]..offsets[i + 1]` of bead `i`'s partners `j > i`.
     #[inline]
-    pub fn for_each_neighbor(
+    pub(crate) fn entries(&self, i: usize) -> std::ops::Range<usize> {
+        self.offsets[i]..self.offsets[i + 1]
+    }
+
+    /// The partner `j` of entry `entry`.
+    #[inline]
+    pub(crate) fn partner(&self, entry: usize) -> usize {
+        self.pairs[entry] as usize
+    }
+
+    /// The entries naming bead `j` as the partner, increasing (so in bead order of the other).
+    #[cfg(feature = "parallel")]
+    #[inline]
+    pub(crate) fn entries_naming(&self, j: usize) -> &[u32] {
+        &self.partners[self.partner_offsets[j]..self.partner_offsets[j + 1]]
+    }
+
+    /// Calls `f(i, j, r_i - r_j, r^2)` once for every pair `i < j` closer than the cut-off, in
+    /// bead order, after [`VerletList::update`] with the same positions.
+    #[inline]
+    pub fn for_each_pair(
         &self,
-        i: usize,
         pos: &[Vector3<f64>],
         simbox: &SimBox,
-        mut f: impl FnMut(usize, Vector3<f64>, f64),
+        mut f: impl FnMut(usize, usize, Vector3<f64>, f64),
     ) {
         let rc2 = self.cutoff * self.cutoff;
-        for &j in &self.neighbors[i * self.capacity..][..self.count[i]] {
-            let j = j as usize;
-            if let Some((r, r2)) = close(simbox, &pos[i], &pos[j], rc2) {
-                f(j, r, r2);
+        for i in 0..self.offsets.len().saturating_sub(1) {
+            for e in self.entries(i) {
+                let j = self.partner(e);
+                if let Some((r, r2)) = close(simbox, &pos[i], &pos[j], rc2) {
+                    f(i, j, r, r2);
+                }
             }
         }
     }

@@ -61,10 +61,12 @@ impl PairPotential for LennardJones {
     }
     #[inline]
     fn energy_force(&self, r2: f64) -> (f64, f64) {
-        let s2 = self.sigma * self.sigma / r2;
+        // One division per pair: the pair loop waits on it.
+        let inv = 1.0 / r2;
+        let s2 = self.sigma * self.sigma * inv;
         let s6 = s2 * s2 * s2;
         let u = 4.0 * self.epsilon * (s6 * s6 - s6) - self.shift;
-        (u, 24.0 * self.epsilon * (2.0 * s6 * s6 - s6) / r2)
+        (u, 24.0 * self.epsilon * (2.0 * s6 * s6 - s6) * inv)
     }
 }
 

@@ -76,4 +76,23 @@ impl SimBox {
         }
         d
     }
+
+    /// [`SimBox::minimum_image`] of two positions inside the box (`|a - b| < L` per axis, as
+    /// for folded positions): one compare and select per axis instead of a division and a
+    /// rounding, the hot loops' version. The same result but where `a - b` is within an ulp
+    /// of half an edge, where either image is as near.
+    #[inline(always)]
+    pub(crate) fn minimum_image_in_box(&self, a: &Vector3<f64>, b: &Vector3<f64>) -> Vector3<f64> {
+        let mut d = a - b;
+        for k in 0..3 {
+            let l = self.length[k];
+            debug_assert!(d[k].abs() < l, "minimum_image_in_box of positions outside the box");
+            if d[k] >= 0.5 * l {
+                d[k] -= l;
+            } else if d[k] <= -0.5 * l {
+                d[k] += l;
+            }
+        }
+        d
+    }
 }

@@ -137,8 +137,15 @@ impl Particles {
 
     /// Moves every bead by `v dt` (the drift of velocity Verlet), refolding into the box.
     pub fn drift(&mut self, dt: f64) {
+        let l = self.simbox.length();
         for i in 0..self.pos.len() {
-            let (folded, shift) = self.simbox.wrap(self.pos[i] + self.vel[i] * dt);
+            let x = self.pos[i] + self.vel[i] * dt;
+            // Most beads stay inside the box in a step: `wrap` would return them unchanged.
+            if (0..3).all(|a| x[a] >= 0.0 && x[a] < l[a]) {
+                self.pos[i] = x;
+                continue;
+            }
+            let (folded, shift) = self.simbox.wrap(x);
             self.pos[i] = folded;
             for a in 0..3 {
                 self.image[i][a] += shift[a];

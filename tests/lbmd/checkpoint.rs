@@ -83,12 +83,16 @@ fn bad_checkpoints_are_refused_each_with_its_own_error() {
     assert!(matches!(&flipped, Error::CheckpointCorrupt { reason, .. } if reason.contains("CRC-32")), "{flipped}");
 
     let mut other = bytes.clone();
-    other[8..12].copy_from_slice(&2u32.to_le_bytes());
+    let next = lbmd::system::FORMAT_VERSION + 1;
+    other[8..12].copy_from_slice(&next.to_le_bytes());
     let end = other.len() - 4;
     let crc = crc32(&other[..end]);
     other[end..].copy_from_slice(&crc.to_le_bytes());
     let version = restore(&other, "version.ckpt");
-    assert!(matches!(version, Error::CheckpointVersion { found: 2, expected: 1, .. }), "{version}");
+    assert!(
+        matches!(version, Error::CheckpointVersion { found, expected, .. } if found == next && expected == next - 1),
+        "{version}"
+    );
 
     let mut not_ours = bytes.clone();
     not_ours[..8].copy_from_slice(b"NOTLBMD!");

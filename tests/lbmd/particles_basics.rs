@@ -3,7 +3,7 @@
 use lbmd::Error;
 use lbmd::particles::{
     BondPotential, CellList, Fene, ForceField, Harmonic, KremerGrest, Langevin, LennardJones, PairPotential, Particles,
-    SimBox, Topology, integrator,
+    SimBox, Topology, VerletList, integrator,
 };
 use nalgebra::Vector3;
 use proptest::prelude::*;
@@ -81,8 +81,18 @@ proptest! {
             cells.for_each_neighbor(i, p.positions(), &simbox, |j, _, _| if i < j { full.push((i, j)) });
         }
         full.sort();
+        // The half Verlet list (skin 0: the box may be as small as twice the cut-off) lists
+        // each pair once, lower index first.
+        let mut verlet = VerletList::new(&simbox, rc, 0.0).unwrap();
+        verlet.update(p.positions(), &simbox);
+        let mut half = vec![];
+        verlet.for_each_pair(p.positions(), &simbox, |i, j, _, _| half.push((i, j)));
+        let listed = half.len();
+        half.sort();
         prop_assert_eq!(&found, &brute);
         prop_assert_eq!(&full, &brute);
+        prop_assert_eq!(&half, &brute);
+        prop_assert!(verlet.len() >= listed);
     }
 }
 

@@ -181,13 +181,13 @@ impl CellList {
 /// `cutoff + skin` at the last build, found with a [`CellList`], so that each pair is listed
 /// once (Newton's third law: one evaluation per pair, as LAMMPS's `newton on`). It stays valid
 /// until a bead has moved by more than `skin / 2`, so most steps only walk the short lists
-/// (about 5 candidates per bead in a melt at density 0.85 with skin 0.4).
+/// (about 6 candidates per bead in a melt at density 0.85 with skin 0.4).
 ///
 /// Besides the lists (`pairs`, in bead order) it keeps, with the `parallel` feature, their
-/// transpose: for every bead `j`, the
-/// entries that name it, in increasing order. A parallel force loop can then gather each
-/// bead's force in exactly the order a serial loop over the pairs scatters it
-/// (`ForceField::compute`), so the forces are bit-identical for any thread count.
+/// transpose: for every bead `j`, the entries that name it, in increasing order. A parallel
+/// force loop can then gather each bead's force in exactly the order a serial loop over the
+/// pairs scatters it (`ForceField::compute`), so the forces are bit-identical for any thread
+/// count.
 #[derive(Debug, Clone)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct VerletList {

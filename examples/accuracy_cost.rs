@@ -332,16 +332,21 @@ fn coupling(knob: usize, zeta: f64, repeats: usize) -> Vec<Row> {
         .collect()
 }
 
+/// The thermal 15^3 fluid of the noise and variates knobs with `noise` and `variates`, and
+/// its equilibrium over `samples` samples (every 5 LB steps, 20 blocks).
+fn noise_scene(noise: Noise, variates: Variates, samples: usize) -> (FluidParams, validation::ThermalEquilibrium) {
+    let params = thermal(15, shear_eigenvalue(2.4, 1.0, 0.01))
+        .with_temperature(1e-4, noise)
+        .with_variates(variates)
+        .with_seed(3);
+    let eq = validation::thermal_equilibrium::<D3Q19>(params, 500, samples, 5, 20).unwrap_or_else(|e| common::fail(e));
+    (params, eq)
+}
+
 fn noise(knob: usize, samples: usize, repeats: usize) -> Vec<Row> {
-    let lambda = shear_eigenvalue(2.4, 1.0, 0.01);
     let mut rows = vec![];
     for (i, (model, series)) in [(Noise::Stress, "stress"), (Noise::AllModes, "all modes")].into_iter().enumerate() {
-        let params = FluidParams::new([15; 3], CollisionParams::new(lambda))
-            .with_density(1.0)
-            .with_temperature(1e-4, model)
-            .with_seed(3);
-        let eq =
-            validation::thermal_equilibrium::<D3Q19>(params, 500, samples, 5, 20).unwrap_or_else(|e| common::fail(e));
+        let (params, eq) = noise_scene(model, Variates::Uniform, samples);
         // The shortest wavelength, where stress-only noise leaves the fluid coldest (AD98 Fig. 4).
         let shortest = eq.spectrum.last().expect("a box of 15 has 7 wave numbers");
         let (error, error_err) = ((shortest.transverse.mean - 1.0).abs(), shortest.transverse.error);
@@ -365,16 +370,9 @@ fn noise(knob: usize, samples: usize, repeats: usize) -> Vec<Row> {
 /// node kT against its exact equipartition factor. Extras: the excess kurtosis of `u_x` and of
 /// an even ghost mode (Gaussian: 0).
 fn variates(knob: usize, samples: usize, repeats: usize) -> Vec<Row> {
-    let lambda = shear_eigenvalue(2.4, 1.0, 0.01);
     let mut rows = vec![];
     for (i, (v, series)) in [(Variates::Uniform, "uniform"), (Variates::Gaussian, "Gaussian")].into_iter().enumerate() {
-        let params = FluidParams::new([15; 3], CollisionParams::new(lambda))
-            .with_density(1.0)
-            .with_temperature(1e-4, Noise::AllModes)
-            .with_variates(v)
-            .with_seed(3);
-        let eq =
-            validation::thermal_equilibrium::<D3Q19>(params, 500, samples, 5, 20).unwrap_or_else(|e| common::fail(e));
+        let (params, eq) = noise_scene(Noise::AllModes, v, samples);
         let want = validation::equipartition_factor([15; 3]);
         let (error, error_err) = ((eq.kt_node_ratio.mean / want - 1.0).abs(), eq.kt_node_ratio.error / want);
         let (ku, kg) = (eq.velocity_kurtosis, eq.ghost_kurtosis);

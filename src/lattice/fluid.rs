@@ -98,6 +98,7 @@ impl FluidParams {
     }
 
     /// The same with the noise's variates drawn as `variates`.
+    #[must_use = "builder methods return the changed value"]
     pub fn with_variates(self, variates: Variates) -> Self {
         FluidParams { variates, ..self }
     }

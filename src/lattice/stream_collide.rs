@@ -364,36 +364,34 @@ fn variates<const NOISE: u8, const LANES: usize>(input: &StepInput, cell0: usize
     if input.gaussian {
         return gaussian_variates::<NOISE, LANES>(input, cell0);
     }
-    let mut u = [[0.0; W]; VARIATES];
-    for b in 0..blocks::<NOISE>() {
-        for l in 0..LANES {
-            let r = rng::block(input.key, Stream::FluidModes, b as u32, (cell0 + l) as u64, input.step);
-            for j in 0..4 {
-                u[4 * b + j][l] = rng::unit_uniform(r[j]);
-            }
-        }
-    }
-    u
-}
-
-/// Philox blocks per cell: 2 for the stress modes, 4 for all modes.
-#[inline(always)]
-const fn blocks<const NOISE: u8>() -> usize {
-    if NOISE == 1 { 2 } else { 4 }
+    draw::<NOISE, LANES>(input, cell0, |r| r.map(rng::unit_uniform))
 }
 
 /// The Gaussian variates of [`variates`] (Box-Muller on the same words), out of line: its
 /// transcendental functions cost far more than the call, and the uniform loop stays small.
 #[inline(never)]
 fn gaussian_variates<const NOISE: u8, const LANES: usize>(input: &StepInput, cell0: usize) -> [[f64; W]; VARIATES] {
+    draw::<NOISE, LANES>(input, cell0, |r| {
+        let (g0, g1) = rng::gaussian_pair(r[0], r[1]);
+        let (g2, g3) = rng::gaussian_pair(r[2], r[3]);
+        [g0, g1, g2, g3]
+    })
+}
+
+/// The Philox blocks of the cells `cell0 ..`, each turned into four unit variates by `unit`.
+#[inline(always)]
+fn draw<const NOISE: u8, const LANES: usize>(
+    input: &StepInput,
+    cell0: usize,
+    unit: impl Fn([u32; 4]) -> [f64; 4],
+) -> [[f64; W]; VARIATES] {
     let mut u = [[0.0; W]; VARIATES];
-    for b in 0..blocks::<NOISE>() {
+    let blocks = if NOISE == 1 { 2 } else { 4 };
+    for b in 0..blocks {
         for l in 0..LANES {
-            let r = rng::block(input.key, Stream::FluidModes, b as u32, (cell0 + l) as u64, input.step);
-            let (g0, g1) = rng::gaussian_pair(r[0], r[1]);
-            let (g2, g3) = rng::gaussian_pair(r[2], r[3]);
-            for (j, g) in [g0, g1, g2, g3].into_iter().enumerate() {
-                u[4 * b + j][l] = g;
+            let v = unit(rng::block(input.key, Stream::FluidModes, b as u32, (cell0 + l) as u64, input.step));
+            for j in 0..4 {
+                u[4 * b + j][l] = v[j];
             }
         }
     }

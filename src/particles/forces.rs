@@ -47,7 +47,6 @@ pub struct ForceField<P, B> {
     /// The force of each neighbour-list entry (scratch of the parallel force loop).
     #[cfg(feature = "parallel")]
     pair_force: Vec<Vector3<f64>>,
-
     stats: ForceStats,
     /// The first invalid setting, refused by [`ForceField::compute`] (so that the builder
     /// methods stay chainable; `SystemBuilder::build` computes the first forces before step 1).

@@ -269,11 +269,6 @@ impl VerletList {
         self.builds
     }
 
-    /// The pair cut-off (without the skin).
-    pub fn cutoff(&self) -> f64 {
-        self.cutoff
-    }
-
     /// Rebuilds the list if a bead moved by more than half the skin since the last build (or
     /// the number of beads changed). Returns whether it rebuilt.
     pub fn update(&mut self, pos: &[Vector3<f64>], simbox: &SimBox) -> bool {

@@ -95,11 +95,13 @@ pub fn blocks_drawn_on_this_thread() -> u64 {
 }
 
 /// Uniform on (-sqrt(3), sqrt(3)), symmetric about zero (so the mean over the 2^32 values is
-/// exactly zero) with unit variance (to 2^-64).
+/// exactly zero) with unit variance (to 2^-64): `(2 x - (2^32 - 1)) sqrt(3) / 2^32`, formed as
+/// `(k + 1/2) 2 sqrt(3) / 2^32` with the signed `k = x - 2^31` (exact in f64, and a
+/// signed 32-bit conversion, which AVX2 vectorises; a 64-bit one it does not).
 #[inline(always)]
 pub fn unit_uniform(x: u32) -> f64 {
-    const SCALE: f64 = 1.732_050_807_568_877_2 / 4_294_967_296.0; // sqrt(3) / 2^32
-    (2 * x as i64 - 0xFFFF_FFFF) as f64 * SCALE
+    const SCALE: f64 = 2.0 * 1.732_050_807_568_877_2 / 4_294_967_296.0; // 2 sqrt(3) / 2^32
+    ((x ^ 0x8000_0000) as i32 as f64 + 0.5) * SCALE
 }
 
 /// Two standard normal variates from two uniform words (Box-Muller): `sqrt(-2 ln u1)` times the
@@ -140,6 +142,11 @@ mod tests {
     #[test]
     fn uniform_has_zero_mean_unit_variance() {
         assert_eq!(unit_uniform(0) + unit_uniform(u32::MAX), 0.0);
+        // The signed-conversion form is the plain one, `(2 x - (2^32 - 1)) sqrt(3) / 2^32`, bit for bit.
+        for x in (0..=u32::MAX).step_by(65_521).chain([1, 0x7FFF_FFFF, 0x8000_0000, u32::MAX]) {
+            let plain = (2 * x as i64 - 0xFFFF_FFFF) as f64 * (3f64.sqrt() / 4_294_967_296.0);
+            assert_eq!(unit_uniform(x).to_bits(), plain.to_bits(), "{x}");
+        }
         let k = key(42);
         let (mut s, mut s2, n) = (0.0, 0.0, 200_000u64);
         for i in 0..n / 4 {

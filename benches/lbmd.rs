@@ -6,7 +6,7 @@
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use lbmd::coupling::{FdtFriction, PlainFriction, Spreading};
-use lbmd::lattice::{CollisionParams, D3Q18, D3Q19, Fluid, FluidParams, Lattice, Noise, Variates};
+use lbmd::lattice::{CollisionParams, D3Q18, D3Q19, Fluid, FluidParams, Lattice, Noise, Precision, Variates};
 use lbmd::mapping::cell_positions;
 use lbmd::particles::{
     Fene, ForceField, KremerGrest, LennardJones, PairPotential, Particles, SimBox, Topology, integrator,
@@ -16,13 +16,14 @@ use nalgebra::Vector3;
 use std::time::Duration;
 
 fn fluid<L: Lattice>(n: usize, kt: f64, noise: Noise) -> Fluid<L> {
-    fluid_with::<L>(n, kt, noise, Variates::Uniform)
+    fluid_with::<L>(n, kt, noise, Variates::Uniform, Precision::F64)
 }
 
-fn fluid_with<L: Lattice>(n: usize, kt: f64, noise: Noise, variates: Variates) -> Fluid<L> {
+fn fluid_with<L: Lattice>(n: usize, kt: f64, noise: Noise, variates: Variates, precision: Precision) -> Fluid<L> {
     let p = FluidParams::new([n, n, n], CollisionParams::new(-1.75))
         .with_temperature(kt, noise)
         .with_variates(variates)
+        .with_precision(precision)
         .with_seed(1);
     let mut f = Fluid::<L>::new(p).expect("valid parameters");
     if kt > 0.0 {
@@ -31,8 +32,8 @@ fn fluid_with<L: Lattice>(n: usize, kt: f64, noise: Noise, variates: Variates) -
     f
 }
 
-/// The full periodic step (AA pattern, boundaries included) per lattice, noise model, size and
-/// thread count.
+/// The full periodic step (AA pattern, boundaries included) per lattice, noise model, storage
+/// precision, size and thread count.
 fn lattice_step<L: Lattice>(c: &mut Criterion) {
     let mut g = c.benchmark_group(format!("lattice/{}", L::NAME));
     g.sample_size(10).warm_up_time(Duration::from_secs(1)).measurement_time(Duration::from_secs(3));
@@ -40,14 +41,16 @@ fn lattice_step<L: Lattice>(c: &mut Criterion) {
         g.throughput(Throughput::Elements((n * n * n) as u64));
         for threads in [1, 2] {
             let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("pool");
-            let uniform = Variates::Uniform;
-            for (name, kt, noise, variates) in [
-                ("none", 0.0, Noise::None, uniform),
-                ("stress", 1e-5, Noise::Stress, uniform),
-                ("all-modes", 1e-5, Noise::AllModes, uniform),
-                ("all-modes-gaussian", 1e-5, Noise::AllModes, Variates::Gaussian),
+            let (uniform, f64) = (Variates::Uniform, Precision::F64);
+            for (name, kt, noise, variates, precision) in [
+                ("none", 0.0, Noise::None, uniform, f64),
+                ("none-f32", 0.0, Noise::None, uniform, Precision::F32),
+                ("stress", 1e-5, Noise::Stress, uniform, f64),
+                ("all-modes", 1e-5, Noise::AllModes, uniform, f64),
+                ("all-modes-f32", 1e-5, Noise::AllModes, uniform, Precision::F32),
+                ("all-modes-gaussian", 1e-5, Noise::AllModes, Variates::Gaussian, f64),
             ] {
-                let mut f = fluid_with::<L>(n, kt, noise, variates);
+                let mut f = fluid_with::<L>(n, kt, noise, variates, precision);
                 let id = BenchmarkId::new(format!("{name}/{threads}t"), n);
                 g.bench_function(id, |b| b.iter(|| pool.install(|| f.step().expect("stable"))));
             }

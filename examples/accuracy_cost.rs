@@ -35,6 +35,11 @@
 //! - `variates` (uniform, Gaussian): the same fluid with all-mode noise. Error: the node kT
 //!   against equipartition; in the CSV the excess kurtosis of `u_x` and of an even ghost mode
 //!   (Gaussian: 0). Cost: the LB step.
+//! - `precision` (f64, f32 populations): the same fluid with all-mode noise. Error: the node kT
+//!   against equipartition over 20 000 steps; in the CSV the shear wave's viscosity against
+//!   eq. 3 (16 nodes, the scene's lambda) and the kicked bead's tail over its theory (as in
+//!   `resolution` at a = 1). Cost: the thermal step of a 96^3 box (one that does not fit in
+//!   the cache, where f32's halved traffic shows).
 //! - `skin` (`--skin-list`, sigma): a KG melt (`--melt-chains` of 20 beads at density 0.85),
 //!   NVE at dt 0.005. Error: the largest relative difference of the pair energy from skin 0 (a
 //!   list rebuilt every step) over the run. Cost per tau_LJ.
@@ -53,13 +58,14 @@ mod common;
 
 use common::{Args, Curve, Scale, plot, validation, write_csv};
 use lbmd::coupling::{FdtFriction, PlainFriction, Spreading, Update};
-use lbmd::lattice::{CollisionParams, D3Q19, Fluid, FluidParams, Noise, Variates};
+use lbmd::lattice::{CollisionParams, D3Q19, Fluid, FluidParams, Noise, Precision, Variates};
 use lbmd::mapping::KickedBead;
 use lbmd::particles::{Fene, ForceField, KremerGrest, LennardJones, Particles};
 use lbmd::scene::Scene;
 use lbmd::system::SystemBuilder;
 
-const KNOBS: [&str; 8] = ["resolution", "tau", "substeps", "md-step", "coupling", "noise", "variates", "skin"];
+const KNOBS: [&str; 9] =
+    ["resolution", "tau", "substeps", "md-step", "coupling", "noise", "variates", "precision", "skin"];
 
 /// One setting of a knob.
 struct Row {
@@ -112,13 +118,14 @@ const TAIL_WINDOW: (f64, f64) = (1.0, 3.0);
 /// A bead of mass 1 and bare friction `zeta` (m / tau_LJ) kicked in the deterministic fluid of
 /// the resolution knob (spacing `a`, LB step `tau`, shear eigenvalue `lambda`, `nodes` per
 /// edge): the mean of `V / V0` minus the momentum plateau over [`TAIL_WINDOW`] (200 instants),
-/// divided by the same mean of the periodic box's prediction with the sound modes and without.
-fn kicked_tail_ratios(a: f64, tau: f64, lambda: f64, nodes: usize, zeta: f64) -> [f64; 2] {
+/// divided by the same mean of the periodic box's prediction with the sound modes and without;
+/// the populations stored in `precision`.
+fn kicked_tail_ratios(a: f64, tau: f64, lambda: f64, nodes: usize, zeta: f64, precision: Precision) -> [f64; 2] {
     let fail = |e: lbmd::Error| -> ! { common::fail(e) };
     let collision = CollisionParams::new(lambda);
     let rho = 0.85 * a * a * a;
     let bead = KickedBead {
-        fluid: FluidParams::new([nodes; 3], collision).with_density(rho),
+        fluid: FluidParams::new([nodes; 3], collision).with_density(rho).with_precision(precision),
         mass: 1.0,
         coupling: PlainFriction::new(zeta * tau).unwrap_or_else(|e| fail(e)),
         substeps: 1,
@@ -149,7 +156,7 @@ fn resolution(knob: usize, a_list: &[f64], (box_sigma, nu, zeta, repeats): (f64,
             let tau = 0.01 * a * a;
             let lambda = shear_eigenvalue(nu, a, tau);
             let error = shear_wave_error(lambda, nodes);
-            let tail = kicked_tail_ratios(a, tau, lambda, nodes, zeta);
+            let tail = kicked_tail_ratios(a, tau, lambda, nodes, zeta, Precision::F64);
             let cost = fluid_step_cost(thermal(nodes, lambda), repeats) / tau;
             eprintln!(
                 "resolution a = {a}: {nodes} nodes per edge, viscosity error {error:.2e}, kicked tail / theory {:.3} \
@@ -332,12 +339,18 @@ fn coupling(knob: usize, zeta: f64, repeats: usize) -> Vec<Row> {
         .collect()
 }
 
-/// The thermal 15^3 fluid of the noise and variates knobs with `noise` and `variates`, and
-/// its equilibrium over `samples` samples (every 5 LB steps, 20 blocks).
-fn noise_scene(noise: Noise, variates: Variates, samples: usize) -> (FluidParams, validation::ThermalEquilibrium) {
+/// The thermal 15^3 fluid of the noise, variates and precision knobs with `noise`, `variates`
+/// and `precision`, and its equilibrium over `samples` samples (every 5 LB steps, 20 blocks).
+fn noise_scene(
+    noise: Noise,
+    variates: Variates,
+    precision: Precision,
+    samples: usize,
+) -> (FluidParams, validation::ThermalEquilibrium) {
     let params = thermal(15, shear_eigenvalue(2.4, 1.0, 0.01))
         .with_temperature(1e-4, noise)
         .with_variates(variates)
+        .with_precision(precision)
         .with_seed(3);
     let eq = validation::thermal_equilibrium::<D3Q19>(params, 500, samples, 5, 20).unwrap_or_else(|e| common::fail(e));
     (params, eq)
@@ -346,7 +359,7 @@ fn noise_scene(noise: Noise, variates: Variates, samples: usize) -> (FluidParams
 fn noise(knob: usize, samples: usize, repeats: usize) -> Vec<Row> {
     let mut rows = vec![];
     for (i, (model, series)) in [(Noise::Stress, "stress"), (Noise::AllModes, "all modes")].into_iter().enumerate() {
-        let (params, eq) = noise_scene(model, Variates::Uniform, samples);
+        let (params, eq) = noise_scene(model, Variates::Uniform, Precision::F64, samples);
         // The shortest wavelength, where stress-only noise leaves the fluid coldest (AD98 Fig. 4).
         let shortest = eq.spectrum.last().expect("a box of 15 has 7 wave numbers");
         let (error, error_err) = ((shortest.transverse.mean - 1.0).abs(), shortest.transverse.error);
@@ -372,7 +385,7 @@ fn noise(knob: usize, samples: usize, repeats: usize) -> Vec<Row> {
 fn variates(knob: usize, samples: usize, repeats: usize) -> Vec<Row> {
     let mut rows = vec![];
     for (i, (v, series)) in [(Variates::Uniform, "uniform"), (Variates::Gaussian, "Gaussian")].into_iter().enumerate() {
-        let (params, eq) = noise_scene(Noise::AllModes, v, samples);
+        let (params, eq) = noise_scene(Noise::AllModes, v, Precision::F64, samples);
         let want = validation::equipartition_factor([15; 3]);
         let (error, error_err) = ((eq.kt_node_ratio.mean / want - 1.0).abs(), eq.kt_node_ratio.error / want);
         let (ku, kg) = (eq.velocity_kurtosis, eq.ghost_kurtosis);
@@ -383,6 +396,29 @@ fn variates(knob: usize, samples: usize, repeats: usize) -> Vec<Row> {
             ku.mean, ku.error, kg.mean, kg.error
         );
         rows.push(Row { knob, series, setting: i as f64, error, error_err, cost, extra: [ku.mean, kg.mean] });
+    }
+    rows
+}
+
+/// f64 against f32 populations. Error: the node kT of the noise knob's 15^3 fluid against its
+/// equipartition factor. Extras: the 16-node shear wave's viscosity against eq. 3 and the kicked
+/// bead's tail over its theory, at the scene's lambda and a = 1. Cost: a thermal 96^3 box.
+fn precision(knob: usize, (nu, zeta): (f64, f64), samples: usize, repeats: usize) -> Vec<Row> {
+    let lambda = shear_eigenvalue(nu, 1.0, 0.01);
+    let mut rows = vec![];
+    for (i, (p, series)) in [(Precision::F64, "f64"), (Precision::F32, "f32")].into_iter().enumerate() {
+        let (_, eq) = noise_scene(Noise::AllModes, Variates::Uniform, p, samples);
+        let want = validation::equipartition_factor([15; 3]);
+        let (error, error_err) = ((eq.kt_node_ratio.mean / want - 1.0).abs(), eq.kt_node_ratio.error / want);
+        let wave = FluidParams::new([16, 1, 1], CollisionParams::new(lambda)).with_precision(p);
+        let wave = validation::shear_wave_of::<D3Q19>(wave, 2.0).unwrap_or_else(|e| common::fail(e));
+        let viscosity = wave.nu_measured / wave.nu_theory - 1.0;
+        let [tail, _] = kicked_tail_ratios(1.0, 0.01, lambda, 16, zeta, p);
+        let cost = fluid_step_cost(thermal(96, lambda).with_precision(p), repeats) / 0.01;
+        eprintln!(
+            "precision {series}: |kT / equipartition - 1| {error:.4} +- {error_err:.4}, viscosity / eq. 3 - 1              {viscosity:+.3e}, kicked tail / theory {tail:.5}, {cost:.3e} s/tau_LJ (96^3)"
+        );
+        rows.push(Row { knob, series, setting: i as f64, error, error_err, cost, extra: [viscosity, tail] });
     }
     rows
 }
@@ -469,7 +505,7 @@ fn main() {
     let knob = args.get(
         "knob",
         "all".to_string(),
-        "resolution | tau | substeps | md-step | coupling | noise | variates | skin | all",
+        "resolution | tau | substeps | md-step | coupling | noise | variates | precision | skin | all",
     );
     let a_list = args.positive_list("a-list", "2,1,0.5,0.25", "lattice spacings of the resolution knob (sigma)");
     let tau_list =
@@ -505,6 +541,7 @@ fn main() {
             "coupling" => coupling(i, zeta, repeats),
             "noise" => noise(i, samples, repeats),
             "variates" => variates(i, samples, repeats),
+            "precision" => precision(i, (nu, zeta), samples, repeats),
             _ => skin(i, &skin_list, chains, repeats),
         });
     }
@@ -520,7 +557,8 @@ fn main() {
              tau_LJ; extra1, extra2: the kicked tail over its theory with and without sound for resolution; stability \
              margin 2 + lambda for tau; mean bond length and NVE energy drift per \
              bead per tau_LJ (kT) for md-step; excess kurtosis of u_x for noise; that of u_x and of an even ghost \
-             mode for variates)",
+             mode for variates; the shear wave's viscosity over eq. 3 minus 1 and the kicked tail over its theory \
+             for precision)",
             KNOBS.iter().enumerate().map(|(i, k)| format!("{i} = {k}")).collect::<Vec<_>>().join(", "),
             names.join(", ")
         ),

@@ -16,7 +16,7 @@
 
 pub use crate::coupling::{Coupling, FdtFriction, PlainFriction, Spreading, Update, friction_limit};
 pub use crate::error::{Error, Result};
-pub use crate::lattice::{CollisionParams, D3Q18, D3Q19, Fluid, FluidParams, Lattice, Noise};
+pub use crate::lattice::{CollisionParams, D3Q18, D3Q19, Fluid, FluidParams, Lattice, Noise, Precision};
 pub use crate::particles::{Fene, ForceField, KremerGrest, Langevin, LennardJones, Particles, SimBox, Topology};
 pub use crate::scene::Scene;
 pub use crate::system::{System, SystemBuilder};

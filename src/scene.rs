@@ -24,7 +24,7 @@
 //! ```
 
 use crate::error::{Error, Result, check_positive, significant};
-use crate::lattice::{D3Q19, FluidParams, Lattice, Noise};
+use crate::lattice::{D3Q19, FluidParams, Lattice, Noise, Precision};
 use crate::particles::{BondPotential, Fene, LennardJones, PairPotential, SimBox};
 use crate::system::SystemBuilder;
 use crate::units::Units;
@@ -59,6 +59,10 @@ pub struct Scene {
     pub noise: Noise,
     /// Seed of the fluid's noise.
     pub seed: u64,
+    /// How the fluid stores its populations ([`Precision::F32`]: 1.3-1.5x the speed, with the
+    /// error of docs/accuracy-cost.md).
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub precision: Precision,
 }
 
 impl Default for Scene {
@@ -73,6 +77,7 @@ impl Default for Scene {
             kt: 1.0,
             noise: Noise::AllModes,
             seed: 0,
+            precision: Precision::F64,
         }
     }
 }
@@ -99,13 +104,13 @@ impl Scene {
     }
 
     /// The fluid in lattice units: shear eigenvalue from `nu tau / a^2` (eq. 3), density 1,
-    /// `kT tau^2 / (mu a^2)`, the scene's noise and seed; refused outside the fluid's ranges
+    /// `kT tau^2 / (mu a^2)`, the scene's noise, seed and precision; refused outside the fluid's ranges
     /// ([`FluidParams::validate`]).
     pub fn fluid<L: Lattice>(&self) -> Result<FluidParams> {
         let units = self.units()?;
         let fluid = FluidParams::from_physical(&units, self.grid, self.viscosity, self.density, self.kt)?;
         let noise = if self.kt > 0.0 { self.noise } else { Noise::None };
-        let fluid = fluid.with_temperature(fluid.kt, noise).with_seed(self.seed);
+        let fluid = fluid.with_temperature(fluid.kt, noise).with_seed(self.seed).with_precision(self.precision);
         match fluid.validate::<L>() {
             // The lattice's limit on kT, said in the scene's terms.
             Err(Error::InvalidParameter { name: "temperature kT", valid, .. }) => Err(Error::invalid(

@@ -7,6 +7,7 @@
 
 use super::Lattice;
 use super::forcing::add_stress_source;
+use super::storage::Real;
 use super::{SLOTS, VARIATES};
 use crate::error::{Result, check_open};
 
@@ -118,36 +119,51 @@ pub(crate) struct Relaxation {
 /// density `force` of this step and unit random variates `rnd`. Returns the density.
 ///
 /// `NOISE`: 0 none, 1 the five shear modes (AD98 eqs. 4-7), 2 every non-conserved slot 4..=18.
+///
+/// With centred storage ([`Real::CENTRED`]) `f` holds deviations from the rest state of density
+/// `rest_density`, and the collision adds to them the *change* of every mode: the mass mode and
+/// (without force) the momentum change by exactly zero, so rounded weights (1/18 is no f32)
+/// cannot scale the momentum a little every step, and the populations keep f32's relative
+/// precision in the deviation.
 #[inline(always)]
-pub(crate) fn collide<L: Lattice, const NOISE: u8, const FORCE: bool>(
-    f: &mut [f64; SLOTS],
-    force: [f64; 3],
-    rnd: &[f64; VARIATES],
+pub(crate) fn collide<L: Lattice, R: Real, const NOISE: u8, const FORCE: bool>(
+    f: &mut [R; SLOTS],
+    force: [R; 3],
+    rnd: &[R; VARIATES],
     r: &Relaxation,
-) -> f64 {
+    rest_density: R,
+) -> R {
     let mut m = L::to_modes(f);
-    let rho = m[0];
-    let inv_rho = (1.0) / rho;
-    let half = 0.5;
+    let rho = if R::CENTRED { rest_density + m[0] } else { m[0] };
+    let inv_rho = R::of(1.0) / rho;
+    let half = R::of(0.5);
     let (ux, uy, uz) = if FORCE {
         ((m[1] + half * force[0]) * inv_rho, (m[2] + half * force[1]) * inv_rho, (m[3] + half * force[2]) * inv_rho)
     } else {
         (m[1] * inv_rho, m[2] * inv_rho, m[3] * inv_rho)
     };
+    if R::CENTRED {
+        // From here on `m` holds the changes: none in the conserved modes.
+        m[..4].fill(R::default());
+    }
+    // `gamma`, or `gamma - 1 = lambda` for the changes.
+    let factor = |gamma: f64| R::of(if R::CENTRED { gamma - 1.0 } else { gamma });
+    // Mode `mk` relaxed towards `eq`: `eq + gamma (mk - eq)`, or the change `lambda (mk - eq)`.
+    let relax = |mk: R, eq: R, g: R| if R::CENTRED { g * (mk - eq) } else { eq + g * (mk - eq) };
     // Equilibrium stress modes: Pi^eq - rho c_s^2 I = rho u u.
     let (rx, ry, rz) = (rho * ux, rho * uy, rho * uz);
     let (pxx, pyy, pzz) = (rx * ux, ry * uy, rz * uz);
-    let two = 2.0;
+    let two = R::of(2.0);
     let eq = [pxx + pyy + pzz, pxx - pyy, pxx + pyy - two * pzz, rx * uy, rx * uz, ry * uz];
-    let (gb, gs) = ((r.bulk), (r.shear));
-    m[4] = eq[0] + gb * (m[4] - eq[0]);
+    let (gb, gs) = (factor(r.bulk), factor(r.shear));
+    m[4] = relax(m[4], eq[0], gb);
     for k in 5..10 {
-        m[k] = eq[k - 4] + gs * (m[k] - eq[k - 4]);
+        m[k] = relax(m[k], eq[k - 4], gs);
     }
     if FORCE {
         add_stress_source(&mut m, [ux, uy, uz], force, r);
     }
-    let (go, ge) = ((r.odd), (r.even));
+    let (go, ge) = (factor(r.odd), factor(r.even));
     for mk in &mut m[10..16] {
         *mk *= go;
     }
@@ -159,9 +175,17 @@ pub(crate) fn collide<L: Lattice, const NOISE: u8, const FORCE: bool>(
         let first = if NOISE == 1 { 5 } else { 4 };
         let last = if NOISE == 1 { 10 } else { 19 };
         for k in first..last {
-            m[k] += s * (r.amplitude[k]) * rnd[k - first];
+            m[k] += s * R::of(r.amplitude[k]) * rnd[k - first];
         }
     }
-    L::from_modes(&m, f);
+    if R::CENTRED {
+        let mut change = [R::default(); SLOTS];
+        L::from_modes(&m, &mut change);
+        for (fi, d) in f.iter_mut().zip(change) {
+            *fi += d;
+        }
+    } else {
+        L::from_modes(&m, f);
+    }
     rho
 }

@@ -12,6 +12,7 @@ use super::collision::{CollisionParams, Relaxation, shear_eigenvalue};
 use super::equilibrium::equilibrium;
 use super::flow_limit::check_flow;
 use super::noise::{Noise, Variates, relaxation};
+use super::storage::{Precision, Store, rest_values};
 use super::stream_collide::{self, PlaneSummary, StepInput, source, sources};
 use crate::error::{Error, Result, check_non_negative, check_positive};
 use crate::units::Units;
@@ -62,6 +63,9 @@ pub struct FluidParams {
     /// How the noise's variates are drawn (uniform unless asked; docs/accuracy-cost.md).
     #[cfg_attr(feature = "serde", serde(default))]
     pub variates: Variates,
+    /// How the populations are stored (f64 unless asked; docs/accuracy-cost.md).
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub precision: Precision,
     /// Seed of the noise (and of [`Fluid::thermalize`] when asked for).
     pub seed: u64,
 }
@@ -69,7 +73,16 @@ pub struct FluidParams {
 impl FluidParams {
     /// A deterministic fluid of density 1.
     pub fn new(size: [usize; 3], collision: CollisionParams) -> Self {
-        FluidParams { size, density: 1.0, kt: 0.0, collision, noise: Noise::None, variates: Variates::Uniform, seed: 0 }
+        FluidParams {
+            size,
+            density: 1.0,
+            kt: 0.0,
+            collision,
+            noise: Noise::None,
+            variates: Variates::Uniform,
+            precision: Precision::F64,
+            seed: 0,
+        }
     }
 
     /// From physical parameters: kinematic viscosity `nu`, density `rho` and `kT` in the
@@ -101,6 +114,13 @@ impl FluidParams {
     #[must_use = "builder methods return the changed value"]
     pub fn with_variates(self, variates: Variates) -> Self {
         FluidParams { variates, ..self }
+    }
+
+    /// The same with the populations stored in `precision` ([`Precision::F32`] halves the
+    /// step's memory traffic).
+    #[must_use = "builder methods return the changed value"]
+    pub fn with_precision(self, precision: Precision) -> Self {
+        FluidParams { precision, ..self }
     }
 
     /// The same with seed `seed`.
@@ -150,7 +170,9 @@ pub struct Fluid<L: Lattice> {
     params: FluidParams,
     relax: Relaxation,
     /// `pops[q * n + cell]`.
-    pops: Vec<f64>,
+    pops: Store,
+    /// The rest value `w_q rho_0` of slot `q` (what f32 storage subtracts).
+    rest: [f64; SLOTS],
     /// True when the last step was an even step (populations stored swapped, see
     /// [`stream_collide`]).
     after_even: bool,
@@ -171,7 +193,8 @@ impl<L: Lattice> Fluid<L> {
         let mut fluid = Fluid {
             relax: relaxation::<L>(&params.collision, params.kt, params.noise),
             params,
-            pops: vec![0.0; L::Q * n],
+            pops: Store::new(params.precision, L::Q * n),
+            rest: rest_values(L::WEIGHTS, params.density),
             after_even: false,
             force: [vec![0.0; n], vec![0.0; n], vec![0.0; n]],
             forced_planes: vec![false; params.size[2]],
@@ -188,7 +211,7 @@ impl<L: Lattice> Fluid<L> {
     /// Copies the state of `other` (a fluid of the same parameters) into this one without
     /// allocating: populations, pending force, step counters.
     pub(crate) fn copy_state_from(&mut self, other: &Self) {
-        self.pops.copy_from_slice(&other.pops);
+        self.pops.copy_from(&other.pops);
         self.after_even = other.after_even;
         for a in 0..3 {
             self.force[a].copy_from_slice(&other.force[a]);
@@ -202,7 +225,7 @@ impl<L: Lattice> Fluid<L> {
     pub(crate) fn state(&self) -> FluidState<'_> {
         use std::borrow::Cow;
         FluidState {
-            pops: Cow::Borrowed(&self.pops),
+            pops: self.pops.state(),
             after_even: self.after_even,
             force: self.force.each_ref().map(|f| Cow::Borrowed(f.as_slice())),
             forced_planes: Cow::Borrowed(&self.forced_planes),
@@ -226,7 +249,9 @@ impl<L: Lattice> Fluid<L> {
                 format!("{n} nodes of {} values", L::Q),
             ));
         }
-        self.pops = state.pops.into_owned();
+        self.pops = state.pops.into_store(self.params.precision).ok_or_else(|| {
+            Error::invalid("fluid state", "populations of another precision", self.params.precision.name())
+        })?;
         self.after_even = state.after_even;
         self.force = state.force.map(|f| f.into_owned());
         self.forced_planes = state.forced_planes.into_owned();
@@ -280,8 +305,8 @@ impl<L: Lattice> Fluid<L> {
     pub fn populations(&self, cell: usize) -> L::Populations {
         let mut p = L::Populations::default();
         let at = sources::<L>(self.params.size, cell, self.after_even);
-        for (v, &s) in p.as_mut().iter_mut().zip(&at) {
-            *v = self.pops[s];
+        for (q, v) in p.as_mut().iter_mut().enumerate() {
+            *v = self.pops.get(at[q], self.rest[q]);
         }
         p
     }
@@ -289,8 +314,8 @@ impl<L: Lattice> Fluid<L> {
     /// Overwrites the populations of node `cell` (no check: a state is what the user makes it).
     pub fn set_populations(&mut self, cell: usize, n: &L::Populations) {
         let at = sources::<L>(self.params.size, cell, self.after_even);
-        for (&v, &s) in n.as_ref().iter().zip(&at) {
-            self.pops[s] = v;
+        for (q, &v) in n.as_ref().iter().enumerate() {
+            self.pops.set(at[q], v, self.rest[q]);
         }
     }
 
@@ -298,7 +323,8 @@ impl<L: Lattice> Fluid<L> {
     /// momentum exchange of AD98 eq. 11 works this way: a pair of such changes at neighbouring
     /// nodes moves momentum without moving mass.
     pub fn add_to_population(&mut self, cell: usize, q: usize, dn: f64) {
-        self.pops[source::<L>(self.params.size, cell, q, self.after_even)] += dn;
+        let i = source::<L>(self.params.size, cell, q, self.after_even);
+        self.pops.set(i, self.pops.get(i, self.rest[q]) + dn, self.rest[q]);
     }
 
     /// Sets every node to the equilibrium of eq. 2 at `(rho, u) = state([x, y, z])`.
@@ -475,12 +501,16 @@ impl<L: Lattice> Fluid<L> {
             key: crate::rng::key(self.params.seed),
             step: self.steps,
             gaussian: self.params.variates == Variates::Gaussian,
+            rest_density: self.params.density,
             force: forced.then(|| [&self.force[0][..], &self.force[1][..], &self.force[2][..]]),
             forced_planes: &self.forced_planes,
         };
         let even = !self.after_even;
         let noise = self.params.noise.effective(self.params.kt);
-        stream_collide::step::<L>(&mut self.pops, even, noise, &input, &mut self.planes);
+        match &mut self.pops {
+            Store::F64(pops) => stream_collide::step::<L, f64>(pops, even, noise, &input, &mut self.planes),
+            Store::F32(pops) => stream_collide::step::<L, f32>(pops, even, noise, &input, &mut self.planes),
+        }
         self.after_even = even;
         self.steps += 1;
         if forced {
@@ -522,7 +552,7 @@ impl<L: Lattice> Fluid<L> {
                 .map(|q| {
                     let c = L::VELOCITIES[q];
                     let to = stream_collide::shift(self.params.size, cell, c);
-                    self.pops[source::<L>(self.params.size, to, q, self.after_even)]
+                    self.pops.get(source::<L>(self.params.size, to, q, self.after_even), self.rest[q])
                 })
                 .sum()
         };
@@ -541,7 +571,7 @@ impl<L: Lattice> Fluid<L> {
 #[cfg(feature = "serde")]
 #[derive(serde::Serialize, serde::Deserialize)]
 pub(crate) struct FluidState<'a> {
-    pops: std::borrow::Cow<'a, [f64]>,
+    pops: super::storage::StoredValues<'a>,
     after_even: bool,
     force: [std::borrow::Cow<'a, [f64]>; 3],
     forced_planes: std::borrow::Cow<'a, [bool]>,

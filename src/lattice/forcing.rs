@@ -18,20 +18,21 @@
 
 use super::SLOTS;
 use super::collision::Relaxation;
+use super::storage::Real;
 
 /// Step 4 above, in mode space (slots 4..=9), together with step 3 (slots 1..=3).
 #[inline(always)]
-pub(crate) fn add_stress_source(m: &mut [f64; SLOTS], u: [f64; 3], f: [f64; 3], r: &Relaxation) {
-    let cs = 1.0 + r.shear;
-    let cb = 1.0 + r.bulk;
-    let half_cs = 0.5 * (1.0 + r.shear);
+pub(crate) fn add_stress_source<R: Real>(m: &mut [R; SLOTS], u: [R; 3], f: [R; 3], r: &Relaxation) {
+    let cs = R::of(1.0 + r.shear);
+    let cb = R::of(1.0 + r.bulk);
+    let half_cs = R::of(0.5 * (1.0 + r.shear));
     let (xx, yy, zz) = (u[0] * f[0], u[1] * f[1], u[2] * f[2]);
     m[1] += f[0];
     m[2] += f[1];
     m[3] += f[2];
     m[4] += cb * (xx + yy + zz);
     m[5] += cs * (xx - yy);
-    m[6] += cs * (xx + yy - (2.0) * zz);
+    m[6] += cs * (xx + yy - R::of(2.0) * zz);
     m[7] += half_cs * (u[0] * f[1] + u[1] * f[0]);
     m[8] += half_cs * (u[0] * f[2] + u[2] * f[0]);
     m[9] += half_cs * (u[1] * f[2] + u[2] * f[1]);

@@ -5,6 +5,7 @@
 //! - a linear collision given by its eigenvalues ([`CollisionParams`], eq. 3);
 //! - body forces applied with second-order accuracy ([`forcing`]);
 //! - thermal noise ([`Noise`]: none, the stress noise of eqs. 4-7, or all modes);
+//! - populations stored in f64 or, as deviations from the rest state, in f32 ([`Precision`]);
 //! - [`Fluid`]: a periodic box stepped by one fused stream-and-collide kernel.
 
 mod collision;
@@ -14,6 +15,7 @@ mod fluid;
 pub mod forcing;
 mod modes;
 mod noise;
+mod storage;
 mod stream_collide;
 mod velocities;
 
@@ -25,6 +27,7 @@ pub(crate) use fluid::FluidState;
 pub use fluid::{Fluid, FluidParams};
 pub use modes::{Mode, ModeGroup, polynomial};
 pub use noise::{Noise, Variates};
+pub use storage::Precision;
 pub use stream_collide::{Simd, set_simd, simd};
 pub use velocities::{D3Q18, D3Q19};
 
@@ -38,13 +41,14 @@ pub(crate) const VARIATES: usize = 16;
 
 pub(crate) mod sealed {
     use super::SLOTS;
+    use super::storage::Real;
 
     /// The kernel's side of a lattice: the factorised mode transforms.
     pub trait Kernel {
         /// Populations (first `Q` entries) -> the mode slots.
-        fn to_modes(f: &[f64; SLOTS]) -> [f64; SLOTS];
+        fn to_modes<R: Real>(f: &[R; SLOTS]) -> [R; SLOTS];
         /// Mode slots -> populations (first `Q` entries).
-        fn from_modes(m: &[f64; SLOTS], f: &mut [f64; SLOTS]);
+        fn from_modes<R: Real>(m: &[R; SLOTS], f: &mut [R; SLOTS]);
     }
 }
 

@@ -7,6 +7,7 @@
 //! slot 16 (the `c^4` ghost needs a third speed shell).
 
 use super::SLOTS;
+use super::storage::Real;
 
 /// What a mode is, physically: conserved, hydrodynamic stress, or kinetic ("ghost").
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -72,7 +73,7 @@ pub fn polynomial(slot: usize, c: [i32; 3], cs2: f64) -> f64 {
 /// differences. `REST` adds the rest population at index 0; `e4q1`, `e4q2` are the bulk row on
 /// the two moving shells (`c^2 - 3 c_s^2`). Slot 16 is zero without a rest population.
 #[inline(always)]
-pub(crate) fn to_modes<const REST: bool>(f: &[f64; SLOTS], e4q1: f64, e4q2: f64) -> [f64; SLOTS] {
+pub(crate) fn to_modes<R: Real, const REST: bool>(f: &[R; SLOTS], e4q1: f64, e4q2: f64) -> [R; SLOTS] {
     let s = REST as usize;
     let pair = |p: usize| (f[s + 2 * p] + f[s + 2 * p + 1], f[s + 2 * p] - f[s + 2 * p + 1]);
     let (sx, dx) = pair(0);
@@ -84,7 +85,7 @@ pub(crate) fn to_modes<const REST: bool>(f: &[f64; SLOTS], e4q1: f64, e4q2: f64)
     let (sd, dd) = pair(6); // (1,0,-1)
     let (se, de) = pair(7); // (0,1,1)
     let (sf, df) = pair(8); // (0,1,-1)
-    let two = 2.0;
+    let two = R::of(2.0);
     let q1 = sx + sy + sz;
     let ab = sa + sb;
     let cdef = sc + sd + se + sf;
@@ -94,14 +95,14 @@ pub(crate) fn to_modes<const REST: bool>(f: &[f64; SLOTS], e4q1: f64, e4q2: f64)
     let jx = dx + da + db + dc + dd;
     let jy = dy + da - db + de + df;
     let jz = dz + dc - dd + de - df;
-    let zero = 0.0;
+    let zero = R::of(0.0);
     let (m0, m4, m16) = if REST {
         let f0 = f[0];
         (f0 + q1 + q2, q2 - f0, f0 - two * q1 + q2)
     } else {
-        (q1 + q2, (e4q1) * q1 + (e4q2) * q2, zero)
+        (q1 + q2, R::of(e4q1) * q1 + R::of(e4q2) * q2, zero)
     };
-    let three = 3.0;
+    let three = R::of(3.0);
     [
         m0,
         jx,
@@ -128,18 +129,18 @@ pub(crate) fn to_modes<const REST: bool>(f: &[f64; SLOTS], e4q1: f64, e4q2: f64)
 /// Modes -> populations, `n_i = w_i sum_k e_k(c_i) m_k / b_k`, factorised like [`to_modes`].
 /// `inv_norm[k] = 1 / b_k` (zero for an absent slot), `w = [rest, shell 1, shell 2]`.
 #[inline(always)]
-pub(crate) fn from_modes<const REST: bool>(
-    m: &[f64; SLOTS],
-    f: &mut [f64; SLOTS],
+pub(crate) fn from_modes<R: Real, const REST: bool>(
+    m: &[R; SLOTS],
+    f: &mut [R; SLOTS],
     inv_norm: &[f64; SLOTS],
     e4q1: f64,
     e4q2: f64,
     w: &[f64; 3],
 ) {
-    let mm: [f64; SLOTS] = std::array::from_fn(|k| m[k] * (inv_norm[k]));
-    let two = 2.0;
-    let base1 = mm[0] + (e4q1) * mm[4] - two * mm[16];
-    let base2 = mm[0] + (e4q2) * mm[4] + mm[16];
+    let mm: [R; SLOTS] = std::array::from_fn(|k| m[k] * R::of(inv_norm[k]));
+    let two = R::of(2.0);
+    let base1 = mm[0] + R::of(e4q1) * mm[4] - two * mm[16];
+    let base2 = mm[0] + R::of(e4q2) * mm[4] + mm[16];
     let ex = base1 + mm[5] + mm[6] - mm[17] - mm[18];
     let ey = base1 - mm[5] + mm[6] + mm[17] - mm[18];
     let ez = base1 - two * mm[6] + two * mm[18];
@@ -159,10 +160,10 @@ pub(crate) fn from_modes<const REST: bool>(
     let of = mm[2] - mm[3] + mm[11] - mm[12] - mm[14] + mm[15];
     let s = REST as usize;
     if REST {
-        f[0] = (w[0]) * (mm[0] - mm[4] + mm[16]);
+        f[0] = R::of(w[0]) * (mm[0] - mm[4] + mm[16]);
     }
-    let (w1, w2) = ((w[1]), (w[2]));
-    let mut put = |p: usize, w: f64, e: f64, o: f64| {
+    let (w1, w2) = (R::of(w[1]), R::of(w[2]));
+    let mut put = |p: usize, w: R, e: R, o: R| {
         f[s + 2 * p] = w * (e + o);
         f[s + 2 * p + 1] = w * (e - o);
     };

@@ -1,7 +1,8 @@
 //! The fused stream-and-collide step on one population array, in place (the AA pattern of
 //! Bailey et al. 2009).
 //!
-//! Populations are stored as `pops[q * n_cells + cell]`, `cell = x + nx (y + ny z)`.
+//! Populations are stored as `pops[q * n_cells + cell]`, `cell = x + nx (y + ny z)`, as f64 or
+//! as f32 deviations from the rest state ([`Real`]), and collided in the precision they are stored in.
 //! Two alternating steps keep one array and touch each value once per step (no write-allocate
 //! traffic, half the memory of a two-array pull scheme):
 //! - **even** step: read the populations of a node, collide, write each result into the slot
@@ -18,6 +19,7 @@ use std::sync::atomic::{AtomicU8, Ordering};
 
 use super::Lattice;
 use super::collision::{Relaxation, collide};
+use super::storage::Real;
 use super::{SLOTS, VARIATES};
 use crate::rng::{self, Stream};
 
@@ -25,10 +27,10 @@ use crate::rng::{self, Stream};
 /// compiler vectorises (eight doubles fill an AVX-512 register).
 const W: usize = 8;
 
-/// How far ahead (in values: 8 cache lines) the kernel asks for the next lines of each of its
-/// 18-19 streams; the hardware prefetchers alone leave the loads waiting (+15 % measured,
+/// How far ahead (8 cache lines) the kernel asks for the next lines of each of its 18-19
+/// streams; the hardware prefetchers alone leave the loads waiting (+15 % measured,
 /// docs/performance.md).
-const PREFETCH: usize = 64;
+const PREFETCH_BYTES: usize = 512;
 
 /// Everything one step needs besides the populations.
 pub(crate) struct StepInput<'a> {
@@ -38,6 +40,8 @@ pub(crate) struct StepInput<'a> {
     pub step: u64,
     /// Gaussian variates instead of uniform ones ([`super::Variates`]).
     pub gaussian: bool,
+    /// The density `rho_0` of the rest state that centred storage subtracts ([`Real`]).
+    pub rest_density: f64,
     /// Force density components (x, y, z), each `n_cells` long; `None` when there is none.
     pub force: Option<[&'a [f64]; 3]>,
     /// Which planes `z` carry a force: the others run the unforced kernel.
@@ -97,26 +101,34 @@ fn wrap(x: usize, d: i32, n: usize) -> usize {
 }
 
 /// The population array shared between the plane tasks.
-#[derive(Clone, Copy)]
-struct Shared(*mut f64);
+struct Shared<T>(*mut T);
+impl<T> Clone for Shared<T> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+impl<T> Copy for Shared<T> {}
 // SAFETY: every node reads and writes only its own set of locations (see the module docs), and
 // these sets are disjoint, so tasks working on different planes never touch the same element.
-unsafe impl Send for Shared {}
-unsafe impl Sync for Shared {}
+unsafe impl<T> Send for Shared<T> {}
+unsafe impl<T> Sync for Shared<T> {}
 
-impl Shared {
+impl<T: Real> Shared<T> {
+    /// How far ahead [`Shared::prefetch`] is asked for, in values.
+    const PREFETCH: usize = PREFETCH_BYTES / std::mem::size_of::<T>();
+
     /// `W` consecutive values from `i` as one vector load.
     ///
     /// # Safety
     /// `i + W` must be in bounds and no other task may write these values (module docs).
     #[inline(always)]
-    unsafe fn load(self, i: usize) -> [f64; W] {
-        unsafe { self.0.add(i).cast::<[f64; W]>().read_unaligned() }
+    unsafe fn load(self, i: usize) -> [T; W] {
+        unsafe { self.0.add(i).cast::<[T; W]>().read_unaligned() }
     }
     /// `W` consecutive values at `i` as one vector store. Safety as [`Shared::load`].
     #[inline(always)]
-    unsafe fn store(self, i: usize, v: [f64; W]) {
-        unsafe { self.0.add(i).cast::<[f64; W]>().write_unaligned(v) }
+    unsafe fn store(self, i: usize, v: [T; W]) {
+        unsafe { self.0.add(i).cast::<[T; W]>().write_unaligned(v) }
     }
     /// Asks the cache for the line holding element `i` (a hint: never faults, any `i`).
     #[inline(always)]
@@ -132,12 +144,12 @@ impl Shared {
     }
     /// One value. Safety as [`Shared::load`].
     #[inline(always)]
-    unsafe fn get(self, i: usize) -> f64 {
+    unsafe fn get(self, i: usize) -> T {
         unsafe { *self.0.add(i) }
     }
     /// One value. Safety as [`Shared::load`].
     #[inline(always)]
-    unsafe fn set(self, i: usize, v: f64) {
+    unsafe fn set(self, i: usize, v: T) {
         unsafe { *self.0.add(i) = v }
     }
 }
@@ -161,10 +173,11 @@ impl Accumulator {
         Accumulator { mass: [0.0; W], min: [f64::INFINITY; W] }
     }
     #[inline(always)]
-    fn add<const LANES: usize>(&mut self, rho: &[f64; LANES]) {
+    fn add<R: Real, const LANES: usize>(&mut self, rho: &[R; LANES]) {
         for l in 0..LANES {
-            self.mass[l] += rho[l];
-            self.min[l] = self.min[l].min(rho[l]);
+            let rho = rho[l].to_f64();
+            self.mass[l] += rho;
+            self.min[l] = self.min[l].min(rho);
         }
     }
     fn finish(self) -> PlaneSummary {
@@ -176,23 +189,28 @@ impl Accumulator {
 }
 
 /// One step over all planes; `planes[z]` receives the summary of plane `z`.
-pub(crate) fn step<L: Lattice>(
-    pops: &mut [f64],
+pub(crate) fn step<L: Lattice, T: Real>(
+    pops: &mut [T],
     even: bool,
     noise: u8,
     input: &StepInput,
     planes: &mut [PlaneSummary],
 ) {
     match noise {
-        0 => run::<L, 0>(pops, even, input, planes),
-        1 => run::<L, 1>(pops, even, input, planes),
-        _ => run::<L, 2>(pops, even, input, planes),
+        0 => run::<L, T, 0>(pops, even, input, planes),
+        1 => run::<L, T, 1>(pops, even, input, planes),
+        _ => run::<L, T, 2>(pops, even, input, planes),
     }
 }
 
 /// All planes, each with the forced kernel only if it carries a force (one bead forces the
 /// few planes around it, not the whole lattice).
-fn run<L: Lattice, const NOISE: u8>(pops: &mut [f64], even: bool, input: &StepInput, planes: &mut [PlaneSummary]) {
+fn run<L: Lattice, T: Real, const NOISE: u8>(
+    pops: &mut [T],
+    even: bool,
+    input: &StepInput,
+    planes: &mut [PlaneSummary],
+) {
     let [nx, ny, nz] = input.size;
     assert_eq!(pops.len(), L::Q * nx * ny * nz);
     assert_eq!(planes.len(), nz);
@@ -201,9 +219,9 @@ fn run<L: Lattice, const NOISE: u8>(pops: &mut [f64], even: bool, input: &StepIn
     let plane = |z: usize| {
         let sh = shared;
         if input.force.is_some() && input.forced_planes[z] {
-            isa.plane::<L, NOISE, true>(even, sh, z, input)
+            isa.plane::<L, T, NOISE, true>(even, sh, z, input)
         } else {
-            isa.plane::<L, NOISE, false>(even, sh, z, input)
+            isa.plane::<L, T, NOISE, false>(even, sh, z, input)
         }
     };
     #[cfg(feature = "parallel")]
@@ -258,20 +276,20 @@ impl Simd {
 
     /// One plane of the even or odd step with this variant.
     #[inline]
-    fn plane<L: Lattice, const NOISE: u8, const FORCE: bool>(
+    fn plane<L: Lattice, T: Real, const NOISE: u8, const FORCE: bool>(
         self,
         even: bool,
-        sh: Shared,
+        sh: Shared<T>,
         z: usize,
         input: &StepInput,
     ) -> PlaneSummary {
         match self {
             // SAFETY: `simd` and `set_simd` choose only a variant this CPU runs.
             #[cfg(target_arch = "x86_64")]
-            Simd::Avx512 => unsafe { plane_avx512::<L, NOISE, FORCE>(even, sh, z, input) },
+            Simd::Avx512 => unsafe { plane_avx512::<L, T, NOISE, FORCE>(even, sh, z, input) },
             #[cfg(target_arch = "x86_64")]
-            Simd::Avx2 => unsafe { plane_avx2::<L, NOISE, FORCE>(even, sh, z, input) },
-            _ => plane_baseline::<L, NOISE, FORCE>(even, sh, z, input),
+            Simd::Avx2 => unsafe { plane_avx2::<L, T, NOISE, FORCE>(even, sh, z, input) },
+            _ => plane_baseline::<L, T, NOISE, FORCE>(even, sh, z, input),
         }
     }
 }
@@ -323,13 +341,17 @@ pub fn set_simd(variant: Simd) -> crate::error::Result<()> {
 macro_rules! plane_variant {
     ($(#[$attr:meta])* $name:ident) => {
         $(#[$attr])*
-        fn $name<L: Lattice, const NOISE: u8, const FORCE: bool>(
+        fn $name<L: Lattice, T: Real, const NOISE: u8, const FORCE: bool>(
             even: bool,
-            sh: Shared,
+            sh: Shared<T>,
             z: usize,
             input: &StepInput,
         ) -> PlaneSummary {
-            if even { even_plane::<L, NOISE, FORCE>(sh, z, input) } else { odd_plane::<L, NOISE, FORCE>(sh, z, input) }
+            if even {
+                even_plane::<L, T, NOISE, FORCE>(sh, z, input)
+            } else {
+                odd_plane::<L, T, NOISE, FORCE>(sh, z, input)
+            }
         }
     };
 }
@@ -360,38 +382,42 @@ const MIN_PARALLEL_NODES: usize = 2048;
 /// Unit variates for the non-conserved modes of the cells `cell0 .. cell0 + LANES`, as
 /// `u[k][lane]`: 4 per Philox block, 2 blocks for the stress modes, 4 for all modes.
 #[inline(always)]
-fn variates<const NOISE: u8, const LANES: usize>(input: &StepInput, cell0: usize) -> [[f64; W]; VARIATES] {
+fn variates<R: Real, const NOISE: u8, const LANES: usize>(input: &StepInput, cell0: usize) -> [[R; W]; VARIATES] {
     if input.gaussian {
-        return gaussian_variates::<NOISE, LANES>(input, cell0);
+        return gaussian_variates::<R, NOISE, LANES>(input, cell0);
     }
-    draw::<NOISE, LANES>(input, cell0, |r| r.map(rng::unit_uniform))
+    draw::<R, NOISE, LANES>(input, cell0, |r| r.map(rng::unit_uniform))
 }
 
 /// The Gaussian variates of [`variates`] (Box-Muller on the same words), out of line: its
 /// transcendental functions cost far more than the call, and the uniform loop stays small.
 #[inline(never)]
-fn gaussian_variates<const NOISE: u8, const LANES: usize>(input: &StepInput, cell0: usize) -> [[f64; W]; VARIATES] {
-    draw::<NOISE, LANES>(input, cell0, |r| {
+fn gaussian_variates<R: Real, const NOISE: u8, const LANES: usize>(
+    input: &StepInput,
+    cell0: usize,
+) -> [[R; W]; VARIATES] {
+    draw::<R, NOISE, LANES>(input, cell0, |r| {
         let (g0, g1) = rng::gaussian_pair(r[0], r[1]);
         let (g2, g3) = rng::gaussian_pair(r[2], r[3]);
         [g0, g1, g2, g3]
     })
 }
 
-/// The Philox blocks of the cells `cell0 ..`, each turned into four unit variates by `unit`.
+/// The Philox blocks of the cells `cell0 ..`, each turned into four unit variates by `unit`
+/// (in f64, then rounded to `R`).
 #[inline(always)]
-fn draw<const NOISE: u8, const LANES: usize>(
+fn draw<R: Real, const NOISE: u8, const LANES: usize>(
     input: &StepInput,
     cell0: usize,
     unit: impl Fn([u32; 4]) -> [f64; 4],
-) -> [[f64; W]; VARIATES] {
-    let mut u = [[0.0; W]; VARIATES];
+) -> [[R; W]; VARIATES] {
+    let mut u = [[R::default(); W]; VARIATES];
     let blocks = if NOISE == 1 { 2 } else { 4 };
     for b in 0..blocks {
         for l in 0..LANES {
             let v = unit(rng::block(input.key, Stream::FluidModes, b as u32, (cell0 + l) as u64, input.step));
             for j in 0..4 {
-                u[4 * b + j][l] = v[j];
+                u[4 * b + j][l] = R::of(v[j]);
             }
         }
     }
@@ -402,28 +428,32 @@ fn draw<const NOISE: u8, const LANES: usize>(
 /// `f[q][lane]`; one flat loop over the cells, vectorised by the compiler. Returns the
 /// pre-collision densities.
 #[inline(always)]
-fn collide_chunk<L: Lattice, const NOISE: u8, const FORCE: bool, const LANES: usize>(
-    f: &mut [[f64; W]; SLOTS],
+fn collide_chunk<L: Lattice, R: Real, const NOISE: u8, const FORCE: bool, const LANES: usize>(
+    f: &mut [[R; W]; SLOTS],
     cell0: usize,
     input: &StepInput,
-) -> [f64; LANES] {
-    let zero = [0.0; LANES];
+) -> [R; LANES] {
+    let zero = [R::default(); LANES];
     let (fx, fy, fz) = match input.force {
         Some(fd) if FORCE => {
-            let part = |a: usize| -> [f64; LANES] { fd[a][cell0..cell0 + LANES].try_into().expect("LANES cells") };
+            let part = |a: usize| -> [R; LANES] {
+                let cells: &[f64; LANES] = fd[a][cell0..cell0 + LANES].try_into().expect("LANES cells");
+                cells.map(R::of)
+            };
             (part(0), part(1), part(2))
         }
         _ => (zero, zero, zero),
     };
-    let u = if NOISE > 0 { variates::<NOISE, LANES>(input, cell0) } else { [[0.0; W]; VARIATES] };
+    let u = if NOISE > 0 { variates::<R, NOISE, LANES>(input, cell0) } else { [[R::default(); W]; VARIATES] };
+    let rest_density = R::of(input.rest_density);
     let mut rho = zero;
     for l in 0..LANES {
-        let mut p = [0.0; SLOTS];
+        let mut p = [R::default(); SLOTS];
         for q in 0..L::Q {
             p[q] = f[q][l];
         }
-        let rnd: [f64; VARIATES] = std::array::from_fn(|k| u[k][l]);
-        rho[l] = collide::<L, NOISE, FORCE>(&mut p, [fx[l], fy[l], fz[l]], &rnd, input.relax);
+        let rnd: [R; VARIATES] = std::array::from_fn(|k| u[k][l]);
+        rho[l] = collide::<L, R, NOISE, FORCE>(&mut p, [fx[l], fy[l], fz[l]], &rnd, input.relax, rest_density);
         for q in 0..L::Q {
             f[q][l] = p[q];
         }
@@ -432,20 +462,24 @@ fn collide_chunk<L: Lattice, const NOISE: u8, const FORCE: bool, const LANES: us
 }
 
 #[inline(always)]
-fn even_plane<L: Lattice, const NOISE: u8, const FORCE: bool>(sh: Shared, z: usize, input: &StepInput) -> PlaneSummary {
+fn even_plane<L: Lattice, T: Real, const NOISE: u8, const FORCE: bool>(
+    sh: Shared<T>,
+    z: usize,
+    input: &StepInput,
+) -> PlaneSummary {
     let [nx, ny, nz] = input.size;
     let n = nx * ny * nz;
     let (start, end) = (z * nx * ny, (z + 1) * nx * ny);
     let mut sum = Accumulator::new();
-    let mut f = [[0.0; W]; SLOTS];
+    let mut f = [[T::default(); W]; SLOTS];
     let mut cell = start;
     // SAFETY (all accesses): cells of this plane belong to this task (module docs), in bounds.
     while cell + W <= end {
         for q in 0..L::Q {
-            sh.prefetch(q * n + cell + PREFETCH);
+            sh.prefetch(q * n + cell + Shared::<T>::PREFETCH);
             f[q] = unsafe { sh.load(q * n + cell) };
         }
-        sum.add(&collide_chunk::<L, NOISE, FORCE, W>(&mut f, cell, input));
+        sum.add(&collide_chunk::<L, T, NOISE, FORCE, W>(&mut f, cell, input));
         for q in 0..L::Q {
             unsafe { sh.store(L::OPPOSITE[q] * n + cell, f[q]) };
         }
@@ -455,7 +489,7 @@ fn even_plane<L: Lattice, const NOISE: u8, const FORCE: bool>(sh: Shared, z: usi
         for q in 0..L::Q {
             f[q][0] = unsafe { sh.get(q * n + cell) };
         }
-        sum.add(&collide_chunk::<L, NOISE, FORCE, 1>(&mut f, cell, input));
+        sum.add(&collide_chunk::<L, T, NOISE, FORCE, 1>(&mut f, cell, input));
         for q in 0..L::Q {
             unsafe { sh.set(L::OPPOSITE[q] * n + cell, f[q][0]) };
         }
@@ -465,11 +499,15 @@ fn even_plane<L: Lattice, const NOISE: u8, const FORCE: bool>(sh: Shared, z: usi
 }
 
 #[inline(always)]
-fn odd_plane<L: Lattice, const NOISE: u8, const FORCE: bool>(sh: Shared, z: usize, input: &StepInput) -> PlaneSummary {
+fn odd_plane<L: Lattice, T: Real, const NOISE: u8, const FORCE: bool>(
+    sh: Shared<T>,
+    z: usize,
+    input: &StepInput,
+) -> PlaneSummary {
     let [nx, ny, nz] = input.size;
     let n = nx * ny * nz;
     let mut sum = Accumulator::new();
-    let mut f = [[0.0; W]; SLOTS];
+    let mut f = [[T::default(); W]; SLOTS];
     for y in 0..ny {
         // Row starts of the source (x - c) and destination (x + c) rows of every velocity.
         let mut src = [0usize; SLOTS];
@@ -488,10 +526,10 @@ fn odd_plane<L: Lattice, const NOISE: u8, const FORCE: bool>(sh: Shared, z: usiz
         while x + W <= nx {
             if x >= 1 && x + W < nx {
                 for q in 0..L::Q {
-                    sh.prefetch(src[q] + x + PREFETCH);
+                    sh.prefetch(src[q] + x + Shared::<T>::PREFETCH);
                     f[q] = unsafe { sh.load((src[q] + x).wrapping_add_signed(-cx(q) as isize)) };
                 }
-                sum.add(&collide_chunk::<L, NOISE, FORCE, W>(&mut f, cell_row + x, input));
+                sum.add(&collide_chunk::<L, T, NOISE, FORCE, W>(&mut f, cell_row + x, input));
                 for q in 0..L::Q {
                     unsafe { sh.store((dst[q] + x).wrapping_add_signed(cx(q) as isize), f[q]) };
                 }
@@ -503,7 +541,7 @@ fn odd_plane<L: Lattice, const NOISE: u8, const FORCE: bool>(sh: Shared, z: usiz
                     let from = &xs[(1 - cx(q)) as usize];
                     f[q] = std::array::from_fn(|l| unsafe { sh.get(src[q] + from[l]) });
                 }
-                sum.add(&collide_chunk::<L, NOISE, FORCE, W>(&mut f, cell_row + x, input));
+                sum.add(&collide_chunk::<L, T, NOISE, FORCE, W>(&mut f, cell_row + x, input));
                 for q in 0..L::Q {
                     let to = &xs[(1 + cx(q)) as usize];
                     for l in 0..W {
@@ -517,7 +555,7 @@ fn odd_plane<L: Lattice, const NOISE: u8, const FORCE: bool>(sh: Shared, z: usiz
             for q in 0..L::Q {
                 f[q][0] = unsafe { sh.get(src[q] + wrap(x, -cx(q), nx)) };
             }
-            sum.add(&collide_chunk::<L, NOISE, FORCE, 1>(&mut f, cell_row + x, input));
+            sum.add(&collide_chunk::<L, T, NOISE, FORCE, 1>(&mut f, cell_row + x, input));
             for q in 0..L::Q {
                 unsafe { sh.set(dst[q] + wrap(x, cx(q), nx), f[q][0]) };
             }

@@ -6,6 +6,7 @@
 use super::SLOTS;
 use super::equilibrium::EquilibriumCoefficients;
 use super::modes::{Mode, ModeGroup, from_modes, to_modes};
+use super::storage::Real;
 use super::{Lattice, sealed};
 
 /// The 18 moving velocities shared by both lattices, opposite pairs adjacent.
@@ -138,23 +139,23 @@ const Q18_MODES: [Mode; 18] = {
 
 impl sealed::Kernel for D3Q18 {
     #[inline(always)]
-    fn to_modes(f: &[f64; SLOTS]) -> [f64; SLOTS] {
-        to_modes::<false>(f, -0.5, 0.5)
+    fn to_modes<R: Real>(f: &[R; SLOTS]) -> [R; SLOTS] {
+        to_modes::<R, false>(f, -0.5, 0.5)
     }
     #[inline(always)]
-    fn from_modes(m: &[f64; SLOTS], f: &mut [f64; SLOTS]) {
-        from_modes::<false>(m, f, &Q18_INV_NORMS, -0.5, 0.5, &[0.0, 1.0 / 12.0, 1.0 / 24.0])
+    fn from_modes<R: Real>(m: &[R; SLOTS], f: &mut [R; SLOTS]) {
+        from_modes::<R, false>(m, f, &Q18_INV_NORMS, -0.5, 0.5, &[0.0, 1.0 / 12.0, 1.0 / 24.0])
     }
 }
 
 impl sealed::Kernel for D3Q19 {
     #[inline(always)]
-    fn to_modes(f: &[f64; SLOTS]) -> [f64; SLOTS] {
-        to_modes::<true>(f, 0.0, 1.0)
+    fn to_modes<R: Real>(f: &[R; SLOTS]) -> [R; SLOTS] {
+        to_modes::<R, true>(f, 0.0, 1.0)
     }
     #[inline(always)]
-    fn from_modes(m: &[f64; SLOTS], f: &mut [f64; SLOTS]) {
-        from_modes::<true>(m, f, &Q19_INV_NORMS, 0.0, 1.0, &[1.0 / 3.0, 1.0 / 18.0, 1.0 / 36.0])
+    fn from_modes<R: Real>(m: &[R; SLOTS], f: &mut [R; SLOTS]) {
+        from_modes::<R, true>(m, f, &Q19_INV_NORMS, 0.0, 1.0, &[1.0 / 3.0, 1.0 / 18.0, 1.0 / 36.0])
     }
 }
 

@@ -36,7 +36,7 @@ use crate::units::Units;
 /// The file's first bytes.
 const MAGIC: &[u8; 8] = b"LBMDCKPT";
 /// The format version this build writes and reads.
-pub const FORMAT_VERSION: u32 = 2;
+pub const FORMAT_VERSION: u32 = 3;
 /// Magic and version.
 const PREFIX: usize = 12;
 /// Payload length and CRC-32.
@@ -94,7 +94,7 @@ impl<L: Lattice, P: PairPotential + Serialize, B: BondPotential + Serialize> Sys
     fn parameters(&self) -> Parameters {
         Parameters {
             lattice: L::NAME.to_string(),
-            precision: "f64".to_string(),
+            precision: self.fluid.as_ref().map_or("f64", |f| f.params().precision.name()).to_string(),
             grid: self.fluid.as_ref().map(|f| f.size()),
             fluid: self.fluid.as_ref().map(|f| *f.params()),
             units: self.units,

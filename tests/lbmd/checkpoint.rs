@@ -10,7 +10,12 @@ const N: usize = 8;
 
 /// A KG chain in a thermal 8^3 fluid with FDT friction, two MD sub-steps per LB step.
 fn scene(grid: usize, zeta: f64) -> System {
-    let scene = Scene { grid: [grid; 3], dt: 0.005, seed: 31, ..Scene::default() };
+    scene_in(grid, zeta, Precision::F64)
+}
+
+/// [`scene`] with the populations stored in `precision`.
+fn scene_in(grid: usize, zeta: f64, precision: Precision) -> System {
+    let scene = Scene { grid: [grid; 3], dt: 0.005, seed: 31, precision, ..Scene::default() };
     let (chain, force_field) = KremerGrest::chain(N, grid as f64, 32).unwrap();
     scene.system().unwrap().beads(chain, force_field).coupling(FdtFriction::new(zeta, 33).unwrap()).build().unwrap()
 }
@@ -37,12 +42,23 @@ fn bits(s: &System) -> Vec<u64> {
 
 #[test]
 fn restart_continues_bit_for_bit() {
+    restart_in(Precision::F64);
+}
+
+/// f32 populations are saved as they are stored: the restart is exact too.
+#[test]
+fn f32_restart_continues_bit_for_bit() {
+    restart_in(Precision::F32);
+}
+
+fn restart_in(precision: Precision) {
+    let scene = |grid, zeta| scene_in(grid, zeta, precision);
     let mut straight = scene(8, 20.0);
     straight.run(600).unwrap();
 
     let mut first = scene(8, 20.0);
     first.run(300).unwrap();
-    let file = path("restart.ckpt");
+    let file = path(&format!("restart-{}.ckpt", precision.name()));
     first.write_checkpoint(&file).unwrap();
     drop(first);
     let mut resumed = scene(8, 20.0);
@@ -117,6 +133,10 @@ fn bad_checkpoints_are_refused_each_with_its_own_error() {
         .unwrap();
     let lattice = d3q18.restore(&good).unwrap_err();
     assert!(matches!(&lattice, Error::CheckpointMismatch { what: "lattice", .. }), "{lattice}");
+
+    let precision = scene_in(8, 20.0, Precision::F32).restore(&good).unwrap_err();
+    assert!(matches!(&precision, Error::CheckpointMismatch { what: "precision", .. }), "{precision}");
+    assert!(precision.to_string().contains("f64") && precision.to_string().contains("f32"), "{precision}");
 
     let zeta = scene(8, 21.0).restore(&good).unwrap_err();
     assert!(matches!(&zeta, Error::CheckpointMismatch { what: "coupling", .. }), "{zeta}");

@@ -43,17 +43,18 @@ fn coupled_thermal_polymer_is_bit_identical_for_1_2_4_threads() {
 
 /// Every SIMD variant of the LB kernel this CPU runs (`lattice::set_simd`) gives the same
 /// state bit for bit: the thermal coupled polymer scene (noise, forced and unforced planes, both
-/// step parities), and a thermal D3Q18 fluid with a body force on every plane. The variant is
+/// step parities), and a thermal D3Q18 fluid with a body force on every plane, in f64 and f32. The variant is
 /// process-wide, so tests running beside this one switch too; they are bit-identical as well,
 /// which is the point.
 #[test]
 fn every_simd_variant_gives_the_same_state() {
-    use lbmd::lattice::{D3Q18, Simd, Variates, set_simd, simd};
-    let fluid18 = || {
+    use lbmd::lattice::{D3Q18, Precision, Simd, Variates, set_simd, simd};
+    let fluid18 = |precision| {
         let params = FluidParams::new([9, 8, 7], CollisionParams::new(-1.6))
             .with_density(0.9)
             .with_temperature(1e-4, Noise::AllModes)
             .with_variates(Variates::Gaussian)
+            .with_precision(precision)
             .with_seed(3);
         let mut f = Fluid::<D3Q18>::new(params).unwrap();
         f.set_external_force_density(|_| [1e-6, 0.0, -2e-6]).unwrap();
@@ -65,17 +66,19 @@ fn every_simd_variant_gives_the_same_state() {
     let best = simd();
     let variants: Vec<Simd> =
         [Simd::Avx512, Simd::Avx2, Simd::Baseline].into_iter().filter(|v| v.available()).collect();
-    let runs: Vec<(Simd, Vec<u64>, Vec<u64>)> = variants
+    type Bits = Vec<u64>;
+    let runs: Vec<(Simd, Bits, Bits, Bits)> = variants
         .iter()
         .map(|&v| {
             set_simd(v).unwrap();
-            (v, run_on(2, 7), fluid18())
+            (v, run_on(2, 7), fluid18(Precision::F64), fluid18(Precision::F32))
         })
         .collect();
     set_simd(best).unwrap();
-    for (v, polymer, fluid) in &runs[1..] {
+    for (v, polymer, fluid, fluid32) in &runs[1..] {
         assert!(polymer == &runs[0].1, "{v:?} differs from {:?} (polymer in fluid)", runs[0].0);
         assert!(fluid == &runs[0].2, "{v:?} differs from {:?} (D3Q18, Gaussian variates, a body force)", runs[0].0);
+        assert!(fluid32 == &runs[0].3, "{v:?} differs from {:?} (the same in f32)", runs[0].0);
     }
 }
 

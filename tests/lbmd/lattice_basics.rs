@@ -2,7 +2,7 @@
 
 use lbmd::Error;
 use lbmd::lattice::{
-    CollisionParams, Fluid, FluidParams, Lattice, ModeGroup, Noise, coefficients, equilibrium, polynomial,
+    CollisionParams, Fluid, FluidParams, Lattice, ModeGroup, Noise, Precision, coefficients, equilibrium, polynomial,
 };
 use proptest::prelude::*;
 
@@ -260,14 +260,22 @@ fn blow_up_is_reported<L: Lattice>() {
 }
 both_lattices!(non_finite_state_stops_the_run, blow_up_is_reported);
 
-/// Same seed, same state, bit for bit, with 1 and 2 threads.
+/// Same seed, same state, bit for bit, with 1 and 2 threads, in either precision.
 #[cfg(feature = "parallel")]
 fn thread_independence<L: Lattice>() {
+    for precision in [Precision::F64, Precision::F32] {
+        thread_independence_in::<L>(precision);
+    }
+}
+
+#[cfg(feature = "parallel")]
+fn thread_independence_in<L: Lattice>(precision: Precision) {
     let run = |threads: usize| {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
         pool.install(|| {
             let p = FluidParams::new([13, 6, 5], CollisionParams::new(-1.5).with_bulk(-0.8))
                 .with_temperature(1e-4, Noise::AllModes)
+                .with_precision(precision)
                 .with_seed(99);
             let mut f = Fluid::<L>::new(p).unwrap();
             f.set_external_force_density(|[x, _, _]| [0.0, 1e-5 * x as f64, 0.0]).unwrap();

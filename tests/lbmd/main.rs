@@ -20,6 +20,7 @@ mod hard_cases;
 mod kernel;
 mod lattice_basics;
 mod lattice_hydro;
+mod lattice_precision;
 mod lattice_thermal;
 mod mapping;
 mod output;

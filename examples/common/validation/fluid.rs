@@ -52,9 +52,16 @@ fn transient_steps(c: &CollisionParams) -> u64 {
 /// Runs the initial non-hydrodynamic transient out, then fits the log of the amplitude over
 /// `e_folds / (nu k^2)` steps (only while it is above 1e-8 of the start, far above round-off).
 pub fn shear_wave<L: Lattice>(collision: CollisionParams, length: usize, e_folds: f64) -> Result<ShearWave> {
+    shear_wave_of::<L>(FluidParams::new([length, 1, 1], collision), e_folds)
+}
+
+/// [`shear_wave`] in a fluid of `params` (deterministic, density 1, the wave along x over
+/// `params.size[0]` nodes): another storage precision, for example.
+pub fn shear_wave_of<L: Lattice>(params: FluidParams, e_folds: f64) -> Result<ShearWave> {
+    let (length, collision) = (params.size[0], params.collision);
     let k = 2.0 * PI / length as f64;
     let nu = collision.shear_viscosity();
-    let mut fluid = Fluid::<L>::new(FluidParams::new([length, 1, 1], collision))?;
+    let mut fluid = Fluid::<L>::new(params)?;
     let u0 = 1e-4;
     fluid.set_equilibrium(|[x, _, _]| (1.0, [0.0, u0 * (k * x as f64).sin(), 0.0]))?;
     let skip = transient_steps(&collision);

@@ -16,5 +16,5 @@ pub use beads::{
 };
 pub use fluid::{
     KolmogorovFlow, ShearWave, SoundWave, SpectrumPoint, ThermalEquilibrium, equipartition_factor, kolmogorov_flow,
-    shear_wave, sound_wave, thermal_equilibrium,
+    shear_wave, shear_wave_of, sound_wave, thermal_equilibrium,
 };

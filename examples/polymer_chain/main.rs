@@ -9,7 +9,8 @@
 //! `--solvent` picks what moves the chain, to compare the methods a user would pick:
 //! - `lb` (default): the thermal D3Q19 fluid (all-mode noise) with FDT friction `--zeta`,
 //!   time-discretised by `--update` (`midpoint`: exact bead temperature for any `--tau / --dt`;
-//!   the bead temperature is then that of the half-step velocities);
+//!   the bead temperature is then that of the half-step velocities), its populations stored
+//!   in `--precision` (f64, or f32: 1.3-1.5x faster, docs/accuracy-cost.md);
 //! - `langevin`: a Langevin thermostat of friction `--zeta` without fluid: the same statics,
 //!   Rouse dynamics (no box correction, `d_kirkwood = kT / (N zeta)`);
 //! - `explicit`: WCA solvent particles at `--solvent-density` in a box of the fcc cells closest
@@ -42,7 +43,7 @@ use brownian::Brownian;
 use common::{Args, Curve, Scale, plot, write_csv};
 use indicatif::ProgressBar;
 use lbmd::coupling::{FdtFriction, PlainFriction, Update};
-use lbmd::lattice::{D3Q18, D3Q19, Lattice};
+use lbmd::lattice::{D3Q18, D3Q19, Lattice, Precision};
 use lbmd::mapping::{KickedBead, effective_friction_of};
 use lbmd::observables::polymer::{center, end_to_end_sq, gyration_radius_sq, inverse_hydrodynamic_radius, rouse_mode};
 use lbmd::observables::{Correlation, Correlator, block_average, decay_time};
@@ -446,9 +447,11 @@ fn main() {
         "LB steps between extended-XYZ frames of the beads (OUT/beads.xyz, unwrapped)",
     );
     let seed: u64 = args.non_negative("seed", 1, "seed of the chain, the fluid noise and the random force");
+    let precision = args.get("precision", Precision::F64, "storage of the fluid's populations: f64 | f32");
     args.threads();
     let out = args.finish("polymer_chain");
-    let scene = Scene { grid: [grid; 3], a, tau, dt, density: rho, viscosity: nu, kt, seed, ..Scene::default() };
+    let scene =
+        Scene { grid: [grid; 3], a, tau, dt, density: rho, viscosity: nu, kt, seed, precision, ..Scene::default() };
     let lammps_data = (!lammps_data.is_empty()).then(|| PathBuf::from(lammps_data));
     let run = Run {
         scene,

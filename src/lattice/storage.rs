@@ -31,6 +31,30 @@ impl Precision {
     }
 }
 
+impl std::fmt::Display for Precision {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// From its [`Precision::name`]:
+///
+/// ```
+/// use lbmd::lattice::Precision;
+/// assert_eq!("f32".parse::<Precision>().unwrap(), Precision::F32);
+/// assert!("f16".parse::<Precision>().is_err());
+/// ```
+impl std::str::FromStr for Precision {
+    type Err = crate::error::Error;
+    fn from_str(s: &str) -> crate::error::Result<Self> {
+        match s {
+            "f64" => Ok(Precision::F64),
+            "f32" => Ok(Precision::F32),
+            _ => Err(crate::error::Error::invalid("precision", s, "f64 or f32")),
+        }
+    }
+}
+
 /// The number type the kernel stores and computes in (sealed: its module is private): f64 holds the populations themselves,
 /// f32 their deviations `n_i - w_i rho_0` from the rest state (lbmpy's "zero-centred" storage),
 /// so the mode transforms and the collision act on deviations and f32's 24 bits resolve the flow

@@ -43,6 +43,7 @@ fn examples_refuse_bad_flags_by_name() {
         // Parsed by clap: unknown flags and missing values are refused with its messages.
         ("kicked_particle", &["--bogus", "1"][..], "unexpected argument '--bogus' found"),
         ("custom_coupling", &["--kernel-steps", "1"][..], "unexpected argument '--kernel-steps' found"),
+        ("polymer_chain", &["--precision", "f16"][..], "invalid precision = f16: valid is f64 or f32"),
         (
             "polymer_chain",
             &["--solvent", "brownian", "--resume", "x.ckpt"][..],
@@ -69,7 +70,8 @@ fn examples_refuse_bad_flags_by_name() {
 /// A run stopped and resumed in a fresh process with another thread count ends in the same
 /// state as one that ran straight: their final checkpoints are equal byte for byte (populations,
 /// beads, neighbour list, counters). 500 LB steps straight on 1 thread against 300, a
-/// checkpoint, and 200 more on 2 threads.
+/// checkpoint, and 200 more on 2 threads, with f32 populations (f64 restarts are
+/// `checkpoint::restart_continues_bit_for_bit`).
 #[test]
 fn polymer_chain_resumes_bit_for_bit() {
     let Some(exe) = example("polymer_chain") else {
@@ -78,7 +80,8 @@ fn polymer_chain_resumes_bit_for_bit() {
     };
     let dir = std::env::temp_dir().join("lbmd-example-resume");
     std::fs::create_dir_all(&dir).unwrap();
-    let common = ["--n", "8", "--box", "8", "--equilibration", "1", "--every", "1", "--seed", "3"];
+    let common =
+        ["--n", "8", "--box", "8", "--equilibration", "1", "--every", "1", "--seed", "3", "--precision", "f32"];
     let run = |extra: &[&str], name: &str| {
         let out = Command::new(&exe).args(common).args(extra).arg("--out").arg(dir.join(name)).output().expect("runs");
         assert!(out.status.success(), "{name}: {}", String::from_utf8_lossy(&out.stderr));

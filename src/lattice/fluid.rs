@@ -507,10 +507,7 @@ impl<L: Lattice> Fluid<L> {
         };
         let even = !self.after_even;
         let noise = self.params.noise.effective(self.params.kt);
-        match &mut self.pops {
-            Store::F64(pops) => stream_collide::step::<L, f64>(pops, even, noise, &input, &mut self.planes),
-            Store::F32(pops) => stream_collide::step::<L, f32>(pops, even, noise, &input, &mut self.planes),
-        }
+        L::step(&mut self.pops, even, noise, &input, &mut self.planes);
         self.after_even = even;
         self.steps += 1;
         if forced {

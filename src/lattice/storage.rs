@@ -124,22 +124,23 @@ fn store<R: Real>(x: f64, rest: f64) -> R {
     if R::CENTRED { R::of(x - rest) } else { R::of(x) }
 }
 
-/// A fluid's population array, `[slot q][cell]` (slot `q` of every cell, then slot `q + 1`).
+/// A fluid's population array, `[slot q][cell]` (slot `q` of every cell, then slot `q + 1`);
+/// `pub` only to appear in the sealed kernel trait (this module is private).
 #[derive(Debug, Clone)]
-pub(crate) enum Store {
+pub enum Store {
     F64(Vec<f64>),
     F32(Vec<f32>),
 }
 
 impl Store {
     /// `len` values, every one at its rest value.
-    pub fn new(precision: Precision, len: usize) -> Self {
+    pub(crate) fn new(precision: Precision, len: usize) -> Self {
         match precision {
             Precision::F64 => Store::F64(vec![0.0; len]),
             Precision::F32 => Store::F32(vec![0.0; len]),
         }
     }
-    pub fn len(&self) -> usize {
+    pub(crate) fn len(&self) -> usize {
         match self {
             Store::F64(v) => v.len(),
             Store::F32(v) => v.len(),
@@ -147,7 +148,7 @@ impl Store {
     }
     /// Value `i`, which belongs to a population of rest value `rest`.
     #[inline]
-    pub fn get(&self, i: usize, rest: f64) -> f64 {
+    pub(crate) fn get(&self, i: usize, rest: f64) -> f64 {
         match self {
             Store::F64(v) => load(v[i], rest),
             Store::F32(v) => load(v[i], rest),
@@ -155,14 +156,14 @@ impl Store {
     }
     /// Sets value `i` (rest value `rest`) to `x`.
     #[inline]
-    pub fn set(&mut self, i: usize, x: f64, rest: f64) {
+    pub(crate) fn set(&mut self, i: usize, x: f64, rest: f64) {
         match self {
             Store::F64(v) => v[i] = store(x, rest),
             Store::F32(v) => v[i] = store(x, rest),
         }
     }
     /// Copies `other`, of the same precision and length.
-    pub fn copy_from(&mut self, other: &Store) {
+    pub(crate) fn copy_from(&mut self, other: &Store) {
         match (self, other) {
             (Store::F64(a), Store::F64(b)) => a.copy_from_slice(b),
             (Store::F32(a), Store::F32(b)) => a.copy_from_slice(b),
@@ -171,7 +172,7 @@ impl Store {
     }
     /// The values as a checkpoint keeps them, bit for bit.
     #[cfg(feature = "serde")]
-    pub fn state(&self) -> StoredValues<'_> {
+    pub(crate) fn state(&self) -> StoredValues<'_> {
         match self {
             Store::F64(v) => StoredValues::F64(Cow::Borrowed(v)),
             Store::F32(v) => StoredValues::F32(Cow::Borrowed(v)),

@@ -19,7 +19,7 @@ use std::sync::atomic::{AtomicU8, Ordering};
 
 use super::Lattice;
 use super::collision::{Relaxation, collide};
-use super::storage::Real;
+use super::storage::{Real, Store};
 use super::{SLOTS, VARIATES};
 use crate::rng::{self, Stream};
 
@@ -32,20 +32,21 @@ const W: usize = 8;
 /// docs/performance.md).
 const PREFETCH_BYTES: usize = 512;
 
-/// Everything one step needs besides the populations.
-pub(crate) struct StepInput<'a> {
-    pub size: [usize; 3],
-    pub relax: &'a Relaxation,
-    pub key: [u32; 2],
-    pub step: u64,
+/// Everything one step needs besides the populations (`pub` only to appear in the sealed
+/// kernel trait; this module is private).
+pub struct StepInput<'a> {
+    pub(crate) size: [usize; 3],
+    pub(crate) relax: &'a Relaxation,
+    pub(crate) key: [u32; 2],
+    pub(crate) step: u64,
     /// Gaussian variates instead of uniform ones ([`super::Variates`]).
-    pub gaussian: bool,
+    pub(crate) gaussian: bool,
     /// The density `rho_0` of the rest state that centred storage subtracts ([`Real`]).
-    pub rest_density: f64,
+    pub(crate) rest_density: f64,
     /// Force density components (x, y, z), each `n_cells` long; `None` when there is none.
-    pub force: Option<[&'a [f64]; 3]>,
+    pub(crate) force: Option<[&'a [f64]; 3]>,
     /// Which planes `z` carry a force: the others run the unforced kernel.
-    pub forced_planes: &'a [bool],
+    pub(crate) forced_planes: &'a [bool],
 }
 
 /// Where the streamed population `q` of node `cell` is stored (phase-aware).
@@ -157,9 +158,9 @@ impl<T: Real> Shared<T> {
 /// What a step learns about each plane on the way: its pre-collision mass (summed in a fixed
 /// order, so it is identical for any thread count) and its smallest node density.
 #[derive(Debug, Clone, Copy, Default)]
-pub(crate) struct PlaneSummary {
-    pub mass: f64,
-    pub min_density: f64,
+pub struct PlaneSummary {
+    pub(crate) mass: f64,
+    pub(crate) min_density: f64,
 }
 
 /// Per-lane running sums of a plane (independent lanes keep the adds off one dependency chain).
@@ -188,14 +189,23 @@ impl Accumulator {
     }
 }
 
-/// One step over all planes; `planes[z]` receives the summary of plane `z`.
-pub(crate) fn step<L: Lattice, T: Real>(
-    pops: &mut [T],
+/// One step of `pops`, in the precision they are stored in: the body of
+/// [`super::sealed::Kernel::step`], so that every kernel variant is compiled once, in this crate.
+pub(crate) fn step_store<L: Lattice>(
+    pops: &mut Store,
     even: bool,
     noise: u8,
     input: &StepInput,
     planes: &mut [PlaneSummary],
 ) {
+    match pops {
+        Store::F64(pops) => step::<L, f64>(pops, even, noise, input, planes),
+        Store::F32(pops) => step::<L, f32>(pops, even, noise, input, planes),
+    }
+}
+
+/// One step over all planes; `planes[z]` receives the summary of plane `z`.
+fn step<L: Lattice, T: Real>(pops: &mut [T], even: bool, noise: u8, input: &StepInput, planes: &mut [PlaneSummary]) {
     match noise {
         0 => run::<L, T, 0>(pops, even, input, planes),
         1 => run::<L, T, 1>(pops, even, input, planes),

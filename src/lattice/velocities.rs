@@ -6,7 +6,8 @@
 use super::SLOTS;
 use super::equilibrium::EquilibriumCoefficients;
 use super::modes::{Mode, ModeGroup, from_modes, to_modes};
-use super::storage::Real;
+use super::storage::{Real, Store};
+use super::stream_collide::{self, PlaneSummary, StepInput};
 use super::{Lattice, sealed};
 
 /// The 18 moving velocities shared by both lattices, opposite pairs adjacent.
@@ -138,6 +139,10 @@ const Q18_MODES: [Mode; 18] = {
 };
 
 impl sealed::Kernel for D3Q18 {
+    #[inline(never)]
+    fn step(pops: &mut Store, even: bool, noise: u8, input: &StepInput, planes: &mut [PlaneSummary]) {
+        stream_collide::step_store::<D3Q18>(pops, even, noise, input, planes)
+    }
     #[inline(always)]
     fn to_modes<R: Real>(f: &[R; SLOTS]) -> [R; SLOTS] {
         to_modes::<R, false>(f, -0.5, 0.5)
@@ -149,6 +154,10 @@ impl sealed::Kernel for D3Q18 {
 }
 
 impl sealed::Kernel for D3Q19 {
+    #[inline(never)]
+    fn step(pops: &mut Store, even: bool, noise: u8, input: &StepInput, planes: &mut [PlaneSummary]) {
+        stream_collide::step_store::<D3Q19>(pops, even, noise, input, planes)
+    }
     #[inline(always)]
     fn to_modes<R: Real>(f: &[R; SLOTS]) -> [R; SLOTS] {
         to_modes::<R, true>(f, 0.0, 1.0)

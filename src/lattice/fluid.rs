@@ -12,7 +12,7 @@ use super::collision::{CollisionParams, Relaxation, shear_eigenvalue};
 use super::equilibrium::equilibrium;
 use super::flow_limit::check_flow;
 use super::noise::{Noise, Variates, relaxation};
-use super::storage::{Precision, Store, rest_values};
+use super::storage::{Precision, Store};
 use super::stream_collide::{self, PlaneSummary, StepInput, source, sources};
 use crate::error::{Error, Result, check_non_negative, check_positive};
 use crate::units::Units;
@@ -171,8 +171,6 @@ pub struct Fluid<L: Lattice> {
     relax: Relaxation,
     /// `pops[q * n + cell]`.
     pops: Store,
-    /// The rest value `w_q rho_0` of slot `q` (what f32 storage subtracts).
-    rest: [f64; SLOTS],
     /// True when the last step was an even step (populations stored swapped, see
     /// [`stream_collide`]).
     after_even: bool,
@@ -194,7 +192,6 @@ impl<L: Lattice> Fluid<L> {
             relax: relaxation::<L>(&params.collision, params.kt, params.noise),
             params,
             pops: Store::new(params.precision, L::Q * n),
-            rest: rest_values(L::WEIGHTS, params.density),
             after_even: false,
             force: [vec![0.0; n], vec![0.0; n], vec![0.0; n]],
             forced_planes: vec![false; params.size[2]],
@@ -301,12 +298,17 @@ impl<L: Lattice> Fluid<L> {
         [cell % nx, (cell / nx) % ny, cell / (nx * ny)]
     }
 
+    /// The rest value `w_q rho_0` of population `q` (what f32 storage subtracts).
+    fn rest(&self, q: usize) -> f64 {
+        L::WEIGHTS[q] * self.params.density
+    }
+
     /// The populations of node `cell` at the start of the next step (streamed, pre-collision).
     pub fn populations(&self, cell: usize) -> L::Populations {
         let mut p = L::Populations::default();
         let at = sources::<L>(self.params.size, cell, self.after_even);
         for (q, v) in p.as_mut().iter_mut().enumerate() {
-            *v = self.pops.get(at[q], self.rest[q]);
+            *v = self.pops.get(at[q], self.rest(q));
         }
         p
     }
@@ -315,7 +317,7 @@ impl<L: Lattice> Fluid<L> {
     pub fn set_populations(&mut self, cell: usize, n: &L::Populations) {
         let at = sources::<L>(self.params.size, cell, self.after_even);
         for (q, &v) in n.as_ref().iter().enumerate() {
-            self.pops.set(at[q], v, self.rest[q]);
+            self.pops.set(at[q], v, self.rest(q));
         }
     }
 
@@ -324,7 +326,7 @@ impl<L: Lattice> Fluid<L> {
     /// nodes moves momentum without moving mass.
     pub fn add_to_population(&mut self, cell: usize, q: usize, dn: f64) {
         let i = source::<L>(self.params.size, cell, q, self.after_even);
-        self.pops.set(i, self.pops.get(i, self.rest[q]) + dn, self.rest[q]);
+        self.pops.set(i, self.pops.get(i, self.rest(q)) + dn, self.rest(q));
     }
 
     /// Sets every node to the equilibrium of eq. 2 at `(rho, u) = state([x, y, z])`.
@@ -549,7 +551,7 @@ impl<L: Lattice> Fluid<L> {
                 .map(|q| {
                     let c = L::VELOCITIES[q];
                     let to = stream_collide::shift(self.params.size, cell, c);
-                    self.pops.get(source::<L>(self.params.size, to, q, self.after_even), self.rest[q])
+                    self.pops.get(source::<L>(self.params.size, to, q, self.after_even), self.rest(q))
                 })
                 .sum()
         };

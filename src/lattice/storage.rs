@@ -4,8 +4,6 @@
 
 use std::borrow::Cow;
 
-use super::SLOTS;
-
 /// The storage precision of the populations ([`super::FluidParams::with_precision`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
@@ -133,7 +131,8 @@ pub enum Store {
 }
 
 impl Store {
-    /// `len` values, every one at its rest value.
+    /// `len` values, all zero (f32: every population at its rest value); the fluid sets its
+    /// state next.
     pub(crate) fn new(precision: Precision, len: usize) -> Self {
         match precision {
             Precision::F64 => Store::F64(vec![0.0; len]),
@@ -204,11 +203,6 @@ impl StoredValues<'_> {
             _ => None,
         }
     }
-}
-
-/// The rest value `w_i rho_0` of every slot, which f32 storage subtracts.
-pub(crate) fn rest_values(weights: &[f64], density: f64) -> [f64; SLOTS] {
-    std::array::from_fn(|q| weights.get(q).map_or(0.0, |w| w * density))
 }
 
 #[cfg(test)]

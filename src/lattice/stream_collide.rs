@@ -102,13 +102,8 @@ fn wrap(x: usize, d: i32, n: usize) -> usize {
 }
 
 /// The population array shared between the plane tasks.
+#[derive(Clone, Copy)]
 struct Shared<T>(*mut T);
-impl<T> Clone for Shared<T> {
-    fn clone(&self) -> Self {
-        *self
-    }
-}
-impl<T> Copy for Shared<T> {}
 // SAFETY: every node reads and writes only its own set of locations (see the module docs), and
 // these sets are disjoint, so tasks working on different planes never touch the same element.
 unsafe impl<T> Send for Shared<T> {}

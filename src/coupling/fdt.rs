@@ -144,8 +144,8 @@ impl<L: Lattice> Coupling<L> for FdtFriction {
         let (zeta, thermal) = (self.zeta, step.kt > 0.0);
         let beads: &Particles = p;
         let update = self.update;
-        let scratch = self.within.at(fluid.steps(), step.md_step, p.len());
-        for_each_bead(scratch, &mut self.forces, |i, bead| {
+        let (order, fresh, scratch) = self.within.at(fluid, p, &step);
+        for_each_bead(fluid, order, fresh, scratch, &mut self.forces, |i, bead| {
             let (f, cell, divisor) = drag(zeta, update, fluid, beads, i, &step, bead);
             if !thermal {
                 return (f, cell);

@@ -25,11 +25,19 @@ impl Cell {
         let mut frac = [0.0f64; 3];
         for a in 0..3 {
             let f = r[a].floor();
-            lo[a] = (f as isize).rem_euclid(size[a] as isize) as usize;
+            // A folded position needs no division.
+            let (i, n) = (f as isize, size[a] as isize);
+            lo[a] = if (0..n).contains(&i) { i } else { i.rem_euclid(n) } as usize;
             frac[a] = (r[a] - f).clamp(0.0, 1.0);
         }
         let hi = std::array::from_fn(|a| if lo[a] + 1 == size[a] { 0 } else { lo[a] + 1 });
         Cell { size, lo, hi, frac }
+    }
+
+    /// The coordinates of its lower corner.
+    #[inline]
+    pub(crate) fn lo(&self) -> [usize; 3] {
+        self.lo
     }
 
     /// Index of the corner `pick` (0 = lower, 1 = upper along each axis).
@@ -89,10 +97,6 @@ pub fn trilinear(size: [usize; 3], r: [f64; 3]) -> [(usize, f64); 8] {
 /// ```
 pub fn interpolate<L: Lattice>(fluid: &Fluid<L>, r: Vector3<f64>) -> Vector3<f64> {
     let cell = Cell::of(fluid.size(), r.into());
-    (0..8)
-        .map(|k| {
-            let (node, w) = cell.corner(k);
-            Vector3::from(fluid.velocity(node)) * w
-        })
-        .sum()
+    let nodes = fluid.cell_nodes(cell.lo());
+    (0..8).map(|k| Vector3::from(nodes[k].1) * cell.corner_weight(k)).sum()
 }

@@ -142,7 +142,7 @@ pub(super) fn drag<L: Lattice>(
     // The fluid does not change within an LB step: gather the 8 nodes once per cell visited.
     let corner = cell.node([0; 3]);
     if bead.corner != corner {
-        bead.nodes = std::array::from_fn(|k| fluid.density_velocity(cell.corner(k).0));
+        bead.nodes = fluid.cell_nodes(cell.lo());
         bead.corner = corner;
     }
     let (mut u, mut s) = (Vector3::zeros(), 0.0);
@@ -167,9 +167,13 @@ pub(super) fn drag<L: Lattice>(
     (-(v - u) * (zeta / divisor), cell, divisor)
 }
 
-/// The coupling force on every bead and the cell it sits in, kept between calls so that the
-/// bead loop allocates nothing after the first step.
-pub(super) type Forces = Vec<(Vector3<f64>, Cell)>;
+/// The coupling force on every bead, its index and the cell it sits in, in the order of
+/// [`WithinStep::at`], kept between calls so that the bead loop allocates nothing after the
+/// first step.
+pub(super) type Forces = Vec<(usize, Vector3<f64>, Cell)>;
+
+/// The beads in visiting order: `(node at the lower corner of its cell, bead)`, sorted.
+pub(super) type Order = [(usize, usize)];
 
 /// What a friction keeps about one bead within an LB step.
 #[derive(Debug, Clone, Copy)]
@@ -195,28 +199,54 @@ impl Default for BeadScratch {
 /// impulses of the earlier sub-steps. It starts afresh at every LB step and after a step that
 /// went back in time (a state restored by `keep_previous_state` or from a checkpoint), so no
 /// checkpoint needs it.
+///
+/// **Beads in the order of their cells.** At the start of each LB step the beads are sorted by
+/// the node at their cell's lower corner (ties by index), and the coupling visits them in that
+/// order: neighbouring beads then read and write neighbouring memory, where bead order (a melt's
+/// chains after they have mixed) jumps across the lattice at every bead. The order depends only
+/// on the positions, so a result does not depend on where a run was restarted.
 #[derive(Debug, Clone, Default)]
 pub(super) struct WithinStep {
     /// The LB step and the last MD step served.
     at: Option<(u64, u64)>,
+    /// `(corner node, bead)`, sorted.
+    order: Vec<(usize, usize)>,
+    /// The scratch of bead `order[k].1` in slot `k`.
     beads: Vec<BeadScratch>,
 }
 
 impl WithinStep {
-    /// The scratch of `n` beads for MD step `md_step` of LB step `lb_step`.
-    pub(super) fn at(&mut self, lb_step: u64, md_step: u64, n: usize) -> &mut [BeadScratch] {
+    /// The beads in visiting order, whether their scratch starts afresh (the first sub-step of
+    /// an LB step), and the scratch (slot by slot) for MD step `step.md_step` of the fluid's
+    /// current LB step.
+    pub(super) fn at<L: Lattice>(
+        &mut self,
+        fluid: &Fluid<L>,
+        p: &Particles,
+        step: &SubStep,
+    ) -> (&Order, bool, &mut [BeadScratch]) {
+        let (lb_step, md_step) = (fluid.steps(), step.md_step);
         let current = self.at.is_some_and(|(lb, md)| lb == lb_step && md < md_step);
-        if !current || self.beads.len() != n {
+        let fresh = !current || self.beads.len() != p.len();
+        if fresh {
             self.beads.clear();
-            self.beads.resize(n, BeadScratch::default());
+            self.beads.resize(p.len(), BeadScratch::default());
+            if self.order.len() != p.len() {
+                self.order = (0..p.len()).map(|i| (0, i)).collect();
+            }
+            // Last step's order with this step's cells: nearly sorted, and the sorted result is the
+            // same from any start (the keys are unique).
+            let corner = |r| Cell::of(fluid.size(), step.units.position_to_lattice(r).into()).node([0; 3]);
+            self.order.iter_mut().for_each(|(node, i)| *node = corner(p.positions()[*i]));
+            self.order.sort_unstable();
         }
         self.at = Some((lb_step, md_step));
-        &mut self.beads
+        (&self.order, fresh, &mut self.beads)
     }
     /// Adds this sub-step's forces times `dt` to the beads' impulses (the midpoint update only).
     pub(super) fn record(&mut self, update: Update, forces: &Forces, dt: f64) {
         if update == Update::Midpoint {
-            self.beads.iter_mut().zip(forces).for_each(|(b, (f, _))| b.impulse += f * dt);
+            self.beads.iter_mut().zip(forces).for_each(|(b, (_, f, _))| b.impulse += f * dt);
         }
     }
 }
@@ -226,27 +256,43 @@ impl WithinStep {
 #[cfg(feature = "parallel")]
 const MIN_PARALLEL_BEADS: usize = 128;
 
-/// Fills `out` with `force(i, scratch_i)` for every bead `i`, in parallel with the `parallel`
-/// feature (the 8 node-velocity gathers per bead are the coupling's cost; each bead's force
-/// depends only on its own state, so the result does not depend on the thread count).
-pub(super) fn for_each_bead(
+/// How many beads ahead the populations of a bead's cell are asked for
+/// ([`Fluid::prefetch_cell`]).
+const PREFETCH_BEADS: usize = 4;
+
+/// Fills `out` with `(i, force(i, scratch_k))` for every bead `i = order[k].1`, in that order,
+/// in parallel with the `parallel` feature (the 8 node-velocity gathers per bead are the
+/// coupling's cost; each bead's force depends only on its own state, so the result does not
+/// depend on the thread count). At the first sub-step of an LB step (`gather`), when every bead
+/// reads its cell's nodes, the cells of the beads a few slots ahead are prefetched.
+pub(super) fn for_each_bead<L: Lattice>(
+    fluid: &Fluid<L>,
+    order: &Order,
+    gather: bool,
     scratch: &mut [BeadScratch],
     out: &mut Forces,
     force: impl Fn(usize, &mut BeadScratch) -> (Vector3<f64>, Cell) + Sync + Send,
 ) {
     out.clear();
+    let each = |(k, (&(_, i), b)): (usize, (&(usize, usize), &mut BeadScratch))| {
+        if let Some(&(ahead, _)) = order.get(k + PREFETCH_BEADS).filter(|_| gather) {
+            fluid.prefetch_cell(ahead);
+        }
+        let (f, cell) = force(i, b);
+        (i, f, cell)
+    };
     #[cfg(feature = "parallel")]
     if crate::parallel::worth_it(scratch.len(), MIN_PARALLEL_BEADS) {
         use rayon::prelude::*;
-        let each = scratch.par_iter_mut().enumerate().with_min_len(MIN_PARALLEL_BEADS / 2);
-        out.par_extend(each.map(|(i, b)| force(i, b)));
+        let slots = order.par_iter().zip(scratch.par_iter_mut()).enumerate().with_min_len(MIN_PARALLEL_BEADS / 2);
+        out.par_extend(slots.map(each));
         return;
     }
-    out.extend(scratch.iter_mut().enumerate().map(|(i, b)| force(i, b)));
+    out.extend(order.iter().zip(scratch.iter_mut()).enumerate().map(each));
 }
 
 /// Adds each force of `forces` to its bead and owes the fluid `-f dt` around it (in lattice
-/// units), by `spreading` (serial: the deposit keeps bead order).
+/// units), by `spreading` (serial, in the order of `forces`).
 pub(super) fn exchange(
     p: &mut Particles,
     deposit: &mut Deposit,
@@ -254,7 +300,7 @@ pub(super) fn exchange(
     spreading: Spreading,
     step: &SubStep,
 ) {
-    for (i, (f, cell)) in forces.iter().enumerate() {
+    for &(i, f, ref cell) in forces {
         p.forces_mut()[i] += f;
         spreading.spread(cell, step.units.impulse_to_lattice(f * -step.dt), deposit);
     }
@@ -332,8 +378,8 @@ impl<L: Lattice> Coupling<L> for PlainFriction {
     fn couple(&mut self, fluid: &Fluid<L>, p: &mut Particles, deposit: &mut Deposit, step: SubStep) -> Result<()> {
         let (zeta, update) = (self.zeta, self.update);
         let beads: &Particles = p;
-        let scratch = self.within.at(fluid.steps(), step.md_step, p.len());
-        for_each_bead(scratch, &mut self.forces, |i, bead| {
+        let (order, fresh, scratch) = self.within.at(fluid, p, &step);
+        for_each_bead(fluid, order, fresh, scratch, &mut self.forces, |i, bead| {
             let (f, cell, _) = drag(zeta, update, fluid, beads, i, &step, bead);
             (f, cell)
         });

@@ -12,8 +12,8 @@ use super::collision::{CollisionParams, Relaxation, shear_eigenvalue};
 use super::equilibrium::equilibrium;
 use super::flow_limit::check_flow;
 use super::noise::{Noise, Variates, relaxation};
-use super::storage::{Precision, Store};
-use super::stream_collide::{self, PlaneSummary, StepInput, source, sources};
+use super::storage::{Precision, Real, Store, load};
+use super::stream_collide::{self, FORCE_BLOCK, PlaneSummary, StepInput, source, sources};
 use crate::error::{Error, Result, check_non_negative, check_positive};
 use crate::units::Units;
 
@@ -175,8 +175,9 @@ pub struct Fluid<L: Lattice> {
     /// [`stream_collide`]).
     after_even: bool,
     force: [Vec<f64>; 3],
-    /// Which planes `z` carry a pending force (the others step unforced and need no reset).
-    forced_planes: Vec<bool>,
+    /// Which blocks of `FORCE_BLOCK` cells carry a pending force (the others step unforced and
+    /// need no reset).
+    forced_blocks: Vec<bool>,
     external_force: Option<[Vec<f64>; 3]>,
     planes: Vec<PlaneSummary>,
     steps: u64,
@@ -194,7 +195,7 @@ impl<L: Lattice> Fluid<L> {
             pops: Store::new(params.precision, L::Q * n),
             after_even: false,
             force: [vec![0.0; n], vec![0.0; n], vec![0.0; n]],
-            forced_planes: vec![false; params.size[2]],
+            forced_blocks: vec![false; n.div_ceil(FORCE_BLOCK)],
             external_force: None,
             planes: vec![PlaneSummary::default(); params.size[2]],
             steps: 0,
@@ -213,7 +214,7 @@ impl<L: Lattice> Fluid<L> {
         for a in 0..3 {
             self.force[a].copy_from_slice(&other.force[a]);
         }
-        self.forced_planes.copy_from_slice(&other.forced_planes);
+        self.forced_blocks.copy_from_slice(&other.forced_blocks);
         self.steps = other.steps;
     }
     /// What a checkpoint keeps of the fluid: populations and their phase, the force densities
@@ -225,7 +226,7 @@ impl<L: Lattice> Fluid<L> {
             pops: self.pops.state(),
             after_even: self.after_even,
             force: self.force.each_ref().map(|f| Cow::Borrowed(f.as_slice())),
-            forced_planes: Cow::Borrowed(&self.forced_planes),
+            forced_blocks: Cow::Borrowed(&self.forced_blocks),
             external_force: self.external_force.as_ref().map(|e| e.each_ref().map(|f| Cow::Borrowed(f.as_slice()))),
             steps: self.steps,
         }
@@ -237,7 +238,7 @@ impl<L: Lattice> Fluid<L> {
         let n = self.n_cells();
         let sizes_fit = state.pops.len() == self.pops.len()
             && state.force.iter().all(|f| f.len() == n)
-            && state.forced_planes.len() == self.forced_planes.len()
+            && state.forced_blocks.len() == self.forced_blocks.len()
             && state.external_force.as_ref().is_none_or(|e| e.iter().all(|f| f.len() == n));
         if !sizes_fit {
             return Err(Error::invalid(
@@ -251,7 +252,7 @@ impl<L: Lattice> Fluid<L> {
         })?;
         self.after_even = state.after_even;
         self.force = state.force.map(|f| f.into_owned());
-        self.forced_planes = state.forced_planes.into_owned();
+        self.forced_blocks = state.forced_blocks.into_owned();
         self.external_force = state.external_force.map(|e| e.map(|f| f.into_owned()));
         self.steps = state.steps;
         Ok(())
@@ -421,6 +422,94 @@ impl<L: Lattice> Fluid<L> {
         (rho, std::array::from_fn(|a| (j[a] + 0.5 * self.force[a][cell]) / rho))
     }
 
+    /// [`Fluid::density_velocity`] of the 8 nodes of the lattice cell whose lower corner is node
+    /// `lo` (coordinates in the grid), corner `k` at `lo + (k & 1, k >> 1 & 1, k >> 2 & 1)`
+    /// folded periodically: what a trilinear coupling reads per bead. Bit for bit the values of
+    /// `density_velocity`, from one pass that computes each population's storage index from the
+    /// 4 coordinates `lo - 1 ..= lo + 2` per axis instead of from a node index.
+    pub(crate) fn cell_nodes(&self, lo: [usize; 3]) -> [(f64, [f64; 3]); 8] {
+        match &self.pops {
+            Store::F64(v) => self.cell_nodes_in(v, lo),
+            Store::F32(v) => self.cell_nodes_in(v, lo),
+        }
+    }
+
+    /// Asks the cache for the populations [`Fluid::cell_nodes`] reads for the cell whose lower
+    /// corner is node `corner`: a hint, issued a few beads ahead so that their scattered loads
+    /// overlap (the periodic wrap is ignored: at a box edge a few lines are fetched in vain).
+    pub(crate) fn prefetch_cell(&self, corner: usize) {
+        match &self.pops {
+            Store::F64(v) => self.prefetch_cell_in(v, corner),
+            Store::F32(v) => self.prefetch_cell_in(v, corner),
+        }
+    }
+
+    #[inline]
+    fn prefetch_cell_in<T>(&self, pops: &[T], corner: usize) {
+        let [nx, ny, _] = self.params.size;
+        let n = self.n_cells();
+        for q in 0..L::Q {
+            let c = L::VELOCITIES[q].map(|c| c as isize);
+            let at = if self.after_even {
+                (L::OPPOSITE[q] * n + corner).wrapping_add_signed(-(c[0] + nx as isize * (c[1] + ny as isize * c[2])))
+            } else {
+                q * n + corner
+            };
+            for row in [0, nx, nx * ny, nx + nx * ny] {
+                stream_collide::prefetch(pops.as_ptr(), at.wrapping_add(row));
+            }
+        }
+    }
+
+    #[inline]
+    fn cell_nodes_in<T: Real>(&self, pops: &[T], lo: [usize; 3]) -> [(f64, [f64; 3]); 8] {
+        let size = self.params.size;
+        let n = self.n_cells();
+        let stride = [1, size[0], size[0] * size[1]];
+        // `offset[a][d]`: the index offset of coordinate `lo_a + d - 1` along axis `a`.
+        let offset: [[usize; 4]; 3] = std::array::from_fn(|a| {
+            std::array::from_fn(|d| {
+                let mut x = lo[a] + d + size[a] - 1;
+                while x >= size[a] {
+                    x -= size[a];
+                }
+                x * stride[a]
+            })
+        });
+        let pick = |k: usize, a: usize| (k >> a) & 1;
+        let cells: [usize; 8] = std::array::from_fn(|k| (0..3).map(|a| offset[a][1 + pick(k, a)]).sum());
+        let mut out = [(0.0, [0.0; 3]); 8];
+        // The lower and the upper plane of the cell, 4 corners each side by side: 4 independent
+        // sums (their 16 accumulators fit the registers even of baseline x86-64), each over
+        // q = 0, 1, ... as in `density_velocity`, so the result is the same bit for bit.
+        for z in 0..2 {
+            let corner = |k: usize| 4 * z + k;
+            let (mut rho, mut j) = ([0.0; 4], [[0.0; 4]; 3]);
+            let after_even = self.after_even;
+            for q in 0..L::Q {
+                let c = L::VELOCITIES[q];
+                let rest = self.rest(q);
+                for k in 0..4 {
+                    // As `source`: in place before an even step, at the upstream node after one.
+                    let at = if after_even {
+                        let from = |a: usize| offset[a][(1 + pick(corner(k), a) as i32 - c[a]) as usize];
+                        L::OPPOSITE[q] * n + from(0) + from(1) + from(2)
+                    } else {
+                        q * n + cells[corner(k)]
+                    };
+                    let v = load(pops[at], rest);
+                    rho[k] = if q == 0 { v } else { rho[k] + v };
+                    (0..3).for_each(|a| j[a][k] += v * c[a] as f64);
+                }
+            }
+            for k in 0..4 {
+                let cell = cells[corner(k)];
+                out[corner(k)] = (rho[k], std::array::from_fn(|a| (j[a][k] + 0.5 * self.force[a][cell]) / rho[k]));
+            }
+        }
+        out
+    }
+
     /// Momentum flux `Pi = sum_i n_i c_i c_i` of node `cell` as `[xx, yy, zz, xy, xz, yz]`
     /// (pre-collision; the equilibrium part is `rho c_s^2 I + rho u u`).
     pub fn stress(&self, cell: usize) -> [f64; 6] {
@@ -457,8 +546,7 @@ impl<L: Lattice> Fluid<L> {
         for a in 0..3 {
             self.force[a][cell] += f[a];
         }
-        let plane = self.params.size[0] * self.params.size[1];
-        self.forced_planes[cell / plane] = true;
+        self.forced_blocks[cell / FORCE_BLOCK] = true;
     }
 
     /// The force density the next step will apply at node `cell`.
@@ -483,7 +571,7 @@ impl<L: Lattice> Fluid<L> {
             let added: Vec<f64> = self.force[a].iter().zip(&ext[a]).map(|(f, e)| f + e).collect();
             self.force[a] = added;
         }
-        self.forced_planes.fill(true);
+        self.forced_blocks.fill(true);
         self.external_force = Some(ext);
         Ok(())
     }
@@ -496,7 +584,7 @@ impl<L: Lattice> Fluid<L> {
     /// previous step left, which the in-place step then overwrites: after an error the fluid
     /// holds the state one step past the bad one (stepping it again is refused the same way).
     pub fn step(&mut self) -> Result<()> {
-        let forced = self.forced_planes.contains(&true);
+        let forced = self.forced_blocks.contains(&true);
         let input = StepInput {
             size: self.params.size,
             relax: &self.relax,
@@ -505,7 +593,7 @@ impl<L: Lattice> Fluid<L> {
             gaussian: self.params.variates == Variates::Gaussian,
             rest_density: self.params.density,
             force: forced.then(|| [&self.force[0][..], &self.force[1][..], &self.force[2][..]]),
-            forced_planes: &self.forced_planes,
+            forced_blocks: &self.forced_blocks,
         };
         let even = !self.after_even;
         let noise = self.params.noise.effective(self.params.kt);
@@ -516,10 +604,11 @@ impl<L: Lattice> Fluid<L> {
             match &self.external_force {
                 Some(ext) => (0..3).for_each(|a| self.force[a].copy_from_slice(&ext[a])),
                 None => {
-                    // Only the planes that carried a force are cleared.
-                    let plane = self.params.size[0] * self.params.size[1];
-                    for (z, flag) in self.forced_planes.iter_mut().enumerate().filter(|(_, f)| **f) {
-                        self.force.iter_mut().for_each(|f| f[z * plane..(z + 1) * plane].fill(0.0));
+                    // Only the blocks that carried a force are cleared.
+                    let n = self.n_cells();
+                    for (b, flag) in self.forced_blocks.iter_mut().enumerate().filter(|(_, f)| **f) {
+                        let cells = b * FORCE_BLOCK..n.min((b + 1) * FORCE_BLOCK);
+                        self.force.iter_mut().for_each(|f| f[cells.clone()].fill(0.0));
                         *flag = false;
                     }
                 }
@@ -573,7 +662,53 @@ pub(crate) struct FluidState<'a> {
     pops: super::storage::StoredValues<'a>,
     after_even: bool,
     force: [std::borrow::Cow<'a, [f64]>; 3],
-    forced_planes: std::borrow::Cow<'a, [bool]>,
+    forced_blocks: std::borrow::Cow<'a, [bool]>,
     external_force: Option<[std::borrow::Cow<'a, [f64]>; 3]>,
     steps: u64,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::lattice::{D3Q18, D3Q19};
+
+    /// `cell_nodes` gives `density_velocity` of the 8 corners bit for bit: both phases of the
+    /// in-place step, both precisions, with a pending force, cells across every box edge and
+    /// grids of 1 and 2 nodes along an axis.
+    fn cell_nodes_match<L: Lattice>() {
+        for size in [[5, 4, 3], [1, 2, 3]] {
+            for precision in [Precision::F64, Precision::F32] {
+                let params = FluidParams::new(size, CollisionParams::new(-1.3))
+                    .with_temperature(1e-4, Noise::AllModes)
+                    .with_precision(precision);
+                let mut fluid = Fluid::<L>::new(params).expect("valid");
+                fluid.thermalize(7);
+                for steps in 0..2 {
+                    fluid.add_force_density(fluid.cell(0, size[1] - 1, size[2] - 1), [1e-4, -2e-4, 3e-4]);
+                    for cell in 0..fluid.n_cells() {
+                        let lo = fluid.coords(cell);
+                        let corners = fluid.cell_nodes(lo);
+                        for (k, got) in corners.iter().enumerate() {
+                            let at = std::array::from_fn(|a| (lo[a] + ((k >> a) & 1)) as i64);
+                            let want = fluid.density_velocity(fluid.node_wrapped(at));
+                            assert_eq!(
+                                got.0.to_bits(),
+                                want.0.to_bits(),
+                                "{} {size:?} {precision} step {steps}",
+                                L::NAME
+                            );
+                            assert_eq!(got.1.map(f64::to_bits), want.1.map(f64::to_bits));
+                        }
+                    }
+                    fluid.step().expect("stable");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn cell_nodes_are_density_velocity_of_the_corners() {
+        cell_nodes_match::<D3Q18>();
+        cell_nodes_match::<D3Q19>();
+    }
 }

@@ -112,7 +112,7 @@ impl Real for f32 {
 
 /// A stored value `v` of a population of rest value `rest`, in f64.
 #[inline(always)]
-fn load<R: Real>(v: R, rest: f64) -> f64 {
+pub(crate) fn load<R: Real>(v: R, rest: f64) -> f64 {
     if R::CENTRED { v.to_f64() + rest } else { v.to_f64() }
 }
 

@@ -45,8 +45,26 @@ pub struct StepInput<'a> {
     pub(crate) rest_density: f64,
     /// Force density components (x, y, z), each `n_cells` long; `None` when there is none.
     pub(crate) force: Option<[&'a [f64]; 3]>,
-    /// Which planes `z` carry a force: the others run the unforced kernel.
-    pub(crate) forced_planes: &'a [bool],
+    /// Which blocks of [`FORCE_BLOCK`] cells carry a force: the others run the unforced kernel.
+    pub(crate) forced_blocks: &'a [bool],
+}
+
+/// Cells per flag of the force field (`cell / FORCE_BLOCK`): a bead's force makes the kernel
+/// take its forced branch for the chunks of its 8 nodes (4-8 blocks), not for whole planes.
+pub(crate) const FORCE_BLOCK: usize = W;
+
+impl StepInput<'_> {
+    /// Whether any of the `cells` cells from `cell0` carries a force (a chunk spans at most two
+    /// blocks).
+    #[inline(always)]
+    fn forced(&self, cell0: usize, cells: usize) -> bool {
+        self.forced_blocks[cell0 / FORCE_BLOCK] || self.forced_blocks[(cell0 + cells - 1) / FORCE_BLOCK]
+    }
+    /// Whether plane `z` of `plane` cells has a forced block.
+    fn plane_forced(&self, z: usize, plane: usize) -> bool {
+        self.force.is_some()
+            && self.forced_blocks[z * plane / FORCE_BLOCK..=((z + 1) * plane - 1) / FORCE_BLOCK].contains(&true)
+    }
 }
 
 /// Where the streamed population `q` of node `cell` is stored (phase-aware).
@@ -101,6 +119,19 @@ fn wrap(x: usize, d: i32, n: usize) -> usize {
     }
 }
 
+/// Asks the cache for the line holding `base[i]` (a hint: it never faults, for any `i`).
+#[inline(always)]
+pub(crate) fn prefetch<T>(base: *const T, i: usize) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
+        // SAFETY: a prefetch is a hint; it does not dereference the address.
+        unsafe { _mm_prefetch::<_MM_HINT_T0>(base.wrapping_add(i) as *const i8) };
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = (base, i);
+}
+
 /// The population array shared between the plane tasks.
 #[derive(Clone, Copy)]
 struct Shared<T>(*mut T);
@@ -129,14 +160,7 @@ impl<T: Real> Shared<T> {
     /// Asks the cache for the line holding element `i` (a hint: never faults, any `i`).
     #[inline(always)]
     fn prefetch(self, i: usize) {
-        #[cfg(target_arch = "x86_64")]
-        {
-            use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
-            // SAFETY: a prefetch is a hint; it does not dereference the address.
-            unsafe { _mm_prefetch::<_MM_HINT_T0>(self.0.wrapping_add(i) as *const i8) };
-        }
-        #[cfg(not(target_arch = "x86_64"))]
-        let _ = i;
+        prefetch(self.0, i);
     }
     /// One value. Safety as [`Shared::load`].
     #[inline(always)]
@@ -208,8 +232,9 @@ fn step<L: Lattice, T: Real>(pops: &mut [T], even: bool, noise: u8, input: &Step
     }
 }
 
-/// All planes, each with the forced kernel only if it carries a force (one bead forces the
-/// few planes around it, not the whole lattice).
+/// All planes, each with the forced kernel only if it carries a force, and that kernel takes its
+/// forced branch only for the chunks that do (one bead forces the few chunks around it, not the
+/// whole lattice).
 fn run<L: Lattice, T: Real, const NOISE: u8>(
     pops: &mut [T],
     even: bool,
@@ -223,7 +248,7 @@ fn run<L: Lattice, T: Real, const NOISE: u8>(
     let isa = simd();
     let plane = |z: usize| {
         let sh = shared;
-        if input.force.is_some() && input.forced_planes[z] {
+        if input.plane_forced(z, nx * ny) {
             isa.plane::<L, T, NOISE, true>(even, sh, z, input)
         } else {
             isa.plane::<L, T, NOISE, false>(even, sh, z, input)
@@ -430,10 +455,25 @@ fn draw<R: Real, const NOISE: u8, const LANES: usize>(
 }
 
 /// Collides the first `LANES` cells of a chunk, `cell0 ..`, whose populations are in
-/// `f[q][lane]`; one flat loop over the cells, vectorised by the compiler. Returns the
-/// pre-collision densities.
+/// `f[q][lane]`, with their force if `FORCE` (a plane with a force) and any of them has one.
+/// Returns the pre-collision densities.
 #[inline(always)]
 fn collide_chunk<L: Lattice, R: Real, const NOISE: u8, const FORCE: bool, const LANES: usize>(
+    f: &mut [[R; W]; SLOTS],
+    cell0: usize,
+    input: &StepInput,
+) -> [R; LANES] {
+    if FORCE && input.forced(cell0, LANES) {
+        collide_cells::<L, R, NOISE, true, LANES>(f, cell0, input)
+    } else {
+        collide_cells::<L, R, NOISE, false, LANES>(f, cell0, input)
+    }
+}
+
+/// [`collide_chunk`] with the force (`FORCE`) or without: one flat loop over the cells,
+/// vectorised by the compiler.
+#[inline(always)]
+fn collide_cells<L: Lattice, R: Real, const NOISE: u8, const FORCE: bool, const LANES: usize>(
     f: &mut [[R; W]; SLOTS],
     cell0: usize,
     input: &StepInput,

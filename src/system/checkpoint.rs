@@ -36,7 +36,7 @@ use crate::units::Units;
 /// The file's first bytes.
 const MAGIC: &[u8; 8] = b"LBMDCKPT";
 /// The format version this build writes and reads.
-pub const FORMAT_VERSION: u32 = 3;
+pub const FORMAT_VERSION: u32 = 4;
 /// Magic and version.
 const PREFIX: usize = 12;
 /// Payload length and CRC-32.

@@ -197,6 +197,38 @@ fn uniform_force<L: Lattice>() {
 }
 both_lattices!(uniform_force_half_step_convention, uniform_force);
 
+/// A force on a few nodes makes the step take its forced collision only for their 8-cell
+/// chunks: the state is the same bit for bit as that of a fluid where every node takes it (a
+/// zero external field), with noise, in both precisions, on a grid whose rows (11) and planes
+/// (55) are no multiple of a chunk, with forces at chunk, row and plane ends.
+fn sparse_force_is_the_forced_collision<L: Lattice>() {
+    for precision in [Precision::F64, Precision::F32] {
+        let params = FluidParams::new([11, 5, 4], CollisionParams::new(-1.4))
+            .with_temperature(1e-4, Noise::AllModes)
+            .with_precision(precision)
+            .with_seed(5);
+        let mut sparse = Fluid::<L>::new(params).unwrap();
+        sparse.thermalize(3);
+        let mut full = sparse.clone();
+        full.set_external_force_density(|_| [0.0; 3]).unwrap();
+        for step in 0..6 {
+            for (i, cell) in [0, 7, 8, 54, 55, 219].into_iter().enumerate() {
+                let f = [1e-4 * (i as f64 + 1.0), -2e-4, 3e-5 * step as f64];
+                sparse.add_force_density(cell, f);
+                full.add_force_density(cell, f);
+            }
+            sparse.step().unwrap();
+            full.step().unwrap();
+        }
+        for cell in 0..sparse.n_cells() {
+            let (a, b) = (sparse.populations(cell), full.populations(cell));
+            let bits = |p: &L::Populations| p.as_ref().iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&a), bits(&b), "{} {precision}: node {cell}", L::NAME);
+        }
+    }
+}
+both_lattices!(sparse_force_is_the_forced_collision_bit_for_bit, sparse_force_is_the_forced_collision);
+
 /// Bad input is refused with an error that names the parameter and the valid range.
 fn bad_input<L: Lattice>() {
     let ok = FluidParams::new([4, 4, 4], CollisionParams::new(-1.0));

@@ -428,9 +428,12 @@ impl<L: Lattice> Fluid<L> {
     /// `density_velocity`, from one pass that computes each population's storage index from the
     /// 4 coordinates `lo - 1 ..= lo + 2` per axis instead of from a node index.
     pub(crate) fn cell_nodes(&self, lo: [usize; 3]) -> [(f64, [f64; 3]); 8] {
-        match &self.pops {
-            Store::F64(v) => self.cell_nodes_in(v, lo),
-            Store::F32(v) => self.cell_nodes_in(v, lo),
+        // Precision and phase decided once per call, not per population.
+        match (&self.pops, self.after_even) {
+            (Store::F64(v), false) => self.cell_nodes_in::<f64, false>(v, lo),
+            (Store::F64(v), true) => self.cell_nodes_in::<f64, true>(v, lo),
+            (Store::F32(v), false) => self.cell_nodes_in::<f32, false>(v, lo),
+            (Store::F32(v), true) => self.cell_nodes_in::<f32, true>(v, lo),
         }
     }
 
@@ -462,7 +465,7 @@ impl<L: Lattice> Fluid<L> {
     }
 
     #[inline]
-    fn cell_nodes_in<T: Real>(&self, pops: &[T], lo: [usize; 3]) -> [(f64, [f64; 3]); 8] {
+    fn cell_nodes_in<T: Real, const AFTER_EVEN: bool>(&self, pops: &[T], lo: [usize; 3]) -> [(f64, [f64; 3]); 8] {
         let size = self.params.size;
         let n = self.n_cells();
         let stride = [1, size[0], size[0] * size[1]];
@@ -485,13 +488,12 @@ impl<L: Lattice> Fluid<L> {
         for z in 0..2 {
             let corner = |k: usize| 4 * z + k;
             let (mut rho, mut j) = ([0.0; 4], [[0.0; 4]; 3]);
-            let after_even = self.after_even;
             for q in 0..L::Q {
                 let c = L::VELOCITIES[q];
                 let rest = self.rest(q);
                 for k in 0..4 {
                     // As `source`: in place before an even step, at the upstream node after one.
-                    let at = if after_even {
+                    let at = if AFTER_EVEN {
                         let from = |a: usize| offset[a][(1 + pick(corner(k), a) as i32 - c[a]) as usize];
                         L::OPPOSITE[q] * n + from(0) + from(1) + from(2)
                     } else {

@@ -76,7 +76,16 @@ pub fn key(seed: u64) -> [u32; 2] {
 pub fn block(key: [u32; 2], stream: Stream, block: u32, id: u64, step: u64) -> [u32; 4] {
     debug_assert!(id < 1 << 40 && block < 1 << 15);
     #[cfg(debug_assertions)]
-    BLOCKS.with(|b| b.set(b.get() + 1));
+    count_blocks(1);
+    unchecked_block(key, stream, block, id, step)
+}
+
+/// [`block`] without its range check and count, for loops over cells that the compiler
+/// vectorises: a branch or a thread-local access per block keeps it from doing so (which made
+/// the noise kernel 2-3x slower in the test build). The caller checks the range and counts
+/// once per batch.
+#[inline(always)]
+pub(crate) fn unchecked_block(key: [u32; 2], stream: Stream, block: u32, id: u64, step: u64) -> [u32; 4] {
     let hi = ((id >> 32) as u32) | stream.bits() | (block << 16);
     philox4x32([id as u32, hi, step as u32, (step >> 32) as u32], key)
 }
@@ -86,12 +95,20 @@ thread_local! {
     static BLOCKS: std::cell::Cell<u64> = const { std::cell::Cell::new(0) };
 }
 
-/// Philox blocks drawn on the calling thread so far, counted in builds with debug assertions
-/// only (the tests): they assert that a scene without noise draws no random number.
+/// Philox blocks drawn on the calling thread so far by lbmd's noise (the fluid, the coupling,
+/// the thermostat), counted in builds with debug assertions only (the tests): they assert that
+/// a scene without noise draws no random number.
 #[cfg(debug_assertions)]
 #[doc(hidden)]
 pub fn blocks_drawn_on_this_thread() -> u64 {
     BLOCKS.with(|b| b.get())
+}
+
+/// Adds `n` drawn blocks to the calling thread's count.
+#[cfg(debug_assertions)]
+#[inline]
+pub(crate) fn count_blocks(n: u64) {
+    BLOCKS.with(|b| b.set(b.get() + n));
 }
 
 /// Uniform on (-sqrt(3), sqrt(3)), symmetric about zero (so the mean over the 2^32 values is

@@ -443,9 +443,16 @@ fn draw<R: Real, const NOISE: u8, const LANES: usize>(
 ) -> [[R; W]; VARIATES] {
     let mut u = [[R::default(); W]; VARIATES];
     let blocks = if NOISE == 1 { 2 } else { 4 };
+    let id0 = cell0 as u64;
+    debug_assert!(id0 + (LANES as u64) < 1 << 40);
+    #[cfg(debug_assertions)]
+    rng::count_blocks((blocks * LANES) as u64);
     for b in 0..blocks {
         for l in 0..LANES {
-            let v = unit(rng::block(input.key, Stream::FluidModes, b as u32, (cell0 + l) as u64, input.step));
+            // `wrapping_add` never wraps here (checked above); unlike `+` it carries no
+            // overflow check per lane, which would keep the loop scalar in the test build.
+            let id = id0.wrapping_add(l as u64);
+            let v = unit(rng::unchecked_block(input.key, Stream::FluidModes, b as u32, id, input.step));
             for j in 0..4 {
                 u[4 * b + j][l] = R::of(v[j]);
             }

@@ -82,7 +82,7 @@ pub fn block(key: [u32; 2], stream: Stream, block: u32, id: u64, step: u64) -> [
 
 /// [`block`] without its range check and count, for loops over cells that the compiler
 /// vectorises: a branch or a thread-local access per block keeps it from doing so (which made
-/// the noise kernel 2-3x slower in the test build). The caller checks the range and counts
+/// the noise kernel up to 2.6x slower in the test build). The caller checks the range and counts
 /// once per batch.
 #[inline(always)]
 pub(crate) fn unchecked_block(key: [u32; 2], stream: Stream, block: u32, id: u64, step: u64) -> [u32; 4] {

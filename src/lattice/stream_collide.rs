@@ -444,7 +444,7 @@ fn draw<R: Real, const NOISE: u8, const LANES: usize>(
     let mut u = [[R::default(); W]; VARIATES];
     let blocks = if NOISE == 1 { 2 } else { 4 };
     let id0 = cell0 as u64;
-    debug_assert!(id0 + (LANES as u64) < 1 << 40);
+    debug_assert!(id0 + (LANES as u64) <= 1 << 40); // the ids `id0 .. id0 + LANES` are below 2^40
     #[cfg(debug_assertions)]
     rng::count_blocks((blocks * LANES) as u64);
     for b in 0..blocks {

@@ -199,4 +199,20 @@ mod tests {
         assert!((var - 1.0).abs() < 4.0 * (2.0 / n).sqrt(), "var {var}");
         assert!(kurt.abs() < 4.0 * (24.0 / n).sqrt(), "excess kurtosis {kurt}");
     }
+
+    /// Seeds are keys, not counter offsets: a bead's random force with seed 1 is uncorrelated
+    /// with seed 2's at every shift of the step. (ESPResSo 4.2's LB coupling takes its seed as
+    /// the start of its counter, so its runs with seeds `s` and `s + 1` share their random forces,
+    /// one MD step apart: docs/validation.md 8.5.)
+    #[test]
+    fn neighbouring_seeds_are_independent_at_every_step_shift() {
+        let n = 20_000u64;
+        let force = |seed: u64, step: u64| gaussians3(key(seed), Stream::Coupling, 0, step)[0];
+        let first: Vec<f64> = (0..n).map(|t| force(1, t)).collect();
+        for shift in 0..4 {
+            let r: f64 = first.iter().zip(shift..).map(|(a, t)| a * force(2, t)).sum::<f64>() / n as f64;
+            // The standard error of the correlation of independent unit normals is 1/sqrt(n).
+            assert!(r.abs() < 4.0 / (n as f64).sqrt(), "shift {shift}: correlation {r}");
+        }
+    }
 }

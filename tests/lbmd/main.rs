@@ -30,6 +30,7 @@ mod particles_basics;
 #[path = "../../examples/polymer_in_solvent.rs"]
 mod polymer_in_solvent;
 mod polymer_solution;
+mod reference_espresso;
 mod scene;
 mod system_scenes;
 /// The validation experiments, shared with the examples (which run them at full size).

@@ -22,9 +22,12 @@
 //!   `zeta_eff / (6 pi eta)` so that one bead diffuses as in the fluid; infinite space, so no
 //!   box correction.
 //!
-//! Output in `--out`: `chain.csv` (`time,rg2,re2,inv_rh,kt`), `msd.csv` (`lag,msd_com`),
+//! Output in `--out`: `chain.csv` (`time,rg2,re2,inv_rh,kt,cx,cy,cz`, the last three the
+//! unwrapped centre of mass), `msd.csv` (`lag,msd_com`),
 //! `rouse.csv` (`lag,c1,c2,...` normalised, modes 1 to `MODES`), `msd.png`, and `summary.json`
-//! with `rg2`, `rg2_err`, `re2`, `re2_err`, `rh`, `d_com`, `d_com_err`, `d_hasimoto`,
+//! with `rg2`, `rg2_err`, `re2`, `re2_err`, `rh`, `d_com`, `d_com_err`, `d_lag_1`, `d_lag_5`,
+//! `d_lag_10`, `d_lag_20` (`MSD(t) / 6t` of the centre of mass at these lags in tau_LJ, with
+//! `_err`; null where the samples do not resolve the lag), `d_hasimoto`,
 //! `d_kirkwood`, `zeta_eff`, `bead_kt_ratio` (with `_err`; null in Brownian dynamics),
 //! `tau_rouse_1` (and `tau_rouse_p` up to `MODES`), `wall_s_per_tau_lj` (the measured part) and
 //! the parameters. Errors are standard errors of 10 block averages. Progress on stderr.
@@ -59,6 +62,9 @@ const HASIMOTO: f64 = 2.837297;
 const BLOCKS: usize = 10;
 /// Rouse modes correlated (at most `N / 2`).
 const MODES: usize = 4;
+/// The lags (tau_LJ) of the short-time diffusion coefficients `d_lag_*` (the lags at which runs
+/// are compared with other codes: docs/validation.md 8.5).
+const LAGS: [f64; 4] = [1.0, 5.0, 10.0, 20.0];
 
 /// What moves the chain.
 #[derive(Clone, Copy, PartialEq)]
@@ -537,8 +543,8 @@ fn main() {
     let d_kirkwood = kt / (n as f64 * zeta_eff) + oseen * kt * inv_rh.mean / (6.0 * std::f64::consts::PI * eta);
     write_csv(
         &out.join("chain.csv"),
-        "time,rg2,re2,inv_rh,kt (tau_LJ, sigma^2, sigma^2, 1/sigma, epsilon)",
-        m.times.iter().map(|r| r.to_vec()),
+        "time,rg2,re2,inv_rh,kt,cx,cy,cz (tau_LJ, sigma^2, sigma^2, 1/sigma, epsilon, sigma; centre of mass unwrapped)",
+        m.times.iter().zip(&m.com).map(|(r, c)| r.iter().chain(c).copied().collect()),
     );
     write_csv(
         &out.join("msd.csv"),
@@ -589,6 +595,18 @@ fn main() {
     }
     for (p, t) in tau_p.iter().enumerate().skip(1) {
         args.report(&format!("tau_rouse_{}", p + 1), *t);
+    }
+    // D(t) = MSD(t) / 6t at the fixed lags, where the sampling resolves them (null otherwise).
+    for lag in LAGS {
+        let samples = lag / sample_dt;
+        let whole = samples.round() as usize;
+        let (d, err) = if whole >= 1 && (samples - whole as f64).abs() < 1e-9 && whole <= tenth {
+            diffusion(&m.com, whole, sample_dt)
+        } else {
+            (f64::NAN, f64::NAN)
+        };
+        args.report(&format!("d_lag_{lag}"), d);
+        args.report(&format!("d_lag_{lag}_err"), err);
     }
     args.write_summary(&out);
 }

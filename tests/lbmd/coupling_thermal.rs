@@ -5,10 +5,11 @@
 //! times `m / zeta`).
 
 use crate::validation::Friction;
-use crate::validation::{ThermalBeads, ThermalBeadsResult, thermal_beads};
+use crate::validation::{BeadDiffusion, ThermalBeads, ThermalBeadsResult, bead_diffusion, thermal_beads};
 use lbmd::coupling::{PlainFriction, Spreading};
 use lbmd::lattice::{CollisionParams, D3Q18, D3Q19, FluidParams, Lattice, Noise};
 use lbmd::mapping::{KickedBead, cell_positions};
+use lbmd::scene::Scene;
 
 fn fluid() -> FluidParams {
     FluidParams::new([8; 3], CollisionParams::new(-1.75)).with_density(0.85).with_temperature(1e-4, Noise::AllModes)
@@ -157,4 +158,28 @@ fn bead_temperature_resolves_slow_beads_and_refuses_slower() {
     assert!((t.half_step - want).abs() < 1e-3, "m / zeta = 1000: {t:?}, want {want}");
     let err = slow.bead_temperature::<D3Q18>(&fluid, 5.0, 1, 1).unwrap_err().to_string();
     assert!(err.contains("bead relaxation time m / zeta") && err.contains("4096"), "{err}");
+}
+
+/// A free bead's long-time diffusion is `kT / zeta_eff`, the kicked bead's effective friction in
+/// the same box (the FDT at the level of `D`, docs/validation.md 8.5; the example
+/// `bead_diffusion` runs 64 beads in 16^3 at three frictions): 8 beads in 8^3 in the AD99
+/// solvent (LJ units), zeta 20 m/tau_LJ, 2000 tau_LJ, `D` at a lag of 10 tau_LJ within 3
+/// standard errors of 10 blocks (measured: about 2 %).
+#[test]
+fn fdt_bead_diffuses_as_kt_over_zeta_eff() {
+    let run = BeadDiffusion {
+        scene: Scene { grid: [8; 3], seed: 3, ..Scene::default() },
+        zeta: 20.0,
+        update: lbmd::coupling::Update::Explicit,
+        per_axis: 2,
+        equilibration: 5000,
+        steps: 200_000,
+        every: 100,
+        lag: 10,
+        blocks: 10,
+    };
+    let r = bead_diffusion(&run).unwrap();
+    let (d, err) = (r.d.mean, r.d.error);
+    assert!(err < 0.03 * r.predicted, "error {err} of D = {d}");
+    assert!((d - r.predicted).abs() < 3.0 * err, "D = {d} +- {err} against kT / zeta_eff = {}", r.predicted);
 }

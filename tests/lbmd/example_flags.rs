@@ -44,6 +44,10 @@ fn examples_refuse_bad_flags_by_name() {
         ("kicked_particle", &["--bogus", "1"][..], "unexpected argument '--bogus' found"),
         ("custom_coupling", &["--kernel-steps", "1"][..], "unexpected argument '--kernel-steps' found"),
         ("polymer_chain", &["--precision", "f16"][..], "invalid precision = f16: valid is f64 or f32"),
+        ("bead_diffusion", &["--lag", "0.5"][..], "--lag 0.5: valid is a whole multiple of the sample spacing"),
+        ("bead_diffusion", &["--lag", "300", "--tau-lj", "5000"][..], "up to half a block"),
+        ("chain_diffusion", &[][..], "--runs: valid is at least one CSV file"),
+        ("chain_diffusion", &["--runs", "/nonexistent.csv"][..], "/nonexistent.csv: No such file"),
         (
             "polymer_chain",
             &["--solvent", "brownian", "--resume", "x.ckpt"][..],

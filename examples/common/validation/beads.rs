@@ -229,3 +229,103 @@ fn vacf(history: &[Vector3<f64>], n: usize, steps: usize, lags: usize, blocks: u
         .collect();
     (0..=lags).map(|l| block_average(&per_block.iter().map(|c| c[l]).collect::<Vec<f64>>(), blocks)).collect()
 }
+
+/// Free beads (no forces between them) in the thermal scene `scene`, coupled by FDT friction
+/// `zeta` (scene units): their long-time diffusion, to compare with `kT / zeta_eff` of the
+/// kicked bead in the same box (AD98 eq. 21 with the FDT; docs/validation.md 8.5). The beads sit
+/// on a cubic sublattice of `per_axis^3` sites, so far apart that their hydrodynamic interaction
+/// changes a bead's self-diffusion by `O((r_h / r)^4)`.
+#[derive(Debug, Clone, Copy)]
+pub struct BeadDiffusion {
+    /// The solvent, grid and time steps (thermal, all-mode noise).
+    pub scene: lbmd::scene::Scene,
+    /// Bare friction (scene units) and the friction's time discretisation.
+    pub zeta: f64,
+    pub update: Update,
+    /// Beads per axis of the sublattice.
+    pub per_axis: usize,
+    /// LB steps of equilibration, then of measurement.
+    pub equilibration: u64,
+    pub steps: u64,
+    /// LB steps between samples.
+    pub every: u64,
+    /// The lag of the long-time `D` (samples).
+    pub lag: usize,
+    /// Blocks of the block errors (all beads pooled within a block).
+    pub blocks: usize,
+}
+
+/// What [`bead_diffusion`] measures and predicts (scene units).
+#[derive(Debug, Clone, Copy)]
+pub struct BeadDiffusionResult {
+    /// `MSD(t) / 6t` at the lag, and at half of it (how far `D(t)` still climbs).
+    pub d: BlockAverage,
+    pub d_half_lag: BlockAverage,
+    /// The kicked bead's effective friction in the same box (cell-averaged), and `kT / zeta_eff`.
+    pub zeta_eff: f64,
+    pub predicted: f64,
+}
+
+/// Runs [`BeadDiffusion`].
+pub fn bead_diffusion(run: &BeadDiffusion) -> Result<BeadDiffusionResult> {
+    use lbmd::mapping::{KickedBead, effective_friction_of};
+    let scene = run.scene;
+    let units = scene.units()?;
+    let spacing = scene.grid.map(|n| n as f64 * scene.a / run.per_axis as f64);
+    let mut beads = Particles::new(scene.simbox()?);
+    for k in 0..run.per_axis.pow(3) {
+        let site = [k % run.per_axis, (k / run.per_axis) % run.per_axis, k / run.per_axis.pow(2)];
+        // Off the lattice's symmetry points.
+        let r: [f64; 3] = std::array::from_fn(|a| (site[a] as f64 + 0.37 + 0.11 * a as f64) * spacing[a]);
+        beads.add(Vector3::from(r), Vector3::zeros(), 1.0, 0)?;
+    }
+    let n = beads.len();
+    let mut system = scene
+        .system()?
+        .beads(beads, ForceField::new(1))
+        .coupling(FdtFriction::new(run.zeta, scene.seed + 1)?.with_update(run.update))
+        .build()?;
+    system.run(run.equilibration)?;
+    let mut samples: Vec<Vec<Vector3<f64>>> = Vec::with_capacity((run.steps / run.every) as usize);
+    system.run_with(run.steps, run.every, |s| {
+        samples.push(s.particles().expect("beads").unwrapped_positions(0..n));
+    })?;
+    let dt = run.every as f64 * scene.tau;
+    let block = samples.len() / run.blocks;
+    if run.lag == 0 || 2 * run.lag > block {
+        return Err(Error::invalid("lag", run.lag, format!("1 to {} samples (half a block)", block / 2)));
+    }
+    let d_at = |lag: usize| {
+        let per_block: Vec<f64> = samples
+            .chunks_exact(block)
+            .map(|b| {
+                let pairs = (b.len() - lag) * n;
+                let sum: f64 = (0..b.len() - lag)
+                    .flat_map(|t| (0..n).map(move |i| (t, i)))
+                    .map(|(t, i)| (b[t + lag][i] - b[t][i]).norm_squared())
+                    .sum();
+                sum / (pairs as f64 * 6.0 * lag as f64 * dt)
+            })
+            .collect();
+        block_average(&per_block, run.blocks)
+    };
+    // The kicked bead of the same scene: its response has decayed to the plateau after 12 e-folds
+    // of the box's slowest shear mode, `L^2 / (4 pi^2 nu)`.
+    let fluid = scene.fluid::<lbmd::lattice::D3Q19>()?;
+    let slowest = (scene.grid[0] as f64).powi(2) / (4.0 * PI * PI * fluid.collision.shear_viscosity());
+    let kicked = KickedBead {
+        fluid,
+        mass: units.mass_to_lattice(1.0),
+        coupling: PlainFriction::new(units.friction_to_lattice(run.zeta))?.with_update(run.update),
+        substeps: 1,
+    };
+    let (zeta_eff, _) =
+        effective_friction_of::<lbmd::lattice::D3Q19>(&kicked, 2, (12.0 * slowest).ceil().max(3000.0) as usize)?;
+    let zeta_eff = units.friction_from_lattice(zeta_eff);
+    Ok(BeadDiffusionResult {
+        d: d_at(run.lag)?,
+        d_half_lag: d_at((run.lag / 2).max(1))?,
+        zeta_eff,
+        predicted: scene.kt / zeta_eff,
+    })
+}

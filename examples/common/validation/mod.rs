@@ -11,8 +11,8 @@ pub mod beads;
 pub mod fluid;
 
 pub use beads::{
-    Friction, ThermalBeads, ThermalBeadsResult, kicked_tail, kicked_tail_periodic, kicked_tail_periodic_with_sound,
-    thermal_beads,
+    BeadDiffusion, BeadDiffusionResult, Friction, ThermalBeads, ThermalBeadsResult, bead_diffusion, kicked_tail,
+    kicked_tail_periodic, kicked_tail_periodic_with_sound, thermal_beads,
 };
 pub use fluid::{
     KolmogorovFlow, ShearWave, SoundWave, SpectrumPoint, ThermalEquilibrium, equipartition_factor, kolmogorov_flow,

@@ -164,7 +164,7 @@ fn bead_temperature_resolves_slow_beads_and_refuses_slower() {
 /// the same box (the FDT at the level of `D`, docs/validation.md 8.5; the example
 /// `bead_diffusion` runs 64 beads in 16^3 at three frictions): 8 beads in 8^3 in the AD99
 /// solvent (LJ units), zeta 20 m/tau_LJ, 2000 tau_LJ, `D` at a lag of 10 tau_LJ within 3
-/// standard errors of 10 blocks (measured: about 2 %).
+/// standard errors of 10 blocks (measured: 1.026 +- 0.015).
 #[test]
 fn fdt_bead_diffuses_as_kt_over_zeta_eff() {
     let run = BeadDiffusion {

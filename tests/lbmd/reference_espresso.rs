@@ -5,7 +5,8 @@
 //! below were printed by its own LB and coupling (`LBFluid`, `thermostat.set_lb`) with the beads
 //! shifted by half a lattice spacing (its nodes sit at cell centres, lbmd's at cell corners).
 //! The two codes run the same scheme: the free beads agree to round-off over 500 steps and the
-//! chain to 5e-7 (a difference in the bead-bead forces, which free beads lack). A disagreement
+//! chain to 5e-7 (not the forces, which agree to 1e-14 at the start, nor the size of the internal
+//! motion: with the potentials 100x softer it is still 2e-7 at step 100; not traced). A disagreement
 //! between their thermal runs is therefore in the noise or in the statistics, not in the LB, the
 //! friction, the interpolation, the spreading or the order of the MD step.
 

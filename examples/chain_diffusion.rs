@@ -32,6 +32,8 @@
 mod common;
 
 use common::{Args, Curve, Scale, plot, write_csv};
+use lbmd::observables::block_average;
+use lbmd::observables::polymer::diffusion_at_lag;
 
 /// One run: the centre of mass per sample, its spacing (tau_LJ), R_g^2 and the bead kT (if
 /// given).
@@ -71,19 +73,12 @@ fn read(path: &str) -> Run {
     Run { com: rows.iter().map(|r| [r[x], r[y], r[z]]).collect(), spacing, rg2: optional("rg2"), kt: optional("kt") }
 }
 
-/// `MSD(lag) / (6 lag dt)` over the samples `com`.
-fn diffusion(com: &[[f64; 3]], lag: usize, dt: f64) -> f64 {
-    let n = com.len() - lag;
-    let sum: f64 = (0..n).map(|t| (0..3).map(|a| (com[t + lag][a] - com[t][a]).powi(2)).sum::<f64>()).sum();
-    sum / (n as f64 * 6.0 * lag as f64 * dt)
-}
-
-/// Mean and standard error `s / sqrt(n)` (NaN for fewer than two values).
+/// Mean and standard error `s / sqrt(n)` of independent values (NaN error for one value).
 fn mean_error(values: &[f64]) -> (f64, f64) {
-    let n = values.len() as f64;
-    let mean = values.iter().sum::<f64>() / n;
-    let var = values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0);
-    (mean, if values.len() > 1 { (var / n).sqrt() } else { f64::NAN })
+    match block_average(values, values.len()) {
+        Ok(b) => (b.mean, b.error),
+        Err(_) => (values.iter().sum::<f64>() / values.len() as f64, f64::NAN),
+    }
 }
 
 /// The correlation coefficient of two runs' displacements over `lag` samples at equal times,
@@ -93,7 +88,8 @@ fn pair_correlation(a: &[[f64; 3]], b: &[[f64; 3]], lag: usize) -> f64 {
     let axis = |k: usize| {
         let da: Vec<f64> = (0..n).map(|t| a[t + lag][k] - a[t][k]).collect();
         let db: Vec<f64> = (0..n).map(|t| b[t + lag][k] - b[t][k]).collect();
-        let (ma, mb) = (mean_error(&da).0, mean_error(&db).0);
+        let mean = |x: &[f64]| x.iter().sum::<f64>() / x.len() as f64;
+        let (ma, mb) = (mean(&da), mean(&db));
         let cov: f64 = da.iter().zip(&db).map(|(x, y)| (x - ma) * (y - mb)).sum();
         let (va, vb): (f64, f64) =
             (da.iter().map(|x| (x - ma).powi(2)).sum(), db.iter().map(|y| (y - mb).powi(2)).sum());
@@ -119,8 +115,9 @@ fn at_lag(runs: &[Run], lag_tau: f64, block_tau: f64) -> AtLag {
             "--lags {lag_tau}: valid are whole multiples of the sample spacing {dt} shorter than --block {block_tau}"
         ));
     }
-    let per_run: Vec<f64> = runs.iter().map(|r| diffusion(&r.com, lag, dt)).collect();
-    let blocks: Vec<f64> = runs.iter().flat_map(|r| r.com.chunks_exact(block).map(|b| diffusion(b, lag, dt))).collect();
+    let per_run: Vec<f64> = runs.iter().map(|r| diffusion_at_lag(&r.com, lag, dt)).collect();
+    let blocks: Vec<f64> =
+        runs.iter().flat_map(|r| r.com.chunks_exact(block).map(|b| diffusion_at_lag(b, lag, dt))).collect();
     let (d, err) = mean_error(&per_run);
     let pair_correlation = (0..runs.len())
         .flat_map(|i| (i + 1..runs.len()).map(move |j| (i, j)))

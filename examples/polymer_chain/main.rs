@@ -48,7 +48,9 @@ use indicatif::ProgressBar;
 use lbmd::coupling::{FdtFriction, PlainFriction, Update};
 use lbmd::lattice::{D3Q18, D3Q19, Lattice, Precision};
 use lbmd::mapping::{KickedBead, effective_friction_of};
-use lbmd::observables::polymer::{center, end_to_end_sq, gyration_radius_sq, inverse_hydrodynamic_radius, rouse_mode};
+use lbmd::observables::polymer::{
+    center, diffusion_at_lag, end_to_end_sq, gyration_radius_sq, inverse_hydrodynamic_radius, rouse_mode,
+};
 use lbmd::observables::{Correlation, Correlator, block_average, decay_time};
 use lbmd::output::{Positions, VtkSeries, XyzWriter};
 use lbmd::particles::{Fene, ForceField, KremerGrest, Langevin, LennardJones, Particles};
@@ -386,14 +388,7 @@ fn measure(solvent: &mut dyn Solvent, run: &Run, out: &mut Outputs, bar: &Progre
 /// `BLOCKS` blocks of the run (`D = <|dR|^2> / (6 lag dt)`), with its block error.
 fn diffusion(com: &[[f64; 3]], lag: usize, dt: f64) -> (f64, f64) {
     let len = com.len() / BLOCKS;
-    let per_block: Vec<f64> = com
-        .chunks_exact(len)
-        .map(|b| {
-            let n = b.len() - lag;
-            let s: f64 = (0..n).map(|t| (0..3).map(|a| (b[t + lag][a] - b[t][a]).powi(2)).sum::<f64>()).sum();
-            s / (n as f64 * 6.0 * lag as f64 * dt)
-        })
-        .collect();
+    let per_block: Vec<f64> = com.chunks_exact(len).map(|b| diffusion_at_lag(b, lag, dt)).collect();
     let d = block_average(&per_block, BLOCKS).unwrap_or_else(|e| common::fail(e));
     (d.mean, d.error)
 }

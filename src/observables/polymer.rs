@@ -51,3 +51,18 @@ pub fn rouse_mode(r: &[Vector3<f64>], p: usize) -> Vector3<f64> {
     let k = std::f64::consts::PI * p as f64 / n;
     r.iter().enumerate().map(|(i, x)| x * (k * (i as f64 + 0.5)).cos()).sum::<Vector3<f64>>() / n
 }
+
+/// `D(t) = <|R(s + t) - R(s)|^2> / 6t` of a trajectory `r` sampled every `dt`, at the lag
+/// `t = lag dt`, averaged over every start `s` (the centre of mass of a chain, or one bead:
+/// AD98 eq. 21's mean-square displacement at a finite time). `lag` must be `1..r.len()`.
+///
+/// ```
+/// use lbmd::observables::polymer::diffusion_at_lag;
+/// let walk: Vec<[f64; 3]> = (0..5).map(|t| [t as f64, 0.0, 0.0]).collect();
+/// assert_eq!(diffusion_at_lag(&walk, 2, 0.5), 4.0 / 6.0); // |dR|^2 = 4 over t = 1
+/// ```
+pub fn diffusion_at_lag(r: &[[f64; 3]], lag: usize, dt: f64) -> f64 {
+    let n = r.len() - lag;
+    let sum: f64 = (0..n).map(|t| (0..3).map(|a| (r[t + lag][a] - r[t][a]).powi(2)).sum::<f64>()).sum();
+    sum / (n as f64 * 6.0 * lag as f64 * dt)
+}

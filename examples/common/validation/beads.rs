@@ -9,6 +9,7 @@ use lbmd::coupling::{BeadTemperature, FdtFriction, PlainFriction, Spreading, Upd
 use lbmd::error::{Error, Result};
 use lbmd::lattice::{FluidParams, Lattice, Noise};
 use lbmd::mapping::cell_positions;
+use lbmd::observables::polymer::diffusion_at_lag;
 use lbmd::observables::{BlockAverage, block_average};
 use lbmd::particles::{Fene, ForceField, LennardJones, Particles, SimBox};
 use lbmd::system::SystemBuilder;
@@ -286,25 +287,23 @@ pub fn bead_diffusion(run: &BeadDiffusion) -> Result<BeadDiffusionResult> {
         .coupling(FdtFriction::new(run.zeta, scene.seed + 1)?.with_update(run.update))
         .build()?;
     system.run(run.equilibration)?;
-    let mut samples: Vec<Vec<Vector3<f64>>> = Vec::with_capacity((run.steps / run.every) as usize);
+    // Each bead's trajectory.
+    let mut tracks: Vec<Vec<[f64; 3]>> = vec![Vec::with_capacity((run.steps / run.every) as usize); n];
     system.run_with(run.steps, run.every, |s| {
-        samples.push(s.particles().expect("beads").unwrapped_positions(0..n));
+        let p = s.particles().expect("beads");
+        tracks.iter_mut().enumerate().for_each(|(i, t)| t.push(p.unwrapped(i).into()));
     })?;
     let dt = run.every as f64 * scene.tau;
-    let block = samples.len() / run.blocks;
+    let block = tracks[0].len() / run.blocks;
     if run.lag == 0 || 2 * run.lag > block {
         return Err(Error::invalid("lag", run.lag, format!("1 to {} samples (half a block)", block / 2)));
     }
+    // Per block, the mean over the beads (each has as many displacements as the others).
     let d_at = |lag: usize| {
-        let per_block: Vec<f64> = samples
-            .chunks_exact(block)
-            .map(|b| {
-                let pairs = (b.len() - lag) * n;
-                let sum: f64 = (0..b.len() - lag)
-                    .flat_map(|t| (0..n).map(move |i| (t, i)))
-                    .map(|(t, i)| (b[t + lag][i] - b[t][i]).norm_squared())
-                    .sum();
-                sum / (pairs as f64 * 6.0 * lag as f64 * dt)
+        let per_block: Vec<f64> = (0..run.blocks)
+            .map(|k| {
+                let in_block = |t: &Vec<[f64; 3]>| diffusion_at_lag(&t[k * block..(k + 1) * block], lag, dt);
+                tracks.iter().map(in_block).sum::<f64>() / n as f64
             })
             .collect();
         block_average(&per_block, run.blocks)

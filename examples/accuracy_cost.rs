@@ -95,7 +95,7 @@ fn thermal(n: usize, lambda: f64) -> FluidParams {
 /// Wall seconds per LB step of a D3Q19 fluid with `params`.
 fn fluid_step_cost(params: FluidParams, repeats: usize) -> f64 {
     let mut fluid = Fluid::<D3Q19>::new(params).unwrap_or_else(|e| common::fail(e));
-    let steps = (200_000 / fluid.n_cells()).clamp(2, 200) as u64;
+    let steps = (200_000 / fluid.n_nodes()).clamp(2, 200) as u64;
     median_time(repeats, || fluid.run(steps).unwrap_or_else(|e| common::fail(e))) / steps as f64
 }
 

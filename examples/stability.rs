@@ -227,7 +227,7 @@ fn temperature<L: Lattice>(s: &Setup, rows: &mut Vec<Row>) {
         let r = run(&mut sys, s.steps, |sys, t| {
             if t % 100 == 0 {
                 let f = sys.fluid().unwrap();
-                for cell in 0..f.n_cells() {
+                for cell in 0..f.n_nodes() {
                     let p = f.populations(cell);
                     negative += p.as_ref().iter().filter(|&&x| x < 0.0).count();
                     total += p.as_ref().len();
@@ -268,7 +268,7 @@ fn flow<L: Lattice>(s: &Setup, rows: &mut Vec<Row>) {
         } else {
             // Refused by set_equilibrium: set by hand to see what happens.
             let past = equilibrium::<L>(1.0, [u, 0.0, 0.0]);
-            (0..f.n_cells()).for_each(|cell| f.set_populations(cell, &past));
+            (0..f.n_nodes()).for_each(|cell| f.set_populations(cell, &past));
         }
         let r = run(&mut sys, s.steps, |_, _| {});
         let speed = sys.particles().unwrap().velocities().iter().map(|v| v.x).sum::<f64>() / 8.0;

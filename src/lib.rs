@@ -29,7 +29,7 @@
 //! let k = 2.0 * std::f64::consts::PI / 16.0;
 //! fluid.set_equilibrium(|[x, _, _]| (1.0, [0.0, 1e-3 * (k * x as f64).sin(), 0.0])).unwrap();
 //! fluid.run(100).unwrap();
-//! let u = fluid.velocity(fluid.cell(4, 0, 0))[1]; // x = 4: sin(k x) = 1
+//! let u = fluid.velocity(fluid.node(4, 0, 0))[1]; // x = 4: sin(k x) = 1
 //! let nu = 1.0 / 6.0;
 //! assert!((u / 1e-3 - (-nu * k * k * 100.0).exp()).abs() < 1e-2);
 //! ```
@@ -38,6 +38,7 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod coupling;
+pub mod domain;
 pub mod error;
 pub mod lattice;
 pub mod mapping;

@@ -71,7 +71,7 @@ impl VtkSeries {
 
 fn write_vti<L: Lattice>(path: &Path, fluid: &Fluid<L>, units: &Units) -> std::io::Result<()> {
     let [nx, ny, nz] = fluid.size();
-    let n = fluid.n_cells();
+    let n = fluid.n_nodes();
     let mut out = BufWriter::new(File::create(path)?);
     let a = units.a;
     writeln!(out, "<?xml version=\"1.0\"?>")?;
@@ -93,13 +93,18 @@ fn write_vti<L: Lattice>(path: &Path, fluid: &Fluid<L>, units: &Units) -> std::i
     )?;
     writeln!(out, "</PointData>\n</Piece>\n</ImageData>\n<AppendedData encoding=\"raw\">")?;
     out.write_all(b"_")?;
-    // Node order x fastest, then y, then z: the lattice's own cell order, as VTK expects.
+    // VTK's point order, x fastest, then y, then z, whatever the fluid's own numbering.
+    let domain = fluid.domain();
     let (mut density, mut velocity) = (Vec::with_capacity(8 * n), Vec::with_capacity(24 * n));
-    for cell in 0..n {
-        let (rho, u) = fluid.density_velocity(cell);
-        density.extend_from_slice(&units.density_from_lattice(rho).to_le_bytes());
-        for c in units.velocity_vector_from_lattice(u.into()).iter() {
-            velocity.extend_from_slice(&c.to_le_bytes());
+    for z in 0..nz {
+        for y in 0..ny {
+            for x in 0..nx {
+                let (rho, u) = fluid.density_velocity(domain.node([x, y, z]));
+                density.extend_from_slice(&units.density_from_lattice(rho).to_le_bytes());
+                for c in units.velocity_vector_from_lattice(u.into()).iter() {
+                    velocity.extend_from_slice(&c.to_le_bytes());
+                }
+            }
         }
     }
     for block in [density, velocity] {

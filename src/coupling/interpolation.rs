@@ -3,13 +3,14 @@
 
 use nalgebra::Vector3;
 
+use crate::domain::Grid;
 use crate::lattice::{Fluid, Lattice};
 
-/// The lattice cell that holds a point: its lower and upper corner coordinates along each axis
-/// (periodic) and the point's fractional position in it.
+/// The lattice cell (the cube of 8 nodes) that holds a point: its lower and upper corner
+/// coordinates along each axis (periodic) and the point's fractional position in it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Cell {
-    size: [usize; 3],
+    grid: Grid,
     lo: [usize; 3],
     hi: [usize; 3],
     /// Position inside the cell along each axis, in `[0, 1]`.
@@ -20,18 +21,16 @@ impl Cell {
     /// The cell of `r` (folded into `[0, size)`; a coordinate that rounds onto the upper edge is
     /// treated as 0).
     #[inline]
-    pub(crate) fn of(size: [usize; 3], r: [f64; 3]) -> Self {
+    pub(crate) fn of(grid: Grid, r: [f64; 3]) -> Self {
         let mut lo = [0usize; 3];
         let mut frac = [0.0f64; 3];
         for a in 0..3 {
             let f = r[a].floor();
-            // A folded position needs no division.
-            let (i, n) = (f as isize, size[a] as isize);
-            lo[a] = if (0..n).contains(&i) { i } else { i.rem_euclid(n) } as usize;
+            lo[a] = grid.wrap_axis(a, f as isize);
             frac[a] = (r[a] - f).clamp(0.0, 1.0);
         }
-        let hi = std::array::from_fn(|a| if lo[a] + 1 == size[a] { 0 } else { lo[a] + 1 });
-        Cell { size, lo, hi, frac }
+        let hi = std::array::from_fn(|a| grid.step_axis(a, lo[a], 1));
+        Cell { grid, lo, hi, frac }
     }
 
     /// The coordinates of its lower corner.
@@ -43,8 +42,7 @@ impl Cell {
     /// Index of the corner `pick` (0 = lower, 1 = upper along each axis).
     #[inline]
     pub(crate) fn node(&self, pick: [usize; 3]) -> usize {
-        let c: [usize; 3] = std::array::from_fn(|a| if pick[a] == 1 { self.hi[a] } else { self.lo[a] });
-        c[0] + self.size[0] * (c[1] + self.size[1] * c[2])
+        self.grid.index(std::array::from_fn(|a| if pick[a] == 1 { self.hi[a] } else { self.lo[a] }))
     }
 
     /// Corner `k` of the 8 (bit `a` of `k` set: the upper side along axis `a`) and its trilinear
@@ -79,7 +77,7 @@ impl Cell {
 /// ```
 #[inline]
 pub fn trilinear(size: [usize; 3], r: [f64; 3]) -> [(usize, f64); 8] {
-    let cell = Cell::of(size, r);
+    let cell = Cell::of(Grid::new(size), r);
     std::array::from_fn(|k| cell.corner(k))
 }
 
@@ -96,7 +94,7 @@ pub fn trilinear(size: [usize; 3], r: [f64; 3]) -> [(usize, f64); 8] {
 /// assert!((interpolate(&fluid, Vector3::new(1.25, 0.5, 3.0)).y - 1.25e-3).abs() < 1e-15);
 /// ```
 pub fn interpolate<L: Lattice>(fluid: &Fluid<L>, r: Vector3<f64>) -> Vector3<f64> {
-    let cell = Cell::of(fluid.size(), r.into());
+    let cell = Cell::of(*fluid.domain().grid(), r.into());
     let nodes = fluid.cell_nodes(cell.lo());
     (0..8).map(|k| Vector3::from(nodes[k].1) * cell.corner_weight(k)).sum()
 }

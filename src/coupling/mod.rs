@@ -35,6 +35,7 @@ pub use update::Update;
 
 use nalgebra::Vector3;
 
+use crate::domain::Grid;
 use crate::error::Result;
 use crate::lattice::{Fluid, FluidParams, Lattice};
 use crate::particles::Particles;
@@ -234,7 +235,7 @@ impl<'a> CouplingContext<'a> {
             .positions()
             .iter()
             .zip(particles.masses())
-            .map(|(r, &m)| (Cell::of(fluid.size, units.position_to_lattice(*r).into()).node([0; 3]), m))
+            .map(|(r, &m)| (Cell::of(Grid::new(fluid.size), units.position_to_lattice(*r).into()).node([0; 3]), m))
             .collect();
         cells.sort_by_key(|c| c.0);
         let mut crowd = Crowd { beads: 0, mass: 0.0 };

@@ -5,6 +5,7 @@ use nalgebra::{Complex, Matrix3};
 
 use super::interpolation::Cell;
 use super::{Deposit, Spreading, trilinear};
+use crate::domain::Grid;
 use crate::error::Result;
 use crate::lattice::{Fluid, FluidParams, Lattice, Noise};
 
@@ -22,7 +23,7 @@ pub(super) fn response<L: Lattice>(
 ) -> Result<Vec<f64>> {
     let probe = FluidParams { kt: 0.0, noise: Noise::None, ..*fluid };
     let mut f = Fluid::<L>::new(probe)?;
-    let cell = Cell::of(probe.size, r);
+    let cell = Cell::of(Grid::new(probe.size), r);
     let mut deposit = Deposit::default();
     spreading.spread(&cell, nalgebra::Vector3::new(PROBE_IMPULSE, 0.0, 0.0), &mut deposit);
     deposit.apply(&mut f);
@@ -40,8 +41,11 @@ pub(super) fn response<L: Lattice>(
 /// the link) that received an impulse: all a bead's corners can see of its own deposit.
 const OFFSETS: usize = 27;
 
+/// The offsets `d` as the points `d + 1` of a 3^3 grid.
+const STENCIL: Grid = Grid::new([3; 3]);
+
 fn offset_index(d: [isize; 3]) -> usize {
-    ((d[0] + 1) + 3 * (d[1] + 1) + 9 * (d[2] + 1)) as usize
+    STENCIL.index(d.map(|k| (k + 1) as usize))
 }
 
 /// The lattice Green's function near its source: the velocity at the 27 nodes around a node,
@@ -74,10 +78,8 @@ impl Green {
         let (zero_mode, probe_zero_mode) = (mean_velocity(fluid.size), mean_velocity(probe));
         let size = probe;
         let probe = FluidParams { kt: 0.0, noise: Noise::None, size, ..*fluid };
-        let node = |c: [isize; 3]| {
-            let c: [usize; 3] = std::array::from_fn(|a| c[a].rem_euclid(size[a] as isize) as usize);
-            c[0] + size[0] * (c[1] + size[1] * c[2])
-        };
+        let grid = Grid::new(size);
+        let node = |c: [isize; 3]| grid.wrap(c.map(|v| v as i64));
         let source = size.map(|n| (n / 2) as isize);
         let mut velocity = Vec::with_capacity(6 * lags * OFFSETS);
         for kind in 0..6 {
@@ -97,7 +99,7 @@ impl Green {
             for _ in 0..lags {
                 f.step()?;
                 for o in 0..OFFSETS {
-                    let d = [o % 3, (o / 3) % 3, o / 9].map(|k| k as isize - 1);
+                    let d = STENCIL.coords(o).map(|k| k as isize - 1);
                     let at = std::array::from_fn(|a| source[a] + d[a]);
                     let mut v = f.velocity(node(at)).map(|v| v / PROBE_IMPULSE);
                     v[axis] -= probe_zero_mode;
@@ -119,9 +121,8 @@ impl Green {
     pub(super) fn terms(&self, spreading: Spreading, frac: [f64; 3]) -> Vec<(usize, usize, usize, f64)> {
         // A cell of a 3^3 grid with its lower corner at the origin: node indices decode to the
         // corner coordinates, and only differences of coordinates matter.
-        const GRID: [usize; 3] = [3; 3];
-        let cell = Cell::of(GRID, frac);
-        let coords = |i: usize| [i % 3, (i / 3) % 3, i / 9].map(|k| k as isize);
+        let cell = Cell::of(STENCIL, frac);
+        let coords = |i: usize| STENCIL.coords(i).map(|k| k as isize);
         let reads: [([isize; 3], f64); 8] = std::array::from_fn(|k| {
             let (n, w) = cell.corner(k);
             (coords(n), w)

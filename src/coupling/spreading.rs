@@ -4,6 +4,7 @@ use nalgebra::Vector3;
 
 use super::Deposit;
 use super::interpolation::Cell;
+use crate::domain::Grid;
 
 /// The two ways of handing an impulse `a^3 Delta j` to the fluid around a bead.
 ///
@@ -39,7 +40,7 @@ impl Spreading {
     /// assert_eq!(deposit.total(), [1.0, 0.0, 0.0]);
     /// ```
     pub fn spread_at(self, size: [usize; 3], r: Vector3<f64>, impulse: Vector3<f64>, deposit: &mut Deposit) {
-        self.spread(&Cell::of(size, r.into()), impulse, deposit);
+        self.spread(&Cell::of(Grid::new(size), r.into()), impulse, deposit);
     }
 
     /// Owes `impulse` to the fluid around the point whose cell is `cell`.

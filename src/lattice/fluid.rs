@@ -11,9 +11,11 @@ use super::Lattice;
 use super::collision::{CollisionParams, Relaxation, shear_eigenvalue};
 use super::equilibrium::equilibrium;
 use super::flow_limit::check_flow;
+use super::layout;
 use super::noise::{Noise, Variates, relaxation};
 use super::storage::{Precision, Real, Store, load};
-use super::stream_collide::{self, FORCE_BLOCK, PlaneSummary, StepInput, source, sources};
+use super::stream_collide::{self, FORCE_BLOCK, PlaneSummary, StepInput};
+use crate::domain::Domain;
 use crate::error::{Error, Result, check_non_negative, check_positive};
 use crate::units::Units;
 
@@ -27,9 +29,6 @@ fn momentum<L: Lattice>(p: &L::Populations) -> [f64; 3] {
     }
     j
 }
-
-/// Largest box: global cell ids must fit the noise counter (2^40 cells).
-const MAX_CELLS: usize = 1 << 40;
 
 /// Largest relative thermal spread of a population, `sqrt(kT / (c_s^2 rho w_min))`: beyond it
 /// populations are negative most of the time and the fluid is no longer a fluid.
@@ -131,15 +130,7 @@ impl FluidParams {
 
     /// Refuses anything outside its valid range; see each field.
     pub fn validate<L: Lattice>(&self) -> Result<()> {
-        for (name, n) in ["nx", "ny", "nz"].into_iter().zip(self.size) {
-            if n == 0 {
-                return Err(Error::invalid(name, n, "at least 1 node"));
-            }
-        }
-        let cells = self.size.iter().try_fold(1usize, |a, &n| a.checked_mul(n));
-        if cells.is_none_or(|c| c > MAX_CELLS) {
-            return Err(Error::invalid("nx*ny*nz", format!("{:?}", self.size), "at most 2^40 nodes"));
-        }
+        Domain::new(self.size)?;
         check_positive("density rho", self.density)?;
         check_non_negative("temperature kT", self.kt)?;
         self.collision.validate()?;
@@ -168,14 +159,16 @@ impl FluidParams {
 #[derive(Debug, Clone)]
 pub struct Fluid<L: Lattice> {
     params: FluidParams,
+    /// Its nodes: numbering, wrap, neighbours.
+    domain: Domain,
     relax: Relaxation,
-    /// `pops[q * n + cell]`.
+    /// The populations, addressed by [`layout`].
     pops: Store,
     /// True when the last step was an even step (populations stored swapped, see
     /// [`stream_collide`]).
     after_even: bool,
     force: [Vec<f64>; 3],
-    /// Which blocks of `FORCE_BLOCK` cells carry a pending force (the others step unforced and
+    /// Which blocks of `FORCE_BLOCK` nodes carry a pending force (the others step unforced and
     /// need no reset).
     forced_blocks: Vec<bool>,
     external_force: Option<[Vec<f64>; 3]>,
@@ -188,10 +181,12 @@ impl<L: Lattice> Fluid<L> {
     /// A fluid at rest at the mean density, after validating `params`.
     pub fn new(params: FluidParams) -> Result<Self> {
         params.validate::<L>()?;
-        let n = params.size.iter().product::<usize>();
+        let domain = Domain::new(params.size)?;
+        let n = domain.len();
         let mut fluid = Fluid {
             relax: relaxation::<L>(&params.collision, params.kt, params.noise),
             params,
+            domain,
             pops: Store::new(params.precision, L::Q * n),
             after_even: false,
             force: [vec![0.0; n], vec![0.0; n], vec![0.0; n]],
@@ -235,7 +230,7 @@ impl<L: Lattice> Fluid<L> {
     /// Restores [`Fluid::state`] into a fluid of the same parameters.
     #[cfg(feature = "serde")]
     pub(crate) fn set_state(&mut self, state: FluidState<'_>) -> Result<()> {
-        let n = self.n_cells();
+        let n = self.n_nodes();
         let sizes_fit = state.pops.len() == self.pops.len()
             && state.force.iter().all(|f| f.len() == n)
             && state.forced_blocks.len() == self.forced_blocks.len()
@@ -262,41 +257,41 @@ impl<L: Lattice> Fluid<L> {
     pub fn params(&self) -> &FluidParams {
         &self.params
     }
+    /// Its nodes: their numbering, periodic wrap and neighbours.
+    pub fn domain(&self) -> &Domain {
+        &self.domain
+    }
     /// Nodes along x, y, z.
     pub fn size(&self) -> [usize; 3] {
         self.params.size
     }
     /// Number of nodes.
-    pub fn n_cells(&self) -> usize {
-        self.pops.len() / L::Q
+    pub fn n_nodes(&self) -> usize {
+        self.domain.len()
     }
     /// Steps taken so far.
     pub fn steps(&self) -> u64 {
         self.steps
     }
-    /// Linear index of node `(x, y, z)`: `x + nx (y + ny z)`.
+    /// Index of node `(x, y, z)` ([`Domain::node`]).
     ///
     /// # Panics
-    /// If a coordinate is outside the grid (like an index out of bounds: `cell(8, 0, 0)` on an
-    /// 8^3 grid would otherwise alias node `(0, 1, 0)`). For periodic stencils use
+    /// If a coordinate is outside the box (like an index out of bounds: `node(8, 0, 0)` in an
+    /// 8^3 box would otherwise alias node `(0, 1, 0)`). For periodic stencils use
     /// [`Fluid::node_wrapped`].
-    pub fn cell(&self, x: usize, y: usize, z: usize) -> usize {
-        let [nx, ny, nz] = self.params.size;
-        assert!(x < nx && y < ny && z < nz, "node ({x}, {y}, {z}) is outside the {nx}x{ny}x{nz} grid");
-        x + nx * (y + ny * z)
+    pub fn node(&self, x: usize, y: usize, z: usize) -> usize {
+        self.domain.node([x, y, z])
     }
-    /// Linear index of the node at integer coordinates `r`, folded periodically into the grid
+    /// Index of the node at integer coordinates `r`, folded periodically into the box
     /// (any integers: `[-1, 0, 0]` is the node `(nx - 1, 0, 0)`): the addressing of a coupling
     /// stencil that reaches across the box edge.
     #[inline]
     pub fn node_wrapped(&self, r: [i64; 3]) -> usize {
-        let [nx, ny, nz] = self.params.size.map(|n| n as i64);
-        (r[0].rem_euclid(nx) + nx * (r[1].rem_euclid(ny) + ny * r[2].rem_euclid(nz))) as usize
+        self.domain.grid().wrap(r)
     }
-    /// Coordinates of node `cell`.
-    pub fn coords(&self, cell: usize) -> [usize; 3] {
-        let [nx, ny, _] = self.params.size;
-        [cell % nx, (cell / nx) % ny, cell / (nx * ny)]
+    /// Coordinates of node `node`.
+    pub fn coords(&self, node: usize) -> [usize; 3] {
+        self.domain.coords(node)
     }
 
     /// The rest value `w_q rho_0` of population `q` (what f32 storage subtracts).
@@ -304,29 +299,29 @@ impl<L: Lattice> Fluid<L> {
         L::WEIGHTS[q] * self.params.density
     }
 
-    /// The populations of node `cell` at the start of the next step (streamed, pre-collision).
-    pub fn populations(&self, cell: usize) -> L::Populations {
+    /// The populations of node `node` at the start of the next step (streamed, pre-collision).
+    pub fn populations(&self, node: usize) -> L::Populations {
         let mut p = L::Populations::default();
-        let at = sources::<L>(self.params.size, cell, self.after_even);
+        let at = layout::slots::<L>(self.domain.grid(), node, !self.after_even);
         for (q, v) in p.as_mut().iter_mut().enumerate() {
             *v = self.pops.get(at[q], self.rest(q));
         }
         p
     }
 
-    /// Overwrites the populations of node `cell` (no check: a state is what the user makes it).
-    pub fn set_populations(&mut self, cell: usize, n: &L::Populations) {
-        let at = sources::<L>(self.params.size, cell, self.after_even);
+    /// Overwrites the populations of node `node` (no check: a state is what the user makes it).
+    pub fn set_populations(&mut self, node: usize, n: &L::Populations) {
+        let at = layout::slots::<L>(self.domain.grid(), node, !self.after_even);
         for (q, &v) in n.as_ref().iter().enumerate() {
             self.pops.set(at[q], v, self.rest(q));
         }
     }
 
-    /// Adds `dn` to population `q` of node `cell` (pre-collision state of the next step). The
+    /// Adds `dn` to population `q` of node `node` (pre-collision state of the next step). The
     /// momentum exchange of AD98 eq. 11 works this way: a pair of such changes at neighbouring
     /// nodes moves momentum without moving mass.
-    pub fn add_to_population(&mut self, cell: usize, q: usize, dn: f64) {
-        let i = source::<L>(self.params.size, cell, q, self.after_even);
+    pub fn add_to_population(&mut self, node: usize, q: usize, dn: f64) {
+        let i = layout::slot::<L>(self.domain.grid(), node, q, !self.after_even);
         self.pops.set(i, self.pops.get(i, self.rest(q)) + dn, self.rest(q));
     }
 
@@ -336,8 +331,8 @@ impl<L: Lattice> Fluid<L> {
     /// on D3Q19 at `lambda = -1.5`, 0.10 at -1.99); nothing is changed then.
     pub fn set_equilibrium(&mut self, state: impl Fn([usize; 3]) -> (f64, [f64; 3])) -> Result<()> {
         let mut top: f64 = 0.0;
-        for cell in 0..self.n_cells() {
-            let (rho, u) = state(self.coords(cell));
+        for node in 0..self.n_nodes() {
+            let (rho, u) = state(self.coords(node));
             check_positive("density rho", rho)?;
             let u2 = u.iter().map(|v| v * v).sum::<f64>();
             if u2.is_nan() || u2 >= L::CS2 {
@@ -348,9 +343,9 @@ impl<L: Lattice> Fluid<L> {
         if top > 0.0 {
             check_flow::<L>(&self.params.collision, top)?;
         }
-        for cell in 0..self.n_cells() {
-            let (rho, u) = state(self.coords(cell));
-            self.set_populations(cell, &equilibrium::<L>(rho, u));
+        for node in 0..self.n_nodes() {
+            let (rho, u) = state(self.coords(node));
+            self.set_populations(node, &equilibrium::<L>(rho, u));
         }
         Ok(())
     }
@@ -360,7 +355,7 @@ impl<L: Lattice> Fluid<L> {
     /// total momentum and (along even axes) the staggered momentum are set to `rho`, zero and
     /// zero. Uses `seed` (a xoshiro256++ stream).
     pub fn thermalize(&mut self, seed: u64) {
-        let n = self.n_cells();
+        let n = self.n_nodes();
         let rho = self.params.density;
         let mu = self.params.kt / L::CS2;
         let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
@@ -384,7 +379,7 @@ impl<L: Lattice> Fluid<L> {
                 modes.iter_mut().zip(&coords).for_each(|(m, c)| m[slot] -= sign(c) * stag);
             }
         }
-        for (cell, m) in modes.iter().enumerate() {
+        for (node, m) in modes.iter().enumerate() {
             let mut p = equilibrium::<L>(rho, [0.0; 3]);
             for (i, v) in p.as_mut().iter_mut().enumerate() {
                 let c = L::VELOCITIES[i];
@@ -394,32 +389,32 @@ impl<L: Lattice> Fluid<L> {
                     .sum();
                 *v += L::WEIGHTS[i] * e;
             }
-            self.set_populations(cell, &p);
+            self.set_populations(node, &p);
         }
     }
 
-    /// Density of node `cell` (mass per node).
-    pub fn density(&self, cell: usize) -> f64 {
-        self.populations(cell).as_ref().iter().sum()
+    /// Density of node `node` (mass per node).
+    pub fn density(&self, node: usize) -> f64 {
+        self.populations(node).as_ref().iter().sum()
     }
 
-    /// Raw momentum density `j = sum_i n_i c_i` of node `cell` (without the half force).
-    pub fn momentum_density(&self, cell: usize) -> [f64; 3] {
-        momentum::<L>(&self.populations(cell))
+    /// Raw momentum density `j = sum_i n_i c_i` of node `node` (without the half force).
+    pub fn momentum_density(&self, node: usize) -> [f64; 3] {
+        momentum::<L>(&self.populations(node))
     }
 
-    /// The observed velocity `u = (j + f/2) / rho` of node `cell`, with `f` the force density
+    /// The observed velocity `u = (j + f/2) / rho` of node `node`, with `f` the force density
     /// the next step applies (see [`crate::lattice::forcing`]). Gathers the populations once.
-    pub fn velocity(&self, cell: usize) -> [f64; 3] {
-        self.density_velocity(cell).1
+    pub fn velocity(&self, node: usize) -> [f64; 3] {
+        self.density_velocity(node).1
     }
 
-    /// The density and the observed velocity of node `cell` from one gather of its populations.
-    pub fn density_velocity(&self, cell: usize) -> (f64, [f64; 3]) {
-        let p = self.populations(cell);
+    /// The density and the observed velocity of node `node` from one gather of its populations.
+    pub fn density_velocity(&self, node: usize) -> (f64, [f64; 3]) {
+        let p = self.populations(node);
         let rho: f64 = p.as_ref().iter().sum();
         let j = momentum::<L>(&p);
-        (rho, std::array::from_fn(|a| (j[a] + 0.5 * self.force[a][cell]) / rho))
+        (rho, std::array::from_fn(|a| (j[a] + 0.5 * self.force[a][node]) / rho))
     }
 
     /// [`Fluid::density_velocity`] of the 8 nodes of the lattice cell whose lower corner is node
@@ -449,16 +444,12 @@ impl<L: Lattice> Fluid<L> {
 
     #[inline]
     fn prefetch_cell_in<T>(&self, pops: &[T], corner: usize) {
-        let [nx, ny, _] = self.params.size;
-        let n = self.n_cells();
+        let grid = self.domain.grid();
+        let [_, sy, sz] = grid.stride();
         for q in 0..L::Q {
-            let c = L::VELOCITIES[q].map(|c| c as isize);
-            let at = if self.after_even {
-                (L::OPPOSITE[q] * n + corner).wrapping_add_signed(-(c[0] + nx as isize * (c[1] + ny as isize * c[2])))
-            } else {
-                q * n + corner
-            };
-            for row in [0, nx, nx * ny, nx + nx * ny] {
+            let (plane, d) = layout::read::<L>(q, !self.after_even);
+            let at = (plane * grid.len() + corner).wrapping_add_signed(grid.offset(d));
+            for row in [0, sy, sz, sy + sz] {
                 stream_collide::prefetch(pops.as_ptr(), at.wrapping_add(row));
             }
         }
@@ -466,21 +457,14 @@ impl<L: Lattice> Fluid<L> {
 
     #[inline]
     fn cell_nodes_in<T: Real, const AFTER_EVEN: bool>(&self, pops: &[T], lo: [usize; 3]) -> [(f64, [f64; 3]); 8] {
-        let size = self.params.size;
-        let n = self.n_cells();
-        let stride = [1, size[0], size[0] * size[1]];
+        let grid = self.domain.grid();
+        let n = grid.len();
+        let stride = grid.stride();
         // `offset[a][d]`: the index offset of coordinate `lo_a + d - 1` along axis `a`.
-        let offset: [[usize; 4]; 3] = std::array::from_fn(|a| {
-            std::array::from_fn(|d| {
-                let mut x = lo[a] + d + size[a] - 1;
-                while x >= size[a] {
-                    x -= size[a];
-                }
-                x * stride[a]
-            })
-        });
+        let offset: [[usize; 4]; 3] =
+            std::array::from_fn(|a| std::array::from_fn(|d| grid.step_axis(a, lo[a], d as isize - 1) * stride[a]));
         let pick = |k: usize, a: usize| (k >> a) & 1;
-        let cells: [usize; 8] = std::array::from_fn(|k| (0..3).map(|a| offset[a][1 + pick(k, a)]).sum());
+        let nodes: [usize; 8] = std::array::from_fn(|k| (0..3).map(|a| offset[a][1 + pick(k, a)]).sum());
         let mut out = [(0.0, [0.0; 3]); 8];
         // The lower and the upper plane of the cell, 4 corners each side by side: 4 independent
         // sums (their 16 accumulators fit the registers even of baseline x86-64), each over
@@ -491,31 +475,26 @@ impl<L: Lattice> Fluid<L> {
             for q in 0..L::Q {
                 let c = L::VELOCITIES[q];
                 let rest = self.rest(q);
+                let (plane, d) = layout::read::<L>(q, !AFTER_EVEN);
                 for k in 0..4 {
-                    // As `source`: in place before an even step, at the upstream node after one.
-                    let at = if AFTER_EVEN {
-                        let from = |a: usize| offset[a][(1 + pick(corner(k), a) as i32 - c[a]) as usize];
-                        L::OPPOSITE[q] * n + from(0) + from(1) + from(2)
-                    } else {
-                        q * n + cells[corner(k)]
-                    };
-                    let v = load(pops[at], rest);
+                    let from = |a: usize| offset[a][(1 + pick(corner(k), a) as i32 + d[a]) as usize];
+                    let v = load(pops[plane * n + from(0) + from(1) + from(2)], rest);
                     rho[k] = if q == 0 { v } else { rho[k] + v };
                     (0..3).for_each(|a| j[a][k] += v * c[a] as f64);
                 }
             }
             for k in 0..4 {
-                let cell = cells[corner(k)];
-                out[corner(k)] = (rho[k], std::array::from_fn(|a| (j[a][k] + 0.5 * self.force[a][cell]) / rho[k]));
+                let node = nodes[corner(k)];
+                out[corner(k)] = (rho[k], std::array::from_fn(|a| (j[a][k] + 0.5 * self.force[a][node]) / rho[k]));
             }
         }
         out
     }
 
-    /// Momentum flux `Pi = sum_i n_i c_i c_i` of node `cell` as `[xx, yy, zz, xy, xz, yz]`
+    /// Momentum flux `Pi = sum_i n_i c_i c_i` of node `node` as `[xx, yy, zz, xy, xz, yz]`
     /// (pre-collision; the equilibrium part is `rho c_s^2 I + rho u u`).
-    pub fn stress(&self, cell: usize) -> [f64; 6] {
-        let p = self.populations(cell);
+    pub fn stress(&self, node: usize) -> [f64; 6] {
+        let p = self.populations(node);
         let mut s = [0.0; 6];
         for (i, v) in p.as_ref().iter().enumerate() {
             let c = L::VELOCITIES[i].map(f64::from);
@@ -529,45 +508,45 @@ impl<L: Lattice> Fluid<L> {
 
     /// Total mass `sum_nodes rho`, summed node by node in index order.
     pub fn total_mass(&self) -> f64 {
-        (0..self.n_cells()).map(|c| self.density(c)).sum()
+        (0..self.n_nodes()).map(|c| self.density(c)).sum()
     }
 
     /// Total raw momentum `sum_nodes j` (without the pending half force), in index order.
     pub fn total_momentum(&self) -> [f64; 3] {
         let mut p = [0.0; 3];
-        for cell in 0..self.n_cells() {
-            let j = self.momentum_density(cell);
+        for node in 0..self.n_nodes() {
+            let j = self.momentum_density(node);
             (0..3).for_each(|a| p[a] += j[a]);
         }
         p
     }
 
-    /// Adds `f` to the force density of node `cell` for the next step (momentum per node per
+    /// Adds `f` to the force density of node `node` for the next step (momentum per node per
     /// step). The step applies it with second-order accuracy and then clears it.
-    pub fn add_force_density(&mut self, cell: usize, f: [f64; 3]) {
+    pub fn add_force_density(&mut self, node: usize, f: [f64; 3]) {
         for a in 0..3 {
-            self.force[a][cell] += f[a];
+            self.force[a][node] += f[a];
         }
-        self.forced_blocks[cell / FORCE_BLOCK] = true;
+        self.forced_blocks[node / FORCE_BLOCK] = true;
     }
 
-    /// The force density the next step will apply at node `cell`.
-    pub fn force_density(&self, cell: usize) -> [f64; 3] {
-        std::array::from_fn(|a| self.force[a][cell])
+    /// The force density the next step will apply at node `node`.
+    pub fn force_density(&self, node: usize) -> [f64; 3] {
+        std::array::from_fn(|a| self.force[a][node])
     }
 
     /// Sets a persistent external force density `g([x, y, z])` (for example a Kolmogorov or
     /// gravity-like body force): it is applied every step, on top of what is added per step.
     /// Refuses non-finite values.
     pub fn set_external_force_density(&mut self, g: impl Fn([usize; 3]) -> [f64; 3]) -> Result<()> {
-        let n = self.n_cells();
+        let n = self.n_nodes();
         let mut ext = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
-        for cell in 0..n {
-            let v = g(self.coords(cell));
+        for node in 0..n {
+            let v = g(self.coords(node));
             if v.iter().any(|x| !x.is_finite()) {
                 return Err(Error::invalid("external force density", format!("{v:?}"), "finite values"));
             }
-            (0..3).for_each(|a| ext[a][cell] = v[a]);
+            (0..3).for_each(|a| ext[a][node] = v[a]);
         }
         for a in 0..3 {
             let added: Vec<f64> = self.force[a].iter().zip(&ext[a]).map(|(f, e)| f + e).collect();
@@ -588,7 +567,7 @@ impl<L: Lattice> Fluid<L> {
     pub fn step(&mut self) -> Result<()> {
         let forced = self.forced_blocks.contains(&true);
         let input = StepInput {
-            size: self.params.size,
+            domain: &self.domain,
             relax: &self.relax,
             key: crate::rng::key(self.params.seed),
             step: self.steps,
@@ -607,10 +586,10 @@ impl<L: Lattice> Fluid<L> {
                 Some(ext) => (0..3).for_each(|a| self.force[a].copy_from_slice(&ext[a])),
                 None => {
                     // Only the blocks that carried a force are cleared.
-                    let n = self.n_cells();
+                    let n = self.n_nodes();
                     for (b, flag) in self.forced_blocks.iter_mut().enumerate().filter(|(_, f)| **f) {
-                        let cells = b * FORCE_BLOCK..n.min((b + 1) * FORCE_BLOCK);
-                        self.force.iter_mut().for_each(|f| f[cells.clone()].fill(0.0));
+                        let nodes = b * FORCE_BLOCK..n.min((b + 1) * FORCE_BLOCK);
+                        self.force.iter_mut().for_each(|f| f[nodes.clone()].fill(0.0));
                         *flag = false;
                     }
                 }
@@ -622,8 +601,8 @@ impl<L: Lattice> Fluid<L> {
             let index = self.find_in_plane(|p| !p.mass.is_finite(), |d| if d.is_finite() { 0.0 } else { -1.0 });
             Err(Error::NonFinite { step: self.steps, field: "density", part: "fluid node", index })
         } else if min_density <= 0.0 {
-            let cell = self.find_in_plane(|p| p.min_density == min_density, |d| d);
-            Err(Error::NegativeDensity { step: self.steps, node: self.coords(cell), density: min_density })
+            let node = self.find_in_plane(|p| p.min_density == min_density, |d| d);
+            Err(Error::NegativeDensity { step: self.steps, node: self.coords(node), density: min_density })
         } else {
             Ok(())
         }
@@ -635,20 +614,13 @@ impl<L: Lattice> Fluid<L> {
     /// of the step); the node is found from the post-collision populations, whose sum is the
     /// pre-collision density (the collision conserves mass).
     fn find_in_plane(&self, flagged: impl Fn(&PlaneSummary) -> bool, key: impl Fn(f64) -> f64) -> usize {
-        let [nx, ny, _] = self.params.size;
+        let grid = self.domain.grid();
+        let plane = grid.stride()[2];
         let z = self.planes.iter().position(flagged).unwrap_or(0);
-        let collided = |cell: usize| -> f64 {
-            (0..L::Q)
-                .map(|q| {
-                    let c = L::VELOCITIES[q];
-                    let to = stream_collide::shift(self.params.size, cell, c);
-                    self.pops.get(source::<L>(self.params.size, to, q, self.after_even), self.rest(q))
-                })
-                .sum()
+        let collided = |node: usize| -> f64 {
+            (0..L::Q).map(|q| self.pops.get(layout::written::<L>(grid, node, q, self.after_even), self.rest(q))).sum()
         };
-        (z * nx * ny..(z + 1) * nx * ny)
-            .min_by(|&a, &b| key(collided(a)).total_cmp(&key(collided(b))))
-            .unwrap_or(z * nx * ny)
+        (z * plane..(z + 1) * plane).min_by(|&a, &b| key(collided(a)).total_cmp(&key(collided(b)))).unwrap_or(z * plane)
     }
 
     /// `steps` steps; stops at the first non-finite state.
@@ -686,9 +658,9 @@ mod tests {
                 let mut fluid = Fluid::<L>::new(params).expect("valid");
                 fluid.thermalize(7);
                 for steps in 0..2 {
-                    fluid.add_force_density(fluid.cell(0, size[1] - 1, size[2] - 1), [1e-4, -2e-4, 3e-4]);
-                    for cell in 0..fluid.n_cells() {
-                        let lo = fluid.coords(cell);
+                    fluid.add_force_density(fluid.node(0, size[1] - 1, size[2] - 1), [1e-4, -2e-4, 3e-4]);
+                    for node in 0..fluid.n_nodes() {
+                        let lo = fluid.coords(node);
                         let corners = fluid.cell_nodes(lo);
                         for (k, got) in corners.iter().enumerate() {
                             let at = std::array::from_fn(|a| (lo[a] + ((k >> a) & 1)) as i64);

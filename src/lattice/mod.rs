@@ -13,6 +13,7 @@ mod equilibrium;
 mod flow_limit;
 mod fluid;
 pub mod forcing;
+mod layout;
 mod modes;
 mod noise;
 mod storage;

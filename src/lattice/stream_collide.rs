@@ -1,26 +1,19 @@
-//! The fused stream-and-collide step on one population array, in place (the AA pattern of
-//! Bailey et al. 2009).
+//! The fused stream-and-collide step on one population array, in place: the AA pattern, whose
+//! storage rule is [`super::layout`].
 //!
-//! Populations are stored as `pops[q * n_cells + cell]`, `cell = x + nx (y + ny z)`, as f64 or
-//! as f32 deviations from the rest state ([`Real`]), and collided in the precision they are stored in.
-//! Two alternating steps keep one array and touch each value once per step (no write-allocate
-//! traffic, half the memory of a two-array pull scheme):
-//! - **even** step: read the populations of a node, collide, write each result into the slot
-//!   of its *opposite* at the same node (purely local);
-//! - **odd** step: at node `x` read population `q` from slot `opp(q)` at `x - c_q` (the result of
-//!   the even step that streams into `x`), collide, write result `q` into slot `q` at `x + c_q`.
-//!
-//! After an odd step the array holds the plain streamed populations; after an even step the
-//! streamed population `q` of node `x` sits in slot `opp(q)` at `x - c_q` ([`source`]). Node `x`
-//! reads and writes the same set of locations in either step, and these sets are disjoint
-//! between nodes: planes can run in parallel without races.
+//! Populations are stored as f64 or as f32 deviations from the rest state ([`Real`]), and
+//! collided in the precision they are stored in. Node `x` reads and writes the same set of
+//! locations in either step, and these sets are disjoint between nodes: planes can run in
+//! parallel without races.
 
 use std::sync::atomic::{AtomicU8, Ordering};
 
 use super::Lattice;
 use super::collision::{Relaxation, collide};
+use super::layout::{read, write};
 use super::storage::{Real, Store};
 use super::{SLOTS, VARIATES};
+use crate::domain::Domain;
 use crate::rng::{self, Stream};
 
 /// Cells per chunk along x: each chunk's collision is one loop over its cells that the
@@ -35,7 +28,8 @@ const PREFETCH_BYTES: usize = 512;
 /// Everything one step needs besides the populations (`pub` only to appear in the sealed
 /// kernel trait; this module is private).
 pub struct StepInput<'a> {
-    pub(crate) size: [usize; 3],
+    /// The nodes stepped: those this process owns.
+    pub(crate) domain: &'a Domain,
     pub(crate) relax: &'a Relaxation,
     pub(crate) key: [u32; 2],
     pub(crate) step: u64,
@@ -43,7 +37,7 @@ pub struct StepInput<'a> {
     pub(crate) gaussian: bool,
     /// The density `rho_0` of the rest state that centred storage subtracts ([`Real`]).
     pub(crate) rest_density: f64,
-    /// Force density components (x, y, z), each `n_cells` long; `None` when there is none.
+    /// Force density components (x, y, z), each `n_nodes` long; `None` when there is none.
     pub(crate) force: Option<[&'a [f64]; 3]>,
     /// Which blocks of [`FORCE_BLOCK`] cells carry a force: the others run the unforced kernel.
     pub(crate) forced_blocks: &'a [bool],
@@ -64,58 +58,6 @@ impl StepInput<'_> {
     fn plane_forced(&self, z: usize, plane: usize) -> bool {
         self.force.is_some()
             && self.forced_blocks[z * plane / FORCE_BLOCK..=((z + 1) * plane - 1) / FORCE_BLOCK].contains(&true)
-    }
-}
-
-/// Where the streamed population `q` of node `cell` is stored (phase-aware).
-#[inline]
-pub(crate) fn source<L: Lattice>(size: [usize; 3], cell: usize, q: usize, after_even: bool) -> usize {
-    let n = size[0] * size[1] * size[2];
-    if !after_even {
-        return q * n + cell;
-    }
-    let c = L::VELOCITIES[q];
-    L::OPPOSITE[q] * n + shift(size, cell, [-c[0], -c[1], -c[2]])
-}
-
-/// [`source`] for all `Q` populations of node `cell` at once (its coordinates computed once).
-#[inline]
-pub(crate) fn sources<L: Lattice>(size: [usize; 3], cell: usize, after_even: bool) -> [usize; SLOTS] {
-    let n = size[0] * size[1] * size[2];
-    let mut out = [0; SLOTS];
-    if !after_even {
-        (0..L::Q).for_each(|q| out[q] = q * n + cell);
-        return out;
-    }
-    let [nx, ny, nz] = size;
-    let (x, y, z) = (cell % nx, (cell / nx) % ny, cell / (nx * ny));
-    for q in 0..L::Q {
-        let c = L::VELOCITIES[q];
-        out[q] = L::OPPOSITE[q] * n + wrap(x, -c[0], nx) + nx * (wrap(y, -c[1], ny) + ny * wrap(z, -c[2], nz));
-    }
-    out
-}
-
-/// The cell at `cell + d` with periodic wrap, `|d_a| <= 1`.
-#[inline]
-pub(crate) fn shift(size: [usize; 3], cell: usize, d: [i32; 3]) -> usize {
-    let [nx, ny, _] = size;
-    let (x, y, z) = (cell % nx, (cell / nx) % ny, cell / (nx * ny));
-    let x = wrap(x, d[0], nx);
-    let y = wrap(y, d[1], ny);
-    let z = wrap(z, d[2], size[2]);
-    x + nx * (y + ny * z)
-}
-
-#[inline(always)]
-fn wrap(x: usize, d: i32, n: usize) -> usize {
-    let v = x as isize + d as isize;
-    if v < 0 {
-        (v + n as isize) as usize
-    } else if v >= n as isize {
-        (v - n as isize) as usize
-    } else {
-        v as usize
     }
 }
 
@@ -241,21 +183,21 @@ fn run<L: Lattice, T: Real, const NOISE: u8>(
     input: &StepInput,
     planes: &mut [PlaneSummary],
 ) {
-    let [nx, ny, nz] = input.size;
-    assert_eq!(pops.len(), L::Q * nx * ny * nz);
+    let nz = input.domain.size()[2];
+    assert_eq!(pops.len(), L::Q * input.domain.len());
     assert_eq!(planes.len(), nz);
     let shared = Shared(pops.as_mut_ptr());
     let isa = simd();
     let plane = |z: usize| {
         let sh = shared;
-        if input.plane_forced(z, nx * ny) {
+        if input.plane_forced(z, input.domain.grid().stride()[2]) {
             isa.plane::<L, T, NOISE, true>(even, sh, z, input)
         } else {
             isa.plane::<L, T, NOISE, false>(even, sh, z, input)
         }
     };
     #[cfg(feature = "parallel")]
-    if crate::parallel::worth_it(nx * ny * nz, MIN_PARALLEL_NODES) {
+    if crate::parallel::worth_it(input.domain.len(), MIN_PARALLEL_NODES) {
         use rayon::prelude::*;
         planes.par_iter_mut().enumerate().for_each(|(z, m)| *m = plane(z));
         return;
@@ -443,7 +385,8 @@ fn draw<R: Real, const NOISE: u8, const LANES: usize>(
 ) -> [[R; W]; VARIATES] {
     let mut u = [[R::default(); W]; VARIATES];
     let blocks = if NOISE == 1 { 2 } else { 4 };
-    let id0 = cell0 as u64;
+    // The chunk's nodes are consecutive in the whole box too (a process owns whole rows).
+    let id0 = input.domain.global_id(cell0);
     debug_assert!(id0 + (LANES as u64) <= 1 << 40); // the ids `id0 .. id0 + LANES` are below 2^40
     #[cfg(debug_assertions)]
     rng::count_blocks((blocks * LANES) as u64);
@@ -519,31 +462,36 @@ fn even_plane<L: Lattice, T: Real, const NOISE: u8, const FORCE: bool>(
     z: usize,
     input: &StepInput,
 ) -> PlaneSummary {
-    let [nx, ny, nz] = input.size;
-    let n = nx * ny * nz;
-    let (start, end) = (z * nx * ny, (z + 1) * nx * ny);
+    let grid = *input.domain.grid();
+    let n = grid.len();
+    let plane = grid.stride()[2];
+    let (start, end) = (z * plane, (z + 1) * plane);
+    // The even step is local (its offsets are zero, layout test): node x reads plane
+    // `from(q)` and writes plane `to(q)`, both at x, so a chunk may run across rows.
+    let from = |q: usize| read::<L>(q, true).0 * n;
+    let to = |q: usize| write::<L>(q, true).0 * n;
     let mut sum = Accumulator::new();
     let mut f = [[T::default(); W]; SLOTS];
     let mut cell = start;
     // SAFETY (all accesses): cells of this plane belong to this task (module docs), in bounds.
     while cell + W <= end {
         for q in 0..L::Q {
-            sh.prefetch(q * n + cell + Shared::<T>::PREFETCH);
-            f[q] = unsafe { sh.load(q * n + cell) };
+            sh.prefetch(from(q) + cell + Shared::<T>::PREFETCH);
+            f[q] = unsafe { sh.load(from(q) + cell) };
         }
         sum.add(&collide_chunk::<L, T, NOISE, FORCE, W>(&mut f, cell, input));
         for q in 0..L::Q {
-            unsafe { sh.store(L::OPPOSITE[q] * n + cell, f[q]) };
+            unsafe { sh.store(to(q) + cell, f[q]) };
         }
         cell += W;
     }
     while cell < end {
         for q in 0..L::Q {
-            f[q][0] = unsafe { sh.get(q * n + cell) };
+            f[q][0] = unsafe { sh.get(from(q) + cell) };
         }
         sum.add(&collide_chunk::<L, T, NOISE, FORCE, 1>(&mut f, cell, input));
         for q in 0..L::Q {
-            unsafe { sh.set(L::OPPOSITE[q] * n + cell, f[q][0]) };
+            unsafe { sh.set(to(q) + cell, f[q][0]) };
         }
         cell += 1;
     }
@@ -556,22 +504,26 @@ fn odd_plane<L: Lattice, T: Real, const NOISE: u8, const FORCE: bool>(
     z: usize,
     input: &StepInput,
 ) -> PlaneSummary {
-    let [nx, ny, nz] = input.size;
-    let n = nx * ny * nz;
+    let grid = *input.domain.grid();
+    let n = grid.len();
+    let [nx, ny, _] = grid.size();
+    // The x offsets of where node x reads (x - c_q) and writes (x + c_q) population q.
+    let from_x = |q: usize| read::<L>(q, false).1[0] as isize;
+    let to_x = |q: usize| write::<L>(q, false).1[0] as isize;
     let mut sum = Accumulator::new();
     let mut f = [[T::default(); W]; SLOTS];
     for y in 0..ny {
-        // Row starts of the source (x - c) and destination (x + c) rows of every velocity.
+        // Row starts of the source and destination rows of every velocity.
+        let row =
+            |d: [i32; 3]| grid.index([0, grid.step_axis(1, y, d[1] as isize), grid.step_axis(2, z, d[2] as isize)]);
         let mut src = [0usize; SLOTS];
         let mut dst = [0usize; SLOTS];
         for q in 0..L::Q {
-            let c = L::VELOCITIES[q];
-            let row = |dy: i32, dz: i32| (wrap(y, dy, ny) + ny * wrap(z, dz, nz)) * nx;
-            src[q] = L::OPPOSITE[q] * n + row(-c[1], -c[2]);
-            dst[q] = q * n + row(c[1], c[2]);
+            let ((from, d_from), (to, d_to)) = (read::<L>(q, false), write::<L>(q, false));
+            src[q] = from * n + row(d_from);
+            dst[q] = to * n + row(d_to);
         }
-        let cell_row = (y + ny * z) * nx;
-        let cx = |q: usize| L::VELOCITIES[q][0];
+        let cell_row = grid.index([0, y, z]);
         // SAFETY (all accesses): node-disjoint (module docs); in bounds because the
         // contiguous chunks have 1 <= x and x + W < nx, and all others wrap.
         let mut x = 0;
@@ -579,23 +531,23 @@ fn odd_plane<L: Lattice, T: Real, const NOISE: u8, const FORCE: bool>(
             if x >= 1 && x + W < nx {
                 for q in 0..L::Q {
                     sh.prefetch(src[q] + x + Shared::<T>::PREFETCH);
-                    f[q] = unsafe { sh.load((src[q] + x).wrapping_add_signed(-cx(q) as isize)) };
+                    f[q] = unsafe { sh.load((src[q] + x).wrapping_add_signed(from_x(q))) };
                 }
                 sum.add(&collide_chunk::<L, T, NOISE, FORCE, W>(&mut f, cell_row + x, input));
                 for q in 0..L::Q {
-                    unsafe { sh.store((dst[q] + x).wrapping_add_signed(cx(q) as isize), f[q]) };
+                    unsafe { sh.store((dst[q] + x).wrapping_add_signed(to_x(q)), f[q]) };
                 }
             } else {
-                // A chunk at a periodic x edge: lane l reads x + l - c_x, wrapped.
+                // A chunk at a periodic x edge: `xs[1 + d][l]` is x + l + d, wrapped.
                 let xs: [[usize; W]; 3] =
-                    std::array::from_fn(|d| std::array::from_fn(|l| wrap(x + l, d as i32 - 1, nx)));
+                    std::array::from_fn(|d| std::array::from_fn(|l| grid.step_axis(0, x + l, d as isize - 1)));
                 for q in 0..L::Q {
-                    let from = &xs[(1 - cx(q)) as usize];
+                    let from = &xs[(1 + from_x(q)) as usize];
                     f[q] = std::array::from_fn(|l| unsafe { sh.get(src[q] + from[l]) });
                 }
                 sum.add(&collide_chunk::<L, T, NOISE, FORCE, W>(&mut f, cell_row + x, input));
                 for q in 0..L::Q {
-                    let to = &xs[(1 + cx(q)) as usize];
+                    let to = &xs[(1 + to_x(q)) as usize];
                     for l in 0..W {
                         unsafe { sh.set(dst[q] + to[l], f[q][l]) };
                     }
@@ -605,45 +557,14 @@ fn odd_plane<L: Lattice, T: Real, const NOISE: u8, const FORCE: bool>(
         }
         while x < nx {
             for q in 0..L::Q {
-                f[q][0] = unsafe { sh.get(src[q] + wrap(x, -cx(q), nx)) };
+                f[q][0] = unsafe { sh.get(src[q] + grid.step_axis(0, x, from_x(q))) };
             }
             sum.add(&collide_chunk::<L, T, NOISE, FORCE, 1>(&mut f, cell_row + x, input));
             for q in 0..L::Q {
-                unsafe { sh.set(dst[q] + wrap(x, cx(q), nx), f[q][0]) };
+                unsafe { sh.set(dst[q] + grid.step_axis(0, x, to_x(q)), f[q][0]) };
             }
             x += 1;
         }
     }
     sum.finish()
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::lattice::{D3Q18, D3Q19};
-
-    /// Streaming is a permutation: after an even step, the map (cell, q) -> storage location is
-    /// a bijection, for odd and even sizes and sizes of one.
-    fn stream_is_permutation<L: Lattice>() {
-        for size in [[1, 1, 1], [3, 1, 2], [4, 5, 3], [9, 2, 1]] {
-            let n: usize = size.iter().product();
-            let mut seen = vec![false; L::Q * n];
-            for cell in 0..n {
-                let all = sources::<L>(size, cell, true);
-                for q in 0..L::Q {
-                    let s = source::<L>(size, cell, q, true);
-                    assert_eq!(s, all[q]);
-                    assert!(!seen[s], "{} {size:?}: location {s} reached twice", L::NAME);
-                    seen[s] = true;
-                }
-            }
-            assert!(seen.iter().all(|&s| s));
-        }
-    }
-
-    #[test]
-    fn streaming_is_a_permutation() {
-        stream_is_permutation::<D3Q18>();
-        stream_is_permutation::<D3Q19>();
-    }
 }

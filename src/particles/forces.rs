@@ -161,7 +161,7 @@ impl<P: PairPotential, B: BondPotential> ForceField<P, B> {
     ) -> Result<()> {
         self.neighbors = neighbors
             .map(|mut list| {
-                list.restore_cells(simbox)?;
+                list.restore_bins(simbox)?;
                 Ok(list)
             })
             .transpose()?;

@@ -4,7 +4,7 @@
 //! - potentials behind small traits ([`PairPotential`], [`BondPotential`]): Lennard-Jones and
 //!   its purely repulsive WCA case, FENE and harmonic bonds;
 //! - [`Topology`] (bonds) with a self-avoiding chain builder and the Kremer-Grest preset;
-//! - [`CellList`] and [`VerletList`]: periodic O(N) neighbour search;
+//! - [`BinList`] and [`VerletList`]: periodic O(N) neighbour search;
 //! - [`ForceField`]: pairs and bonds -> forces and potential energy;
 //! - velocity Verlet (eq. 8) split into half-kick / drift / force / half-kick
 //!   ([`integrator`]), and a Langevin thermostat for scenes without a fluid.
@@ -19,7 +19,7 @@ mod thermostat;
 mod topology;
 
 pub use forces::{DEFAULT_SKIN, ForceField, ForceStats};
-pub use neighbors::{CellList, VerletList};
+pub use neighbors::{BinList, VerletList};
 pub use potentials::{BondPotential, Fene, Harmonic, LennardJones, PairPotential};
 pub use simbox::SimBox;
 pub use store::Particles;

@@ -1,9 +1,13 @@
-//! Periodic cell list: O(N) neighbour search for pair potentials with a cut-off.
+//! Periodic bins: O(N) neighbour search for pair potentials with a cut-off.
 
 use nalgebra::Vector3;
 
 use super::{MIN_PARALLEL_BEADS, SimBox};
+use crate::domain::Grid;
 use crate::error::{Error, Result};
+
+/// The 27 bins around a bin, as the points `d + 1` of a 3^3 grid.
+const STENCIL: Grid = Grid::new([3; 3]);
 
 /// The minimum-image separation `a - b` of two folded positions and its square, if closer
 /// than `sqrt(rc2)`.
@@ -14,28 +18,29 @@ fn close(simbox: &SimBox, a: &Vector3<f64>, b: &Vector3<f64>, rc2: f64) -> Optio
     (r2 < rc2).then_some((r, r2))
 }
 
-/// Beads sorted into cells of edge >= the cut-off, so that every pair closer than the cut-off
-/// sits in the same or in neighbouring cells. Works for any box of at least twice the cut-off
-/// (the minimum image is then unique); with fewer than three cells along an axis the
-/// neighbouring cells coincide and are visited once.
+/// Beads sorted into bins of edge >= the cut-off, so that every pair closer than the cut-off
+/// sits in the same or in neighbouring bins (the "cell list" of MD codes; here a cell is the
+/// lattice's cube of 8 nodes, and a bin is this). Works for any box of at least twice the
+/// cut-off (the minimum image is then unique); with fewer than three bins along an axis the
+/// neighbouring bins coincide and are visited once.
 #[derive(Debug, Clone, Default)]
-pub struct CellList {
-    n: [usize; 3],
+pub struct BinList {
+    grid: Grid,
     cutoff: f64,
-    /// `start[c]..start[c+1]` indexes `order` for cell `c`.
+    /// `start[b]..start[b+1]` indexes `order` for bin `b`.
     start: Vec<usize>,
     order: Vec<usize>,
-    cell_of: Vec<usize>,
+    bin_of: Vec<usize>,
     /// Fill pointers of the counting sort (scratch).
     fill: Vec<usize>,
-    /// The distinct neighbour cells of each cell with index >= its own (half stencil).
+    /// The distinct neighbour bins of each bin with index >= its own (half stencil).
     upper: Vec<Vec<usize>>,
-    /// All distinct neighbour cells of each cell, itself included (full stencil).
+    /// All distinct neighbour bins of each bin, itself included (full stencil).
     all: Vec<Vec<usize>>,
 }
 
-impl CellList {
-    /// A cell list for `simbox` and `cutoff`; refuses a box edge below `2 cutoff`.
+impl BinList {
+    /// A bin list for `simbox` and `cutoff`; refuses a box edge below `2 cutoff`.
     pub fn new(simbox: &SimBox, cutoff: f64) -> Result<Self> {
         let l = simbox.length();
         if !(cutoff > 0.0 && cutoff.is_finite()) {
@@ -48,73 +53,64 @@ impl CellList {
                 format!(">= 2 x the largest pair cut-off = {}", 2.0 * cutoff),
             ));
         }
-        let n = l.map(|x| ((x / cutoff).floor() as usize).max(1));
-        let cells = n[0] * n[1] * n[2];
-        let index = |c: [usize; 3]| c[0] + n[0] * (c[1] + n[1] * c[2]);
-        let mut upper = vec![vec![]; cells];
-        let mut all = vec![vec![]; cells];
-        for z in 0..n[2] {
-            for y in 0..n[1] {
-                for x in 0..n[0] {
-                    let me = index([x, y, z]);
-                    let mut list = vec![];
-                    for d in 0..27usize {
-                        let off = [d % 3, (d / 3) % 3, d / 9].map(|o| o as isize - 1);
-                        let c = [x, y, z];
-                        let nb: [usize; 3] =
-                            std::array::from_fn(|a| (c[a] as isize + off[a]).rem_euclid(n[a] as isize) as usize);
-                        let j = index(nb);
-                        if !list.contains(&j) {
-                            list.push(j);
-                        }
-                    }
-                    upper[me] = list.iter().copied().filter(|&j| j >= me).collect();
-                    all[me] = list;
+        let grid = Grid::new(l.map(|x| ((x / cutoff).floor() as usize).max(1)));
+        let bins = grid.len();
+        let mut upper = vec![vec![]; bins];
+        let mut all = vec![vec![]; bins];
+        for me in 0..bins {
+            let mut list = vec![];
+            for d in 0..27 {
+                let off = STENCIL.coords(d).map(|o| o as i32 - 1);
+                let j = grid.neighbour(me, off);
+                if !list.contains(&j) {
+                    list.push(j);
                 }
             }
+            upper[me] = list.iter().copied().filter(|&j| j >= me).collect();
+            all[me] = list;
         }
-        Ok(CellList {
-            n,
+        Ok(BinList {
+            grid,
             cutoff,
-            start: vec![0; cells + 1],
+            start: vec![0; bins + 1],
             order: vec![],
-            cell_of: vec![],
-            fill: vec![0; cells + 1],
+            bin_of: vec![],
+            fill: vec![0; bins + 1],
             upper,
             all,
         })
     }
 
-    /// Cells along x, y, z.
-    pub fn cells(&self) -> [usize; 3] {
-        self.n
+    /// Bins along x, y, z.
+    pub fn bins(&self) -> [usize; 3] {
+        self.grid.size()
     }
 
-    /// Sorts the (folded) positions into cells: a counting sort, no allocation once sized.
+    /// Sorts the (folded) positions into bins: a counting sort, no allocation once sized.
     pub fn build(&mut self, pos: &[Vector3<f64>], simbox: &SimBox) {
         let l = simbox.length();
-        let n = self.n;
-        self.cell_of.resize(pos.len(), 0);
+        let n = self.grid.size();
+        self.bin_of.resize(pos.len(), 0);
         self.order.resize(pos.len(), 0);
         self.start.iter_mut().for_each(|s| *s = 0);
         for (i, x) in pos.iter().enumerate() {
             let c: [usize; 3] = std::array::from_fn(|a| ((x[a] / l[a] * n[a] as f64) as usize).min(n[a] - 1));
-            let cell = c[0] + n[0] * (c[1] + n[1] * c[2]);
-            self.cell_of[i] = cell;
-            self.start[cell + 1] += 1;
+            let bin = self.grid.index(c);
+            self.bin_of[i] = bin;
+            self.start[bin + 1] += 1;
         }
-        for c in 0..self.start.len() - 1 {
-            self.start[c + 1] += self.start[c];
+        for b in 0..self.start.len() - 1 {
+            self.start[b + 1] += self.start[b];
         }
         self.fill.copy_from_slice(&self.start);
-        for (i, &c) in self.cell_of.iter().enumerate() {
-            self.order[self.fill[c]] = i;
-            self.fill[c] += 1;
+        for (i, &b) in self.bin_of.iter().enumerate() {
+            self.order[self.fill[b]] = i;
+            self.fill[b] += 1;
         }
     }
 
     /// Calls `f(i, j, r_i - r_j, r^2)` once for every pair closer than the cut-off (minimum
-    /// image), after [`CellList::build`] with the same positions.
+    /// image), after [`BinList::build`] with the same positions.
     #[inline]
     pub fn for_each_pair(
         &self,
@@ -145,7 +141,7 @@ impl CellList {
     #[inline]
     fn for_each_partner(&self, i: usize, pos: &[Vector3<f64>], simbox: &SimBox, mut f: impl FnMut(usize)) {
         let rc2 = self.cutoff * self.cutoff;
-        for &d in &self.all[self.cell_of[i]] {
+        for &d in &self.all[self.bin_of[i]] {
             for &j in &self.order[self.start[d]..self.start[d + 1]] {
                 if j > i && close(simbox, &pos[i], &pos[j], rc2).is_some() {
                     f(j);
@@ -165,7 +161,7 @@ impl CellList {
         mut f: impl FnMut(usize, Vector3<f64>, f64),
     ) {
         let rc2 = self.cutoff * self.cutoff;
-        for &d in &self.all[self.cell_of[i]] {
+        for &d in &self.all[self.bin_of[i]] {
             for &j in &self.order[self.start[d]..self.start[d + 1]] {
                 if j != i
                     && let Some((r, r2)) = close(simbox, &pos[i], &pos[j], rc2)
@@ -178,7 +174,7 @@ impl CellList {
 }
 
 /// A half Verlet neighbour list with a skin: for every bead `i`, the beads `j > i` within
-/// `cutoff + skin` at the last build, found with a [`CellList`], so that each pair is listed
+/// `cutoff + skin` at the last build, found with a [`BinList`], so that each pair is listed
 /// once (Newton's third law: one evaluation per pair, as LAMMPS's `newton on`). It stays valid
 /// until a bead has moved by more than `skin / 2`, so most steps only walk the short lists
 /// (about 6 candidates per bead in a melt at density 0.85 with skin 0.4).
@@ -193,7 +189,7 @@ impl CellList {
 pub struct VerletList {
     /// Not in a checkpoint: it follows from the box and the cut-off, and every build refills it.
     #[cfg_attr(feature = "serde", serde(skip))]
-    cells: CellList,
+    bins: BinList,
     cutoff: f64,
     skin: f64,
     /// `pairs[offsets[i]..offsets[i + 1]]` are the candidates `j > i` of bead `i`.
@@ -238,7 +234,7 @@ impl VerletList {
             ));
         }
         Ok(VerletList {
-            cells: CellList::new(simbox, cutoff + skin)?,
+            bins: BinList::new(simbox, cutoff + skin)?,
             cutoff,
             skin,
             offsets: vec![],
@@ -255,10 +251,10 @@ impl VerletList {
         })
     }
 
-    /// Re-creates the cell grid and the transpose of a list read from a checkpoint.
+    /// Re-creates the bins and the transpose of a list read from a checkpoint.
     #[cfg(feature = "serde")]
-    pub(crate) fn restore_cells(&mut self, simbox: &SimBox) -> Result<()> {
-        self.cells = CellList::new(simbox, self.cutoff + self.skin)?;
+    pub(crate) fn restore_bins(&mut self, simbox: &SimBox) -> Result<()> {
+        self.bins = BinList::new(simbox, self.cutoff + self.skin)?;
         #[cfg(feature = "parallel")]
         self.transpose();
         Ok(())
@@ -279,15 +275,15 @@ impl VerletList {
         if fresh {
             return false;
         }
-        self.cells.build(pos, simbox);
+        self.bins.build(pos, simbox);
         self.count.resize(pos.len(), 0);
         loop {
             let cap = self.capacity;
             self.scratch.resize(pos.len() * cap, 0);
-            let cells = &self.cells;
+            let bins = &self.bins;
             let fill = |i: usize, list: &mut [u32], count: &mut usize| {
                 *count = 0;
-                cells.for_each_partner(i, pos, simbox, |j| {
+                bins.for_each_partner(i, pos, simbox, |j| {
                     if *count < cap {
                         list[*count] = j as u32;
                     }

@@ -29,7 +29,7 @@ fn path(name: &str) -> PathBuf {
 /// Every population, position, velocity and force, as bits.
 fn bits(s: &System) -> Vec<u64> {
     let fluid = s.fluid().unwrap();
-    let mut out: Vec<u64> = (0..fluid.n_cells()).flat_map(|c| fluid.populations(c).map(f64::to_bits)).collect();
+    let mut out: Vec<u64> = (0..fluid.n_nodes()).flat_map(|c| fluid.populations(c).map(f64::to_bits)).collect();
     let p = s.particles().unwrap();
     for v in [p.positions(), p.velocities(), p.forces()] {
         out.extend(v.iter().flat_map(|x| x.iter().map(|c| c.to_bits())));

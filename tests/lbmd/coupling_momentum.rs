@@ -50,7 +50,7 @@ fn conserves<L: Lattice>(
     };
     let f0 = sys.fluid().unwrap();
     let (m0, q0) = (f0.total_mass(), sys.total_momentum());
-    let scale = 1.0 + (0..f0.n_cells()).map(|c| Vector3::from(f0.momentum_density(c)).norm()).sum::<f64>();
+    let scale = 1.0 + (0..f0.n_nodes()).map(|c| Vector3::from(f0.momentum_density(c)).norm()).sum::<f64>();
     for _ in 0..4 {
         sys.step().unwrap();
         let q = sys.total_momentum();

@@ -15,7 +15,7 @@ fn state<L: Lattice>(s: &System<L, LennardJones, Fene>) -> Vec<u64> {
     let mut out: Vec<u64> =
         p.positions().iter().chain(p.velocities()).flat_map(|v| v.iter().map(|x| x.to_bits())).collect();
     let f = s.fluid().unwrap();
-    for cell in 0..f.n_cells() {
+    for cell in 0..f.n_nodes() {
         out.extend(f.populations(cell).as_ref().iter().map(|x| x.to_bits()));
     }
     out
@@ -59,7 +59,7 @@ fn every_simd_variant_gives_the_same_state() {
         let mut f = Fluid::<D3Q18>::new(params).unwrap();
         f.set_external_force_density(|_| [1e-6, 0.0, -2e-6]).unwrap();
         f.run(11).unwrap();
-        (0..f.n_cells())
+        (0..f.n_nodes())
             .flat_map(|c| f.populations(c).as_ref().iter().map(|x| x.to_bits()).collect::<Vec<_>>())
             .collect::<Vec<u64>>()
     };
@@ -127,7 +127,7 @@ fn fluid_noise_of_different_seeds_is_uncorrelated() {
         let mut f = Fluid::<D3Q19>::new(p).unwrap();
         let rest = f.populations(0);
         f.step().unwrap();
-        (0..f.n_cells())
+        (0..f.n_nodes())
             .flat_map(|c| f.populations(c).as_ref().iter().zip(rest.as_ref()).map(|(n, r)| n - r).collect::<Vec<_>>())
             .collect()
     };

@@ -140,7 +140,7 @@ fn fast_flow<L: Lattice>() {
         other => panic!("a flow past the limit was accepted: {other:?}"),
     }
     let past = lbmd::lattice::equilibrium::<L>(1.0, [1.3 * limit, 0.0, 0.0]);
-    (0..f.n_cells()).for_each(|cell| f.set_populations(cell, &past));
+    (0..f.n_nodes()).for_each(|cell| f.set_populations(cell, &past));
     match f.run(20_000) {
         Err(Error::NegativeDensity { node, .. }) => assert!(node.iter().all(|&x| x < 8)),
         Err(Error::NonFinite { part, .. }) => assert_eq!(part, "fluid node"),
@@ -338,7 +338,7 @@ fn a_failing_step_can_leave_the_state_before_it() {
         .unwrap();
     let snapshot = |s: &System<D3Q19, LennardJones, Fene>| {
         let f = s.fluid().unwrap();
-        let pops: Vec<u64> = (0..f.n_cells())
+        let pops: Vec<u64> = (0..f.n_nodes())
             .flat_map(|c| f.populations(c).as_ref().iter().map(|x| x.to_bits()).collect::<Vec<_>>())
             .collect();
         let p = s.particles().unwrap();

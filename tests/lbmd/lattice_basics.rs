@@ -220,7 +220,7 @@ fn sparse_force_is_the_forced_collision<L: Lattice>() {
             sparse.step().unwrap();
             full.step().unwrap();
         }
-        for cell in 0..sparse.n_cells() {
+        for cell in 0..sparse.n_nodes() {
             let (a, b) = (sparse.populations(cell), full.populations(cell));
             let bits = |p: &L::Populations| p.as_ref().iter().map(|v| v.to_bits()).collect::<Vec<_>>();
             assert_eq!(bits(&a), bits(&b), "{} {precision}: node {cell}", L::NAME);
@@ -312,7 +312,7 @@ fn thread_independence_in<L: Lattice>(precision: Precision) {
             let mut f = Fluid::<L>::new(p).unwrap();
             f.set_external_force_density(|[x, _, _]| [0.0, 1e-5 * x as f64, 0.0]).unwrap();
             f.run(7).unwrap();
-            (0..f.n_cells()).flat_map(|c| f.populations(c).as_ref().to_vec()).collect::<Vec<f64>>()
+            (0..f.n_nodes()).flat_map(|c| f.populations(c).as_ref().to_vec()).collect::<Vec<f64>>()
         })
     };
     let (a, b) = (run(1), run(2));
@@ -328,7 +328,7 @@ fn zero_temperature<L: Lattice>() {
         let mut f = Fluid::<L>::new(p).unwrap();
         f.set_equilibrium(|[x, _, _]| (1.0 + 1e-3 * x as f64, [1e-3, 0.0, 0.0])).unwrap();
         f.run(5).unwrap();
-        (0..f.n_cells()).map(|c| f.density(c).to_bits()).collect::<Vec<_>>()
+        (0..f.n_nodes()).map(|c| f.density(c).to_bits()).collect::<Vec<_>>()
     };
     assert_eq!(run(Noise::None), run(Noise::AllModes));
     assert_eq!(run(Noise::None), run(Noise::Stress));

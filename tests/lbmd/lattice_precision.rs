@@ -44,7 +44,7 @@ fn uniform_force<L: Lattice>() {
     f.set_external_force_density(|_| g).unwrap();
     let steps = 2000;
     f.run(steps).unwrap();
-    for cell in [0, 57, f.n_cells() - 1] {
+    for cell in [0, 57, f.n_nodes() - 1] {
         let u = f.velocity(cell);
         for a in 0..3 {
             let want = (steps as f64 + 0.5) * g[a];
@@ -69,7 +69,7 @@ fn conservation<L: Lattice>() {
     let (m0, j0) = (f.total_mass(), f.total_momentum());
     let steps = 20_000;
     f.run(steps).unwrap();
-    let cells = f.n_cells();
+    let cells = f.n_nodes();
     let s = ((0..cells)
         .flat_map(|c| {
             let pops = f.populations(c);

@@ -31,7 +31,7 @@ fn vti_appended_data_is_the_fluid_in_scene_units() {
     let bytes = std::fs::read(&path).unwrap();
     let marker = b"<AppendedData encoding=\"raw\">\n_";
     let start = bytes.windows(marker.len()).position(|w| w == marker).expect("appended data") + marker.len();
-    let n = fluid.n_cells();
+    let n = fluid.n_nodes();
     let block = |offset: usize| -> Vec<f64> {
         let len = u64::from_le_bytes(bytes[start + offset..][..8].try_into().unwrap()) as usize;
         bytes[start + offset + 8..][..len].chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().unwrap())).collect()
@@ -72,7 +72,7 @@ fn vtk_and_ase_read_back_what_was_written() {
         xyz.write(&chain, 2.0).unwrap();
     }
     let mut lines = vec![];
-    for cell in 0..fluid.n_cells() {
+    for cell in 0..fluid.n_nodes() {
         let (rho, u) = fluid.density_velocity(cell);
         let u = units.velocity_vector_from_lattice(u.into());
         lines.push(format!("0 {} {} {} {}", units.density_from_lattice(rho), u.x, u.y, u.z));

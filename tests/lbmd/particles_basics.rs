@@ -2,7 +2,7 @@
 
 use lbmd::Error;
 use lbmd::particles::{
-    BondPotential, CellList, Fene, ForceField, Harmonic, KremerGrest, Langevin, LennardJones, PairPotential, Particles,
+    BinList, BondPotential, Fene, ForceField, Harmonic, KremerGrest, Langevin, LennardJones, PairPotential, Particles,
     SimBox, Topology, VerletList, integrator,
 };
 use nalgebra::Vector3;
@@ -50,8 +50,8 @@ proptest! {
         pts in prop::collection::vec((0.0f64..1.0, 0.0f64..1.0, 0.0f64..1.0, 0u8..6), 2..120),
     ) {
         let simbox = SimBox::new([lx, ly, lz]).unwrap();
-        let mut cells = CellList::new(&simbox, rc).unwrap();
-        let n = cells.cells();
+        let mut cells = BinList::new(&simbox, rc).unwrap();
+        let n = cells.bins();
         let special = |f: f64, l: f64, na: usize, k: u8| match k {
             0 => -1e-16,
             1 => l * (1.0 - 1e-16),
@@ -263,7 +263,7 @@ fn bad_input_is_refused() {
     assert!(Fene::new(30.0, 0.0).is_err());
     assert!(SimBox::cubic(0.0).is_err());
     // Box smaller than twice the cut-off.
-    let msg = CellList::new(&SimBox::cubic(1.5).unwrap(), 1.0).unwrap_err().to_string();
+    let msg = BinList::new(&SimBox::cubic(1.5).unwrap(), 1.0).unwrap_err().to_string();
     assert!(msg.contains(">= 2 x"), "{msg}");
     // A FENE bond stretched past R0.
     p.add(Vector3::new(1.0, 1.0, 1.0), Vector3::zeros(), 1.0, 0).unwrap();

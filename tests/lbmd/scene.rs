@@ -184,8 +184,8 @@ fn a_cloned_system_continues_bit_for_bit() {
 #[should_panic(expected = "node (8, 0, 0) is outside the 8x8x8 grid")]
 fn node_outside_the_grid_panics() {
     let fluid = Fluid::<D3Q19>::new(FluidParams::new([8; 3], CollisionParams::new(-1.0))).unwrap();
-    assert_eq!(fluid.node_wrapped([-1, 8, 17]), fluid.cell(7, 0, 1));
-    let _ = fluid.cell(8, 0, 0);
+    assert_eq!(fluid.node_wrapped([-1, 8, 17]), fluid.node(7, 0, 1));
+    let _ = fluid.node(8, 0, 0);
 }
 
 /// No beads: the system has none (not a made-up box), and MD does not run.

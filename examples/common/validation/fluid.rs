@@ -251,7 +251,7 @@ pub fn thermal_equilibrium<L: Lattice>(
     for _ in 0..samples {
         fluid.run(every)?;
         let (mut su2, mut su4, mut sg2, mut sg4) = (0.0, 0.0, 0.0, 0.0);
-        for cell in 0..fluid.n_cells() {
+        for cell in 0..fluid.n_nodes() {
             let u = fluid.velocity(cell)[0];
             let g: f64 = fluid.populations(cell).as_ref().iter().zip(&ghost_weights).map(|(f, w)| f * w).sum();
             (su2, su4, sg2, sg4) = (su2 + u * u, su4 + u.powi(4), sg2 + g * g, sg4 + g.powi(4));
@@ -262,7 +262,7 @@ pub fn thermal_equilibrium<L: Lattice>(
         energy.push(kinetic_energy_per_node(&fluid).iter().sum::<f64>() / (3.0 * kt));
         density.push(density_fluctuation(&fluid) / (rho * kt / L::CS2));
         plane.iter_mut().for_each(|p| *p = [0.0; 3]);
-        for cell in 0..fluid.n_cells() {
+        for cell in 0..fluid.n_nodes() {
             let x = fluid.coords(cell)[0];
             let (r, u) = (fluid.density(cell), fluid.velocity(cell));
             (0..3).for_each(|a| plane[x][a] += r * u[a]);

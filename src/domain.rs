@@ -1,0 +1,222 @@
+//! Space: which points of a lattice exist, how they are numbered, and who their neighbours are.
+//!
+//! - [`Grid`]: a box of integer points numbered x fastest, `i = x + nx (y + ny z)`, with the
+//!   periodic wrap of a coordinate and the neighbour of a point. It is the one place that
+//!   formula and that wrap are written: the fluid's nodes, the coupling's cells and probes, the
+//!   neighbour search's bins and the VTK writer all number their points through it.
+//! - [`Domain`]: the fluid's nodes as a [`Grid`], with the periodicity of each axis, the part of
+//!   the box this process owns and the global id of each node (the key of its noise, eq. 7).
+//!   Walls will make an axis non-periodic here; a rank of a domain decomposition will own a
+//!   slab of it with ghost layers, its nodes keeping their global ids (docs/architecture.md).
+
+use std::ops::Range;
+
+use crate::error::{Error, Result};
+
+/// Largest box: a node's global id keys its noise counter, which has 40 bits for it.
+pub const MAX_NODES: usize = 1 << 40;
+
+/// A box of `nx x ny x nz` integer points (each >= 1), numbered `x + nx (y + ny z)`, periodic
+/// along every axis.
+///
+/// ```
+/// use lbmd::domain::Grid;
+/// let g = Grid::new([4, 3, 2]);
+/// assert_eq!(g.index([1, 2, 1]), 1 + 4 * (2 + 3 * 1));
+/// assert_eq!(g.coords(g.index([3, 0, 1])), [3, 0, 1]);
+/// assert_eq!(g.wrap([-1, 3, 5]), g.index([3, 0, 1]));
+/// assert_eq!(g.neighbour(g.index([0, 0, 0]), [-1, -1, 1]), g.index([3, 2, 1]));
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Grid {
+    size: [usize; 3],
+    /// `[1, nx, nx ny]`.
+    stride: [usize; 3],
+}
+
+impl Grid {
+    /// The grid of `size` points (each >= 1; [`Domain::new`] checks it for the fluid).
+    pub const fn new(size: [usize; 3]) -> Self {
+        Grid { size, stride: [1, size[0], size[0] * size[1]] }
+    }
+    /// Points along x, y, z.
+    #[inline(always)]
+    pub fn size(&self) -> [usize; 3] {
+        self.size
+    }
+    /// Number of points.
+    #[inline(always)]
+    pub fn len(&self) -> usize {
+        self.stride[2] * self.size[2]
+    }
+    /// Whether it has no point (a size of 0 along an axis).
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+    /// Index steps along x, y, z: `[1, nx, nx ny]`.
+    #[inline(always)]
+    pub fn stride(&self) -> [usize; 3] {
+        self.stride
+    }
+    /// Index of the point at coordinates `p` (each inside the grid: no check).
+    #[inline(always)]
+    pub fn index(&self, p: [usize; 3]) -> usize {
+        p[0] + self.stride[1] * p[1] + self.stride[2] * p[2]
+    }
+    /// Coordinates of point `i`.
+    #[inline]
+    pub fn coords(&self, i: usize) -> [usize; 3] {
+        let [nx, ny, _] = self.size;
+        [i % nx, (i / nx) % ny, i / self.stride[2]]
+    }
+    /// Coordinate `v` along `axis` folded periodically into `0..n` (any integer).
+    #[inline(always)]
+    pub fn wrap_axis(&self, axis: usize, v: isize) -> usize {
+        let n = self.size[axis] as isize;
+        // A step of at most one box needs no division.
+        (if v < 0 {
+            if v + n >= 0 { v + n } else { v.rem_euclid(n) }
+        } else if v >= n {
+            if v - n < n { v - n } else { v.rem_euclid(n) }
+        } else {
+            v
+        }) as usize
+    }
+    /// Coordinate `x + d` along `axis`, folded periodically.
+    #[inline(always)]
+    pub fn step_axis(&self, axis: usize, x: usize, d: isize) -> usize {
+        self.wrap_axis(axis, x as isize + d)
+    }
+    /// Index of the point at integer coordinates `r`, folded periodically (any integers:
+    /// `[-1, 0, 0]` is the point `(nx - 1, 0, 0)`).
+    #[inline]
+    pub fn wrap(&self, r: [i64; 3]) -> usize {
+        self.index(std::array::from_fn(|a| self.wrap_axis(a, r[a] as isize)))
+    }
+    /// Index of the point `d` away from point `i`, folded periodically.
+    #[inline]
+    pub fn neighbour(&self, i: usize, d: [i32; 3]) -> usize {
+        let p = self.coords(i);
+        self.index(std::array::from_fn(|a| self.step_axis(a, p[a], d[a] as isize)))
+    }
+    /// The index difference of a step `d` that stays inside the grid, `d . stride`.
+    #[inline(always)]
+    pub fn offset(&self, d: [i32; 3]) -> isize {
+        (0..3).map(|a| d[a] as isize * self.stride[a] as isize).sum()
+    }
+}
+
+/// The fluid's nodes: a [`Grid`] of the whole box, the periodicity of each axis, and the part
+/// of it this process owns (AD98's periodic box: every axis periodic, one process owning all).
+///
+/// A node's index is its place in this process's arrays; its [`Domain::global_id`] names it in
+/// the whole box and keys its random numbers, so that a result does not depend on how the box
+/// is shared out.
+///
+/// ```
+/// use lbmd::domain::Domain;
+/// let d = Domain::new([8, 4, 2]).unwrap();
+/// assert_eq!(d.len(), 64);
+/// assert_eq!(d.node([7, 3, 1]), 63);
+/// assert_eq!(d.global_id(63), 63);
+/// assert!(Domain::new([8, 0, 2]).is_err());
+/// ```
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Domain {
+    grid: Grid,
+    periodic: [bool; 3],
+    /// The nodes this process owns, per axis (all of them on one process).
+    owned: [Range<usize>; 3],
+}
+
+impl Domain {
+    /// A periodic box of `size` nodes owned by this process; refuses an axis of no node and
+    /// more than 2^40 nodes.
+    pub fn new(size: [usize; 3]) -> Result<Self> {
+        for (name, n) in ["nx", "ny", "nz"].into_iter().zip(size) {
+            if n == 0 {
+                return Err(Error::invalid(name, n, "at least 1 node"));
+            }
+        }
+        let nodes = size.iter().try_fold(1usize, |a, &n| a.checked_mul(n));
+        if nodes.is_none_or(|c| c > MAX_NODES) {
+            return Err(Error::invalid("nx*ny*nz", format!("{size:?}"), "at most 2^40 nodes"));
+        }
+        Ok(Domain { grid: Grid::new(size), periodic: [true; 3], owned: size.map(|n| 0..n) })
+    }
+    /// The nodes as a grid (numbering, wrap, neighbours).
+    #[inline(always)]
+    pub fn grid(&self) -> &Grid {
+        &self.grid
+    }
+    /// Nodes along x, y, z.
+    #[inline(always)]
+    pub fn size(&self) -> [usize; 3] {
+        self.grid.size
+    }
+    /// Number of nodes.
+    #[inline(always)]
+    pub fn len(&self) -> usize {
+        self.grid.len()
+    }
+    /// Whether it has no node (never: [`Domain::new`] refuses it).
+    pub fn is_empty(&self) -> bool {
+        self.grid.is_empty()
+    }
+    /// Whether each axis is periodic.
+    pub fn periodic(&self) -> [bool; 3] {
+        self.periodic
+    }
+    /// The nodes this process owns along each axis.
+    pub fn owned(&self) -> &[Range<usize>; 3] {
+        &self.owned
+    }
+    /// Index of node `(x, y, z)`.
+    ///
+    /// # Panics
+    /// If a coordinate is outside the box (like an index out of bounds: `(8, 0, 0)` in an 8^3
+    /// box would otherwise alias node `(0, 1, 0)`). For stencils that reach across the box
+    /// edge use [`Grid::wrap`].
+    #[inline]
+    pub fn node(&self, p: [usize; 3]) -> usize {
+        let [nx, ny, nz] = self.grid.size;
+        assert!(p[0] < nx && p[1] < ny && p[2] < nz, "node {p:?} is outside the {nx}x{ny}x{nz} box");
+        self.grid.index(p)
+    }
+    /// Coordinates of node `i`.
+    #[inline]
+    pub fn coords(&self, i: usize) -> [usize; 3] {
+        self.grid.coords(i)
+    }
+    /// The id of node `i` in the whole box (below 2^40): the key of its random numbers.
+    #[inline(always)]
+    pub fn global_id(&self, i: usize) -> u64 {
+        i as u64
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The wrap is `rem_euclid` for any integer, and the neighbour of a point is the wrap of its
+    /// coordinates plus the step, on grids with axes of 1 and 2 points too.
+    #[test]
+    fn wrap_and_neighbour_are_periodic() {
+        for size in [[1, 2, 3], [5, 4, 7]] {
+            let g = Grid::new(size);
+            for a in 0..3 {
+                for v in -20..20isize {
+                    assert_eq!(g.wrap_axis(a, v), v.rem_euclid(size[a] as isize) as usize);
+                }
+            }
+            for i in 0..g.len() {
+                assert_eq!(g.index(g.coords(i)), i);
+                let p = g.coords(i).map(|c| c as i64);
+                for d in [[-1, 0, 1], [1, 1, 1], [0, -1, 0]] {
+                    assert_eq!(g.neighbour(i, d), g.wrap(std::array::from_fn(|a| p[a] + d[a] as i64)));
+                }
+            }
+        }
+    }
+}

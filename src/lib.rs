@@ -40,6 +40,7 @@
 pub mod coupling;
 pub mod domain;
 pub mod error;
+pub mod execution;
 pub mod lattice;
 pub mod mapping;
 pub mod observables;

@@ -37,6 +37,7 @@ use nalgebra::Vector3;
 
 use crate::domain::Grid;
 use crate::error::Result;
+use crate::execution::Limits;
 use crate::lattice::{Fluid, FluidParams, Lattice};
 use crate::particles::Particles;
 use crate::units::Units;
@@ -216,6 +217,8 @@ pub struct CouplingContext<'a> {
     /// at one place act on the fluid as one bead of their total mass and summed friction, so
     /// a crowd has a lower stability limit per bead than a bead alone.
     pub crowd: Crowd,
+    /// Where the system remembers its stability limits (none: computed anew).
+    pub(crate) limits: Option<&'a Limits>,
 }
 
 /// Beads sharing one lattice cell.
@@ -246,6 +249,11 @@ impl<'a> CouplingContext<'a> {
             }
         }
         let kt = units.energy_from_lattice(fluid.kt);
-        CouplingContext { fluid, units, kt, masses: particles.masses(), substeps, crowd }
+        CouplingContext { fluid, units, kt, masses: particles.masses(), substeps, crowd, limits: None }
+    }
+
+    /// The same, remembering the limits it works out in `limits` (the system's execution).
+    pub(crate) fn remembering(self, limits: &'a Limits) -> Self {
+        CouplingContext { limits: Some(limits), ..self }
     }
 }

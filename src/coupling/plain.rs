@@ -7,6 +7,7 @@ use super::stability::friction_limits;
 use super::temperature::{self, BeadTemperature};
 use super::{Coupling, CouplingContext, Crowd, Deposit, FrictionCoupling, Spreading, SubStep, Update};
 use crate::error::{Error, Result, check_positive, significant};
+use crate::execution::Limits;
 use crate::lattice::{Fluid, FluidParams, Lattice};
 use crate::particles::Particles;
 
@@ -330,7 +331,8 @@ pub(super) fn check_limit<L: Lattice>(
     if crowded {
         distinct.push(crowd.mass);
     }
-    let limits = friction_limits::<L>(fluid, spreading, &distinct, substeps)?;
+    let fresh = Limits::default();
+    let limits = friction_limits::<L>(fluid, spreading, &distinct, substeps, scene.limits.unwrap_or(&fresh))?;
     let alone = distinct.len() - crowded as usize;
     let checks = limits
         .iter()

@@ -35,6 +35,7 @@ use nalgebra::{Complex, Matrix3};
 use super::Spreading;
 use super::response::Green;
 use crate::error::{Error, Result, check_positive};
+use crate::execution::{LimitKey, Limits};
 use crate::lattice::{FluidParams, Lattice};
 
 /// Nodes of the probe fluid along each axis: odd, so that no undamped staggered mode (physics of
@@ -100,18 +101,23 @@ pub fn friction_limit<L: Lattice>(
     mass: f64,
     substeps: u32,
 ) -> Result<FrictionLimit> {
-    Ok(friction_limits::<L>(fluid, spreading, &[mass], substeps)?[0])
+    Ok(friction_limits::<L>(fluid, spreading, &[mass], substeps, &Limits::default())?[0])
 }
 
-/// [`friction_limit`] for each of `masses`, measuring the lattice's response once.
+/// [`friction_limit`] for each of `masses`, measuring the lattice's response once, remembered in
+/// `memo`.
 pub(crate) fn friction_limits<L: Lattice>(
     fluid: &FluidParams,
     spreading: Spreading,
     masses: &[f64],
     substeps: u32,
+    memo: &Limits,
 ) -> Result<Vec<FrictionLimit>> {
-    let key = |m: f64| Key::new::<L>(fluid, spreading, m, substeps);
-    let known: Vec<Option<FrictionLimit>> = masses.iter().map(|&m| Key::cached(&key(m))).collect();
+    let key = |m: f64| key::<L>(fluid, spreading, m, substeps);
+    let known: Vec<Option<FrictionLimit>> = masses
+        .iter()
+        .map(|&m| memo.get(&key(m)).map(|v| FrictionLimit { zeta: v[0], position: [v[1], v[2], v[3]] }))
+        .collect();
     if let Some(all) = known.iter().copied().collect::<Option<Vec<_>>>() {
         return Ok(all);
     }
@@ -126,7 +132,7 @@ pub(crate) fn friction_limits<L: Lattice>(
             }
             let (x, position) = tightest(&probe, spreading, m);
             let limit = FrictionLimit { zeta: zeta_of_exchange(x, m, substeps), position };
-            Key::remember(key(m), limit);
+            memo.put(key(m), vec![limit.zeta, position[0], position[1], position[2]]);
             Ok(limit)
         })
         .collect()
@@ -170,49 +176,14 @@ impl Probe {
     }
 }
 
-/// What a limit depends on: the lattice, the fluid's box, density and eigenvalues, the
-/// stencil, the bead mass and the sub-steps (bit patterns, so that equal inputs hit).
-#[derive(Debug, Clone, PartialEq, Eq)]
-struct Key([u64; 11]);
-
-/// Limits computed so far in this process, newest last: a scene built again (a sweep over
-/// frictions, a calibration) does not redo the analysis.
-static KNOWN: std::sync::Mutex<Vec<(Key, FrictionLimit)>> = std::sync::Mutex::new(Vec::new());
-/// Limits kept.
-const KNOWN_CAPACITY: usize = 256;
-
-impl Key {
-    fn new<L: Lattice>(f: &FluidParams, spreading: Spreading, m: f64, substeps: u32) -> Self {
-        let c = &f.collision;
-        let lattice = L::NAME.bytes().fold(0u64, |h, b| h.wrapping_mul(31).wrapping_add(b as u64));
-        let [nx, ny, nz] = f.size.map(|n| n as u64);
-        Key([
-            lattice,
-            nx,
-            ny,
-            nz,
-            f.density.to_bits(),
-            c.shear.to_bits(),
-            c.bulk.to_bits(),
-            c.odd_ghost.to_bits() ^ c.even_ghost.to_bits().rotate_left(32),
-            spreading as u64,
-            m.to_bits(),
-            substeps as u64,
-        ])
-    }
-
-    fn cached(key: &Key) -> Option<FrictionLimit> {
-        let known = KNOWN.lock().unwrap_or_else(|e| e.into_inner());
-        known.iter().rev().find(|(k, _)| k == key).map(|(_, l)| *l)
-    }
-
-    fn remember(key: Key, limit: FrictionLimit) {
-        let mut known = KNOWN.lock().unwrap_or_else(|e| e.into_inner());
-        if known.len() == KNOWN_CAPACITY {
-            known.remove(0);
-        }
-        known.push((key, limit));
-    }
+/// What a limit depends on, exactly: the lattice, the fluid's box, density and eigenvalues, the
+/// stencil, the bead mass and the sub-steps (bit patterns, so that only equal inputs hit).
+fn key<L: Lattice>(f: &FluidParams, spreading: Spreading, m: f64, substeps: u32) -> LimitKey {
+    let c = &f.collision;
+    let mut inputs: Vec<u64> = f.size.map(|n| n as u64).to_vec();
+    inputs.extend([f.density, c.shear, c.bulk, c.odd_ghost, c.even_ghost, m].map(f64::to_bits));
+    inputs.extend([spreading as u64, substeps as u64]);
+    LimitKey { analysis: "friction limit", lattice: L::NAME, inputs }
 }
 
 /// `zeta` from the critical exchange `x = 1 - (1 - a)^k`, `a = zeta dt / m`, `dt = 1/k`.
@@ -390,5 +361,29 @@ impl<'a> Circle<'a> {
         let theta = 0.5 * (a.0 + b.0);
         let mid = (theta, self.det(&self.m_r(theta), theta, x));
         self.phase_change(x, a, mid, splits + 1) + self.phase_change(x, mid, b, splits + 1)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::lattice::{CollisionParams, D3Q19};
+
+    /// The memo's key holds every input exactly. The key it replaced folded the two ghost
+    /// eigenvalues into one word, `odd ^ even.rotate_left(32)`, under which the odd ghost -1.2
+    /// with the even ghost -1.5 and the odd ghost 1.2e-6 away (bit 32 flipped) with the even
+    /// ghost one ulp away shared a key, and the second scene got the first one's limit.
+    #[test]
+    fn ghost_pairs_that_folded_to_one_key_have_their_own() {
+        let with = |odd: f64, even: f64| {
+            let collision = CollisionParams { odd_ghost: odd, even_ghost: even, ..CollisionParams::new(-1.5) };
+            key::<D3Q19>(&FluidParams::new([8; 3], collision), Spreading::Trilinear, 1.0, 1)
+        };
+        let (odd, even) = (-1.2f64, -1.5f64);
+        let (odd2, even2) = (f64::from_bits(odd.to_bits() ^ (1 << 32)), f64::from_bits(even.to_bits() + 1));
+        let folded = |o: f64, e: f64| o.to_bits() ^ e.to_bits().rotate_left(32);
+        assert_eq!(folded(odd, even), folded(odd2, even2));
+        assert!((odd2 - odd).abs() < 2e-6 && (odd2 - odd).abs() > 0.0);
+        assert_ne!(with(odd, even), with(odd2, even2));
     }
 }

@@ -11,12 +11,11 @@
 //! `|u|` for flows along an axis, a face diagonal and the space diagonal, checking `k` on a grid
 //! of the Brillouin zone (half of it: `A(-k)` is the complex conjugate of `A(k)`).
 
-use std::sync::Mutex;
-
 use nalgebra::{Complex, DMatrix, Schur};
 
 use super::{CollisionParams, Fluid, FluidParams, Lattice, equilibrium};
 use crate::error::{Error, Result};
+use crate::execution::{LimitKey, Limits};
 
 /// Wave-vector grid: `k_a = pi (2 i / K_GRID - 1)`, `i = 0..=K_GRID`, with `k_x >= 0` (the
 /// shortest waves, `pi` and `2 pi / 3`, included: that is where the instability starts).
@@ -34,8 +33,9 @@ const EPSILON: f64 = 1e-5;
 
 /// The largest speed `|u|` (lattice units) of a uniform flow at density 1 that is linearly
 /// stable on lattice `L` with `collision`, for flows along an axis, a face diagonal and the
-/// space diagonal (the smallest of the three, within 1/256 of `c_s` below the edge). Computed once per
-/// lattice and eigenvalues and remembered for the process.
+/// space diagonal (the smallest of the three, within 1/256 of `c_s` below the edge). Computed
+/// anew on each call; a fluid remembers the limits it needed in its
+/// [`crate::execution::Execution`].
 ///
 /// ```no_run
 /// // About 0.5 s per lattice and eigenvalues (tested in tests/lbmd/hard_cases.rs).
@@ -45,10 +45,16 @@ const EPSILON: f64 = 1e-5;
 /// assert!(fast < D3Q19::CS2.sqrt() && near_the_edge < 0.5 * fast);
 /// ```
 pub fn flow_limit<L: Lattice>(collision: &CollisionParams) -> Result<f64> {
+    flow_limit_in::<L>(collision, &Limits::default())
+}
+
+/// [`flow_limit`], remembered in `known`.
+fn flow_limit_in<L: Lattice>(collision: &CollisionParams, known: &Limits) -> Result<f64> {
     collision.validate()?;
-    let key = (L::NAME, [collision.shear, collision.bulk, collision.odd_ghost, collision.even_ghost].map(f64::to_bits));
-    if let Some(&(_, limit)) = KNOWN.lock().unwrap_or_else(|e| e.into_inner()).iter().find(|(k, _)| *k == key) {
-        return Ok(limit);
+    let eigenvalues = [collision.shear, collision.bulk, collision.odd_ghost, collision.even_ghost];
+    let key = LimitKey { analysis: "flow limit", lattice: L::NAME, inputs: eigenvalues.map(f64::to_bits).to_vec() };
+    if let Some(v) = known.get(&key) {
+        return Ok(v[0]);
     }
     let cs = L::CS2.sqrt();
     let mut limit = cs;
@@ -62,14 +68,14 @@ pub fn flow_limit<L: Lattice>(collision: &CollisionParams) -> Result<f64> {
         }
         limit = limit.min(lo * cs);
     }
-    KNOWN.lock().unwrap_or_else(|e| e.into_inner()).push((key, limit));
+    known.put(key, vec![limit]);
     Ok(limit)
 }
 
 /// Refuses a flow with top speed `speed` that is not linearly stable along an axis, a face
 /// diagonal or the space diagonal (the criterion of [`flow_limit`], checked at `speed` only, which
 /// is cheaper than the limit itself; the limit is computed for the message).
-pub(crate) fn check_flow<L: Lattice>(collision: &CollisionParams, speed: f64) -> Result<()> {
+pub(crate) fn check_flow<L: Lattice>(collision: &CollisionParams, speed: f64, known: &Limits) -> Result<()> {
     let cs = L::CS2.sqrt();
     let along = |d: [f64; 3]| {
         let norm = f64::sqrt(d.iter().map(|x| x * x).sum());
@@ -77,7 +83,7 @@ pub(crate) fn check_flow<L: Lattice>(collision: &CollisionParams, speed: f64) ->
     };
     for direction in [[1.0, 0.0, 0.0], [1.0, 1.0, 0.0], [1.0, 1.0, 1.0]] {
         if !stable::<L>(collision, along(direction))? {
-            let limit = flow_limit::<L>(collision)?;
+            let limit = flow_limit_in::<L>(collision, known)?;
             return Err(Error::invalid(
                 "velocity |u|",
                 speed,
@@ -93,10 +99,6 @@ pub(crate) fn check_flow<L: Lattice>(collision: &CollisionParams, speed: f64) ->
     }
     Ok(())
 }
-
-/// Limits computed so far, by lattice name and eigenvalue bits.
-type Key = (&'static str, [u64; 4]);
-static KNOWN: Mutex<Vec<(Key, f64)>> = Mutex::new(Vec::new());
 
 /// Whether a uniform flow `u` (density 1) is linearly stable for every sampled wave vector.
 fn stable<L: Lattice>(collision: &CollisionParams, u: [f64; 3]) -> Result<bool> {

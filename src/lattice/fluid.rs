@@ -17,6 +17,7 @@ use super::storage::{Precision, Real, Store, load};
 use super::stream_collide::{self, FORCE_BLOCK, PlaneSummary, StepInput};
 use crate::domain::Domain;
 use crate::error::{Error, Result, check_non_negative, check_positive};
+use crate::execution::Execution;
 use crate::units::Units;
 
 /// `sum_i n_i c_i` of one node's populations.
@@ -161,6 +162,8 @@ pub struct Fluid<L: Lattice> {
     params: FluidParams,
     /// Its nodes: numbering, wrap, neighbours.
     domain: Domain,
+    /// Threads and kernel variant of its steps.
+    execution: Execution,
     relax: Relaxation,
     /// The populations, addressed by [`layout`].
     pops: Store,
@@ -187,6 +190,7 @@ impl<L: Lattice> Fluid<L> {
             relax: relaxation::<L>(&params.collision, params.kt, params.noise),
             params,
             domain,
+            execution: Execution::default(),
             pops: Store::new(params.precision, L::Q * n),
             after_even: false,
             force: [vec![0.0; n], vec![0.0; n], vec![0.0; n]],
@@ -260,6 +264,14 @@ impl<L: Lattice> Fluid<L> {
     /// Its nodes: their numbering, periodic wrap and neighbours.
     pub fn domain(&self) -> &Domain {
         &self.domain
+    }
+    /// The threads and kernel variant it steps with.
+    pub fn execution(&self) -> &Execution {
+        &self.execution
+    }
+    /// Steps with `execution` from now on (bit-identical results, other speed).
+    pub fn set_execution(&mut self, execution: Execution) {
+        self.execution = execution;
     }
     /// Nodes along x, y, z.
     pub fn size(&self) -> [usize; 3] {
@@ -341,7 +353,7 @@ impl<L: Lattice> Fluid<L> {
             top = top.max(u2.sqrt());
         }
         if top > 0.0 {
-            check_flow::<L>(&self.params.collision, top)?;
+            check_flow::<L>(&self.params.collision, top, self.execution.limits())?;
         }
         for node in 0..self.n_nodes() {
             let (rho, u) = state(self.coords(node));
@@ -575,10 +587,12 @@ impl<L: Lattice> Fluid<L> {
             rest_density: self.params.density,
             force: forced.then(|| [&self.force[0][..], &self.force[1][..], &self.force[2][..]]),
             forced_blocks: &self.forced_blocks,
+            simd: self.execution.simd(),
         };
         let even = !self.after_even;
         let noise = self.params.noise.effective(self.params.kt);
-        L::step(&mut self.pops, even, noise, &input, &mut self.planes);
+        let (pops, planes) = (&mut self.pops, &mut self.planes);
+        self.execution.install(|| L::step(pops, even, noise, &input, planes));
         self.after_even = even;
         self.steps += 1;
         if forced {

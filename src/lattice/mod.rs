@@ -29,7 +29,7 @@ pub use fluid::{Fluid, FluidParams};
 pub use modes::{Mode, ModeGroup, polynomial};
 pub use noise::{Noise, Variates};
 pub use storage::Precision;
-pub use stream_collide::{Simd, set_simd, simd};
+pub use stream_collide::Simd;
 pub use velocities::{D3Q18, D3Q19};
 
 /// Population and mode slots of the kernel: D3Q19's 19 (D3Q18 leaves the last population slot

@@ -6,7 +6,7 @@
 //! locations in either step, and these sets are disjoint between nodes: planes can run in
 //! parallel without races.
 
-use std::sync::atomic::{AtomicU8, Ordering};
+use std::sync::OnceLock;
 
 use super::Lattice;
 use super::collision::{Relaxation, collide};
@@ -41,6 +41,8 @@ pub struct StepInput<'a> {
     pub(crate) force: Option<[&'a [f64]; 3]>,
     /// Which blocks of [`FORCE_BLOCK`] cells carry a force: the others run the unforced kernel.
     pub(crate) forced_blocks: &'a [bool],
+    /// The kernel variant to run ([`crate::execution::Execution::simd`]).
+    pub(crate) simd: Simd,
 }
 
 /// Cells per flag of the force field (`cell / FORCE_BLOCK`): a bead's force makes the kernel
@@ -187,7 +189,7 @@ fn run<L: Lattice, T: Real, const NOISE: u8>(
     assert_eq!(pops.len(), L::Q * input.domain.len());
     assert_eq!(planes.len(), nz);
     let shared = Shared(pops.as_mut_ptr());
-    let isa = simd();
+    let isa = input.simd;
     let plane = |z: usize| {
         let sh = shared;
         if input.plane_forced(z, input.domain.grid().stride()[2]) {
@@ -207,8 +209,8 @@ fn run<L: Lattice, T: Real, const NOISE: u8>(
     }
 }
 
-/// The instruction sets the LB kernel is compiled for, picked at run time ([`simd`],
-/// [`set_simd`]): a crate that depends on lbmd builds it for the baseline x86-64 (SSE2) unless it
+/// The instruction sets the LB kernel is compiled for, picked at run time ([`Simd::best`],
+/// [`crate::execution::Execution::with_simd`]): a crate that depends on lbmd builds it for the baseline x86-64 (SSE2) unless it
 /// asks for more, and the kernel's 8-lane loops and the Philox generator's 64-bit multiplies want
 /// AVX-512 or AVX2. Every variant does the same arithmetic in the same order (Rust never fuses
 /// `a * b + c` on its own), so the results are bit-identical.
@@ -222,11 +224,21 @@ pub enum Simd {
     Baseline,
 }
 
-/// The variant in use: 0 not yet chosen, else `1 + Simd as u8` in the order of [`Simd`].
-static CHOSEN: AtomicU8 = AtomicU8::new(0);
+/// The best variant this CPU runs, detected once: the crate's one process-wide state.
+static BEST: OnceLock<Simd> = OnceLock::new();
 
 impl Simd {
-    const ALL: [Simd; 3] = [Simd::Avx512, Simd::Avx2, Simd::Baseline];
+    /// Every variant, fastest first.
+    pub const ALL: [Simd; 3] = [Simd::Avx512, Simd::Avx2, Simd::Baseline];
+
+    /// The fastest variant this CPU runs (detected once per process).
+    ///
+    /// ```
+    /// assert!(lbmd::lattice::Simd::best().available());
+    /// ```
+    pub fn best() -> Simd {
+        *BEST.get_or_init(|| Simd::ALL.into_iter().find(|s| s.available()).unwrap_or(Simd::Baseline))
+    }
 
     /// Whether this CPU runs the variant.
     pub fn available(self) -> bool {
@@ -256,7 +268,7 @@ impl Simd {
         input: &StepInput,
     ) -> PlaneSummary {
         match self {
-            // SAFETY: `simd` and `set_simd` choose only a variant this CPU runs.
+            // SAFETY: `Simd::best` and `Execution::with_simd` choose only a variant this CPU runs.
             #[cfg(target_arch = "x86_64")]
             Simd::Avx512 => unsafe { plane_avx512::<L, T, NOISE, FORCE>(even, sh, z, input) },
             #[cfg(target_arch = "x86_64")]
@@ -264,47 +276,6 @@ impl Simd {
             _ => plane_baseline::<L, T, NOISE, FORCE>(even, sh, z, input),
         }
     }
-}
-
-/// The LB kernel's instruction set in use: the best this CPU has, unless [`set_simd`] chose
-/// another.
-///
-/// ```
-/// assert!(lbmd::lattice::simd().available());
-/// ```
-pub fn simd() -> Simd {
-    match CHOSEN.load(Ordering::Relaxed) {
-        0 => {
-            let best = Simd::ALL.into_iter().find(|s| s.available()).unwrap_or(Simd::Baseline);
-            CHOSEN.store(1 + best as u8, Ordering::Relaxed);
-            best
-        }
-        k => Simd::ALL[k as usize - 1],
-    }
-}
-
-/// Makes every fluid of this process step with `variant` (for benchmarks and checks: the
-/// variants give bit-identical results, only their speed differs). Refuses a variant this CPU
-/// cannot run.
-///
-/// ```
-/// use lbmd::lattice::{Simd, set_simd, simd};
-/// let best = simd();
-/// set_simd(Simd::Baseline).unwrap();
-/// assert_eq!(simd(), Simd::Baseline);
-/// set_simd(best).unwrap();
-/// ```
-pub fn set_simd(variant: Simd) -> crate::error::Result<()> {
-    if !variant.available() {
-        let have: Vec<String> = Simd::ALL.iter().filter(|s| s.available()).map(|s| format!("{s:?}")).collect();
-        return Err(crate::error::Error::invalid(
-            "SIMD variant",
-            format!("{variant:?}"),
-            format!("one this CPU runs: {}", have.join(", ")),
-        ));
-    }
-    CHOSEN.store(1 + variant as u8, Ordering::Relaxed);
-    Ok(())
 }
 
 /// A plane of the even ([`even_plane`]) or odd ([`odd_plane`]) step as a function of its own,

@@ -25,6 +25,7 @@ use nalgebra::Vector3;
 
 use crate::coupling::{Coupling, CouplingContext, Deposit, SubStep};
 use crate::error::{Error, Result, significant};
+use crate::execution::Execution;
 use crate::lattice::{D3Q19, Fluid, FluidParams, Lattice};
 use crate::particles::{BondPotential, Fene, ForceField, Langevin, LennardJones, PairPotential, Particles, integrator};
 use crate::units::Units;
@@ -72,6 +73,7 @@ pub struct SystemBuilder<L: Lattice = D3Q19, P = LennardJones, B = Fene> {
     substeps: u32,
     keep_previous: bool,
     thermostat_with_coupling: bool,
+    execution: Execution,
 }
 
 impl<L: Lattice, P: PairPotential, B: BondPotential> Default for SystemBuilder<L, P, B> {
@@ -85,6 +87,7 @@ impl<L: Lattice, P: PairPotential, B: BondPotential> Default for SystemBuilder<L
             substeps: 1,
             keep_previous: false,
             thermostat_with_coupling: false,
+            execution: Execution::default(),
         }
     }
 }
@@ -93,6 +96,14 @@ impl<L: Lattice, P: PairPotential, B: BondPotential> SystemBuilder<L, P, B> {
     /// An empty scene in lattice units.
     pub fn new() -> Self {
         Self::default()
+    }
+    /// Runs on the threads and with the kernel variant of `execution`, and remembers the
+    /// stability limits it works out there (shared with the systems built with its clones).
+    /// Rayon's global pool and the best variant of this CPU unless set.
+    #[must_use = "builder methods return the changed value"]
+    pub fn execution(mut self, execution: Execution) -> Self {
+        self.execution = execution;
+        self
     }
     /// A fluid with `params` (lattice units).
     #[must_use = "builder methods return the changed value"]
@@ -166,7 +177,10 @@ impl<L: Lattice, P: PairPotential, B: BondPotential> SystemBuilder<L, P, B> {
             return Err(Error::invalid("MD sub-steps per LB step", 0, ">= 1"));
         }
         let units = self.units;
-        let fluid = self.fluid.map(Fluid::<L>::new).transpose()?;
+        let mut fluid = self.fluid.map(Fluid::<L>::new).transpose()?;
+        if let Some(f) = fluid.as_mut() {
+            f.set_execution(self.execution.clone());
+        }
         let has_beads = self.beads.as_ref().is_some_and(|b| !b.0.is_empty());
         if self.coupling.is_some() && (fluid.is_none() || !has_beads) {
             return Err(Error::invalid("coupling", "set", "a scene with both a fluid and beads"));
@@ -204,11 +218,13 @@ impl<L: Lattice, P: PairPotential, B: BondPotential> SystemBuilder<L, P, B> {
         }
         let kt = fluid.as_ref().map_or(0.0, |f| units.energy_from_lattice(f.params().kt));
         if let (Some(c), Some(f), Some((particles, _))) = (&self.coupling, &fluid, &beads) {
-            c.validate(&CouplingContext::new(f.params(), units, particles, self.substeps))?;
+            c.validate(
+                &CouplingContext::new(f.params(), units, particles, self.substeps).remembering(self.execution.limits()),
+            )?;
         }
         let mut potential_energy = 0.0;
         if let Some((particles, force_field)) = beads.as_mut().filter(|b| !b.0.is_empty()) {
-            potential_energy = force_field.compute(particles, 0)?;
+            potential_energy = self.execution.install(|| force_field.compute(particles, 0))?;
             check_first_step(particles, force_field.cutoff(), dt)?;
         }
         let previous = self.keep_previous.then(|| {
@@ -227,6 +243,7 @@ impl<L: Lattice, P: PairPotential, B: BondPotential> SystemBuilder<L, P, B> {
             lb_steps: 0,
             potential_energy,
             previous,
+            execution: self.execution,
         })
     }
 }
@@ -290,9 +307,21 @@ pub struct System<L: Lattice = D3Q19, P = LennardJones, B = Fene> {
     lb_steps: u64,
     potential_energy: f64,
     previous: Option<Box<Previous<L>>>,
+    execution: Execution,
 }
 
 impl<L: Lattice, P: PairPotential, B: BondPotential> System<L, P, B> {
+    /// The threads and kernel variant it runs with ([`SystemBuilder::execution`]).
+    pub fn execution(&self) -> &Execution {
+        &self.execution
+    }
+    /// Runs with `execution` from now on (bit-identical results, other speed).
+    pub fn set_execution(&mut self, execution: Execution) {
+        if let Some(f) = self.fluid.as_mut() {
+            f.set_execution(execution.clone());
+        }
+        self.execution = execution;
+    }
     /// The fluid (lattice units), if the scene has one.
     pub fn fluid(&self) -> Option<&Fluid<L>> {
         self.fluid.as_ref()
@@ -386,7 +415,8 @@ impl<L: Lattice, P: PairPotential, B: BondPotential> System<L, P, B> {
             }
             previous.steps = (self.md_steps, self.lb_steps);
         }
-        let result = self.advance();
+        let execution = self.execution.clone();
+        let result = execution.install(|| self.advance());
         if result.is_err()
             && let Some(previous) = self.previous.as_deref()
         {
@@ -439,7 +469,8 @@ impl<L: Lattice, P: PairPotential, B: BondPotential> System<L, P, B> {
 
     /// `steps` LB steps; stops at the first error.
     pub fn run(&mut self, steps: u64) -> Result<()> {
-        (0..steps).try_for_each(|_| self.step())
+        let execution = self.execution.clone();
+        execution.install(|| (0..steps).try_for_each(|_| self.step()))
     }
 
     /// `steps` LB steps, calling `measure` with the system after every `every`-th (`every >= 1`):

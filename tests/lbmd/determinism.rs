@@ -2,7 +2,8 @@
 //! number of threads, the same seed reproduces a run exactly, and different seeds give
 //! uncorrelated noise (no seed that only shifts one sequence, the bug ESPResSo once shipped).
 
-use lbmd::lattice::{CollisionParams, D3Q19, Fluid, FluidParams, Lattice, Noise};
+use lbmd::execution::Execution;
+use lbmd::lattice::{CollisionParams, D3Q18, D3Q19, Fluid, FluidParams, Lattice, Noise, Precision, Simd, Variates};
 use lbmd::particles::{Fene, LennardJones};
 use lbmd::rng::{Stream, gaussians3, key};
 use lbmd::system::System;
@@ -21,15 +22,18 @@ fn state<L: Lattice>(s: &System<L, LennardJones, Fene>) -> Vec<u64> {
     out
 }
 
+/// The polymer scene run on `execution`.
+fn run_with(execution: Execution, seed: u64) -> Vec<u64> {
+    // 45 chains of 16 beads (720, above the coupling's and the pair loop's parallel
+    // thresholds) in 13^3 nodes (above the fluid's), two MD sub-steps per LB step.
+    let mut s = polymer_in_fluid::<D3Q19>(45, 13, seed, 2);
+    s.set_execution(execution);
+    s.run(30).unwrap();
+    state(&s)
+}
+
 fn run_on(threads: usize, seed: u64) -> Vec<u64> {
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
-    pool.install(|| {
-        // 45 chains of 16 beads (720, above the coupling's and the pair loop's parallel
-        // thresholds) in 13^3 nodes (above the fluid's), two MD sub-steps per LB step.
-        let mut s = polymer_in_fluid::<D3Q19>(45, 13, seed, 2);
-        s.run(30).unwrap();
-        state(&s)
-    })
+    run_with(Execution::with_threads(threads).unwrap(), seed)
 }
 
 #[test]
@@ -41,45 +45,68 @@ fn coupled_thermal_polymer_is_bit_identical_for_1_2_4_threads() {
     assert_ne!(one, run_on(1, 8), "another seed gives the same run");
 }
 
-/// Every SIMD variant of the LB kernel this CPU runs (`lattice::set_simd`) gives the same
+/// Every SIMD variant of the LB kernel this CPU runs (`Execution::with_simd`) gives the same
 /// state bit for bit: the thermal coupled polymer scene (noise, forced and unforced planes, both
-/// step parities), and a thermal D3Q18 fluid with a body force on every plane, in f64 and f32. The variant is
-/// process-wide, so tests running beside this one switch too; they are bit-identical as well,
-/// which is the point.
+/// step parities), and a thermal D3Q18 fluid with a body force on every plane, in f64 and f32.
 #[test]
 fn every_simd_variant_gives_the_same_state() {
-    use lbmd::lattice::{D3Q18, Precision, Simd, Variates, set_simd, simd};
-    let fluid18 = |precision| {
-        let params = FluidParams::new([9, 8, 7], CollisionParams::new(-1.6))
-            .with_density(0.9)
-            .with_temperature(1e-4, Noise::AllModes)
-            .with_variates(Variates::Gaussian)
-            .with_precision(precision)
-            .with_seed(3);
-        let mut f = Fluid::<D3Q18>::new(params).unwrap();
-        f.set_external_force_density(|_| [1e-6, 0.0, -2e-6]).unwrap();
-        f.run(11).unwrap();
-        (0..f.n_nodes())
-            .flat_map(|c| f.populations(c).as_ref().iter().map(|x| x.to_bits()).collect::<Vec<_>>())
-            .collect::<Vec<u64>>()
-    };
-    let best = simd();
-    let variants: Vec<Simd> =
-        [Simd::Avx512, Simd::Avx2, Simd::Baseline].into_iter().filter(|v| v.available()).collect();
-    type Bits = Vec<u64>;
-    let runs: Vec<(Simd, Bits, Bits, Bits)> = variants
-        .iter()
-        .map(|&v| {
-            set_simd(v).unwrap();
-            (v, run_on(2, 7), fluid18(Precision::F64), fluid18(Precision::F32))
+    let runs: Vec<(Simd, Bits, Bits, Bits)> = Simd::ALL
+        .into_iter()
+        .filter(|v| v.available())
+        .map(|v| {
+            let on = || Execution::with_threads(2).unwrap().with_simd(v).unwrap();
+            (v, run_with(on(), 7), fluid18(Precision::F64, on()), fluid18(Precision::F32, on()))
         })
         .collect();
-    set_simd(best).unwrap();
     for (v, polymer, fluid, fluid32) in &runs[1..] {
         assert!(polymer == &runs[0].1, "{v:?} differs from {:?} (polymer in fluid)", runs[0].0);
         assert!(fluid == &runs[0].2, "{v:?} differs from {:?} (D3Q18, Gaussian variates, a body force)", runs[0].0);
         assert!(fluid32 == &runs[0].3, "{v:?} differs from {:?} (the same in f32)", runs[0].0);
     }
+}
+
+type Bits = Vec<u64>;
+
+/// A thermal D3Q18 fluid with a body force on every plane, 11 steps on `execution`.
+fn fluid18(precision: Precision, execution: Execution) -> Bits {
+    let params = FluidParams::new([9, 8, 7], CollisionParams::new(-1.6))
+        .with_density(0.9)
+        .with_temperature(1e-4, Noise::AllModes)
+        .with_variates(Variates::Gaussian)
+        .with_precision(precision)
+        .with_seed(3);
+    let mut f = Fluid::<D3Q18>::new(params).unwrap();
+    f.set_execution(execution);
+    f.set_external_force_density(|_| [1e-6, 0.0, -2e-6]).unwrap();
+    f.run(11).unwrap();
+    (0..f.n_nodes()).flat_map(|c| f.populations(c).as_ref().iter().map(|x| x.to_bits()).collect::<Bits>()).collect()
+}
+
+/// Execution is a value, not process state: two systems with different threads and kernel
+/// variants, stepped at the same time on two threads of this process, each keep their own
+/// settings and give the state each gives alone, bit for bit.
+#[test]
+fn two_systems_with_different_executions_run_side_by_side() {
+    let alone = run_on(1, 7);
+    let baseline = Execution::sequential().unwrap().with_simd(Simd::Baseline).unwrap();
+    let best = Execution::with_threads(3).unwrap();
+    let side_by_side = |execution: Execution| {
+        move || {
+            let mut s = polymer_in_fluid::<D3Q19>(45, 13, 7, 2);
+            s.set_execution(execution.clone());
+            s.run(30).unwrap();
+            assert_eq!(s.execution().simd(), execution.simd());
+            assert_eq!(s.fluid().unwrap().execution().threads(), execution.threads());
+            state(&s)
+        }
+    };
+    let (a, b) = std::thread::scope(|scope| {
+        let a = scope.spawn(side_by_side(baseline));
+        let b = scope.spawn(side_by_side(best));
+        (a.join().unwrap(), b.join().unwrap())
+    });
+    assert!(a == alone, "the sequential baseline system differs from the scene run alone");
+    assert!(b == alone, "the 3-thread system differs from the scene run alone");
 }
 
 /// Pearson correlation of two equally long samples.

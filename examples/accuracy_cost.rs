@@ -281,8 +281,17 @@ fn md_step(knob: usize, dt_list: &[f64], zeta: f64) -> Vec<Row> {
             let p = s.particles().expect("beads");
             kt.push(p.half_step_temperature(s.dt()));
             let bonds = s.force_field().expect("beads").topology().bonds();
-            let mean: f64 =
-                bonds.iter().map(|b| p.simbox().minimum_image(&p.positions()[b.i], &p.positions()[b.j]).norm()).sum();
+            let mean: f64 = bonds
+                .iter()
+                .map(|b| {
+                    p.simbox()
+                        .minimum_image(
+                            &p.positions()[p.index_of(b.i).expect("bonded bead")],
+                            &p.positions()[p.index_of(b.j).expect("bonded bead")],
+                        )
+                        .norm()
+                })
+                .sum();
             bond.push(mean / bonds.len() as f64);
         };
         let run = system.run(500).and_then(|_| {

@@ -25,8 +25,9 @@ pub enum Error {
         field: &'static str,
         /// Which part of the state: "fluid node" or "bead".
         part: &'static str,
-        /// The node's linear index `x + nx (y + ny z)` or the bead's index.
-        index: usize,
+        /// The node's index ([`crate::domain::Domain`]) or the bead's id
+        /// ([`crate::particles::Particles::ids`]).
+        index: u64,
     },
     /// A node's density fell to zero or below: the flow left the range the lattice can
     /// represent (too fast, too hot, or a viscosity too close to the stability edge).
@@ -44,16 +45,18 @@ pub enum Error {
     },
     /// A bond reached the end of its range (a FENE bond at or past `R0`): the time step is too
     /// large or the beads were placed too far apart.
-    #[error("bond {bond} ({i}-{j}) has length {length:.4} at step {step}, at or beyond its range: the run was stopped")]
+    #[error(
+        "bond {bond} (bead ids {i}-{j}) has length {length:.4} at step {step}, at or beyond its range: the run was stopped"
+    )]
     BondBroken {
         /// The step at which it was found.
         step: u64,
         /// Index of the bond in the topology.
         bond: usize,
-        /// First bead.
-        i: usize,
-        /// Second bead.
-        j: usize,
+        /// First bead's id.
+        i: u64,
+        /// Second bead's id.
+        j: u64,
         /// Its length.
         length: f64,
     },
@@ -82,14 +85,14 @@ pub enum Error {
         target: f64,
     },
     /// Two beads so close that their pair force is not finite.
-    #[error("beads {i} and {j} overlap (distance {distance:.3e}) at step {step}: the pair force is not finite")]
+    #[error("beads of ids {i} and {j} overlap (distance {distance:.3e}) at step {step}: the pair force is not finite")]
     Overlap {
         /// The step at which it was found.
         step: u64,
-        /// First bead.
-        i: usize,
-        /// Second bead.
-        j: usize,
+        /// First bead's id.
+        i: u64,
+        /// Second bead's id.
+        j: u64,
         /// Their distance.
         distance: f64,
     },

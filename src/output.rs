@@ -125,7 +125,7 @@ pub enum Positions {
 }
 
 /// An extended-XYZ trajectory (one frame per [`XyzWriter::write`], flushed at once): the bead
-/// count, a header with `Lattice` (the box), `Properties=species:S:1:pos:R:3:velo:R:3:Z:I:1`,
+/// count, a header with `Lattice` (the box), `Properties=species:S:1:pos:R:3:velo:R:3:id:I:1`,
 /// `Time`, `pbc` and `positions=wrapped|unwrapped`, then one line per bead
 /// `T<type> x y z vx vy vz 0`. OVITO and VMD take the species `T0`, `T1`, ... as the particle
 /// types; the atomic number 0 makes ASE read the beads as dummy atoms (species are not element
@@ -165,7 +165,7 @@ impl XyzWriter {
             writeln!(out, "{}", particles.len())?;
             writeln!(
                 out,
-                "Lattice=\"{lx} 0 0 0 {ly} 0 0 0 {lz}\" Properties=species:S:1:pos:R:3:velo:R:3:Z:I:1 Time={time} pbc=\"T T T\" positions={}",
+                "Lattice=\"{lx} 0 0 0 {ly} 0 0 0 {lz}\" Properties=species:S:1:pos:R:3:velo:R:3:id:I:1 Time={time} pbc=\"T T T\" positions={}",
                 match self.positions {
                     Positions::Wrapped => "wrapped",
                     Positions::Unwrapped => "unwrapped",
@@ -177,7 +177,8 @@ impl XyzWriter {
                     Positions::Unwrapped => particles.unwrapped(i),
                 };
                 let v = particles.velocities()[i];
-                writeln!(out, "T{} {} {} {} {} {} {} 0", particles.kinds()[i], x.x, x.y, x.z, v.x, v.y, v.z)?;
+                let (kind, id) = (particles.kinds()[i], particles.ids()[i]);
+                writeln!(out, "T{kind} {} {} {} {} {} {} {id}", x.x, x.y, x.z, v.x, v.y, v.z)?;
             }
             out.flush()
         };

@@ -26,7 +26,8 @@ pub fn write_data(
     }
     writeln!(out, "\nAtoms # bond\n")?;
     for (i, x) in particles.positions().iter().enumerate() {
-        writeln!(out, "{} {} {} {} {} {}", i + 1, molecule[i], kinds[i], x.x, x.y, x.z)?;
+        let id = particles.ids()[i] + 1;
+        writeln!(out, "{id} {} {} {} {} {}", molecule[i], kinds[i], x.x, x.y, x.z)?;
     }
     writeln!(out, "\nBonds\n")?;
     for (k, b) in topology.bonds().iter().enumerate() {

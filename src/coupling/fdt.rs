@@ -150,7 +150,7 @@ impl<L: Lattice> Coupling<L> for FdtFriction {
             if !thermal {
                 return (f, cell);
             }
-            let noise = Vector3::from(rng::gaussians3(key, Stream::Coupling, i as u64, step.md_step));
+            let noise = Vector3::from(rng::gaussians3(key, Stream::Coupling, beads.ids()[i], step.md_step));
             (f + noise * (amplitude / divisor), cell)
         });
         self.within.record(update, &self.forces, step.dt);

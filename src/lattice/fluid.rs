@@ -613,7 +613,7 @@ impl<L: Lattice> Fluid<L> {
         let min_density = self.planes.iter().map(|p| p.min_density).fold(f64::INFINITY, f64::min);
         if !mass.is_finite() {
             let index = self.find_in_plane(|p| !p.mass.is_finite(), |d| if d.is_finite() { 0.0 } else { -1.0 });
-            Err(Error::NonFinite { step: self.steps, field: "density", part: "fluid node", index })
+            Err(Error::NonFinite { step: self.steps, field: "density", part: "fluid node", index: index as u64 })
         } else if min_density <= 0.0 {
             let node = self.find_in_plane(|p| p.min_density == min_density, |d| d);
             Err(Error::NegativeDensity { step: self.steps, node: self.coords(node), density: min_density })

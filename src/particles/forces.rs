@@ -186,7 +186,14 @@ impl<P: PairPotential, B: BondPotential> ForceField<P, B> {
             self.stats.bond_loops += 1;
             let simbox = *particles.simbox();
             for (k, b) in self.topology.bonds().iter().enumerate() {
-                let r = simbox.minimum_image_in_box(&particles.positions()[b.i], &particles.positions()[b.j]);
+                let (Some(i), Some(j)) = (particles.index_of(b.i), particles.index_of(b.j)) else {
+                    return Err(Error::invalid(
+                        "bond",
+                        format!("{}-{} (bead ids)", b.i, b.j),
+                        "bonds between beads of the scene (Topology::remove_bead drops a removed bead's)",
+                    ));
+                };
+                let r = simbox.minimum_image_in_box(&particles.positions()[i], &particles.positions()[j]);
                 let r2 = r.norm_squared();
                 let Some((u, fr)) = bond.energy_force(r2) else {
                     return Err(Error::BondBroken { step, bond: k, i: b.i, j: b.j, length: r2.sqrt() });
@@ -194,8 +201,8 @@ impl<P: PairPotential, B: BondPotential> ForceField<P, B> {
                 energy += u;
                 let f = r * fr;
                 let forces = particles.forces_mut();
-                forces[b.i] += f;
-                forces[b.j] -= f;
+                forces[i] += f;
+                forces[j] -= f;
             }
         }
         Ok(energy)
@@ -274,7 +281,8 @@ impl<P: PairPotential, B: BondPotential> ForceField<P, B> {
                 closest = (i, j, r2);
             }
         });
-        Err(Error::Overlap { step, i: closest.0, j: closest.1, distance: closest.2.sqrt() })
+        let ids = particles.ids();
+        Err(Error::Overlap { step, i: ids[closest.0], j: ids[closest.1], distance: closest.2.sqrt() })
     }
 }
 

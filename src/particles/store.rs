@@ -8,6 +8,11 @@ use crate::error::{Error, Result, check_positive};
 /// Beads in a periodic box: positions folded into the box with image counters (so the
 /// unwrapped trajectory never jumps), velocities, forces, masses and types, one array each.
 ///
+/// A bead has an index (its place in these arrays, which changes when an earlier bead is
+/// removed) and an id (`u64`, given in the order beads are added, from 0, and never reused):
+/// the id keys every random number the bead draws (its Langevin and FDT noise, AD98 eq. 17),
+/// names it in the [`super::Topology`], in errors and in the XYZ output, and stays with it.
+///
 /// ```
 /// use lbmd::particles::{Particles, SimBox};
 /// use nalgebra::Vector3;
@@ -26,16 +31,30 @@ pub struct Particles {
     force: Vec<Vector3<f64>>,
     mass: Vec<f64>,
     kind: Vec<u32>,
+    /// `id[i]`: the id of bead `i`.
+    id: Vec<u64>,
+    /// `index[id]`: the index of the bead of that id, `usize::MAX` once removed.
+    index: Vec<usize>,
 }
 
 impl Particles {
     /// No beads in `simbox`.
     pub fn new(simbox: SimBox) -> Self {
-        Particles { simbox, pos: vec![], image: vec![], vel: vec![], force: vec![], mass: vec![], kind: vec![] }
+        Particles {
+            simbox,
+            pos: vec![],
+            image: vec![],
+            vel: vec![],
+            force: vec![],
+            mass: vec![],
+            kind: vec![],
+            id: vec![],
+            index: vec![],
+        }
     }
 
     /// Adds a bead at (unwrapped) position `x` with velocity `v`, mass `m > 0` and type `kind`;
-    /// returns its index.
+    /// returns its index. Its id is the next one (the number of beads ever added before it).
     pub fn add(&mut self, x: Vector3<f64>, v: Vector3<f64>, m: f64, kind: u32) -> Result<usize> {
         check_positive("bead mass", m)?;
         if !x.iter().chain(v.iter()).all(|c| c.is_finite()) {
@@ -48,17 +67,36 @@ impl Particles {
         self.force.push(Vector3::zeros());
         self.mass.push(m);
         self.kind.push(kind);
+        self.id.push(self.index.len() as u64);
+        self.index.push(self.pos.len() - 1);
         Ok(self.pos.len() - 1)
     }
 
-    /// Removes bead `i`; later beads move down by one index (see [`super::Topology::remove_particle`]).
-    pub fn remove(&mut self, i: usize) {
+    /// Removes bead `i` and returns its id; later beads move down by one index and keep their
+    /// ids (and so their noise). Its bonds go with [`super::Topology::remove_bead`].
+    pub fn remove(&mut self, i: usize) -> u64 {
         self.pos.remove(i);
         self.image.remove(i);
         self.vel.remove(i);
         self.force.remove(i);
         self.mass.remove(i);
         self.kind.remove(i);
+        let id = self.id.remove(i);
+        self.index[id as usize] = usize::MAX;
+        for &later in &self.id[i..] {
+            self.index[later as usize] -= 1;
+        }
+        id
+    }
+
+    /// The beads' ids, by index.
+    pub fn ids(&self) -> &[u64] {
+        &self.id
+    }
+    /// The index of the bead of id `id`, if it is there.
+    #[inline]
+    pub fn index_of(&self, id: u64) -> Option<usize> {
+        self.index.get(id as usize).copied().filter(|&i| i != usize::MAX)
     }
 
     /// Number of beads.
@@ -116,9 +154,9 @@ impl Particles {
     pub fn positions_kinds_forces(&mut self) -> (&[Vector3<f64>], &[u32], &mut [Vector3<f64>]) {
         (&self.pos, &self.kind, &mut self.force)
     }
-    /// Velocities to change with the masses to read, at once (for thermostats).
-    pub fn velocities_masses(&mut self) -> (&mut [Vector3<f64>], &[f64]) {
-        (&mut self.vel, &self.mass)
+    /// Velocities to change with the masses and ids to read, at once (for thermostats).
+    pub fn velocities_masses_ids(&mut self) -> (&mut [Vector3<f64>], &[f64], &[u64]) {
+        (&mut self.vel, &self.mass, &self.id)
     }
     /// `V += F h / m` for every bead (a kick of length `h`).
     pub fn kick(&mut self, h: f64) {

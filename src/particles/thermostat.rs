@@ -35,13 +35,13 @@ impl Langevin {
     /// The OU update over `dt / 2`; `counter` numbers the half steps.
     pub fn half_step(&self, p: &mut Particles, dt: f64, counter: u64) {
         let key = rng::key(self.seed);
-        let (vel, m) = p.velocities_masses();
+        let (vel, m, ids) = p.velocities_masses_ids();
         for (i, v) in vel.iter_mut().enumerate() {
             let c = (-self.zeta * dt / (2.0 * m[i])).exp();
             *v *= c;
             if self.kt > 0.0 {
                 let s = ((1.0 - c * c) * self.kt / m[i]).sqrt();
-                let g = rng::gaussians3(key, Stream::Beads, i as u64, counter);
+                let g = rng::gaussians3(key, Stream::Beads, ids[i], counter);
                 for a in 0..3 {
                     v[a] += s * g[a];
                 }

@@ -8,17 +8,17 @@ use rand_xoshiro::Xoshiro256PlusPlus;
 use super::{Fene, ForceField, LennardJones, Particles, SimBox};
 use crate::error::{Error, Result, check_positive};
 
-/// A bond between beads `i` and `j`.
+/// A bond between the beads of ids `i` and `j` ([`Particles::ids`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Bond {
-    /// First bead.
-    pub i: usize,
-    /// Second bead.
-    pub j: usize,
+    /// First bead's id.
+    pub i: u64,
+    /// Second bead's id.
+    pub j: u64,
 }
 
-/// The bonded structure: which beads are bonded (angles will go here too).
+/// The bonded structure: which beads are bonded, by their ids (angles will go here too).
 #[derive(Debug, Clone, Default, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Topology {
@@ -30,12 +30,12 @@ impl Topology {
     pub fn new() -> Self {
         Topology::default()
     }
-    /// Bonds `first - first+1 - ... - first+n-1`: a linear chain of `n` beads.
-    pub fn linear_chain(first: usize, n: usize) -> Self {
-        Topology { bonds: (first..first + n.saturating_sub(1)).map(|i| Bond { i, j: i + 1 }).collect() }
+    /// Bonds `first - first+1 - ... - first+n-1` (ids): a linear chain of `n` beads.
+    pub fn linear_chain(first: u64, n: usize) -> Self {
+        Topology { bonds: (first..first + n.saturating_sub(1) as u64).map(|i| Bond { i, j: i + 1 }).collect() }
     }
-    /// Adds a bond; refuses `i == j`.
-    pub fn add_bond(&mut self, i: usize, j: usize) -> Result<()> {
+    /// Adds a bond between the beads of ids `i` and `j`; refuses `i == j`.
+    pub fn add_bond(&mut self, i: u64, j: u64) -> Result<()> {
         if i == j {
             return Err(Error::invalid("bond", format!("{i}-{j}"), "two different beads"));
         }
@@ -54,13 +54,10 @@ impl Topology {
     pub fn is_empty(&self) -> bool {
         self.bonds.is_empty()
     }
-    /// Drops the bonds of bead `i` and renumbers later beads, matching [`Particles::remove`].
-    pub fn remove_particle(&mut self, i: usize) {
-        self.bonds.retain(|b| b.i != i && b.j != i);
-        for b in &mut self.bonds {
-            b.i -= (b.i > i) as usize;
-            b.j -= (b.j > i) as usize;
-        }
+    /// Drops the bonds of the bead of id `id` (the id [`Particles::remove`] returns); the other
+    /// bonds are untouched, their beads keep their ids.
+    pub fn remove_bead(&mut self, id: u64) {
+        self.bonds.retain(|b| b.i != id && b.j != id);
     }
 }
 
@@ -154,7 +151,7 @@ impl KremerGrest {
                     let pos = Vector3::new(x as f64 + 0.5, y as f64 + 0.5, z as f64 + 0.5) * a;
                     p.add(pos, Vector3::zeros(), 1.0, 0)?;
                     if k % chain_length != 0 {
-                        topo.add_bond(k - 1, k)?;
+                        topo.add_bond(k as u64 - 1, k as u64)?;
                     }
                     k += 1;
                 }

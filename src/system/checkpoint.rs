@@ -35,8 +35,8 @@ use crate::units::Units;
 
 /// The file's first bytes.
 const MAGIC: &[u8; 8] = b"LBMDCKPT";
-/// The format version this build writes and reads.
-pub const FORMAT_VERSION: u32 = 4;
+/// The format version this build writes and reads (5: beads carry their ids, issue 24).
+pub const FORMAT_VERSION: u32 = 5;
 /// Magic and version.
 const PREFIX: usize = 12;
 /// Payload length and CRC-32.

@@ -455,8 +455,9 @@ impl<L: Lattice, P: PairPotential, B: BondPotential> System<L, P, B> {
                 self.md_steps += 1;
             }
             let velocities = beads.particles.velocities();
-            if let Some(index) = velocities.iter().position(|v| v.iter().any(|c| !c.is_finite())) {
-                return Err(Error::NonFinite { step: self.md_steps, field: "velocity", part: "bead", index });
+            if let Some(i) = velocities.iter().position(|v| v.iter().any(|c| !c.is_finite())) {
+                let index = beads.particles.ids()[i];
+                return Err(Error::NonFinite { step: self.md_steps, field: "velocity", part: "bead of id", index });
             }
         }
         if let Some(f) = self.fluid.as_mut() {

@@ -98,17 +98,21 @@ fn bad_checkpoints_are_refused_each_with_its_own_error() {
     let flipped = restore(&flipped, "flipped.ckpt");
     assert!(matches!(&flipped, Error::CheckpointCorrupt { reason, .. } if reason.contains("CRC-32")), "{flipped}");
 
-    let mut other = bytes.clone();
-    let next = lbmd::system::FORMAT_VERSION + 1;
-    other[8..12].copy_from_slice(&next.to_le_bytes());
-    let end = other.len() - 4;
-    let crc = crc32(&other[..end]);
-    other[end..].copy_from_slice(&crc.to_le_bytes());
-    let version = restore(&other, "version.ckpt");
-    assert!(
-        matches!(version, Error::CheckpointVersion { found, expected, .. } if found == next && expected == next - 1),
-        "{version}"
-    );
+    // A file of another format version, newer or older (version 4, before bead ids), is refused
+    // by its version.
+    let current = lbmd::system::FORMAT_VERSION;
+    for other_version in [current + 1, 4] {
+        let mut other = bytes.clone();
+        other[8..12].copy_from_slice(&other_version.to_le_bytes());
+        let end = other.len() - 4;
+        let crc = crc32(&other[..end]);
+        other[end..].copy_from_slice(&crc.to_le_bytes());
+        let version = restore(&other, "version.ckpt");
+        assert!(
+            matches!(version, Error::CheckpointVersion { found, expected, .. } if found == other_version && expected == current),
+            "{version}"
+        );
+    }
 
     let mut not_ours = bytes.clone();
     not_ours[..8].copy_from_slice(b"NOTLBMD!");

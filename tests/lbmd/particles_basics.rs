@@ -369,3 +369,44 @@ fn chain_observables_on_a_straight_chain() {
     );
     assert!(rouse_mode(&r, 2).x.abs() < 1e-15);
 }
+
+/// A bead's id stays with it: removing a bead renumbers the later ones' indices but not their
+/// ids, so their Langevin noise and trajectories are the same bit for bit as in the scene with
+/// the bead; the bonds name ids, and the removed bead's bond goes with `Topology::remove_bead`.
+#[test]
+fn removing_a_bead_keeps_the_others_ids_and_noise() {
+    use lbmd::system::SystemBuilder;
+    use lbmd::units::Units;
+    let beads = |skip: Option<usize>| {
+        let mut p = Particles::new(SimBox::cubic(10.0).unwrap());
+        for k in 0..6 {
+            p.add(Vector3::new(1.0 + k as f64, 2.0, 3.0), Vector3::zeros(), 1.0, 0).unwrap();
+        }
+        // Bead 4 and 5 bonded (a harmonic spring), the others free.
+        let mut bonds = Topology::new();
+        bonds.add_bond(4, 5).unwrap();
+        if let Some(i) = skip {
+            let id = p.remove(i);
+            bonds.remove_bead(id);
+            assert_eq!(id, i as u64);
+        }
+        let ff = ForceField::<LennardJones, Harmonic>::new(1).with_bonds(bonds, Harmonic::new(1.0, 1.0).unwrap());
+        let mut s = SystemBuilder::<lbmd::lattice::D3Q19, LennardJones, Harmonic>::new()
+            .beads(p, ff)
+            .units(Units::new(1.0, 0.01, 1.0).unwrap())
+            .thermostat(Langevin::new(1.0, 1.0, 9).unwrap())
+            .build()
+            .unwrap();
+        s.run(200).unwrap();
+        let p = s.particles().unwrap().clone();
+        p.ids().iter().zip(p.positions()).map(|(&id, x)| (id, x.map(f64::to_bits))).collect::<Vec<_>>()
+    };
+    let all = beads(None);
+    let without_first = beads(Some(0));
+    assert_eq!(without_first.iter().map(|b| b.0).collect::<Vec<_>>(), [1, 2, 3, 4, 5]);
+    assert_eq!(&all[1..], &without_first[..], "a removed bead changed the others' trajectories");
+    // Removing bead 4 drops the 4-5 bond: bead 5 is free then, and differs.
+    let without_bonded = beads(Some(4));
+    assert_eq!(without_bonded[..4], all[..4]);
+    assert_ne!(without_bonded[4], all[5]);
+}

@@ -5,6 +5,7 @@
 //!
 //! `cargo run --release --example polymer_in_solvent` (about 20 s)
 
+use lbmd::observables::polymer::gyration_radius_sq;
 use lbmd::observables::{BlockAverage, block_average};
 use lbmd::prelude::*;
 
@@ -20,7 +21,7 @@ pub fn polymer_in_solvent(steps: u64) -> lbmd::Result<(BlockAverage, BlockAverag
     let (mut rg2, mut kt) = (vec![], vec![]);
     system.run_with(steps, 100, |s| {
         let beads = s.particles().expect("the scene has beads");
-        rg2.push(beads.radius_of_gyration_sq(0..20));
+        rg2.push(gyration_radius_sq(&beads.unwrapped_positions(0..20)));
         kt.push(beads.temperature());
     })?;
     Ok((block_average(&rg2, 10)?, block_average(&kt, 10)?))

@@ -180,7 +180,8 @@ impl Domain {
     #[inline]
     pub fn node(&self, p: [usize; 3]) -> usize {
         let [nx, ny, nz] = self.grid.size;
-        assert!(p[0] < nx && p[1] < ny && p[2] < nz, "node {p:?} is outside the {nx}x{ny}x{nz} box");
+        let [x, y, z] = p;
+        assert!(x < nx && y < ny && z < nz, "node ({x}, {y}, {z}) is outside the {nx}x{ny}x{nz} grid");
         self.grid.index(p)
     }
     /// Coordinates of node `i`.

@@ -23,7 +23,7 @@ pub enum Error {
         step: u64,
         /// Which quantity (for example "density", "velocity").
         field: &'static str,
-        /// Which part of the state: "fluid node" or "bead".
+        /// Which part of the state: "fluid node" or "bead" (named by its id).
         part: &'static str,
         /// The node's index ([`crate::domain::Domain`]) or the bead's id
         /// ([`crate::particles::Particles::ids`]).

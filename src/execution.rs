@@ -107,7 +107,7 @@ impl Execution {
         1
     }
 
-    /// Runs `f` on its threads: the loops inside that are worth it ([`crate::parallel`]) spread
+    /// Runs `f` on its threads: the loops inside that are worth it (large enough, docs/performance.md) spread
     /// over them.
     pub fn install<R: Send>(&self, f: impl FnOnce() -> R + Send) -> R {
         match &self.threads {

@@ -19,7 +19,7 @@ use crate::system::{System, SystemBuilder};
 
 /// One bead kicked with velocity `V0` along x in a resting deterministic fluid (AD98 Fig. 1),
 /// coupled by any [`FrictionCoupling`] (the built-in [`PlainFriction`] by default, a user's
-/// coupling as well: `examples/custom_coupling.rs`). Lattice units.
+/// coupling as well: `apps/src/programs/custom_coupling/kernel.rs`). Lattice units.
 #[derive(Debug, Clone, PartialEq)]
 pub struct KickedBead<C = PlainFriction> {
     /// The fluid (its temperature is ignored: the experiment is deterministic).

@@ -2,9 +2,9 @@
 
 /// Whether `items` pieces of work should run on the thread pool: only with the `parallel`
 /// feature, more than one pool thread, and at least `min_items` of them.
-/// Otherwise the calling thread runs them: handing a loop to the pool wakes its threads (tens of
-/// microseconds on the project's machine), and with one pool thread the caller would only wait
-/// (a 20-bead chain in a 16^3 fluid on one thread spent a quarter of its time in those wake-ups).
+/// Otherwise the calling thread runs them: handing a loop to the pool wakes its threads, and with
+/// one pool thread the caller would only wait (docs/performance.md, "Thresholds and constants,
+/// measured"). The pool is the one the caller runs on: the system's [`crate::execution::Execution`].
 #[inline]
 pub(crate) fn worth_it(items: usize, min_items: usize) -> bool {
     #[cfg(feature = "parallel")]

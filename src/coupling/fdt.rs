@@ -138,6 +138,11 @@ impl<L: Lattice> Coupling<L> for FdtFriction {
         )
     }
 
+    #[cfg(feature = "serde")]
+    fn parameter_bytes(&self) -> Vec<u8> {
+        postcard::to_stdvec(self).expect("plain data encodes")
+    }
+
     fn couple(&mut self, fluid: &Fluid<L>, p: &mut Particles, deposit: &mut Deposit, step: SubStep) -> Result<()> {
         let key = rng::key(self.seed);
         let amplitude = (2.0 * step.kt * self.zeta / step.dt).sqrt();

@@ -126,7 +126,7 @@ impl SubStep {
 }
 
 /// The force between beads and fluid. Implement it for another kernel or a per-type friction
-/// (`examples/custom_coupling.rs` does, with the Peskin stencils, from outside the crate): the
+/// (`apps/src/programs/custom_coupling/kernel.rs` does, with the Peskin stencils, from outside the crate): the
 /// building blocks are [`interpolate`] and [`Spreading::spread_at`] (or [`Fluid::node_wrapped`]
 /// and [`Deposit::add`] for other stencils), [`SubStep::units`] for the seam between scene and
 /// lattice units, and [`crate::rng::Stream::User`] for random numbers. A coupling must be
@@ -156,6 +156,13 @@ pub trait Coupling<L: Lattice>: CloneCoupling<L> + Send {
     /// carries state from one step to the next does not restart exactly.
     fn describe(&self) -> String {
         std::any::type_name::<Self>().to_string()
+    }
+
+    /// What a restore compares: the coupling's parameters, encoded. The default is
+    /// [`Coupling::describe`]'s text; the built-in frictions encode their parameters exactly
+    /// (every bit of `zeta`), so two frictions that print alike but differ still differ here.
+    fn parameter_bytes(&self) -> Vec<u8> {
+        self.describe().into_bytes()
     }
 }
 

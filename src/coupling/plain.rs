@@ -377,6 +377,11 @@ impl<L: Lattice> Coupling<L> for PlainFriction {
         format!("PlainFriction {{ zeta: {}, spreading: {:?}, update: {:?} }}", self.zeta, self.spreading, self.update)
     }
 
+    #[cfg(feature = "serde")]
+    fn parameter_bytes(&self) -> Vec<u8> {
+        postcard::to_stdvec(self).expect("plain data encodes")
+    }
+
     fn couple(&mut self, fluid: &Fluid<L>, p: &mut Particles, deposit: &mut Deposit, step: SubStep) -> Result<()> {
         let (zeta, update) = (self.zeta, self.update);
         let beads: &Particles = p;

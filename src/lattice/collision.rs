@@ -161,7 +161,7 @@ pub(crate) fn collide<L: Lattice, R: Real, const NOISE: u8, const FORCE: bool>(
         m[k] = relax(m[k], eq[k - 4], gs);
     }
     if FORCE {
-        add_stress_source(&mut m, [ux, uy, uz], force, r);
+        add_stress_source(&mut m, [ux, uy, uz], force, r.shear, r.bulk);
     }
     let (go, ge) = (factor(r.odd), factor(r.even));
     for mk in &mut m[10..16] {

@@ -174,7 +174,7 @@ pub struct Fluid<L: Lattice> {
     /// Which blocks of `FORCE_BLOCK` nodes carry a pending force (the others step unforced and
     /// need no reset).
     forced_blocks: Vec<bool>,
-    external_force: Option<[Vec<f64>; 3]>,
+    external_force: Option<External>,
     planes: Vec<PlaneSummary>,
     steps: u64,
     _lattice: PhantomData<L>,
@@ -226,7 +226,10 @@ impl<L: Lattice> Fluid<L> {
             after_even: self.after_even,
             force: self.force.each_ref().map(|f| Cow::Borrowed(f.as_slice())),
             forced_blocks: Cow::Borrowed(&self.forced_blocks),
-            external_force: self.external_force.as_ref().map(|e| e.each_ref().map(|f| Cow::Borrowed(f.as_slice()))),
+            external_force: self.external_force.as_ref().map(|e| match e {
+                External::Uniform(g) => ExternalState::Uniform(*g),
+                External::Field(field) => ExternalState::Field(field.each_ref().map(|f| Cow::Borrowed(f.as_slice()))),
+            }),
             steps: self.steps,
         }
     }
@@ -238,7 +241,10 @@ impl<L: Lattice> Fluid<L> {
         let sizes_fit = state.pops.len() == self.pops.len()
             && state.force.iter().all(|f| f.len() == n)
             && state.forced_blocks.len() == self.forced_blocks.len()
-            && state.external_force.as_ref().is_none_or(|e| e.iter().all(|f| f.len() == n));
+            && state.external_force.as_ref().is_none_or(|e| match e {
+                ExternalState::Uniform(_) => true,
+                ExternalState::Field(field) => field.iter().all(|f| f.len() == n),
+            });
         if !sizes_fit {
             return Err(Error::invalid(
                 "fluid state",
@@ -252,7 +258,10 @@ impl<L: Lattice> Fluid<L> {
         self.after_even = state.after_even;
         self.force = state.force.map(|f| f.into_owned());
         self.forced_blocks = state.forced_blocks.into_owned();
-        self.external_force = state.external_force.map(|e| e.map(|f| f.into_owned()));
+        self.external_force = state.external_force.map(|e| match e {
+            ExternalState::Uniform(g) => External::Uniform(g),
+            ExternalState::Field(field) => External::Field(field.map(|f| f.into_owned())),
+        });
         self.steps = state.steps;
         Ok(())
     }
@@ -561,11 +570,25 @@ impl<L: Lattice> Fluid<L> {
             (0..3).for_each(|a| ext[a][node] = v[a]);
         }
         for a in 0..3 {
-            let added: Vec<f64> = self.force[a].iter().zip(&ext[a]).map(|(f, e)| f + e).collect();
-            self.force[a] = added;
+            self.force[a].iter_mut().zip(&ext[a]).for_each(|(f, e)| *f += e);
         }
         self.forced_blocks.fill(true);
-        self.external_force = Some(ext);
+        self.external_force = Some(External::Field(ext));
+        Ok(())
+    }
+
+    /// Sets a persistent uniform external force density `g` (a pressure gradient, gravity):
+    /// [`Fluid::set_external_force_density`] with the same `g` at every node, kept as one
+    /// vector rather than a field. Refuses non-finite values.
+    pub fn set_uniform_force_density(&mut self, g: [f64; 3]) -> Result<()> {
+        if g.iter().any(|x| !x.is_finite()) {
+            return Err(Error::invalid("external force density", format!("{g:?}"), "finite values"));
+        }
+        for a in 0..3 {
+            self.force[a].iter_mut().for_each(|f| *f += g[a]);
+        }
+        self.forced_blocks.fill(true);
+        self.external_force = Some(External::Uniform(g));
         Ok(())
     }
 
@@ -597,7 +620,8 @@ impl<L: Lattice> Fluid<L> {
         self.steps += 1;
         if forced {
             match &self.external_force {
-                Some(ext) => (0..3).for_each(|a| self.force[a].copy_from_slice(&ext[a])),
+                Some(External::Field(ext)) => (0..3).for_each(|a| self.force[a].copy_from_slice(&ext[a])),
+                Some(External::Uniform(g)) => (0..3).for_each(|a| self.force[a].fill(g[a])),
                 None => {
                     // Only the blocks that carried a force are cleared.
                     let n = self.n_nodes();
@@ -624,8 +648,8 @@ impl<L: Lattice> Fluid<L> {
 
     /// After a failed step (rare): the node of the first plane the kernel flagged (`flagged`)
     /// that minimises `key` of the density it had when the step collided it. The kernel keeps
-    /// per plane only its mass and smallest density (tracking the node in the hot loop cost 13-22 %
-    /// of the step); the node is found from the post-collision populations, whose sum is the
+    /// per plane only its mass and smallest density (tracking the node in the hot loop was
+    /// measurably slower: docs/architecture.md); the node is found from the post-collision populations, whose sum is the
     /// pre-collision density (the collision conserves mass).
     fn find_in_plane(&self, flagged: impl Fn(&PlaneSummary) -> bool, key: impl Fn(f64) -> f64) -> usize {
         let grid = self.domain.grid();
@@ -643,6 +667,23 @@ impl<L: Lattice> Fluid<L> {
     }
 }
 
+/// A persistent external force density, restored into the force field after every step.
+#[derive(Debug, Clone)]
+enum External {
+    /// The same at every node ([`Fluid::set_uniform_force_density`]).
+    Uniform([f64; 3]),
+    /// A field, x, y and z components of every node.
+    Field([Vec<f64>; 3]),
+}
+
+/// [`External`] in a checkpoint.
+#[cfg(feature = "serde")]
+#[derive(serde::Serialize, serde::Deserialize)]
+enum ExternalState<'a> {
+    Uniform([f64; 3]),
+    Field([std::borrow::Cow<'a, [f64]>; 3]),
+}
+
 /// The fluid's state in a checkpoint ([`Fluid::state`]): borrowed when written, owned when read.
 #[cfg(feature = "serde")]
 #[derive(serde::Serialize, serde::Deserialize)]
@@ -651,7 +692,7 @@ pub(crate) struct FluidState<'a> {
     after_even: bool,
     force: [std::borrow::Cow<'a, [f64]>; 3],
     forced_blocks: std::borrow::Cow<'a, [bool]>,
-    external_force: Option<[std::borrow::Cow<'a, [f64]>; 3]>,
+    external_force: Option<ExternalState<'a>>,
     steps: u64,
 }
 

@@ -17,15 +17,15 @@
 //! uniform force from rest, `u_obs = (t + 1/2) f / rho` after `t` steps.
 
 use super::SLOTS;
-use super::collision::Relaxation;
 use super::storage::Real;
 
-/// Step 4 above, in mode space (slots 4..=9), together with step 3 (slots 1..=3).
+/// Step 4 above, in mode space (slots 4..=9), together with step 3 (slots 1..=3), for the
+/// relaxation factors `gamma = 1 + lambda` of the shear and the bulk modes.
 #[inline(always)]
-pub(crate) fn add_stress_source<R: Real>(m: &mut [R; SLOTS], u: [R; 3], f: [R; 3], r: &Relaxation) {
-    let cs = R::of(1.0 + r.shear);
-    let cb = R::of(1.0 + r.bulk);
-    let half_cs = R::of(0.5 * (1.0 + r.shear));
+pub(crate) fn add_stress_source<R: Real>(m: &mut [R; SLOTS], u: [R; 3], f: [R; 3], shear: f64, bulk: f64) {
+    let cs = R::of(1.0 + shear);
+    let cb = R::of(1.0 + bulk);
+    let half_cs = R::of(0.5 * (1.0 + shear));
     let (xx, yy, zz) = (u[0] * f[0], u[1] * f[1], u[2] * f[2]);
     m[1] += f[0];
     m[2] += f[1];

@@ -41,17 +41,16 @@ pub(crate) const SLOTS: usize = 19;
 pub(crate) const VARIATES: usize = 16;
 
 pub(crate) mod sealed {
-    use super::SLOTS;
     use super::storage::{Real, Store};
     use super::stream_collide::{PlaneSummary, StepInput};
+    use super::{Noise, SLOTS};
 
     /// The kernel's side of a lattice: the factorised mode transforms, and the whole step as a
     /// concrete function per lattice, compiled once in this crate (a generic one would be
-    /// compiled again, every SIMD, noise, force and precision variant, in every crate and
-    /// example that steps a fluid: 50 s of build each).
+    /// program that steps a fluid: docs/architecture.md, "The step is compiled once").
     pub trait Kernel {
         /// One stream-and-collide step of `pops` ([`super::stream_collide`]).
-        fn step(pops: &mut Store, even: bool, noise: u8, input: &StepInput, planes: &mut [PlaneSummary]);
+        fn step(pops: &mut Store, even: bool, noise: Noise, input: &StepInput, planes: &mut [PlaneSummary]);
         /// Populations (first `Q` entries) -> the mode slots.
         fn to_modes<R: Real>(f: &[R; SLOTS]) -> [R; SLOTS];
         /// Mode slots -> populations (first `Q` entries).

@@ -44,14 +44,9 @@ pub enum Variates {
 }
 
 impl Noise {
-    /// The kernel's noise switch: what actually runs at temperature `kt` (`kT = 0` draws nothing).
-    pub(crate) fn effective(self, kt: f64) -> u8 {
-        match self {
-            _ if kt == 0.0 => 0,
-            Noise::None => 0,
-            Noise::Stress => 1,
-            Noise::AllModes => 2,
-        }
+    /// What actually runs at temperature `kt`: `kT = 0` draws nothing, whatever was asked.
+    pub(crate) fn effective(self, kt: f64) -> Noise {
+        if kt == 0.0 { Noise::None } else { self }
     }
 }
 
@@ -63,12 +58,12 @@ pub(crate) fn relaxation<L: Lattice>(c: &CollisionParams, kt: f64, noise: Noise)
         let lambda = match mode.group {
             ModeGroup::Mass | ModeGroup::Momentum => continue,
             ModeGroup::Shear => c.shear,
-            ModeGroup::Bulk if kind == 2 => c.bulk,
-            ModeGroup::OddGhost if kind == 2 => c.odd_ghost,
-            ModeGroup::EvenGhost if kind == 2 => c.even_ghost,
+            ModeGroup::Bulk if kind == Noise::AllModes => c.bulk,
+            ModeGroup::OddGhost if kind == Noise::AllModes => c.odd_ghost,
+            ModeGroup::EvenGhost if kind == Noise::AllModes => c.even_ghost,
             _ => continue,
         };
-        if kind > 0 {
+        if kind != Noise::None {
             let gamma = 1.0 + lambda;
             amplitude[mode.slot] = (kt / L::CS2 * mode.norm * (1.0 - gamma * gamma)).sqrt();
         }

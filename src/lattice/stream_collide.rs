@@ -8,10 +8,10 @@
 
 use std::sync::OnceLock;
 
-use super::Lattice;
 use super::collision::{Relaxation, collide};
 use super::layout::{read, write};
 use super::storage::{Real, Store};
+use super::{Lattice, Noise};
 use super::{SLOTS, VARIATES};
 use crate::domain::Domain;
 use crate::rng::{self, Stream};
@@ -21,8 +21,8 @@ use crate::rng::{self, Stream};
 const W: usize = 8;
 
 /// How far ahead (8 cache lines) the kernel asks for the next lines of each of its 18-19
-/// streams; the hardware prefetchers alone leave the loads waiting (+15 % measured,
-/// docs/performance.md).
+/// streams: the hardware prefetchers alone leave the loads waiting (docs/performance.md,
+/// "Thresholds and constants, measured").
 const PREFETCH_BYTES: usize = 512;
 
 /// Everything one step needs besides the populations (`pub` only to appear in the sealed
@@ -81,8 +81,10 @@ pub(crate) fn prefetch<T>(base: *const T, i: usize) {
 struct Shared<T>(*mut T);
 // SAFETY: every node reads and writes only its own set of locations (see the module docs), and
 // these sets are disjoint, so tasks working on different planes never touch the same element.
-unsafe impl<T> Send for Shared<T> {}
-unsafe impl<T> Sync for Shared<T> {}
+// The tasks move values of `T` between threads, as `&mut [T]` split across threads would:
+// sound for `T: Send` only.
+unsafe impl<T: Send> Send for Shared<T> {}
+unsafe impl<T: Send> Sync for Shared<T> {}
 
 impl<T: Real> Shared<T> {
     /// How far ahead [`Shared::prefetch`] is asked for, in values.
@@ -157,7 +159,7 @@ impl Accumulator {
 pub(crate) fn step_store<L: Lattice>(
     pops: &mut Store,
     even: bool,
-    noise: u8,
+    noise: Noise,
     input: &StepInput,
     planes: &mut [PlaneSummary],
 ) {
@@ -168,11 +170,12 @@ pub(crate) fn step_store<L: Lattice>(
 }
 
 /// One step over all planes; `planes[z]` receives the summary of plane `z`.
-fn step<L: Lattice, T: Real>(pops: &mut [T], even: bool, noise: u8, input: &StepInput, planes: &mut [PlaneSummary]) {
+fn step<L: Lattice, T: Real>(pops: &mut [T], even: bool, noise: Noise, input: &StepInput, planes: &mut [PlaneSummary]) {
+    // The kernel's `NOISE` (a const generic, so an integer): 0 none, 1 stress, 2 all modes.
     match noise {
-        0 => run::<L, T, 0>(pops, even, input, planes),
-        1 => run::<L, T, 1>(pops, even, input, planes),
-        _ => run::<L, T, 2>(pops, even, input, planes),
+        Noise::None => run::<L, T, 0>(pops, even, input, planes),
+        Noise::Stress => run::<L, T, 1>(pops, even, input, planes),
+        Noise::AllModes => run::<L, T, 2>(pops, even, input, planes),
     }
 }
 
@@ -317,8 +320,8 @@ plane_variant!(
 );
 
 /// Smaller boxes step on the calling thread: handing a step of a few hundred nodes to the thread
-/// pool costs more than it saves (all-mode noise, 2 threads: 8^3 took 26 us per step through the
-/// pool and 18 us on the calling thread; 16^3 121 us against 140 us, so the line is between).
+/// pool costs more than it saves; the line is between 8^3 and 16^3 (docs/performance.md,
+/// "Thresholds and constants, measured").
 #[cfg(feature = "parallel")]
 const MIN_PARALLEL_NODES: usize = 2048;
 

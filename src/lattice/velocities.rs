@@ -8,7 +8,7 @@ use super::equilibrium::EquilibriumCoefficients;
 use super::modes::{Mode, ModeGroup, from_modes, to_modes};
 use super::storage::{Real, Store};
 use super::stream_collide::{self, PlaneSummary, StepInput};
-use super::{Lattice, sealed};
+use super::{Lattice, Noise, sealed};
 
 /// The 18 moving velocities shared by both lattices, opposite pairs adjacent.
 const MOVING: [[i32; 3]; 18] = [
@@ -140,7 +140,7 @@ const Q18_MODES: [Mode; 18] = {
 
 impl sealed::Kernel for D3Q18 {
     #[inline(never)]
-    fn step(pops: &mut Store, even: bool, noise: u8, input: &StepInput, planes: &mut [PlaneSummary]) {
+    fn step(pops: &mut Store, even: bool, noise: Noise, input: &StepInput, planes: &mut [PlaneSummary]) {
         stream_collide::step_store::<D3Q18>(pops, even, noise, input, planes)
     }
     #[inline(always)]
@@ -155,7 +155,7 @@ impl sealed::Kernel for D3Q18 {
 
 impl sealed::Kernel for D3Q19 {
     #[inline(never)]
-    fn step(pops: &mut Store, even: bool, noise: u8, input: &StepInput, planes: &mut [PlaneSummary]) {
+    fn step(pops: &mut Store, even: bool, noise: Noise, input: &StepInput, planes: &mut [PlaneSummary]) {
         stream_collide::step_store::<D3Q19>(pops, even, noise, input, planes)
     }
     #[inline(always)]

@@ -234,14 +234,6 @@ impl Particles {
         range.map(|i| self.unwrapped(i) * self.mass[i]).sum::<Vector3<f64>>() / mass
     }
 
-    /// Squared radius of gyration of beads `range` (unwrapped), `(1/N) sum |r_i - r_cm|^2`.
-    pub fn radius_of_gyration_sq(&self, range: std::ops::Range<usize>) -> f64 {
-        let n = range.len() as f64;
-        let r: Vec<Vector3<f64>> = range.map(|i| self.unwrapped(i)).collect();
-        let cm = r.iter().sum::<Vector3<f64>>() / n;
-        r.iter().map(|x| (x - cm).norm_squared()).sum::<f64>() / n
-    }
-
     /// End-to-end vector `r_last - r_first` of beads `first..=last` (unwrapped).
     pub fn end_to_end(&self, first: usize, last: usize) -> Vector3<f64> {
         self.unwrapped(last) - self.unwrapped(first)

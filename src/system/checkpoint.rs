@@ -3,7 +3,7 @@
 //!
 //! **What is saved.** The parameters (lattice, grid, precision, fluid parameters, units,
 //! sub-steps, force field with its topology, thermostat, the coupling's
-//! [`Coupling::describe`](crate::coupling::Coupling::describe)) and the state: populations with
+//! [`Coupling::parameter_bytes`](crate::coupling::Coupling::parameter_bytes)) and the state: populations with
 //! their phase, the force densities carried into the next step, the beads with their image
 //! counters and the forces of the last half kick, the neighbour list (its order fixes the order
 //! of the force sums), the step counters that key every random number (fluid noise, random
@@ -29,7 +29,7 @@ use serde::{Deserialize, Serialize};
 
 use super::System;
 use crate::error::{Error, Result, io_error};
-use crate::lattice::{FluidParams, FluidState, Lattice};
+use crate::lattice::{FluidParams, FluidState, Lattice, Precision};
 use crate::particles::{BondPotential, ForceStats, Langevin, PairPotential, Particles, VerletList};
 use crate::units::Units;
 
@@ -46,7 +46,7 @@ const TRAILER: usize = 12;
 #[derive(Serialize, Deserialize, PartialEq)]
 struct Parameters {
     lattice: String,
-    precision: String,
+    precision: Precision,
     grid: Option<[usize; 3]>,
     fluid: Option<FluidParams>,
     units: Units,
@@ -54,7 +54,8 @@ struct Parameters {
     beads: Option<usize>,
     force_field: Option<Vec<u8>>,
     thermostat: Option<Langevin>,
-    coupling: Option<String>,
+    /// The coupling's description (for the message) and its encoded parameters (compared).
+    coupling: Option<(String, Vec<u8>)>,
 }
 
 /// Everything in a checkpoint.
@@ -94,7 +95,7 @@ impl<L: Lattice, P: PairPotential + Serialize, B: BondPotential + Serialize> Sys
     fn parameters(&self) -> Parameters {
         Parameters {
             lattice: L::NAME.to_string(),
-            precision: self.fluid.as_ref().map_or("f64", |f| f.params().precision.name()).to_string(),
+            precision: self.fluid.as_ref().map_or(Precision::F64, |f| f.params().precision),
             grid: self.fluid.as_ref().map(|f| f.size()),
             fluid: self.fluid.as_ref().map(|f| *f.params()),
             units: self.units,
@@ -102,7 +103,7 @@ impl<L: Lattice, P: PairPotential + Serialize, B: BondPotential + Serialize> Sys
             beads: self.beads.as_ref().map(|b| b.particles.len()),
             force_field: self.beads.as_ref().map(|b| b.force_field.parameter_bytes()),
             thermostat: self.thermostat,
-            coupling: self.coupling.as_ref().map(|c| c.describe()),
+            coupling: self.coupling.as_ref().map(|c| (c.describe(), c.parameter_bytes())),
         }
     }
 
@@ -227,7 +228,7 @@ impl<L: Lattice, P: PairPotential + Serialize, B: BondPotential + Serialize> Sys
             return mismatch("lattice", saved.lattice.clone(), this.lattice);
         }
         if saved.precision != this.precision {
-            return mismatch("precision", saved.precision.clone(), this.precision);
+            return mismatch("precision", saved.precision.to_string(), this.precision.to_string());
         }
         if saved.grid != this.grid {
             return mismatch("grid", format!("{:?}", saved.grid), format!("{:?}", this.grid));
@@ -255,8 +256,9 @@ impl<L: Lattice, P: PairPotential + Serialize, B: BondPotential + Serialize> Sys
         if saved.thermostat != this.thermostat {
             return mismatch("thermostat", format!("{:?}", saved.thermostat), format!("{:?}", this.thermostat));
         }
-        if saved.coupling != this.coupling {
-            return mismatch("coupling", format!("{:?}", saved.coupling), format!("{:?}", this.coupling));
+        if saved.coupling.as_ref().map(|c| &c.1) != this.coupling.as_ref().map(|c| &c.1) {
+            let describe = |c: &Option<(String, Vec<u8>)>| format!("{:?}", c.as_ref().map(|c| &c.0));
+            return mismatch("coupling", describe(&saved.coupling), describe(&this.coupling));
         }
         Ok(())
     }

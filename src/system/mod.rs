@@ -394,7 +394,7 @@ impl<L: Lattice, P: PairPotential, B: BondPotential> System<L, P, B> {
         let Some(fluid) = self.fluid.as_mut() else {
             return Err(Error::invalid("body force", "on a scene without a fluid", "a scene with a fluid"));
         };
-        fluid.set_external_force_density(|_| lattice.into())
+        fluid.set_uniform_force_density(lattice.into())
     }
 
     /// One LB step: `k` MD sub-steps, then the fluid (only the parts the scene has run). Fails
@@ -457,7 +457,7 @@ impl<L: Lattice, P: PairPotential, B: BondPotential> System<L, P, B> {
             let velocities = beads.particles.velocities();
             if let Some(i) = velocities.iter().position(|v| v.iter().any(|c| !c.is_finite())) {
                 let index = beads.particles.ids()[i];
-                return Err(Error::NonFinite { step: self.md_steps, field: "velocity", part: "bead of id", index });
+                return Err(Error::NonFinite { step: self.md_steps, field: "velocity", part: "bead", index });
             }
         }
         if let Some(f) = self.fluid.as_mut() {

@@ -1,4 +1,4 @@
-//! `examples/custom_coupling/kernel.rs`, a coupling written with the public API only: its
+//! `apps/src/programs/custom_coupling/kernel.rs`, a coupling written with the public API only: its
 //! trilinear kernel is the built-in friction, its Peskin kernels have the partition of unity and
 //! the constant `sum w^2` they are chosen for, it conserves momentum through the public seams,
 //! and the generic calibration sees its position independence.

@@ -1,4 +1,4 @@
-//! Hard cases stay stable, and that is tested (reduced versions of `examples/stability.rs`,
+//! Hard cases stay stable, and that is tested (reduced versions of `apps/src/programs/stability.rs`,
 //! docs/stability.md): viscosities at the stability edge with beads, the temperature bound, fast
 //! flow, crowded beads, beads crossing the periodic boundary, a chain wrapped around the box, and
 //! a thermal coupled polymer soak. Each asserts finiteness, mass and momentum to round-off and a
@@ -300,7 +300,7 @@ fn a_chain_wrapped_around_the_box() {
 }
 
 /// A thermal coupled polymer scene soaks without drift (reduced: 64 beads in 8^3 nodes, 20 000
-/// LB steps; the full soak is `examples/stability.rs`): momentum and mass to round-off, and the
+/// LB steps; the full soak is `apps/src/programs/stability.rs`): momentum and mass to round-off, and the
 /// fluid and bead temperatures of the first and second half agree within their errors.
 #[test]
 fn a_thermal_polymer_soaks_without_drift() {

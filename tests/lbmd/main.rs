@@ -12,12 +12,7 @@ mod coupling_stability;
 mod coupling_thermal;
 mod custom_coupling;
 mod determinism;
-mod example_flags;
 mod hard_cases;
-/// The user's coupling of `examples/custom_coupling`, tested by `custom_coupling`.
-#[allow(dead_code)]
-#[path = "../../examples/custom_coupling/kernel.rs"]
-mod kernel;
 mod lattice_basics;
 mod lattice_hydro;
 mod lattice_precision;
@@ -33,7 +28,7 @@ mod polymer_solution;
 mod reference_espresso;
 mod scene;
 mod system_scenes;
-/// The validation experiments, shared with the examples (which run them at full size).
-#[allow(dead_code)]
-#[path = "../../examples/common/validation/mod.rs"]
-mod validation;
+/// The user's coupling of the `custom_coupling` program, tested by `custom_coupling`.
+use lbmd_apps::programs::custom_coupling::kernel;
+/// The validation experiments, shared with the programs (which run them at full size).
+use lbmd_apps::validation;

@@ -1,6 +1,7 @@
 //! Beads: potentials, neighbour search, integrator, thermostat, bad input.
 
 use lbmd::Error;
+use lbmd::observables::polymer::gyration_radius_sq;
 use lbmd::particles::{
     BinList, BondPotential, Fene, ForceField, Harmonic, KremerGrest, Langevin, LennardJones, PairPotential, Particles,
     SimBox, Topology, VerletList, integrator,
@@ -313,7 +314,7 @@ fn kremer_grest_chain_matches_published_bond_length() {
         integrator::step(&mut p, &mut ff, 0.01, Some(&t), s).unwrap();
         if s >= 5_000 && s % 50 == 0 {
             bonds.push((1..n).map(|i| (p.unwrapped(i) - p.unwrapped(i - 1)).norm()).sum::<f64>() / (n - 1) as f64);
-            rg2.push(p.radius_of_gyration_sq(0..n));
+            rg2.push(gyration_radius_sq(&p.unwrapped_positions(0..n)));
             re2.push(p.end_to_end(0, n - 1).norm_squared());
         }
     }
@@ -353,9 +354,7 @@ fn center_of_mass_is_unwrapped_and_mass_weighted() {
 /// (the p = 1 mode carries the stretch, p = 2 is zero by symmetry).
 #[test]
 fn chain_observables_on_a_straight_chain() {
-    use lbmd::observables::polymer::{
-        center, end_to_end_sq, gyration_radius_sq, inverse_hydrodynamic_radius, rouse_mode,
-    };
+    use lbmd::observables::polymer::{center, end_to_end_sq, inverse_hydrodynamic_radius, rouse_mode};
     let r: Vec<Vector3<f64>> = (0..3).map(|i| Vector3::new(i as f64, 0.0, 0.0)).collect();
     assert!((gyration_radius_sq(&r) - 2.0 / 3.0).abs() < 1e-15);
     assert!((end_to_end_sq(&r) - 4.0).abs() < 1e-15);

@@ -7,6 +7,7 @@
 
 use lbmd::lattice::D3Q19;
 use lbmd::observables::block_average;
+use lbmd::observables::polymer::gyration_radius_sq;
 use lbmd::prelude::*;
 
 const N: usize = 10;
@@ -25,7 +26,10 @@ fn langevin_rg2(samples: usize) -> Vec<f64> {
         .unwrap();
     s.run(10_000).unwrap();
     let mut rg2 = vec![];
-    s.run_with(100 * samples as u64, 100, |s| rg2.push(s.particles().unwrap().radius_of_gyration_sq(0..N))).unwrap();
+    s.run_with(100 * samples as u64, 100, |s| {
+        rg2.push(gyration_radius_sq(&s.particles().unwrap().unwrapped_positions(0..N)))
+    })
+    .unwrap();
     rg2
 }
 
@@ -46,7 +50,7 @@ fn chain_in_a_thermal_fluid() {
     let (mut rg2, mut kt, mut drift) = (vec![], vec![], 0.0f64);
     s.run_with(100_000, 100, |s| {
         let beads = s.particles().unwrap();
-        rg2.push(beads.radius_of_gyration_sq(0..N));
+        rg2.push(gyration_radius_sq(&beads.unwrapped_positions(0..N)));
         kt.push(beads.temperature());
         drift = drift.max((s.total_momentum() - p0).norm());
     })

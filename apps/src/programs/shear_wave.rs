@@ -10,9 +10,9 @@
 //! `summary.json` with `nu_measured`, `nu_uncorrected`, `nu_theory`, `nu_rel_error`,
 //! `cs_measured`, `cs_theory`, `cs_rel_error` and the parameters.
 //!
-//! `cargo run --release --example shear_wave -- --lattice d3q19 --lambda -1.9 --box 64`
+//! `cargo run --release --bin shear_wave -- --lattice d3q19 --lambda -1.9 --box 64`
 
-mod common;
+use crate::common;
 
 use common::validation::{ShearWave, SoundWave, shear_wave, sound_wave};
 use common::{Args, Curve, Scale, plot, write_csv};
@@ -24,7 +24,8 @@ fn run<L: Lattice>(c: CollisionParams, length: usize, e_folds: f64, periods: f64
     (s, w)
 }
 
-fn main() {
+/// The program (`cargo run --release --bin shear_wave -- --help`).
+pub fn main() {
     let mut args = Args::parse("Shear-wave decay (viscosity, AD98 eq. 3) and sound speed of the LB fluid.");
     let lattice = args.lattice();
     let c = args.collision(-1.75);

@@ -27,9 +27,9 @@
 //! `_err`), the same prefixed `against_`, and `difference_sigma_lag_L` (the difference over the
 //! larger errors of the two sets, added in quadrature).
 //!
-//! `cargo run --release --example chain_diffusion -- --runs out/a/chain.csv,out/b/chain.csv --against esp_1.csv,esp_2.csv`
+//! `cargo run --release --bin chain_diffusion -- --runs out/a/chain.csv,out/b/chain.csv --against esp_1.csv,esp_2.csv`
 
-mod common;
+use crate::common;
 
 use common::{Args, Curve, Scale, plot, write_csv};
 use lbmd::observables::block_average;
@@ -126,7 +126,8 @@ fn at_lag(runs: &[Run], lag_tau: f64, block_tau: f64) -> AtLag {
     AtLag { d, err, err_blocks: mean_error(&blocks).1, pair_correlation }
 }
 
-fn main() {
+/// The program (`cargo run --release --bin chain_diffusion -- --help`).
+pub fn main() {
     let mut args = Args::parse("A chain's centre-of-mass D(t) at fixed lags, pooled over runs, against another set.");
     let runs: String = args.get("runs", String::new(), "CSV files of the runs (comma-separated; see the docs)");
     let against: String = args.get("against", String::new(), "CSV files of the runs to compare with (optional)");

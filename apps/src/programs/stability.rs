@@ -28,9 +28,9 @@
 //! `soak_kt_fluid_creep` and `soak_kt_beads_creep` (second half minus first half, in standard
 //! errors), `soak_momentum_drift` (the largest), and the parameters.
 //!
-//! `cargo run --release --example stability -- --case all`
+//! `cargo run --release --bin stability -- --case all`
 
-mod common;
+use crate::common;
 
 use common::validation::equipartition_factor;
 use common::{Args, Curve, Scale, plot, write_csv};
@@ -463,7 +463,8 @@ fn all<L: Lattice>(s: &Setup, case: &str) -> (Vec<Row>, Vec<[f64; 4]>) {
     (rows, series)
 }
 
-fn main() {
+/// The program (`cargo run --release --bin stability -- --help`).
+pub fn main() {
     let mut args = Args::parse("The stability suite: hard cases run stably or are refused (docs/stability.md).");
     let lattice = args.lattice();
     let case: String = args.get(

@@ -4,15 +4,15 @@
 //! and the exponent of the corrected diffusion coefficient `D_inf ~ N^-nu` of the LB runs.
 //!
 //! Reads the `summary.json` of each folder of `--runs` (written by
-//! `cargo run --release --example polymer_chain -- --solvent lb|langevin --n N --out DIR`).
+//! `cargo run --release --bin polymer_chain -- --solvent lb|langevin --n N --out DIR`).
 //! Output in `--out`: `rouse_scaling.csv` (`solvent,n,p,n_over_p,tau_p`, solvent 0 = LB,
 //! 1 = Langevin), `rouse_scaling.png`, and `summary.json` with `exponent_lb`, `exponent_langevin`
 //! (least-squares slopes of `log tau_p` against `log N/p` over the modes with
 //! `tau_p >= --shortest` tau_LJ) and `nu_diffusion` (the slope of `-log D_inf` against `log N`).
 //!
-//! `cargo run --release --example rouse_scaling -- --runs out/polymer_chain/lb_10,out/polymer_chain/lb_20`
+//! `cargo run --release --bin rouse_scaling -- --runs out/polymer_chain/lb_10,out/polymer_chain/lb_20`
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 
@@ -53,7 +53,8 @@ fn slope(points: &[(f64, f64)]) -> f64 {
     sxy / sxx
 }
 
-fn main() {
+/// The program (`cargo run --release --bin rouse_scaling -- --help`).
+pub fn main() {
     let mut args = Args::parse("Zimm against Rouse: Rouse-mode times of polymer_chain runs against N/p.");
     let runs: String = args.get(
         "runs",

@@ -1,17 +1,19 @@
-//! The examples' common interface: shared flag names with the paper's
+//! The programs' common interface: shared flag names with the paper's
 //! defaults, `--help` with units, and the outputs every run writes into `--out`: CSV series,
 //! a PNG plot and `summary.json`.
 
 #![allow(dead_code)] // each example uses the part it needs
 
 pub mod lammps;
-pub mod validation;
+
+pub use crate::validation;
 
 use std::collections::BTreeMap;
 use std::fmt::Display;
 use std::path::{Path, PathBuf};
 use std::str::FromStr;
 
+use crate::validation::{Friction, ThermalBeads};
 use clap::parser::ValueSource;
 use clap::{Arg, Command};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -19,7 +21,6 @@ use lbmd::coupling::{Spreading, Update};
 use lbmd::lattice::{CollisionParams, FluidParams, Noise};
 use plotters::prelude::*;
 use serde_json::{Value, json};
-use validation::{Friction, ThermalBeads};
 
 /// Command-line flags `--name value`, parsed by clap: each `get` declares one (with its
 /// documentation, default and range for `--help`) and reads it at once, so that later flags can
@@ -294,11 +295,8 @@ impl Args {
     /// status 2); returns `--out` (created).
     pub fn finish(&mut self, example: &str) -> PathBuf {
         let out: String = self.get("out", format!("out/{example}"), "output folder (CSV, PNG, summary.json)");
-        let command = self
-            .command
-            .clone()
-            .name(example.to_string())
-            .bin_name(format!("cargo run --release --example {example} --"));
+        let command =
+            self.command.clone().name(example.to_string()).bin_name(format!("cargo run --release --bin {example} --"));
         let matches = command.try_get_matches_from(&self.argv).unwrap_or_else(|e| e.exit());
         for (name, given) in &self.read {
             let parsed = (matches.value_source(name) == Some(ValueSource::CommandLine))

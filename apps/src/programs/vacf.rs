@@ -11,9 +11,9 @@
 //! over the lags), `vacf_at_10` / `kicked_at_10`, `kt_bead_ratio` and `kt_bead_ratio_err`, and
 //! the parameters.
 //!
-//! `cargo run --release --example vacf -- --zeta 0.03 --lags 100`
+//! `cargo run --release --bin vacf -- --zeta 0.03 --lags 100`
 
-mod common;
+use crate::common;
 
 use common::validation::{ThermalBeads, ThermalBeadsResult, thermal_beads};
 use common::{Args, Curve, Scale, plot, write_csv};
@@ -32,7 +32,8 @@ fn run<L: Lattice>(scene: &ThermalBeads, kicked: &KickedBead, positions: usize) 
     (thermal, response)
 }
 
-fn main() {
+/// The program (`cargo run --release --bin vacf -- --help`).
+pub fn main() {
     let mut args = Args::parse("AD98 Fig. 3: thermal VACF of a bead against the kicked-bead response.");
     let (lattice, mut scene) = args.thermal_beads("fdt", 100_000);
     scene.vacf_lags = args.at_least("lags", 100, 1, "largest lag of the VACF (LB steps)");

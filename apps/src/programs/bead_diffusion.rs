@@ -12,9 +12,9 @@
 //! `bead_diffusion.png`, and `summary.json` with `ratio_zeta_Z`, `ratio_zeta_Z_err` (measured
 //! over predicted) for each `Z` of `--zeta-list`, `max_deviation_sigma` and the parameters.
 //!
-//! `cargo run --release --example bead_diffusion -- --zeta-list 5,20,80 --tau-lj 5000`
+//! `cargo run --release --bin bead_diffusion -- --zeta-list 5,20,80 --tau-lj 5000`
 
-mod common;
+use crate::common;
 
 use common::validation::{BeadDiffusion, bead_diffusion};
 use common::{Args, Curve, Scale, plot, write_csv};
@@ -25,7 +25,8 @@ const HASIMOTO: f64 = 2.837297;
 /// Blocks of the block averages.
 const BLOCKS: usize = 10;
 
-fn main() {
+/// The program (`cargo run --release --bin bead_diffusion -- --help`).
+pub fn main() {
     let mut args = Args::parse("A bead's long-time D in the thermal fluid against kT / zeta_eff, across the friction.");
     let grid: usize = args.at_least("box", 16, 6, "cubic box edge in lattice nodes (a = 1 sigma)");
     let per_axis: usize = args.at_least("per-axis", 4, 1, "beads per axis of the sublattice");

@@ -7,10 +7,10 @@
 use std::path::PathBuf;
 use std::process::Command;
 
-/// The example binary `name`, built by `cargo test` next to the test binary's folder.
+/// The program binary `name`, built by `cargo test` beside this test binary's folder.
 fn example(name: &str) -> Option<PathBuf> {
     let deps = std::env::current_exe().ok()?.parent()?.to_path_buf();
-    let path = deps.parent()?.join("examples").join(name);
+    let path = deps.parent()?.join(name);
     path.exists().then_some(path)
 }
 

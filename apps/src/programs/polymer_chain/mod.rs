@@ -32,11 +32,10 @@
 //! `tau_rouse_1` (and `tau_rouse_p` up to `MODES`), `wall_s_per_tau_lj` (the measured part) and
 //! the parameters. Errors are standard errors of 10 block averages. Progress on stderr.
 //!
-//! `cargo run --release --example polymer_chain -- --n 20 --tau-lj 2000`
+//! `cargo run --release --bin polymer_chain -- --n 20 --tau-lj 2000`
 
 mod brownian;
-#[path = "../common/mod.rs"]
-mod common;
+use crate::common;
 mod explicit;
 
 use std::path::{Path, PathBuf};
@@ -408,7 +407,8 @@ fn effective_zeta<L: Lattice>(run: &Run) -> f64 {
     units.friction_from_lattice(z)
 }
 
-fn main() {
+/// The program (`cargo run --release --bin polymer_chain -- --help`).
+pub fn main() {
     let mut args = Args::parse(
         "A Kremer-Grest chain in a solvent (LJ units): statics, diffusion, Rouse modes; LB and its alternatives.",
     );

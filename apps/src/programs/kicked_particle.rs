@@ -15,9 +15,9 @@
 //! `common::validation::kicked_tail_periodic` over the same window), `zeta_eff` (Green-Kubo, eq. 21)
 //! and the parameters.
 //!
-//! `cargo run --release --example kicked_particle -- --zeta 0.1 --box 32 --steps 8000`
+//! `cargo run --release --bin kicked_particle -- --zeta 0.1 --box 32 --steps 8000`
 
-mod common;
+use crate::common;
 
 use common::validation::{kicked_tail, kicked_tail_periodic};
 use common::{Args, Curve, Scale, plot, write_csv};
@@ -32,7 +32,8 @@ fn responses<L: Lattice>(base: &KickedBead, zetas: &[f64], r: [f64; 3], steps: u
         .collect()
 }
 
-fn main() {
+/// The program (`cargo run --release --bin kicked_particle -- --help`).
+pub fn main() {
     let mut args = Args::parse("AD98 Fig. 1: velocity relaxation of a bead kicked in a resting fluid.");
     let lattice = args.lattice();
     let c = args.collision(-1.75);

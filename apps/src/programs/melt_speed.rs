@@ -8,14 +8,15 @@
 //! with `us_per_bead_step` (median) and its `_min` / `_max`, `list_builds` per run, and the
 //! total energy per bead at the start and the end of the first run.
 //!
-//! `cargo run --release --example melt_speed -- --chains 640 --threads 1`
+//! `cargo run --release --bin melt_speed -- --chains 640 --threads 1`
 
-mod common;
+use crate::common;
 
 use common::{Args, Curve, Scale, plot, write_csv};
 use lbmd::particles::{KremerGrest, integrator};
 
-fn main() {
+/// The program (`cargo run --release --bin melt_speed -- --help`).
+pub fn main() {
     let mut args = Args::parse("NVE Kremer-Grest melt: cost per bead-step, with the same start for LAMMPS.");
     let chains: usize = args.at_least("chains", 640, 1, "chains in the melt");
     let length: usize = args.at_least("length", 50, 2, "beads per chain");

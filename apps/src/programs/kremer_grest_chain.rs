@@ -6,15 +6,17 @@
 //! `re2_err`, `re2_over_rg2`, `kinetic_temperature` (with `_err`), and the parameters.
 //! Errors are standard errors from 20 block averages after `--warmup`.
 //!
-//! `cargo run --release --example kremer_grest_chain -- --n 50 --steps 200000`
+//! `cargo run --release --bin kremer_grest_chain -- --n 50 --steps 200000`
 
-mod common;
+use crate::common;
 
 use common::{Args, Curve, Scale, plot, write_csv};
 use lbmd::observables::block_average;
+use lbmd::observables::polymer::gyration_radius_sq;
 use lbmd::particles::{KremerGrest, Langevin, integrator};
 
-fn main() {
+/// The program (`cargo run --release --bin kremer_grest_chain -- --help`).
+pub fn main() {
     let mut args = Args::parse("A Kremer-Grest bead-spring chain with a Langevin thermostat (plain MD).");
     let n: usize = args.at_least("n", 30, 2, "beads in the chain");
     let steps: u64 = args.at_least("steps", 100_000, 1, "MD steps");
@@ -39,7 +41,7 @@ fn main() {
             bar.set_message(format!("kT {:.3}, |P| {:.2e}", p.temperature(), p.total_momentum().norm()));
         }
         if s >= warmup && (s - warmup).is_multiple_of(every) {
-            let g = p.radius_of_gyration_sq(0..n);
+            let g = gyration_radius_sq(&p.unwrapped_positions(0..n));
             let e = p.end_to_end(0, n - 1).norm_squared();
             let b = (1..n).map(|i| (p.unwrapped(i) - p.unwrapped(i - 1)).norm()).sum::<f64>() / (n - 1) as f64;
             rows.push(vec![(s - warmup) as f64 * dt, g, e, b]);

@@ -10,15 +10,16 @@
 //! `summary.json` with `checkpoint_bytes`, `checkpoint_bytes_per_node`, `checkpoint_bytes_per_bead`,
 //! `write_s`, `restore_s`, `write_mb_per_s`, `restore_mb_per_s`, `vtk_bytes`, `vtk_s`, `xyz_bytes`, `xyz_s`.
 //!
-//! `cargo run --release --example output_speed -- --grid 128 --beads 10000`
+//! `cargo run --release --bin output_speed -- --grid 128 --beads 10000`
 
-mod common;
+use crate::common;
 
 use common::{Args, Curve, Scale, plot, timed, write_csv};
 use lbmd::output::{Positions, VtkSeries, XyzWriter};
 use lbmd::prelude::*;
 
-fn main() {
+/// The program (`cargo run --release --bin output_speed -- --help`).
+pub fn main() {
     let mut args = Args::parse("Checkpoint, VTK and XYZ cost for a large coupled scene.");
     let grid: usize = args.at_least("grid", 128, 8, "fluid nodes per edge");
     let beads: usize = args.at_least("beads", 10_000, 1, "beads (on a simple cubic lattice)");

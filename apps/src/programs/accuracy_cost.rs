@@ -52,9 +52,9 @@
 //! statistical measurement) and its cost. Timings are medians of
 //! `--repeats` runs. Progress on stderr.
 //!
-//! `cargo run --release --example accuracy_cost -- --knob all`
+//! `cargo run --release --bin accuracy_cost -- --knob all`
 
-mod common;
+use crate::common;
 
 use common::{Args, Curve, Scale, plot, validation, write_csv};
 use lbmd::coupling::{FdtFriction, PlainFriction, Spreading, Update};
@@ -509,7 +509,8 @@ fn knob_curves(rows: &[Row], front: &[bool], series: &[(usize, &str)], pick: imp
     curves
 }
 
-fn main() {
+/// The program (`cargo run --release --bin accuracy_cost -- --help`).
+pub fn main() {
     let mut args = Args::parse("What accuracy costs in time, knob by knob (error against cost, Pareto front).");
     let knob = args.get(
         "knob",

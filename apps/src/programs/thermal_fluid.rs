@@ -9,15 +9,16 @@
 //! error from block averages), `equipartition_factor` (the exact finite-box value all-mode noise
 //! must give), `s_t_smallest_k` with its error, and the parameters.
 //!
-//! `cargo run --release --example thermal_fluid -- --noise stress --lambda -1.75 --box 16`
+//! `cargo run --release --bin thermal_fluid -- --noise stress --lambda -1.75 --box 16`
 
-mod common;
+use crate::common;
 
 use common::validation::{ThermalEquilibrium, equipartition_factor, thermal_equilibrium};
 use common::{Args, Curve, Scale, plot, write_csv};
 use lbmd::lattice::{D3Q18, D3Q19, FluidParams};
 
-fn main() {
+/// The program (`cargo run --release --bin thermal_fluid -- --help`).
+pub fn main() {
     let mut args = Args::parse("Thermal equilibrium of the fluctuating LB fluid: kT per node and per mode.");
     let lattice = args.lattice();
     let c = args.collision(-1.75);

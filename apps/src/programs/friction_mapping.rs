@@ -13,9 +13,9 @@
 //! `g_spread` (mean and max - min over the frictions), `g_err` (the largest quadrature error of `g`), `zeta_eff_max` (at the largest usable bare
 //! friction: 0.99 of the explicit update's stability limit, 1e4 for the midpoint update), `zeta_bare_for_target` when `--zeta-eff` is given, and the parameters.
 //!
-//! `cargo run --release --example friction_mapping -- --box 16 --zeta-eff 0.05`
+//! `cargo run --release --bin friction_mapping -- --box 16 --zeta-eff 0.05`
 
-mod common;
+use crate::common;
 
 use common::{Args, Curve, Scale, plot, write_csv};
 use lbmd::coupling::PlainFriction;
@@ -44,7 +44,8 @@ fn sweep<L: Lattice>(
     (points, highest, inverse)
 }
 
-fn main() {
+/// The program (`cargo run --release --bin friction_mapping -- --help`).
+pub fn main() {
     let mut args = Args::parse("AD98 Fig. 4: effective against bare friction, and the inverse map.");
     let lattice = args.lattice();
     let c = args.collision(-1.75);

@@ -14,10 +14,10 @@
 //! grid, `--predict-grid`; one sub-step and all-mode noise only; the CSV has them as
 //! `kt_predicted,kt_half_step_predicted`) and the parameters.
 //!
-//! `cargo run --release --example particle_temperature -- --coupling fdt --zeta-list 0.01,0.1,1`
+//! `cargo run --release --bin particle_temperature -- --coupling fdt --zeta-list 0.01,0.1,1`
 //! (`--zeta` is the friction of the summary; it joins the sweep.)
 
-mod common;
+use crate::common;
 
 use common::validation::{ThermalBeads, ThermalBeadsResult, thermal_beads};
 use common::{Args, Curve, Scale, plot, write_csv};
@@ -40,7 +40,8 @@ fn predict(lattice: &str, scene: &ThermalBeads, grid: usize) -> BeadTemperature 
     r.unwrap_or_else(|e| common::fail(e))
 }
 
-fn main() {
+/// The program (`cargo run --release --bin particle_temperature -- --help`).
+pub fn main() {
     let mut args = Args::parse("AD98 Fig. 2: bead temperature in a thermal fluid against the bare friction.");
     let (lattice, base) = args.thermal_beads("plain", 60_000);
     let mut zetas = args.positive_list("zeta-list", "0.01,0.03,0.1,0.3,1", "frictions of the sweep (comma-separated)");

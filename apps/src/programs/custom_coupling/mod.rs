@@ -23,11 +23,10 @@
 //!
 //! The coupling itself is `kernel.rs` (about 130 lines); `tests/lbmd/custom_coupling.rs` checks it.
 //!
-//! `cargo run --release --example custom_coupling`
+//! `cargo run --release --bin custom_coupling`
 
-#[path = "../common/mod.rs"]
-mod common;
-mod kernel;
+use crate::common;
+pub mod kernel;
 
 use std::time::Instant;
 
@@ -172,7 +171,8 @@ fn measure<L: Lattice>(s: &Study, kernel: Kernel) -> Row {
     }
 }
 
-fn main() {
+/// The program (`cargo run --release --bin custom_coupling -- --help`).
+pub fn main() {
     let mut args = Args::parse("A user's coupling (Peskin kernels) calibrated with the crate's generic tools.");
     let lattice = args.lattice();
     let c = args.collision(-1.75);

@@ -1,0 +1,5 @@
+//! `friction_mapping`: see [`lbmd_apps::programs::friction_mapping`].
+
+fn main() {
+    lbmd_apps::programs::friction_mapping::main();
+}

@@ -1,0 +1,5 @@
+//! `particle_temperature`: see [`lbmd_apps::programs::particle_temperature`].
+
+fn main() {
+    lbmd_apps::programs::particle_temperature::main();
+}

@@ -1,0 +1,5 @@
+//! `polymer_chain`: see [`lbmd_apps::programs::polymer_chain`].
+
+fn main() {
+    lbmd_apps::programs::polymer_chain::main();
+}

@@ -1,0 +1,5 @@
+//! `rouse_scaling`: see [`lbmd_apps::programs::rouse_scaling`].
+
+fn main() {
+    lbmd_apps::programs::rouse_scaling::main();
+}

@@ -68,7 +68,7 @@ impl FdtFriction {
     /// The bead temperature over the fluid's that this friction gives a bead of `mass` in a
     /// thermal `fluid` with all-mode noise (lattice units) with `substeps` MD steps per LB step,
     /// as a run sampled after each LB step sees it, predicted by linear response and averaged
-    /// over the cell on `(2 grid)^3` positions
+    /// over the cell on `(2 points)^3` positions
     /// (`src/coupling/temperature.rs`). One in the continuum limit; the explicit update exceeds
     /// it by a discretisation error that grows with `zeta tau / (rho a^3)` and with the sub-steps
     /// (the velocity the bead reads is older), the midpoint update gives exactly the fluid's
@@ -93,14 +93,14 @@ impl FdtFriction {
         fluid: &FluidParams,
         mass: f64,
         substeps: u32,
-        grid: usize,
+        points: usize,
     ) -> Result<BeadTemperature> {
         temperature::bead_temperature::<L>(
             fluid,
             (self.zeta, self.spreading, self.update),
             true,
             (mass, substeps),
-            grid,
+            points,
         )
     }
     /// The same, with the time discretisation `update` ([`Update::Midpoint`]: exact FDT).

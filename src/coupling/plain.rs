@@ -63,7 +63,7 @@ impl PlainFriction {
     /// The bead temperature over the fluid's that this friction gives a bead of `mass` in a
     /// thermal `fluid` with all-mode noise (lattice units) with `substeps` MD steps per LB step,
     /// as a run sampled after each LB step sees it, predicted by linear response and averaged
-    /// over the cell on `(2 grid)^3` positions
+    /// over the cell on `(2 points)^3` positions
     /// (`src/coupling/temperature.rs`): below one, and the more so the smaller `zeta` (AD98 Fig. 2).
     ///
     /// ```
@@ -80,14 +80,14 @@ impl PlainFriction {
         fluid: &FluidParams,
         mass: f64,
         substeps: u32,
-        grid: usize,
+        points: usize,
     ) -> Result<BeadTemperature> {
         temperature::bead_temperature::<L>(
             fluid,
             (self.zeta, self.spreading, self.update),
             false,
             (mass, substeps),
-            grid,
+            points,
         )
     }
 }

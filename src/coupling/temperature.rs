@@ -57,6 +57,7 @@ use nalgebra::Complex;
 use super::response::response;
 use super::trilinear;
 use super::{Spreading, Update};
+use crate::domain::Grid;
 use crate::error::{Error, Result, check_positive, significant};
 use crate::lattice::{FluidParams, Lattice, Noise};
 
@@ -85,22 +86,22 @@ const ANGLES_PER_LAG: usize = 4;
 /// The bead temperature (relative to the fluid's `kT`) that the coupled scheme (friction `zeta`
 /// with the random force or without, `spreading`, `update`) gives for a bead of `mass`, with
 /// `substeps` MD steps per LB step, in `fluid` (its box, density and collision; all-mode noise;
-/// lattice units), averaged over the cell on a midpoint grid of `(2 grid)^3` positions (`grid^3`
+/// lattice units), averaged over the cell on the midpoints of `(2 points)^3` positions (`points^3`
 /// probes of `max(512, 8 m / zeta)` LB steps each, using the cell's mirror symmetry).
 pub(super) fn bead_temperature<L: Lattice>(
     fluid: &FluidParams,
     (zeta, spreading, update): (f64, Spreading, Update),
     random_force: bool,
     (mass, substeps): (f64, u32),
-    grid: usize,
+    points: usize,
 ) -> Result<BeadTemperature> {
     let m = check_positive("bead mass", mass)?;
     let zeta = check_positive("friction zeta", zeta)?;
     if fluid.noise != Noise::AllModes {
         return Err(Error::invalid("noise", format!("{:?}", fluid.noise), "AllModes (the fluid in its Gibbs state)"));
     }
-    if grid == 0 {
-        return Err(Error::invalid("position grid", 0, ">= 1 point per half cell edge"));
+    if points == 0 {
+        return Err(Error::invalid("positions per half cell edge", 0, ">= 1"));
     }
     if substeps == 0 {
         return Err(Error::invalid("MD sub-steps per LB step", 0, ">= 1"));
@@ -117,11 +118,13 @@ pub(super) fn bead_temperature<L: Lattice>(
             ),
         ));
     }
+    // The probed positions, `points` per half cell edge (the other half by mirror symmetry).
+    let probes = Grid::new([points; 3]);
     let nodes: usize = fluid.size.iter().product();
     let plateau = 1.0 / (fluid.density * nodes as f64);
     let origin = fluid.size.map(|n| (n / 2) as f64);
     let at = |i: usize| -> Result<(f64, f64)> {
-        let frac = [i % grid, (i / grid) % grid, i / (grid * grid)].map(|k| (k as f64 + 0.5) / (2 * grid) as f64);
+        let frac = probes.coords(i).map(|k| (k as f64 + 0.5) / (2 * points) as f64);
         let r = std::array::from_fn(|a| origin[a] + frac[a]);
         let own = response::<L>(fluid, spreading, r, lags)?;
         let thermal = if spreading == Spreading::Trilinear {
@@ -133,17 +136,16 @@ pub(super) fn bead_temperature<L: Lattice>(
         let step = SubSteps::new(update, (m, zeta, u0), substeps as usize, random_force);
         Ok(spectral_variance(&own, &thermal, (u0, plateau), &step))
     };
-    let points = grid * grid * grid;
     // Positions are independent: in parallel (collected in order, so the sum is the same for any
     // thread count).
     #[cfg(feature = "parallel")]
     let each: Vec<(f64, f64)> = {
         use rayon::prelude::*;
-        (0..points).into_par_iter().map(at).collect::<Result<_>>()?
+        (0..probes.len()).into_par_iter().map(at).collect::<Result<_>>()?
     };
     #[cfg(not(feature = "parallel"))]
-    let each: Vec<(f64, f64)> = (0..points).map(at).collect::<Result<_>>()?;
-    let n = points as f64;
+    let each: Vec<(f64, f64)> = (0..probes.len()).map(at).collect::<Result<_>>()?;
+    let n = probes.len() as f64;
     Ok(BeadTemperature {
         full_step: each.iter().map(|e| e.0).sum::<f64>() / n,
         half_step: each.iter().map(|e| e.1).sum::<f64>() / n,

@@ -14,12 +14,13 @@
 use nalgebra::{Complex, DMatrix, Schur};
 
 use super::{CollisionParams, Fluid, FluidParams, Lattice, equilibrium};
+use crate::domain::Grid;
 use crate::error::{Error, Result};
 use crate::execution::{LimitKey, Limits};
 
-/// Wave-vector grid: `k_a = pi (2 i / K_GRID - 1)`, `i = 0..=K_GRID`, with `k_x >= 0` (the
+/// Wave vectors per axis: `k_a = pi (2 i / K_POINTS - 1)`, `i = 0..=K_POINTS`, with `k_x >= 0` (the
 /// shortest waves, `pi` and `2 pi / 3`, included: that is where the instability starts).
-const K_GRID: usize = 6;
+const K_POINTS: usize = 6;
 /// Bisection steps on `|u| / c_s` (resolution `2^-8`).
 const BISECTIONS: usize = 8;
 /// Spectral radius above which a mode grows: the Jacobian's differences leave the conserved
@@ -104,13 +105,12 @@ pub(crate) fn check_flow<L: Lattice>(collision: &CollisionParams, speed: f64, kn
 fn stable<L: Lattice>(collision: &CollisionParams, u: [f64; 3]) -> Result<bool> {
     let c = jacobian::<L>(collision, u)?;
     let q = L::Q;
-    let k_of = |i: usize| std::f64::consts::PI * (2.0 * i as f64 / K_GRID as f64 - 1.0);
+    let k_of = |i: usize| std::f64::consts::PI * (2.0 * i as f64 / K_POINTS as f64 - 1.0);
+    // The sampled wave vectors as points of a grid, `k_z` fastest, `k_x >= 0`.
+    let k_points = Grid::new([K_POINTS + 1, K_POINTS + 1, K_POINTS / 2 + 1]);
     let grows = |index: usize| {
-        let (ix, iy, iz) = (
-            K_GRID / 2 + index / ((K_GRID + 1) * (K_GRID + 1)),
-            (index / (K_GRID + 1)) % (K_GRID + 1),
-            index % (K_GRID + 1),
-        );
+        let [iz, iy, ix] = k_points.coords(index);
+        let ix = K_POINTS / 2 + ix;
         let k = [k_of(ix), k_of(iy), k_of(iz)];
         let a = DMatrix::from_fn(q, q, |row, col| {
             let phase = -(0..3).map(|d| k[d] * L::VELOCITIES[row][d] as f64).sum::<f64>();
@@ -125,7 +125,7 @@ fn stable<L: Lattice>(collision: &CollisionParams, u: [f64; 3]) -> Result<bool> 
             .unwrap_or(f64::INFINITY);
         radius > 1.0 + GROWTH
     };
-    let points = (K_GRID / 2 + 1) * (K_GRID + 1) * (K_GRID + 1);
+    let points = k_points.len();
     #[cfg(feature = "parallel")]
     let any = {
         use rayon::prelude::*;

@@ -2,10 +2,10 @@
 
 use nalgebra::Vector3;
 
-use super::plain::{Forces, WithinStep, check_limit, drag, exchange, for_each_bead, largest_friction};
-use super::temperature::{self, BeadTemperature};
+use super::plain::Friction;
+use super::temperature::BeadTemperature;
 use super::{Coupling, CouplingContext, Deposit, FrictionCoupling, Spreading, SubStep, Update};
-use crate::error::{Error, Result, check_positive};
+use crate::error::{Error, Result};
 use crate::lattice::{Fluid, FluidParams, Lattice, Noise};
 use crate::particles::Particles;
 use crate::rng::{self, Stream};
@@ -26,30 +26,15 @@ use crate::rng::{self, Stream};
 #[derive(Debug, Clone)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct FdtFriction {
-    zeta: f64,
+    friction: Friction,
     seed: u64,
-    spreading: Spreading,
-    update: Update,
     incomplete_noise: bool,
-    /// Scratch: each bead's force and cell of the current sub-step.
-    #[cfg_attr(feature = "serde", serde(skip))]
-    forces: Forces,
-    #[cfg_attr(feature = "serde", serde(skip))]
-    within: WithinStep,
 }
 
 impl FdtFriction {
     /// Bare friction `zeta > 0` (scene units, mass per time) and the seed of the random force.
     pub fn new(zeta: f64, seed: u64) -> Result<Self> {
-        Ok(FdtFriction {
-            zeta: check_positive("friction zeta", zeta)?,
-            seed,
-            spreading: Spreading::default(),
-            update: Update::default(),
-            incomplete_noise: false,
-            forces: Forces::default(),
-            within: WithinStep::default(),
-        })
+        Ok(FdtFriction { friction: Friction::new(zeta)?, seed, incomplete_noise: false })
     }
     /// Accepts a fluid at `kT = 0` (the random force is then zero: plain friction) or with noise
     /// on the stress only. What goes wrong there: with stress-only noise the kinetic modes
@@ -63,7 +48,7 @@ impl FdtFriction {
     }
     /// The bare friction (scene units).
     pub fn zeta(&self) -> f64 {
-        self.zeta
+        self.friction.zeta
     }
     /// The bead temperature over the fluid's that this friction gives a bead of `mass` in a
     /// thermal `fluid` with all-mode noise (lattice units) with `substeps` MD steps per LB step,
@@ -95,38 +80,32 @@ impl FdtFriction {
         substeps: u32,
         points: usize,
     ) -> Result<BeadTemperature> {
-        temperature::bead_temperature::<L>(
-            fluid,
-            (self.zeta, self.spreading, self.update),
-            true,
-            (mass, substeps),
-            points,
-        )
+        self.friction.bead_temperature::<L>(fluid, (mass, substeps), points, true)
     }
     /// The same, with the time discretisation `update` ([`Update::Midpoint`]: exact FDT).
     #[must_use = "builder methods return the changed value"]
     pub fn with_update(self, update: Update) -> Self {
-        FdtFriction { update, ..self }
+        FdtFriction { friction: self.friction.with_update(update), ..self }
     }
     /// The same, giving the reaction (random part included) to the fluid by `spreading`.
     #[must_use = "builder methods return the changed value"]
     pub fn with_spreading(self, spreading: Spreading) -> Self {
-        FdtFriction { spreading, ..self }
+        FdtFriction { friction: self.friction.with_spreading(spreading), ..self }
     }
 }
 
 impl FrictionCoupling for FdtFriction {
     fn zeta(&self) -> f64 {
-        self.zeta
+        self.friction.zeta
     }
     fn with_zeta(&self, zeta: f64) -> Result<Self> {
-        Ok(FdtFriction { zeta: check_positive("friction zeta", zeta)?, ..self.clone() })
+        Ok(FdtFriction { friction: self.friction.with_zeta(zeta)?, ..self.clone() })
     }
     fn update(&self) -> Update {
-        self.update
+        self.friction.update
     }
     fn largest_friction<L: Lattice>(&self, fluid: &FluidParams, mass: f64, substeps: u32) -> Result<f64> {
-        largest_friction::<L>(fluid, self.spreading, self.update, mass, substeps)
+        self.friction.largest_friction::<L>(fluid, mass, substeps)
     }
 }
 
@@ -134,7 +113,7 @@ impl<L: Lattice> Coupling<L> for FdtFriction {
     fn describe(&self) -> String {
         format!(
             "FdtFriction {{ zeta: {}, seed: {}, spreading: {:?}, update: {:?}, incomplete_noise: {} }}",
-            self.zeta, self.seed, self.spreading, self.update, self.incomplete_noise
+            self.friction.zeta, self.seed, self.friction.spreading, self.friction.update, self.incomplete_noise
         )
     }
 
@@ -145,21 +124,13 @@ impl<L: Lattice> Coupling<L> for FdtFriction {
 
     fn couple(&mut self, fluid: &Fluid<L>, p: &mut Particles, deposit: &mut Deposit, step: SubStep) -> Result<()> {
         let key = rng::key(self.seed);
-        let amplitude = (2.0 * step.kt * self.zeta / step.dt).sqrt();
-        let (zeta, thermal) = (self.zeta, step.kt > 0.0);
-        let beads: &Particles = p;
-        let update = self.update;
-        let (order, fresh, scratch) = self.within.at(fluid, p, &step);
-        for_each_bead(fluid, order, fresh, scratch, &mut self.forces, |i, bead| {
-            let (f, cell, divisor) = drag(zeta, update, fluid, beads, i, &step, bead);
-            if !thermal {
-                return (f, cell);
-            }
-            let noise = Vector3::from(rng::gaussians3(key, Stream::Coupling, beads.ids()[i], step.md_step));
-            (f + noise * (amplitude / divisor), cell)
-        });
-        self.within.record(update, &self.forces, step.dt);
-        exchange(p, deposit, &self.forces, self.spreading, &step);
+        let amplitude = (2.0 * step.kt * self.friction.zeta / step.dt).sqrt();
+        let md_step = step.md_step;
+        // The bead's unit random force, keyed by its id (no noise drawn at kT = 0).
+        let noise = move |beads: &Particles, i: usize| {
+            Vector3::from(rng::gaussians3(key, Stream::Coupling, beads.ids()[i], md_step))
+        };
+        self.friction.couple((fluid, p, deposit), step, (step.kt > 0.0).then_some((amplitude, noise)));
         Ok(())
     }
 
@@ -188,6 +159,6 @@ impl<L: Lattice> Coupling<L> for FdtFriction {
                 fluid.kt
             );
         }
-        check_limit::<L>(self.zeta, self.spreading, scene, self.update)
+        self.friction.validate::<L>(scene)
     }
 }

@@ -25,9 +25,18 @@ use crate::particles::Particles;
 #[derive(Debug, Clone)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct PlainFriction {
-    zeta: f64,
-    spreading: Spreading,
-    update: Update,
+    friction: Friction,
+}
+
+/// What both built-in frictions are made of: the bare friction `zeta` (scene units), how the
+/// reaction reaches the fluid, the time discretisation, and the drag's scratch; the FDT friction
+/// adds its random force to it.
+#[derive(Debug, Clone)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub(super) struct Friction {
+    pub(super) zeta: f64,
+    pub(super) spreading: Spreading,
+    pub(super) update: Update,
     /// Scratch: each bead's force and cell of the current sub-step.
     #[cfg_attr(feature = "serde", serde(skip))]
     forces: Forces,
@@ -35,10 +44,13 @@ pub struct PlainFriction {
     within: WithinStep,
 }
 
-impl PlainFriction {
-    /// Bare friction `zeta > 0` (mass per time, in the scene's units: the beads').
-    pub fn new(zeta: f64) -> Result<Self> {
-        Ok(PlainFriction {
+/// A bead's unit random force, `(beads, index) -> f` ([`Friction::couple`]).
+type UnitRandomForce = fn(&Particles, usize) -> Vector3<f64>;
+
+impl Friction {
+    /// Bare friction `zeta > 0`, trilinear spreading, the explicit update.
+    pub(super) fn new(zeta: f64) -> Result<Self> {
+        Ok(Friction {
             zeta: check_positive("friction zeta", zeta)?,
             spreading: Spreading::default(),
             update: Update::default(),
@@ -46,19 +58,85 @@ impl PlainFriction {
             within: WithinStep::default(),
         })
     }
+    /// The same with `spreading`.
+    pub(super) fn with_spreading(self, spreading: Spreading) -> Self {
+        Friction { spreading, ..self }
+    }
+    /// The same with `update`.
+    pub(super) fn with_update(self, update: Update) -> Self {
+        Friction { update, ..self }
+    }
+    /// The same with bare friction `zeta > 0`.
+    pub(super) fn with_zeta(&self, zeta: f64) -> Result<Self> {
+        Ok(Friction { zeta: check_positive("friction zeta", zeta)?, ..self.clone() })
+    }
+    /// The bead temperature by linear response (`src/coupling/temperature.rs`), with the random
+    /// force or without.
+    pub(super) fn bead_temperature<L: Lattice>(
+        &self,
+        fluid: &FluidParams,
+        (mass, substeps): (f64, u32),
+        points: usize,
+        random_force: bool,
+    ) -> Result<BeadTemperature> {
+        temperature::bead_temperature::<L>(
+            fluid,
+            (self.zeta, self.spreading, self.update),
+            random_force,
+            (mass, substeps),
+            points,
+        )
+    }
+    /// [`largest_friction`] of this friction's spreading and update.
+    pub(super) fn largest_friction<L: Lattice>(&self, fluid: &FluidParams, mass: f64, substeps: u32) -> Result<f64> {
+        largest_friction::<L>(fluid, self.spreading, self.update, mass, substeps)
+    }
+    /// [`check_limit`] of this friction.
+    pub(super) fn validate<L: Lattice>(&self, scene: &CouplingContext) -> Result<()> {
+        check_limit::<L>(self.zeta, self.spreading, scene, self.update)
+    }
+    /// One MD sub-step: every bead's drag (eq. 9), plus `amplitude` times `noise(i)`, the unit
+    /// random force of bead `i`, when there is one (eq. 17); the reaction owed to the fluid
+    /// (eqs. 10, 20).
+    pub(super) fn couple<L: Lattice>(
+        &mut self,
+        (fluid, p, deposit): (&Fluid<L>, &mut Particles, &mut Deposit),
+        step: SubStep,
+        random: Option<(f64, impl Fn(&Particles, usize) -> Vector3<f64> + Sync + Send)>,
+    ) {
+        let (zeta, update) = (self.zeta, self.update);
+        let beads: &Particles = p;
+        let (order, fresh, scratch) = self.within.at(fluid, p, &step);
+        for_each_bead(fluid, order, fresh, scratch, &mut self.forces, |i, bead| {
+            let (f, cell, divisor) = drag(zeta, update, fluid, beads, i, &step, bead);
+            match &random {
+                Some((amplitude, noise)) => (f + noise(beads, i) * (amplitude / divisor), cell),
+                None => (f, cell),
+            }
+        });
+        self.within.record(update, &self.forces, step.dt);
+        exchange(p, deposit, &self.forces, self.spreading, &step);
+    }
+}
+
+impl PlainFriction {
+    /// Bare friction `zeta > 0` (mass per time, in the scene's units: the beads').
+    pub fn new(zeta: f64) -> Result<Self> {
+        Ok(PlainFriction { friction: Friction::new(zeta)? })
+    }
     /// The same, giving the reaction to the fluid by `spreading`.
     #[must_use = "builder methods return the changed value"]
     pub fn with_spreading(self, spreading: Spreading) -> Self {
-        PlainFriction { spreading, ..self }
+        PlainFriction { friction: self.friction.with_spreading(spreading) }
     }
     /// The same, with the time discretisation `update`.
     #[must_use = "builder methods return the changed value"]
     pub fn with_update(self, update: Update) -> Self {
-        PlainFriction { update, ..self }
+        PlainFriction { friction: self.friction.with_update(update) }
     }
     /// The bare friction.
     pub fn zeta(&self) -> f64 {
-        self.zeta
+        self.friction.zeta
     }
     /// The bead temperature over the fluid's that this friction gives a bead of `mass` in a
     /// thermal `fluid` with all-mode noise (lattice units) with `substeps` MD steps per LB step,
@@ -82,28 +160,22 @@ impl PlainFriction {
         substeps: u32,
         points: usize,
     ) -> Result<BeadTemperature> {
-        temperature::bead_temperature::<L>(
-            fluid,
-            (self.zeta, self.spreading, self.update),
-            false,
-            (mass, substeps),
-            points,
-        )
+        self.friction.bead_temperature::<L>(fluid, (mass, substeps), points, false)
     }
 }
 
 impl FrictionCoupling for PlainFriction {
     fn zeta(&self) -> f64 {
-        self.zeta
+        self.friction.zeta
     }
     fn with_zeta(&self, zeta: f64) -> Result<Self> {
-        Ok(PlainFriction { zeta: check_positive("friction zeta", zeta)?, ..self.clone() })
+        Ok(PlainFriction { friction: self.friction.with_zeta(zeta)? })
     }
     fn update(&self) -> Update {
-        self.update
+        self.friction.update
     }
     fn largest_friction<L: Lattice>(&self, fluid: &FluidParams, mass: f64, substeps: u32) -> Result<f64> {
-        largest_friction::<L>(fluid, self.spreading, self.update, mass, substeps)
+        self.friction.largest_friction::<L>(fluid, mass, substeps)
     }
 }
 
@@ -113,7 +185,7 @@ const MIDPOINT_LARGEST_FRICTION: f64 = 1e4;
 
 /// The largest usable bare friction of the built-in frictions: 0.99 of the explicit update's
 /// stability limit ([`super::friction_limit`]), or 1e4 for the midpoint update (no limit).
-pub(super) fn largest_friction<L: Lattice>(
+fn largest_friction<L: Lattice>(
     fluid: &FluidParams,
     spreading: Spreading,
     update: Update,
@@ -129,7 +201,7 @@ pub(super) fn largest_friction<L: Lattice>(
 /// The friction force `-zeta (V - u(R))` on bead `i` by `update` (scene units), the cell it sits
 /// in, and the divisor the random force shares with it (1 for the explicit update). `bead` is
 /// the bead's scratch of the current LB step.
-pub(super) fn drag<L: Lattice>(
+fn drag<L: Lattice>(
     zeta: f64,
     update: Update,
     fluid: &Fluid<L>,
@@ -171,14 +243,14 @@ pub(super) fn drag<L: Lattice>(
 /// The coupling force on every bead, its index and the cell it sits in, in the order of
 /// [`WithinStep::at`], kept between calls so that the bead loop allocates nothing after the
 /// first step.
-pub(super) type Forces = Vec<(usize, Vector3<f64>, Cell)>;
+type Forces = Vec<(usize, Vector3<f64>, Cell)>;
 
 /// The beads in visiting order: `(node at the lower corner of its cell, bead)`, sorted.
-pub(super) type Order = [(usize, usize)];
+type Order = [(usize, usize)];
 
 /// What a friction keeps about one bead within an LB step.
 #[derive(Debug, Clone, Copy)]
-pub(super) struct BeadScratch {
+struct BeadScratch {
     /// The node at the lower corner of the cell whose 8 nodes `nodes` holds (`usize::MAX`: none).
     corner: usize,
     /// Density and observed velocity of the cell's nodes, in the order of [`Cell::corner`].
@@ -207,7 +279,7 @@ impl Default for BeadScratch {
 /// chains after they have mixed) jumps across the lattice at every bead. The order depends only
 /// on the positions, so a result does not depend on where a run was restarted.
 #[derive(Debug, Clone, Default)]
-pub(super) struct WithinStep {
+struct WithinStep {
     /// The LB step and the last MD step served.
     at: Option<(u64, u64)>,
     /// `(corner node, bead)`, sorted.
@@ -220,7 +292,7 @@ impl WithinStep {
     /// The beads in visiting order, whether their scratch starts afresh (the first sub-step of
     /// an LB step), and the scratch (slot by slot) for MD step `step.md_step` of the fluid's
     /// current LB step.
-    pub(super) fn at<L: Lattice>(
+    fn at<L: Lattice>(
         &mut self,
         fluid: &Fluid<L>,
         p: &Particles,
@@ -245,7 +317,7 @@ impl WithinStep {
         (&self.order, fresh, &mut self.beads)
     }
     /// Adds this sub-step's forces times `dt` to the beads' impulses (the midpoint update only).
-    pub(super) fn record(&mut self, update: Update, forces: &Forces, dt: f64) {
+    fn record(&mut self, update: Update, forces: &Forces, dt: f64) {
         if update == Update::Midpoint {
             self.beads.iter_mut().zip(forces).for_each(|(b, (_, f, _))| b.impulse += f * dt);
         }
@@ -266,7 +338,7 @@ const PREFETCH_BEADS: usize = 4;
 /// coupling's cost; each bead's force depends only on its own state, so the result does not
 /// depend on the thread count). At the first sub-step of an LB step (`gather`), when every bead
 /// reads its cell's nodes, the cells of the beads a few slots ahead are prefetched.
-pub(super) fn for_each_bead<L: Lattice>(
+fn for_each_bead<L: Lattice>(
     fluid: &Fluid<L>,
     order: &Order,
     gather: bool,
@@ -294,13 +366,7 @@ pub(super) fn for_each_bead<L: Lattice>(
 
 /// Adds each force of `forces` to its bead and owes the fluid `-f dt` around it (in lattice
 /// units), by `spreading` (serial, in the order of `forces`).
-pub(super) fn exchange(
-    p: &mut Particles,
-    deposit: &mut Deposit,
-    forces: &Forces,
-    spreading: Spreading,
-    step: &SubStep,
-) {
+fn exchange(p: &mut Particles, deposit: &mut Deposit, forces: &Forces, spreading: Spreading, step: &SubStep) {
     for &(i, f, ref cell) in forces {
         p.forces_mut()[i] += f;
         spreading.spread(cell, step.units.impulse_to_lattice(f * -step.dt), deposit);
@@ -310,12 +376,7 @@ pub(super) fn exchange(
 /// Refuses a friction past the stability limit of the explicit update for any bead mass of
 /// `scene`, and for its most crowded cell (`k` beads of total mass `M` there: `k zeta` must stay
 /// below the limit of a bead of mass `M`).
-pub(super) fn check_limit<L: Lattice>(
-    zeta: f64,
-    spreading: Spreading,
-    scene: &CouplingContext,
-    update: Update,
-) -> Result<()> {
+fn check_limit<L: Lattice>(zeta: f64, spreading: Spreading, scene: &CouplingContext, update: Update) -> Result<()> {
     let (fluid, substeps, units) = (scene.fluid, scene.substeps, scene.units);
     if update == Update::Midpoint {
         // Stable for every zeta (module docs of `update`): no limit to check.
@@ -374,7 +435,8 @@ pub(super) fn check_limit<L: Lattice>(
 
 impl<L: Lattice> Coupling<L> for PlainFriction {
     fn describe(&self) -> String {
-        format!("PlainFriction {{ zeta: {}, spreading: {:?}, update: {:?} }}", self.zeta, self.spreading, self.update)
+        let f = &self.friction;
+        format!("PlainFriction {{ zeta: {}, spreading: {:?}, update: {:?} }}", f.zeta, f.spreading, f.update)
     }
 
     #[cfg(feature = "serde")]
@@ -383,19 +445,11 @@ impl<L: Lattice> Coupling<L> for PlainFriction {
     }
 
     fn couple(&mut self, fluid: &Fluid<L>, p: &mut Particles, deposit: &mut Deposit, step: SubStep) -> Result<()> {
-        let (zeta, update) = (self.zeta, self.update);
-        let beads: &Particles = p;
-        let (order, fresh, scratch) = self.within.at(fluid, p, &step);
-        for_each_bead(fluid, order, fresh, scratch, &mut self.forces, |i, bead| {
-            let (f, cell, _) = drag(zeta, update, fluid, beads, i, &step, bead);
-            (f, cell)
-        });
-        self.within.record(update, &self.forces, step.dt);
-        exchange(p, deposit, &self.forces, self.spreading, &step);
+        self.friction.couple((fluid, p, deposit), step, None::<(f64, UnitRandomForce)>);
         Ok(())
     }
 
     fn validate(&self, scene: &CouplingContext) -> Result<()> {
-        check_limit::<L>(self.zeta, self.spreading, scene, self.update)
+        self.friction.validate::<L>(scene)
     }
 }

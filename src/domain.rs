@@ -69,23 +69,28 @@ impl Grid {
         let [nx, ny, _] = self.size;
         [i % nx, (i / nx) % ny, i / self.stride[2]]
     }
-    /// Coordinate `v` along `axis` folded periodically into `0..n` (any integer).
+    /// Coordinate `v` along `axis` folded periodically into `0..n` (any integer; one compare
+    /// when it is inside already).
     #[inline(always)]
     pub fn wrap_axis(&self, axis: usize, v: isize) -> usize {
         let n = self.size[axis] as isize;
-        // A step of at most one box needs no division.
+        if (0..n).contains(&v) { v as usize } else { fold(v, n) }
+    }
+    /// Coordinate `x + d` along `axis`, folded periodically, for a stencil step: `x` inside
+    /// the grid and `|d|` at most its size along `axis` (one compare and one add: the kernel's
+    /// wrap). [`Grid::wrap_axis`] folds any integer.
+    #[inline(always)]
+    pub fn step_axis(&self, axis: usize, x: usize, d: isize) -> usize {
+        let n = self.size[axis] as isize;
+        let v = x as isize + d;
+        debug_assert!(x < self.size[axis] && d.abs() <= n, "step {d} from {x} on an axis of {n}");
         (if v < 0 {
-            if v + n >= 0 { v + n } else { v.rem_euclid(n) }
+            v + n
         } else if v >= n {
-            if v - n < n { v - n } else { v.rem_euclid(n) }
+            v - n
         } else {
             v
         }) as usize
-    }
-    /// Coordinate `x + d` along `axis`, folded periodically.
-    #[inline(always)]
-    pub fn step_axis(&self, axis: usize, x: usize, d: isize) -> usize {
-        self.wrap_axis(axis, x as isize + d)
     }
     /// Index of the point at integer coordinates `r`, folded periodically (any integers:
     /// `[-1, 0, 0]` is the point `(nx - 1, 0, 0)`).
@@ -93,7 +98,8 @@ impl Grid {
     pub fn wrap(&self, r: [i64; 3]) -> usize {
         self.index(std::array::from_fn(|a| self.wrap_axis(a, r[a] as isize)))
     }
-    /// Index of the point `d` away from point `i`, folded periodically.
+    /// Index of the point `d` away from point `i`, folded periodically (a stencil step:
+    /// `|d_a|` at most the size along each axis).
     #[inline]
     pub fn neighbour(&self, i: usize, d: [i32; 3]) -> usize {
         let p = self.coords(i);
@@ -102,8 +108,15 @@ impl Grid {
     /// The index difference of a step `d` that stays inside the grid, `d . stride`.
     #[inline(always)]
     pub fn offset(&self, d: [i32; 3]) -> isize {
-        (0..3).map(|a| d[a] as isize * self.stride[a] as isize).sum()
+        d[0] as isize + d[1] as isize * self.stride[1] as isize + d[2] as isize * self.stride[2] as isize
     }
+}
+
+/// `v` folded into `0..n`, off the hot paths (a coordinate outside the grid is the exception).
+#[cold]
+#[inline(never)]
+fn fold(v: isize, n: isize) -> usize {
+    v.rem_euclid(n) as usize
 }
 
 /// The fluid's nodes: a [`Grid`] of the whole box, the periodicity of each axis, and the part

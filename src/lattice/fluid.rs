@@ -482,8 +482,12 @@ impl<L: Lattice> Fluid<L> {
         let n = grid.len();
         let stride = grid.stride();
         // `offset[a][d]`: the index offset of coordinate `lo_a + d - 1` along axis `a`.
-        let offset: [[usize; 4]; 3] =
-            std::array::from_fn(|a| std::array::from_fn(|d| grid.step_axis(a, lo[a], d as isize - 1) * stride[a]));
+        let mut offset = [[0usize; 4]; 3];
+        for a in 0..3 {
+            for d in 0..4 {
+                offset[a][d] = grid.wrap_axis(a, (lo[a] + d) as isize - 1) * stride[a];
+            }
+        }
         let pick = |k: usize, a: usize| (k >> a) & 1;
         let nodes: [usize; 8] = std::array::from_fn(|k| (0..3).map(|a| offset[a][1 + pick(k, a)]).sum());
         let mut out = [(0.0, [0.0; 3]); 8];
@@ -499,7 +503,9 @@ impl<L: Lattice> Fluid<L> {
                 let (plane, d) = layout::read::<L>(q, !AFTER_EVEN);
                 for k in 0..4 {
                     let from = |a: usize| offset[a][(1 + pick(corner(k), a) as i32 + d[a]) as usize];
-                    let v = load(pops[plane * n + from(0) + from(1) + from(2)], rest);
+                    // At no offset (every population before an even step) the corner itself.
+                    let at = if d == [0; 3] { nodes[corner(k)] } else { from(0) + from(1) + from(2) };
+                    let v = load(pops[plane * n + at], rest);
                     rho[k] = if q == 0 { v } else { rho[k] + v };
                     (0..3).for_each(|a| j[a][k] += v * c[a] as f64);
                 }

@@ -1,6 +1,6 @@
 //! [`ForceField`]: pair potentials per type pair and bonds -> forces and potential energy.
 
-use super::{BondPotential, MIN_PARALLEL_BEADS, PairPotential, Particles, Topology, VerletList};
+use super::{Bond, BondPotential, MIN_PARALLEL_BEADS, PairPotential, Particles, SimBox, Topology, VerletList};
 use crate::error::{Error, Result};
 use nalgebra::Vector3;
 
@@ -185,25 +185,13 @@ impl<P: PairPotential, B: BondPotential> ForceField<P, B> {
         if let (Some(bond), false) = (&self.bond, self.topology.is_empty()) {
             self.stats.bond_loops += 1;
             let simbox = *particles.simbox();
-            for (k, b) in self.topology.bonds().iter().enumerate() {
-                let (Some(i), Some(j)) = (particles.index_of(b.i), particles.index_of(b.j)) else {
-                    return Err(Error::invalid(
-                        "bond",
-                        format!("{}-{} (bead ids)", b.i, b.j),
-                        "bonds between beads of the scene (Topology::remove_bead drops a removed bead's)",
-                    ));
-                };
-                let r = simbox.minimum_image_in_box(&particles.positions()[i], &particles.positions()[j]);
-                let r2 = r.norm_squared();
-                let Some((u, fr)) = bond.energy_force(r2) else {
-                    return Err(Error::BondBroken { step, bond: k, i: b.i, j: b.j, length: r2.sqrt() });
-                };
-                energy += u;
-                let f = r * fr;
-                let forces = particles.forces_mut();
-                forces[i] += f;
-                forces[j] -= f;
-            }
+            let (pos, forces, ids) = particles.positions_forces_ids();
+            let bonds = (self.topology.bonds(), bond);
+            // Bonds name bead ids; before any removal they are the indices (no lookup per bond).
+            energy += match ids.identity() {
+                Some(n) => bond_forces(bonds, (&simbox, pos, forces), step, |id| (id < n).then_some(id as usize))?,
+                None => bond_forces(bonds, (&simbox, pos, forces), step, |id| ids.index_of(id))?,
+            };
         }
         Ok(energy)
     }
@@ -284,6 +272,36 @@ impl<P: PairPotential, B: BondPotential> ForceField<P, B> {
         let ids = particles.ids();
         Err(Error::Overlap { step, i: ids[closest.0], j: ids[closest.1], distance: closest.2.sqrt() })
     }
+}
+
+/// The bond forces (added to `forces`) and their energy, the bonds' beads found by `index` from
+/// their ids.
+fn bond_forces<B: BondPotential>(
+    (bonds, bond): (&[Bond], &B),
+    (simbox, pos, forces): (&SimBox, &[Vector3<f64>], &mut [Vector3<f64>]),
+    step: u64,
+    index: impl Fn(u64) -> Option<usize>,
+) -> Result<f64> {
+    let mut energy = 0.0;
+    for (k, b) in bonds.iter().enumerate() {
+        let (Some(i), Some(j)) = (index(b.i), index(b.j)) else {
+            return Err(Error::invalid(
+                "bond",
+                format!("{}-{} (bead ids)", b.i, b.j),
+                "bonds between beads of the scene (Topology::remove_bead drops a removed bead's)",
+            ));
+        };
+        let r = simbox.minimum_image_in_box(&pos[i], &pos[j]);
+        let r2 = r.norm_squared();
+        let Some((u, fr)) = bond.energy_force(r2) else {
+            return Err(Error::BondBroken { step, bond: k, i: b.i, j: b.j, length: r2.sqrt() });
+        };
+        energy += u;
+        let f = r * fr;
+        forces[i] += f;
+        forces[j] -= f;
+    }
+    Ok(energy)
 }
 
 /// The force on bead `i` from its list entry `e`, and the pair's energy (zero for both beyond

@@ -5,6 +5,32 @@ use nalgebra::Vector3;
 use super::SimBox;
 use crate::error::{Error, Result, check_positive};
 
+/// Bead ids to indices ([`Particles::index_of`]).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct IdMap<'a> {
+    index: &'a [usize],
+    /// Every id is its index (no bead was removed yet): no lookup.
+    identity: bool,
+    len: usize,
+}
+
+impl IdMap<'_> {
+    /// The number of beads, if every id is its index.
+    #[inline(always)]
+    pub(crate) fn identity(&self) -> Option<u64> {
+        self.identity.then_some(self.len as u64)
+    }
+    /// The index of the bead of id `id`, if it is there.
+    #[inline(always)]
+    pub(crate) fn index_of(&self, id: u64) -> Option<usize> {
+        if self.identity {
+            (id < self.len as u64).then_some(id as usize)
+        } else {
+            self.index.get(id as usize).copied().filter(|&i| i != usize::MAX)
+        }
+    }
+}
+
 /// Beads in a periodic box: positions folded into the box with image counters (so the
 /// unwrapped trajectory never jumps), velocities, forces, masses and types, one array each.
 ///
@@ -35,6 +61,8 @@ pub struct Particles {
     id: Vec<u64>,
     /// `index[id]`: the index of the bead of that id, `usize::MAX` once removed.
     index: Vec<usize>,
+    /// Whether every bead's id is its index (no bead was removed yet).
+    ids_are_indices: bool,
 }
 
 impl Particles {
@@ -50,6 +78,7 @@ impl Particles {
             kind: vec![],
             id: vec![],
             index: vec![],
+            ids_are_indices: true,
         }
     }
 
@@ -83,6 +112,7 @@ impl Particles {
         self.kind.remove(i);
         let id = self.id.remove(i);
         self.index[id as usize] = usize::MAX;
+        self.ids_are_indices = false;
         for &later in &self.id[i..] {
             self.index[later as usize] -= 1;
         }
@@ -96,7 +126,15 @@ impl Particles {
     /// The index of the bead of id `id`, if it is there.
     #[inline]
     pub fn index_of(&self, id: u64) -> Option<usize> {
-        self.index.get(id as usize).copied().filter(|&i| i != usize::MAX)
+        self.id_map().index_of(id)
+    }
+    fn id_map(&self) -> IdMap<'_> {
+        IdMap { index: &self.index, identity: self.ids_are_indices, len: self.pos.len() }
+    }
+    /// Positions to read and forces to write with the id -> index map, at once (bond loops).
+    pub(crate) fn positions_forces_ids(&mut self) -> (&[Vector3<f64>], &mut [Vector3<f64>], IdMap<'_>) {
+        let map = IdMap { index: &self.index, identity: self.ids_are_indices, len: self.pos.len() };
+        (&self.pos, &mut self.force, map)
     }
 
     /// Number of beads.

@@ -87,14 +87,6 @@ impl Friction {
             points,
         )
     }
-    /// [`largest_friction`] of this friction's spreading and update.
-    pub(super) fn largest_friction<L: Lattice>(&self, fluid: &FluidParams, mass: f64, substeps: u32) -> Result<f64> {
-        largest_friction::<L>(fluid, self.spreading, self.update, mass, substeps)
-    }
-    /// [`check_limit`] of this friction.
-    pub(super) fn validate<L: Lattice>(&self, scene: &CouplingContext) -> Result<()> {
-        check_limit::<L>(self.zeta, self.spreading, scene, self.update)
-    }
     /// One MD sub-step: every bead's drag (eq. 9), plus `amplitude` times `noise(i)`, the unit
     /// random force of bead `i`, when there is one (eq. 17); the reaction owed to the fluid
     /// (eqs. 10, 20).
@@ -183,18 +175,15 @@ impl FrictionCoupling for PlainFriction {
 /// effective friction has saturated long before).
 const MIDPOINT_LARGEST_FRICTION: f64 = 1e4;
 
-/// The largest usable bare friction of the built-in frictions: 0.99 of the explicit update's
-/// stability limit ([`super::friction_limit`]), or 1e4 for the midpoint update (no limit).
-fn largest_friction<L: Lattice>(
-    fluid: &FluidParams,
-    spreading: Spreading,
-    update: Update,
-    mass: f64,
-    substeps: u32,
-) -> Result<f64> {
-    match update {
-        Update::Explicit => Ok(0.99 * super::friction_limit::<L>(fluid, spreading, mass, substeps)?.zeta),
-        Update::Midpoint => Ok(MIDPOINT_LARGEST_FRICTION),
+impl Friction {
+    /// The largest usable bare friction of the built-in frictions: 0.99 of the explicit
+    /// update's stability limit ([`super::friction_limit`]), or 1e4 for the midpoint update (no
+    /// limit).
+    pub(super) fn largest_friction<L: Lattice>(&self, fluid: &FluidParams, mass: f64, substeps: u32) -> Result<f64> {
+        match self.update {
+            Update::Explicit => Ok(0.99 * super::friction_limit::<L>(fluid, self.spreading, mass, substeps)?.zeta),
+            Update::Midpoint => Ok(MIDPOINT_LARGEST_FRICTION),
+        }
     }
 }
 
@@ -373,64 +362,67 @@ fn exchange(p: &mut Particles, deposit: &mut Deposit, forces: &Forces, spreading
     }
 }
 
-/// Refuses a friction past the stability limit of the explicit update for any bead mass of
-/// `scene`, and for its most crowded cell (`k` beads of total mass `M` there: `k zeta` must stay
-/// below the limit of a bead of mass `M`).
-fn check_limit<L: Lattice>(zeta: f64, spreading: Spreading, scene: &CouplingContext, update: Update) -> Result<()> {
-    let (fluid, substeps, units) = (scene.fluid, scene.substeps, scene.units);
-    if update == Update::Midpoint {
-        // Stable for every zeta (module docs of `update`): no limit to check.
-        return Ok(());
-    }
-    // The limit is computed in lattice units.
-    let zeta = units.friction_to_lattice(zeta);
-    let mut distinct: Vec<f64> = scene.masses.iter().map(|&m| units.mass_to_lattice(m)).collect();
-    distinct.sort_by(f64::total_cmp);
-    distinct.dedup();
-    let crowd = Crowd { mass: units.mass_to_lattice(scene.crowd.mass), ..scene.crowd };
-    let crowded = crowd.beads > 1;
-    if crowded {
-        distinct.push(crowd.mass);
-    }
-    let fresh = Limits::default();
-    let limits = friction_limits::<L>(fluid, spreading, &distinct, substeps, scene.limits.unwrap_or(&fresh))?;
-    let alone = distinct.len() - crowded as usize;
-    let checks = limits
-        .iter()
-        .enumerate()
-        .map(|(i, l)| if i < alone { (distinct[i], 1, *l) } else { (crowd.mass, crowd.beads, *l) });
-    for (m, beads, limit) in checks {
-        let per_bead = limit.zeta / beads as f64;
-        if zeta >= per_bead {
-            let [x, y, z] = limit.position;
-            let who = if beads == 1 {
-                format!("for a bead of mass {m} mu")
-            } else {
-                format!(
-                    "for the {beads} beads of total mass {m} mu that share a cell at the start (together one bead of friction {beads} zeta)"
-                )
-            };
-            return Err(Error::invalid(
-                "friction zeta",
-                format!("{} mu/tau", significant(zeta)),
-                format!(
-                    "< {} mu/tau (zeta dt / m < {}) {who} with {substeps} MD sub-step(s) per LB step \
-                     (lattice units: mu = {} and tau = {} in scene units): \
-                     the stability limit of the explicit friction update, tightest at cell position \
-                     ({x:.3}, {y:.3}, {z:.3}); {} {spreading:?}, rho {}, lambda {}. Update::Midpoint has no limit; \
-                     a smaller LB time step lowers zeta in lattice units",
-                    significant(per_bead),
-                    significant(limit.zeta / (substeps as f64 * m)),
-                    significant(units.mass),
-                    significant(units.tau),
-                    L::NAME,
-                    fluid.density,
-                    fluid.collision.shear
-                ),
-            ));
+impl Friction {
+    /// Refuses a friction past the stability limit of the explicit update for any bead mass of
+    /// `scene`, and for its most crowded cell (`k` beads of total mass `M` there: `k zeta` must stay
+    /// below the limit of a bead of mass `M`).
+    pub(super) fn validate<L: Lattice>(&self, scene: &CouplingContext) -> Result<()> {
+        let (zeta, spreading, update) = (self.zeta, self.spreading, self.update);
+        let (fluid, substeps, units) = (scene.fluid, scene.substeps, scene.units);
+        if update == Update::Midpoint {
+            // Stable for every zeta (module docs of `update`): no limit to check.
+            return Ok(());
         }
+        // The limit is computed in lattice units.
+        let zeta = units.friction_to_lattice(zeta);
+        let mut distinct: Vec<f64> = scene.masses.iter().map(|&m| units.mass_to_lattice(m)).collect();
+        distinct.sort_by(f64::total_cmp);
+        distinct.dedup();
+        let crowd = Crowd { mass: units.mass_to_lattice(scene.crowd.mass), ..scene.crowd };
+        let crowded = crowd.beads > 1;
+        if crowded {
+            distinct.push(crowd.mass);
+        }
+        let fresh = Limits::default();
+        let limits = friction_limits::<L>(fluid, spreading, &distinct, substeps, scene.limits.unwrap_or(&fresh))?;
+        let alone = distinct.len() - crowded as usize;
+        let checks = limits
+            .iter()
+            .enumerate()
+            .map(|(i, l)| if i < alone { (distinct[i], 1, *l) } else { (crowd.mass, crowd.beads, *l) });
+        for (m, beads, limit) in checks {
+            let per_bead = limit.zeta / beads as f64;
+            if zeta >= per_bead {
+                let [x, y, z] = limit.position;
+                let who = if beads == 1 {
+                    format!("for a bead of mass {m} mu")
+                } else {
+                    format!(
+                        "for the {beads} beads of total mass {m} mu that share a cell at the start (together one bead of friction {beads} zeta)"
+                    )
+                };
+                return Err(Error::invalid(
+                    "friction zeta",
+                    format!("{} mu/tau", significant(zeta)),
+                    format!(
+                        "< {} mu/tau (zeta dt / m < {}) {who} with {substeps} MD sub-step(s) per LB step \
+                         (lattice units: mu = {} and tau = {} in scene units): \
+                         the stability limit of the explicit friction update, tightest at cell position \
+                         ({x:.3}, {y:.3}, {z:.3}); {} {spreading:?}, rho {}, lambda {}. Update::Midpoint has no limit; \
+                         a smaller LB time step lowers zeta in lattice units",
+                        significant(per_bead),
+                        significant(limit.zeta / (substeps as f64 * m)),
+                        significant(units.mass),
+                        significant(units.tau),
+                        L::NAME,
+                        fluid.density,
+                        fluid.collision.shear
+                    ),
+                ));
+            }
+        }
+        Ok(())
     }
-    Ok(())
 }
 
 impl<L: Lattice> Coupling<L> for PlainFriction {

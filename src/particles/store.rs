@@ -8,26 +8,23 @@ use crate::error::{Error, Result, check_positive};
 /// Bead ids to indices ([`Particles::index_of`]).
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct IdMap<'a> {
+    /// `index[id]`, one entry per id ever given ([`Particles`]).
     index: &'a [usize],
-    /// Every id is its index (no bead was removed yet): no lookup.
-    identity: bool,
+    /// Beads now.
     len: usize,
 }
 
 impl IdMap<'_> {
-    /// The number of beads, if every id is its index.
+    /// The number of beads, if every id is its index (no bead was removed: as many ids were
+    /// given as there are beads).
     #[inline(always)]
     pub(crate) fn identity(&self) -> Option<u64> {
-        self.identity.then_some(self.len as u64)
+        (self.index.len() == self.len).then_some(self.len as u64)
     }
     /// The index of the bead of id `id`, if it is there.
     #[inline(always)]
     pub(crate) fn index_of(&self, id: u64) -> Option<usize> {
-        if self.identity {
-            (id < self.len as u64).then_some(id as usize)
-        } else {
-            self.index.get(id as usize).copied().filter(|&i| i != usize::MAX)
-        }
+        self.index.get(id as usize).copied().filter(|&i| i != usize::MAX)
     }
 }
 
@@ -59,10 +56,9 @@ pub struct Particles {
     kind: Vec<u32>,
     /// `id[i]`: the id of bead `i`.
     id: Vec<u64>,
-    /// `index[id]`: the index of the bead of that id, `usize::MAX` once removed.
+    /// `index[id]`: the index of the bead of that id, `usize::MAX` once removed (as long as no
+    /// bead was removed, every id is its index: `index.len() == pos.len()`).
     index: Vec<usize>,
-    /// Whether every bead's id is its index (no bead was removed yet).
-    ids_are_indices: bool,
 }
 
 impl Particles {
@@ -78,7 +74,6 @@ impl Particles {
             kind: vec![],
             id: vec![],
             index: vec![],
-            ids_are_indices: true,
         }
     }
 
@@ -112,7 +107,6 @@ impl Particles {
         self.kind.remove(i);
         let id = self.id.remove(i);
         self.index[id as usize] = usize::MAX;
-        self.ids_are_indices = false;
         for &later in &self.id[i..] {
             self.index[later as usize] -= 1;
         }
@@ -126,15 +120,11 @@ impl Particles {
     /// The index of the bead of id `id`, if it is there.
     #[inline]
     pub fn index_of(&self, id: u64) -> Option<usize> {
-        self.id_map().index_of(id)
-    }
-    fn id_map(&self) -> IdMap<'_> {
-        IdMap { index: &self.index, identity: self.ids_are_indices, len: self.pos.len() }
+        IdMap { index: &self.index, len: self.pos.len() }.index_of(id)
     }
     /// Positions to read and forces to write with the id -> index map, at once (bond loops).
     pub(crate) fn positions_forces_ids(&mut self) -> (&[Vector3<f64>], &mut [Vector3<f64>], IdMap<'_>) {
-        let map = IdMap { index: &self.index, identity: self.ids_are_indices, len: self.pos.len() };
-        (&self.pos, &mut self.force, map)
+        (&self.pos, &mut self.force, IdMap { index: &self.index, len: self.pos.len() })
     }
 
     /// Number of beads.

@@ -1,8 +1,9 @@
-//! The examples refuse bad flags with an error naming the flag and its valid range, instead of
-//! panicking or printing nonsense (regressions: `thermal_fluid --steps 0` and `--steps 1`
+//! The programs refuse bad flags with an error naming the flag and its valid range, instead of
+//! panicking or printing nonsense (regressions: `thermal_fluid` with too few samples
 //! panicked, `--every 0` reported an error bar of 0, `friction_mapping --steps 0` reported
-//! g = -5.79, `kicked_particle --steps 0` blamed `--position`, and
-//! `--box 1`, an empty `--zeta-list` and `--position 2,0,0` were accepted).
+//! g = -5.79, `kicked_particle --steps 0` blamed `--position`, and a box of 1 node, an empty
+//! friction list and `--position 2,0,0` were accepted), and each flag name has one unit in
+//! every program.
 
 use std::path::PathBuf;
 use std::process::Command;
@@ -28,22 +29,27 @@ fn refuse(name: &str, args: &[&str]) -> Option<(i32, String)> {
 #[test]
 fn examples_refuse_bad_flags_by_name() {
     for (name, args, expected) in [
-        ("thermal_fluid", &["--steps", "0"][..], "--steps 0: valid is >= 40"),
-        ("thermal_fluid", &["--steps", "1"][..], "--steps 1: valid is >= 40"),
-        ("thermal_fluid", &["--every", "0"][..], "--every 0: valid is >= 1"),
-        // A flag read before another one is declared: regression, the lenient parse stopped at
-        // the first flag it did not know yet and took the default.
-        ("thermal_fluid", &["--every", "5", "--steps", "0"][..], "--steps 0: valid is >= 40"),
-        ("friction_mapping", &["--steps", "0"][..], "--steps 0: valid is >= 10"),
-        ("kicked_particle", &["--steps", "0"][..], "--steps 0: valid is >= 3"),
-        ("kicked_particle", &["--box", "1"][..], "--box 1: valid is >= 3"),
-        ("kicked_particle", &["--zeta-list", ""][..], "--zeta-list []: valid is one or more numbers > 0"),
-        ("kicked_particle", &["--position", "2,0,0"][..], "valid is three fractions of the cell edge in [0, 1)"),
-        ("kicked_particle", &["--lambda", "-2"][..], "--lambda -2: valid is -2 < lambda < 0"),
-        // Parsed by clap: unknown flags and missing values are refused with its messages.
+        ("thermal_fluid", &["--samples", "0"][..], "--samples 0: valid is >= 40"),
+        ("thermal_fluid", &["--samples", "1"][..], "--samples 1: valid is >= 40"),
+        ("thermal_fluid", &["--every", "0"][..], "'0' for '--every <LB_STEPS>': valid is >= 1"),
+        // A check that depends on another flag, whichever comes first (regression: the old
+        // lenient parse stopped at the first flag it did not know yet and took the default).
+        ("thermal_fluid", &["--every", "5", "--samples", "0"][..], "--samples 0: valid is >= 40"),
+        ("thermal_fluid", &["--samples", "9", "--blocks", "5"][..], "--samples 9: valid is >= 10"),
+        ("friction_mapping", &["--steps", "0"][..], "'0' for '--steps <LB_STEPS>': valid is >= 10"),
+        ("kicked_particle", &["--steps", "0"][..], "'0' for '--steps <LB_STEPS>': valid is >= 3"),
+        ("kicked_particle", &["--grid", "1"][..], "'1' for '--grid <NODES>': valid is >= 3"),
+        ("kicked_particle", &["--zeta-lattice-list", ""][..], "for '--zeta-lattice-list <MU/TAU>'"),
+        ("kicked_particle", &["--position", "2,0,0"][..], "valid is a fraction of the cell edge in [0, 1)"),
+        ("kicked_particle", &["--position", "0.2,0.1"][..], "valid is three fractions of the cell edge"),
+        ("kicked_particle", &["--lambda", "-2"][..], "'-2' for '--lambda <EIGENVALUE>': valid is -2 < lambda < 0"),
+        // A flag in the other unit system is unknown, not silently read in the wrong unit.
+        ("kicked_particle", &["--zeta", "0.1"][..], "unexpected argument '--zeta' found"),
+        ("polymer_chain", &["--zeta-lattice", "0.1"][..], "unexpected argument '--zeta-lattice' found"),
         ("kicked_particle", &["--bogus", "1"][..], "unexpected argument '--bogus' found"),
         ("custom_coupling", &["--kernel-steps", "1"][..], "unexpected argument '--kernel-steps' found"),
         ("polymer_chain", &["--precision", "f16"][..], "invalid precision = f16: valid is f64 or f32"),
+        ("polymer_chain", &["--solvent", "water"][..], "invalid value 'water' for '--solvent <SOLVENT>'"),
         ("bead_diffusion", &["--lag", "0.5"][..], "--lag 0.5: valid is a whole multiple of the sample spacing"),
         ("bead_diffusion", &["--lag", "300", "--tau-lj", "5000"][..], "up to half a block"),
         ("chain_diffusion", &[][..], "--runs: valid is at least one CSV file"),
@@ -60,7 +66,7 @@ fn examples_refuse_bad_flags_by_name() {
         ),
         (
             "polymer_chain",
-            &["--resume", "/nonexistent/x.ckpt", "--n", "4", "--box", "6", "--tau-lj", "2", "--every", "1"][..],
+            &["--resume", "/nonexistent/x.ckpt", "--n", "4", "--grid", "6", "--tau-lj", "2", "--every", "1"][..],
             "/nonexistent/x.ckpt: No such file",
         ),
     ] {
@@ -85,7 +91,7 @@ fn polymer_chain_resumes_bit_for_bit() {
     let dir = std::env::temp_dir().join("lbmd-example-resume");
     std::fs::create_dir_all(&dir).unwrap();
     let common =
-        ["--n", "8", "--box", "8", "--equilibration", "1", "--every", "1", "--seed", "3", "--precision", "f32"];
+        ["--n", "8", "--grid", "8", "--equilibration", "1", "--every", "1", "--seed", "3", "--precision", "f32"];
     let run = |extra: &[&str], name: &str| {
         let out = Command::new(&exe).args(common).args(extra).arg("--out").arg(dir.join(name)).output().expect("runs");
         assert!(out.status.success(), "{name}: {}", String::from_utf8_lossy(&out.stderr));
@@ -128,4 +134,32 @@ fn accuracy_cost_measures_the_tau_knob() {
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["tau_cheapest_setting"].as_f64(), Some(0.04), "{summary}");
+}
+
+/// Each flag name has one meaning and one unit in every program: the value name `--help` shows
+/// (the unit: `NODES`, `SIGMA`, `M/TAU_LJ`, `LB_STEPS`, ...) is the same wherever the name
+/// appears (regression: `--zeta`, `--box` and `--kt` were lattice units in `kicked_particle`
+/// and scene units in `polymer_chain`), and a flag in lattice units (`MU`, `A`, `TAU`) says so
+/// in its name (`-lattice`).
+#[test]
+fn every_flag_name_has_one_unit_in_every_program() {
+    use std::collections::BTreeMap;
+    let mut units: BTreeMap<String, (String, &str)> = BTreeMap::new();
+    for (program, command) in lbmd_apps::programs::commands() {
+        command.clone().debug_assert();
+        for arg in command.get_arguments() {
+            let Some(long) = arg.get_long() else { continue };
+            let unit = arg.get_value_names().map(|v| v.join(" ")).unwrap_or_default();
+            let lattice_unit =
+                unit.split(['/', '*']).any(|p| p == "MU" || p == "TAU" || p.starts_with("A^") || p.starts_with("TAU^"));
+            assert_eq!(
+                lattice_unit,
+                long.contains("-lattice"),
+                "{program} --{long} <{unit}>: a flag in lattice units (and only one) is named -lattice"
+            );
+            let (first, seen_in) = units.entry(long.to_string()).or_insert((unit.clone(), program));
+            assert_eq!(*first, unit, "--{long} is <{first}> in {seen_in} but <{unit}> in {program}");
+        }
+    }
+    assert!(units.len() > 60, "{} flag names", units.len());
 }

@@ -56,7 +56,8 @@
 
 use crate::common;
 
-use common::{Args, Curve, Scale, plot, validation, write_csv};
+use common::flags::{Run, at_least, non_negative, parse, positive};
+use common::{Curve, Scale, plot, validation, write_csv};
 use lbmd::coupling::{FdtFriction, PlainFriction, Spreading, Update};
 use lbmd::lattice::{CollisionParams, D3Q19, Fluid, FluidParams, Noise, Precision, Variates};
 use lbmd::mapping::KickedBead;
@@ -509,30 +510,61 @@ fn knob_curves(rows: &[Row], front: &[bool], series: &[(usize, &str)], pick: imp
     curves
 }
 
+/// What accuracy costs in time, knob by knob (error against cost, Pareto front; LJ units).
+#[derive(clap::Parser, Debug)]
+pub struct Flags {
+    /// The knob measured: resolution | tau | substeps | md-step | coupling | noise | variates | precision | skin | all
+    #[arg(long, value_name = "KNOB", default_value = "all")]
+    knob: String,
+    /// Lattice spacings of the resolution knob
+    #[arg(long, value_name = "SIGMA", value_delimiter = ',', default_value = "2,1,0.5,0.25", value_parser = positive)]
+    a_list: Vec<f64>,
+    /// LB time steps of the tau knob
+    #[arg(long, value_name = "TAU_LJ", value_delimiter = ',', default_value = "0.0025,0.005,0.01,0.02,0.03,0.04", value_parser = positive)]
+    tau_list: Vec<f64>,
+    /// MD sub-steps per LB step of the substeps knob (dt 0.01)
+    #[arg(long, value_name = "COUNT", value_delimiter = ',', default_value = "1,2,3,4", value_parser = at_least::<u32, 1>)]
+    k_list: Vec<u32>,
+    /// MD time steps of the md-step knob at tau 0.04
+    #[arg(long, value_name = "TAU_LJ", value_delimiter = ',', default_value = "0.02,0.01,0.005,0.0025", value_parser = positive)]
+    dt_list: Vec<f64>,
+    /// Verlet skins of the skin knob
+    #[arg(long, value_name = "SIGMA", value_delimiter = ',', default_value = "0.1,0.2,0.3,0.4,0.6,0.8", value_parser = non_negative)]
+    skin_list: Vec<f64>,
+    /// Bare friction of the coupling knobs and the kicked bead
+    #[arg(long, value_name = "M/TAU_LJ", default_value_t = 20.8, value_parser = positive)]
+    zeta: f64,
+    /// Box edge of the resolution and tau knobs
+    #[arg(long, value_name = "SIGMA", default_value_t = 16.0, value_parser = positive)]
+    r#box: f64,
+    /// Solvent kinematic viscosity
+    #[arg(long, value_name = "SIGMA^2/TAU_LJ", default_value_t = 2.4, value_parser = positive)]
+    nu: f64,
+    /// Samples of the noise knob's spectrum (every 5 LB steps)
+    #[arg(long, value_name = "COUNT", default_value_t = 4000, value_parser = at_least::<usize, 40>)]
+    samples: usize,
+    /// Chains of 20 beads in the skin knob's melt
+    #[arg(long, value_name = "COUNT", default_value_t = 50, value_parser = at_least::<usize, 1>)]
+    melt_chains: usize,
+    /// Timed repeats (median)
+    #[arg(long, value_name = "COUNT", default_value_t = 3, value_parser = at_least::<usize, 1>)]
+    repeats: usize,
+    /// Error the summary's recommendation must reach
+    #[arg(long, value_name = "FRACTION", default_value_t = 0.01, value_parser = positive)]
+    target: f64,
+    #[command(flatten)]
+    run: Run,
+}
+
 /// The program (`cargo run --release --bin accuracy_cost -- --help`).
 pub fn main() {
-    let mut args = Args::parse("What accuracy costs in time, knob by knob (error against cost, Pareto front).");
-    let knob = args.get(
-        "knob",
-        "all".to_string(),
-        "resolution | tau | substeps | md-step | coupling | noise | variates | precision | skin | all",
-    );
-    let a_list = args.positive_list("a-list", "2,1,0.5,0.25", "lattice spacings of the resolution knob (sigma)");
-    let tau_list =
-        args.positive_list("tau-list", "0.0025,0.005,0.01,0.02,0.03,0.04", "LB time steps of the tau knob (tau_LJ)");
-    let k_list = args.positive_list("k-list", "1,2,3,4", "MD sub-steps per LB step of the substeps knob (dt 0.01)");
-    let dt_list =
-        args.positive_list("dt-list", "0.02,0.01,0.005,0.0025", "MD steps of the md-step knob at tau 0.04 (tau_LJ)");
-    let skin_list = args.list("skin-list", "0.1,0.2,0.3,0.4,0.6,0.8", "Verlet skins of the skin knob (sigma)");
-    let zeta: f64 = args.positive("zeta", 20.8, "bare friction of the coupling knobs and the kicked bead (m / tau_LJ)");
-    let box_sigma: f64 = args.positive("box", 16.0, "box edge of the resolution and tau knobs (sigma)");
-    let nu: f64 = args.positive("nu", 2.4, "kinematic viscosity (sigma^2 / tau_LJ)");
-    let samples: usize = args.at_least("samples", 4000, 40, "samples of the noise knob's spectrum (every 5 LB steps)");
-    let chains: usize = args.at_least("melt-chains", 50, 1, "chains of 20 beads in the skin knob's melt");
-    let repeats: usize = args.at_least("repeats", 3, 1, "timed repeats (median)");
-    let target: f64 = args.positive("target", 0.01, "error the summary's recommendation must reach");
-    args.threads();
-    let out = args.finish("accuracy_cost");
+    let (f, out, mut summary) = parse::<Flags>("accuracy_cost", |f| f.run.output());
+    let knob = f.knob.clone();
+    let (a_list, tau_list, dt_list, skin_list) =
+        (f.a_list.clone(), f.tau_list.clone(), f.dt_list.clone(), f.skin_list.clone());
+    let k_list: Vec<f64> = f.k_list.iter().map(|&k| k as f64).collect();
+    let (zeta, box_sigma, nu, samples, chains, repeats, target) =
+        (f.zeta, f.r#box, f.nu, f.samples, f.melt_chains, f.repeats, f.target);
     let chosen: Vec<usize> = if knob == "all" {
         (0..KNOBS.len()).collect()
     } else {
@@ -612,9 +644,9 @@ pub fn main() {
             .iter()
             .filter(|r| r.knob == i && r.error - 2.0 * r.error_err <= target)
             .min_by(|a, b| a.cost.total_cmp(&b.cost));
-        args.report(&format!("{}_cheapest_setting", KNOBS[i]), best.map_or(f64::NAN, |r| r.setting));
-        args.report(&format!("{}_cheapest_error", KNOBS[i]), best.map_or(f64::NAN, |r| r.error));
-        args.report(&format!("{}_cheapest_cost", KNOBS[i]), best.map_or(f64::NAN, |r| r.cost));
+        summary.report(&format!("{}_cheapest_setting", KNOBS[i]), best.map_or(f64::NAN, |r| r.setting));
+        summary.report(&format!("{}_cheapest_error", KNOBS[i]), best.map_or(f64::NAN, |r| r.error));
+        summary.report(&format!("{}_cheapest_cost", KNOBS[i]), best.map_or(f64::NAN, |r| r.cost));
     }
-    args.write_summary(&out);
+    summary.write(&out);
 }

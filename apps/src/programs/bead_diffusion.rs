@@ -16,8 +16,9 @@
 
 use crate::common;
 
+use common::flags::{Run, Solvent, UpdateKind, at_least, non_negative, parse, positive};
 use common::validation::{BeadDiffusion, bead_diffusion};
-use common::{Args, Curve, Scale, plot, write_csv};
+use common::{Curve, Scale, plot, write_csv};
 use lbmd::scene::Scene;
 
 /// Hasimoto's constant of the periodic-box correction (simple cubic lattice of images).
@@ -25,24 +26,52 @@ const HASIMOTO: f64 = 2.837297;
 /// Blocks of the block averages.
 const BLOCKS: usize = 10;
 
+/// A bead's long-time D in the thermal fluid against kT / zeta_eff, across the friction
+/// (Lennard-Jones units, a = 1 sigma).
+#[derive(clap::Parser, Debug)]
+pub struct Flags {
+    /// Cubic box edge (a = 1 sigma)
+    #[arg(long, value_name = "NODES", default_value_t = 16, value_parser = at_least::<usize, 6>)]
+    grid: usize,
+    /// Beads per axis of the sublattice
+    #[arg(long, value_name = "COUNT", default_value_t = 4, value_parser = at_least::<usize, 1>)]
+    per_axis: usize,
+    /// Bare frictions
+    #[arg(long, value_name = "M/TAU_LJ", value_delimiter = ',', default_value = "5,20,80", value_parser = positive)]
+    zeta_list: Vec<f64>,
+    /// LB and MD time step
+    #[arg(long, value_name = "TAU_LJ", default_value_t = 0.01, value_parser = positive)]
+    tau: f64,
+    #[command(flatten)]
+    solvent: Solvent,
+    /// Measured time per friction
+    #[arg(long, value_name = "TAU_LJ", default_value_t = 5000.0, value_parser = positive)]
+    tau_lj: f64,
+    /// Equilibration time
+    #[arg(long, value_name = "TAU_LJ", default_value_t = 50.0, value_parser = non_negative)]
+    equilibration: f64,
+    /// Lag of the long-time D
+    #[arg(long, value_name = "TAU_LJ", default_value_t = 50.0, value_parser = positive)]
+    lag: f64,
+    /// LB steps between samples
+    #[arg(long, value_name = "LB_STEPS", default_value_t = 100, value_parser = at_least::<u64, 1>)]
+    every: u64,
+    /// Seed of the fluid noise and the random force
+    #[arg(long, value_name = "SEED", default_value_t = 1)]
+    seed: u64,
+    /// The friction's time discretisation
+    #[arg(long, value_enum, default_value_t = UpdateKind::Explicit)]
+    update: UpdateKind,
+    #[command(flatten)]
+    run: Run,
+}
+
 /// The program (`cargo run --release --bin bead_diffusion -- --help`).
 pub fn main() {
-    let mut args = Args::parse("A bead's long-time D in the thermal fluid against kT / zeta_eff, across the friction.");
-    let grid: usize = args.at_least("box", 16, 6, "cubic box edge in lattice nodes (a = 1 sigma)");
-    let per_axis: usize = args.at_least("per-axis", 4, 1, "beads per axis of the sublattice");
-    let zetas = args.positive_list("zeta-list", "5,20,80", "bare frictions (m / tau_LJ)");
-    let tau: f64 = args.positive("tau", 0.01, "LB and MD time step (tau_LJ)");
-    let rho: f64 = args.positive("rho", 0.85, "solvent density (m / sigma^3)");
-    let nu: f64 = args.positive("nu", 2.4, "solvent kinematic viscosity (sigma^2 / tau_LJ)");
-    let kt: f64 = args.positive("kt", 1.0, "temperature k_B T (epsilon)");
-    let measured: f64 = args.positive("tau-lj", 5000.0, "measured time per friction (tau_LJ)");
-    let equilibration: f64 = args.non_negative("equilibration", 50.0, "equilibration time (tau_LJ)");
-    let lag: f64 = args.positive("lag", 50.0, "lag of the long-time D (tau_LJ)");
-    let every: u64 = args.at_least("every", 100, 1, "LB steps between samples");
-    let seed: u64 = args.non_negative("seed", 1, "seed of the fluid noise and the random force");
-    let update = args.update();
-    args.threads();
-    let out = args.finish("bead_diffusion");
+    let (f, out, mut summary) = parse::<Flags>("bead_diffusion", |f| f.run.output());
+    let (grid, per_axis, tau, measured, equilibration, lag, every, seed, update) =
+        (f.grid, f.per_axis, f.tau, f.tau_lj, f.equilibration, f.lag, f.every, f.seed, f.update.into());
+    let (zetas, Solvent { rho, nu, kt }) = (&f.zeta_list, f.solvent.clone());
     let scene = Scene { grid: [grid; 3], tau, dt: tau, density: rho, viscosity: nu, kt, seed, ..Scene::default() };
     let spacing = every as f64 * tau;
     let lag_samples = (lag / spacing).round() as usize;
@@ -59,7 +88,7 @@ pub fn main() {
     let bar = common::progress(zetas.len() as u64, "frictions");
     let mut rows = vec![];
     let (mut measured_points, mut predicted_points, mut worst) = (vec![], vec![], 0.0f64);
-    for &zeta in &zetas {
+    for &zeta in zetas {
         bar.set_message(format!("zeta {zeta}"));
         let run = BeadDiffusion {
             scene,
@@ -86,8 +115,8 @@ pub fn main() {
             ratio_err,
             r.d.mean + hasimoto,
         ]);
-        args.report(&format!("ratio_zeta_{zeta}"), ratio);
-        args.report(&format!("ratio_zeta_{zeta}_err"), ratio_err);
+        summary.report(&format!("ratio_zeta_{zeta}"), ratio);
+        summary.report(&format!("ratio_zeta_{zeta}_err"), ratio_err);
         worst = worst.max((ratio - 1.0).abs() / ratio_err);
         measured_points.push((zeta, r.d.mean));
         predicted_points.push((zeta, r.predicted));
@@ -111,6 +140,6 @@ pub fn main() {
         ],
         Scale::LogLog,
     );
-    args.report("max_deviation_sigma", worst);
-    args.write_summary(&out);
+    summary.report("max_deviation_sigma", worst);
+    summary.write(&out);
 }

@@ -31,7 +31,8 @@
 
 use crate::common;
 
-use common::{Args, Curve, Scale, plot, write_csv};
+use common::flags::{Output, parse, positive};
+use common::{Curve, Scale, plot, write_csv};
 use lbmd::observables::block_average;
 use lbmd::observables::polymer::diffusion_at_lag;
 
@@ -126,16 +127,31 @@ fn at_lag(runs: &[Run], lag_tau: f64, block_tau: f64) -> AtLag {
     AtLag { d, err, err_blocks: mean_error(&blocks).1, pair_correlation }
 }
 
+/// A chain's centre-of-mass D(t) at fixed lags, pooled over runs, against another set.
+#[derive(clap::Parser, Debug)]
+pub struct Flags {
+    /// CSV files of the runs (comma-separated; see the docs)
+    #[arg(long, value_name = "FILE", value_delimiter = ',')]
+    runs: Vec<String>,
+    /// CSV files of the runs to compare with (optional)
+    #[arg(long, value_name = "FILE", value_delimiter = ',')]
+    against: Vec<String>,
+    /// Lags of D(t)
+    #[arg(long, value_name = "TAU_LJ", value_delimiter = ',', default_value = "1,5,10,20", value_parser = positive)]
+    lags: Vec<f64>,
+    /// Block length of the block errors
+    #[arg(long, value_name = "TAU_LJ", default_value_t = 500.0, value_parser = positive)]
+    block: f64,
+    #[command(flatten)]
+    output: Output,
+}
+
 /// The program (`cargo run --release --bin chain_diffusion -- --help`).
 pub fn main() {
-    let mut args = Args::parse("A chain's centre-of-mass D(t) at fixed lags, pooled over runs, against another set.");
-    let runs: String = args.get("runs", String::new(), "CSV files of the runs (comma-separated; see the docs)");
-    let against: String = args.get("against", String::new(), "CSV files of the runs to compare with (optional)");
-    let lags = args.positive_list("lags", "1,5,10,20", "lags of D(t) (tau_LJ)");
-    let block: f64 = args.positive("block", 500.0, "block length of the block errors (tau_LJ)");
-    let out = args.finish("chain_diffusion");
-    let load = |list: &str| -> Vec<Run> { list.split(',').filter(|f| !f.is_empty()).map(read).collect() };
-    let (runs, against) = (load(&runs), load(&against));
+    let (f, out, mut summary) = parse::<Flags>("chain_diffusion", |f| f.output.clone());
+    let (lags, block) = (&f.lags, f.block);
+    let load = |list: &[String]| -> Vec<Run> { list.iter().filter(|f| !f.is_empty()).map(|f| read(f)).collect() };
+    let (runs, against) = (load(&f.runs), load(&f.against));
     if runs.is_empty() {
         common::fail("--runs: valid is at least one CSV file");
     }
@@ -153,10 +169,10 @@ pub fn main() {
     for (&(prefix, set), results) in sets.iter().zip(&results) {
         for (k, (&lag, r)) in lags.iter().zip(results).enumerate() {
             table[k].extend([r.d, r.err, r.err_blocks]);
-            args.report(&format!("{prefix}d_lag_{lag}"), r.d);
-            args.report(&format!("{prefix}d_lag_{lag}_err"), r.err);
-            args.report(&format!("{prefix}d_lag_{lag}_err_blocks"), r.err_blocks);
-            args.report(&format!("{prefix}pair_correlation_lag_{lag}"), r.pair_correlation);
+            summary.report(&format!("{prefix}d_lag_{lag}"), r.d);
+            summary.report(&format!("{prefix}d_lag_{lag}_err"), r.err);
+            summary.report(&format!("{prefix}d_lag_{lag}_err_blocks"), r.err_blocks);
+            summary.report(&format!("{prefix}pair_correlation_lag_{lag}"), r.pair_correlation);
         }
         for (name, values) in [
             ("rg2", set.iter().map(|r| &r.rg2[..]).collect::<Vec<_>>()),
@@ -165,10 +181,10 @@ pub fn main() {
             let per_run: Vec<f64> =
                 values.iter().filter(|v| !v.is_empty()).map(|v| v.iter().sum::<f64>() / v.len() as f64).collect();
             let (mean, err) = if per_run.is_empty() { (f64::NAN, f64::NAN) } else { mean_error(&per_run) };
-            args.report(&format!("{prefix}{name}"), mean);
-            args.report(&format!("{prefix}{name}_err"), err);
+            summary.report(&format!("{prefix}{name}"), mean);
+            summary.report(&format!("{prefix}{name}_err"), err);
         }
-        args.report(&format!("{prefix}runs"), set.len() as f64);
+        summary.report(&format!("{prefix}runs"), set.len() as f64);
         let label = if prefix.is_empty() { "--runs" } else { "--against" };
         let band =
             |sign: f64| lags.iter().zip(results).map(|(&l, r)| (l, r.d + sign * r.err.max(r.err_blocks))).collect();
@@ -179,7 +195,7 @@ pub fn main() {
     if let [mine, other] = &results[..] {
         let sigma = |a: &AtLag| a.err.max(a.err_blocks);
         for ((&lag, a), b) in lags.iter().zip(mine).zip(other) {
-            args.report(
+            summary.report(
                 &format!("difference_sigma_lag_{lag}"),
                 (a.d - b.d) / (sigma(a).powi(2) + sigma(b).powi(2)).sqrt(),
             );
@@ -199,5 +215,5 @@ pub fn main() {
         &curves,
         Scale::LogLog,
     );
-    args.write_summary(&out);
+    summary.write(&out);
 }

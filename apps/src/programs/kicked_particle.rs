@@ -6,8 +6,8 @@
 //! on the momentum plateau `m / (m + rho L^3)`.
 //!
 //! Output in `--out`: `kicked_particle.csv` (`t` in LB steps, then `V/V0` for each `zeta` of
-//! `--zeta-list`, then the infinite-fluid tail and the periodic-box shear prediction for
-//! `--zeta`), `kicked_particle.png` (log-log), and `summary.json` for `--zeta`:
+//! `--zeta-lattice-list`, then the infinite-fluid tail and the periodic-box shear prediction for
+//! `--zeta-lattice`), `kicked_particle.png` (log-log), and `summary.json` for `--zeta-lattice`:
 //! `first_step_ratio` and `first_step_theory`, `plateau` (average of the last two steps) and
 //! `plateau_theory`, `tail_amplitude` (`A` of a least-squares fit `V/V0 - plateau = A t^(-3/2)`
 //! over `--tail-from..--tail-to`) and `tail_amplitude_theory` (`(2m/3 rho)(4 pi nu)^(-3/2)`),
@@ -15,14 +15,15 @@
 //! `common::validation::kicked_tail_periodic` over the same window), `zeta_eff` (Green-Kubo, eq. 21)
 //! and the parameters.
 //!
-//! `cargo run --release --bin kicked_particle -- --zeta 0.1 --box 32 --steps 8000`
+//! `cargo run --release --bin kicked_particle -- --zeta-lattice 0.1 --grid 32 --steps 8000`
 
 use crate::common;
 
+use common::flags::{BeadCoupling, LatticeFluid, LatticeKind, Run, at_least, fraction, parse, positive};
 use common::validation::{kicked_tail, kicked_tail_periodic};
-use common::{Args, Curve, Scale, plot, write_csv};
+use common::{Curve, Scale, plot, write_csv};
 use lbmd::coupling::PlainFriction;
-use lbmd::lattice::{D3Q18, D3Q19, FluidParams, Lattice};
+use lbmd::lattice::{D3Q18, D3Q19, Lattice};
 use lbmd::mapping::{KickedBead, effective_friction};
 
 fn responses<L: Lattice>(base: &KickedBead, zetas: &[f64], r: [f64; 3], steps: usize) -> Vec<Vec<f64>> {
@@ -32,25 +33,62 @@ fn responses<L: Lattice>(base: &KickedBead, zetas: &[f64], r: [f64; 3], steps: u
         .collect()
 }
 
+/// AD98 Fig. 1: velocity relaxation of a bead kicked in a resting fluid (lattice units).
+#[derive(clap::Parser, Debug)]
+pub struct Flags {
+    #[command(flatten)]
+    fluid: LatticeFluid,
+    /// Cubic box edge
+    #[arg(long, value_name = "NODES", default_value_t = 32, value_parser = at_least::<usize, 3>)]
+    grid: usize,
+    /// Bead mass
+    #[arg(long, value_name = "MU", default_value_t = 1.0, value_parser = positive)]
+    mass_lattice: f64,
+    /// Bare friction of the summary
+    #[arg(long, value_name = "MU/TAU", default_value_t = 0.1, value_parser = positive)]
+    zeta_lattice: f64,
+    /// Bare frictions plotted
+    #[arg(long, value_name = "MU/TAU", value_delimiter = ',', default_value = "0.01,0.1", value_parser = positive)]
+    zeta_lattice_list: Vec<f64>,
+    #[command(flatten)]
+    coupling: BeadCoupling,
+    /// LB steps simulated
+    #[arg(long, value_name = "LB_STEPS", default_value_t = 8000, value_parser = at_least::<usize, 3>)]
+    steps: usize,
+    /// Bead start inside its cell, as fractions of the cell edge
+    #[arg(long, value_name = "FRACTION", value_delimiter = ',', default_value = "0.3,0.6,0.45", value_parser = fraction)]
+    position: Vec<f64>,
+    /// Tail fit window start
+    #[arg(long, value_name = "LB_STEPS", default_value_t = 300, value_parser = at_least::<usize, 1>)]
+    tail_from: usize,
+    /// Tail fit window end
+    #[arg(long, value_name = "LB_STEPS", default_value_t = 1200, value_parser = at_least::<usize, 2>)]
+    tail_to: usize,
+    #[command(flatten)]
+    run: Run,
+}
+
 /// The program (`cargo run --release --bin kicked_particle -- --help`).
 pub fn main() {
-    let mut args = Args::parse("AD98 Fig. 1: velocity relaxation of a bead kicked in a resting fluid.");
-    let lattice = args.lattice();
-    let c = args.collision(-1.75);
-    let rho: f64 = args.positive("rho", 0.85, "fluid density (mass per node)");
-    let l: usize = args.at_least("box", 32, 3, "cubic box edge (nodes)");
-    let mass: f64 = args.positive("mass", 1.0, "bead mass (fluid mass units)");
-    let zeta: f64 = args.positive("zeta", 0.1, "bare friction of the summary (mass per LB step)");
-    let mut zetas = args.positive_list("zeta-list", "0.01,0.1", "frictions plotted (comma-separated)");
-    let k: u32 = args.at_least("substeps", 1, 1, "MD sub-steps per LB step (tau = k dt)");
-    let spreading = args.spreading();
-    let update = args.update();
-    let steps: usize = args.at_least("steps", 8000, 3, "LB steps");
-    let frac = args.cell_fractions("position", "0.3,0.6,0.45", "bead start inside its cell");
-    let from: usize = args.at_least("tail-from", 300, 1, "tail fit window start (LB steps)");
-    let to: usize = args.at_least("tail-to", 1200, 2, "tail fit window end (LB steps)");
-    args.threads();
-    let out = args.finish("kicked_particle");
+    let (f, out, mut summary) = parse::<Flags>("kicked_particle", |f| f.run.output());
+    let (lattice, c, rho, l, mass, zeta) = (
+        f.fluid.collision.lattice,
+        f.fluid.collision.params(),
+        f.fluid.rho_lattice,
+        f.grid,
+        f.mass_lattice,
+        f.zeta_lattice,
+    );
+    let (k, spreading, update, steps, from, to) =
+        (f.coupling.substeps, f.coupling.deposit.into(), f.coupling.update.into(), f.steps, f.tail_from, f.tail_to);
+    let mut zetas = f.zeta_lattice_list.clone();
+    let frac = match f.position[..] {
+        [x, y, z] => [x, y, z],
+        _ => common::fail(format!(
+            "--position {:?}: valid is three fractions of the cell edge, e.g. 0.3,0.6,0.45",
+            f.position
+        )),
+    };
     if to <= from || to > steps {
         common::fail(format!(
             "--tail-from {from} --tail-to {to} --steps {steps}: the tail window needs tail-from < tail-to <= steps"
@@ -61,9 +99,9 @@ pub fn main() {
     }
     let coupling =
         PlainFriction::new(zeta).unwrap_or_else(|e| common::fail(e)).with_spreading(spreading).with_update(update);
-    let base = KickedBead { fluid: FluidParams::new([l; 3], c).with_density(rho), mass, coupling, substeps: k };
+    let base = KickedBead { fluid: f.fluid.params(l), mass, coupling, substeps: k };
     let r = [0, 1, 2].map(|a| (l / 2) as f64 + frac[a]);
-    let all = if lattice == "d3q18" {
+    let all = if lattice == LatticeKind::D3q18 {
         responses::<D3Q18>(&base, &zetas, r, steps)
     } else {
         responses::<D3Q19>(&base, &zetas, r, steps)
@@ -115,13 +153,13 @@ pub fn main() {
         &curves,
         Scale::LogLog,
     );
-    args.report("first_step_ratio", main[1]);
-    args.report("first_step_theory", (1.0 - zeta / (k as f64 * mass)).powi(k as i32));
-    args.report("plateau", 0.5 * (main[steps - 1] + main[steps]));
-    args.report("plateau_theory", p);
-    args.report("tail_amplitude", a_num / a_den);
-    args.report("tail_amplitude_theory", 2.0 * mass / (3.0 * rho) * (4.0 * std::f64::consts::PI * nu).powf(-1.5));
-    args.report("tail_ratio_periodic", b_num / b_den);
-    args.report("zeta_eff", effective_friction(main, mass, p, update));
-    args.write_summary(&out);
+    summary.report("first_step_ratio", main[1]);
+    summary.report("first_step_theory", (1.0 - zeta / (k as f64 * mass)).powi(k as i32));
+    summary.report("plateau", 0.5 * (main[steps - 1] + main[steps]));
+    summary.report("plateau_theory", p);
+    summary.report("tail_amplitude", a_num / a_den);
+    summary.report("tail_amplitude_theory", 2.0 * mass / (3.0 * rho) * (4.0 * std::f64::consts::PI * nu).powf(-1.5));
+    summary.report("tail_ratio_periodic", b_num / b_den);
+    summary.report("zeta_eff", effective_friction(main, mass, p, update));
+    summary.write(&out);
 }

@@ -4,30 +4,57 @@
 //! Output in `--out`: `chain.csv` (`time,rg2,re2,mean_bond`), `rg.png` (`R_g(t)`), and
 //! `summary.json` with `mean_bond` and `mean_bond_err`, `rg2` and `rg2_err`, `re2` and
 //! `re2_err`, `re2_over_rg2`, `kinetic_temperature` (with `_err`), and the parameters.
-//! Errors are standard errors from 20 block averages after `--warmup`.
+//! Errors are standard errors from 20 block averages after `--md-warmup`.
 //!
-//! `cargo run --release --bin kremer_grest_chain -- --n 50 --steps 200000`
+//! `cargo run --release --bin kremer_grest_chain -- --n 50 --md-steps 200000`
 
 use crate::common;
 
-use common::{Args, Curve, Scale, plot, write_csv};
+use common::flags::{Output, at_least, non_negative, parse, positive};
+use common::{Curve, Scale, plot, write_csv};
 use lbmd::observables::block_average;
 use lbmd::observables::polymer::gyration_radius_sq;
 use lbmd::particles::{KremerGrest, Langevin, integrator};
 
+/// A Kremer-Grest bead-spring chain with a Langevin thermostat (plain MD, LJ units).
+#[derive(clap::Parser, Debug)]
+pub struct Flags {
+    /// Beads in the chain
+    #[arg(long, value_name = "COUNT", default_value_t = 30, value_parser = at_least::<usize, 2>)]
+    n: usize,
+    /// MD steps
+    #[arg(long, value_name = "MD_STEPS", default_value_t = 100_000, value_parser = at_least::<u64, 1>)]
+    md_steps: u64,
+    /// MD steps before sampling
+    #[arg(long, value_name = "MD_STEPS", default_value_t = 20_000)]
+    md_warmup: u64,
+    /// MD time step
+    #[arg(long, value_name = "TAU_LJ", default_value_t = 0.01, value_parser = positive)]
+    dt: f64,
+    /// Temperature k_B T
+    #[arg(long, value_name = "EPSILON", default_value_t = 1.0, value_parser = positive)]
+    kt: f64,
+    /// Langevin friction
+    #[arg(long, value_name = "M/TAU_LJ", default_value_t = 0.5, value_parser = positive)]
+    zeta: f64,
+    /// Cubic box edge (0: 2 N^0.6 + 10)
+    #[arg(long, value_name = "SIGMA", default_value_t = 0.0, value_parser = non_negative)]
+    r#box: f64,
+    /// MD steps between samples
+    #[arg(long, value_name = "MD_STEPS", default_value_t = 100, value_parser = at_least::<u64, 1>)]
+    md_every: u64,
+    /// Seed of the chain and of the thermostat
+    #[arg(long, value_name = "SEED", default_value_t = 1)]
+    seed: u64,
+    #[command(flatten)]
+    output: Output,
+}
+
 /// The program (`cargo run --release --bin kremer_grest_chain -- --help`).
 pub fn main() {
-    let mut args = Args::parse("A Kremer-Grest bead-spring chain with a Langevin thermostat (plain MD).");
-    let n: usize = args.at_least("n", 30, 2, "beads in the chain");
-    let steps: u64 = args.at_least("steps", 100_000, 1, "MD steps");
-    let warmup: u64 = args.non_negative("warmup", 20_000, "MD steps before sampling");
-    let dt: f64 = args.positive("dt", 0.01, "MD time step (tau_LJ)");
-    let kt: f64 = args.positive("kt", 1.0, "temperature k_B T (epsilon)");
-    let zeta: f64 = args.positive("zeta", 0.5, "Langevin friction (m / tau_LJ)");
-    let box_length: f64 = args.non_negative("box", 0.0, "cubic box edge (sigma); 0: 2 N^0.6 + 10");
-    let every: u64 = args.at_least("every", 100, 1, "MD steps between samples");
-    let seed: u64 = args.non_negative("seed", 1, "seed of the chain and of the thermostat");
-    let out = args.finish("kremer_grest_chain");
+    let (f, out, mut summary) = parse::<Flags>("kremer_grest_chain", |f| f.output.clone());
+    let (n, steps, warmup, dt, kt, zeta, box_length, every, seed) =
+        (f.n, f.md_steps, f.md_warmup, f.dt, f.kt, f.zeta, f.r#box, f.md_every, f.seed);
     let l = if box_length > 0.0 { box_length } else { 2.0 * (n as f64).powf(0.6) + 10.0 };
     let (mut p, mut ff) = KremerGrest::chain(n, l, seed).unwrap_or_else(|e| common::fail(e));
     let thermostat = Langevin::new(kt, zeta, seed).unwrap_or_else(|e| common::fail(e));
@@ -63,17 +90,18 @@ pub fn main() {
     );
     let blocks = 20.min(rg2.len() / 2).max(2);
     let average = |x: &[f64]| {
-        block_average(x, blocks).unwrap_or_else(|e| common::fail(format!("{e}: more --steps or fewer --every")))
+        block_average(x, blocks)
+            .unwrap_or_else(|e| common::fail(format!("{e}: more --md-steps or a smaller --md-every")))
     };
     let (g, e, b, t) = (average(&rg2), average(&re2), average(&bond), average(&temp));
-    args.report("mean_bond", b.mean);
-    args.report("mean_bond_err", b.error);
-    args.report("rg2", g.mean);
-    args.report("rg2_err", g.error);
-    args.report("re2", e.mean);
-    args.report("re2_err", e.error);
-    args.report("re2_over_rg2", e.mean / g.mean);
-    args.report("kinetic_temperature", t.mean);
-    args.report("kinetic_temperature_err", t.error);
-    args.write_summary(&out);
+    summary.report("mean_bond", b.mean);
+    summary.report("mean_bond_err", b.error);
+    summary.report("rg2", g.mean);
+    summary.report("rg2_err", g.error);
+    summary.report("re2", e.mean);
+    summary.report("re2_err", e.error);
+    summary.report("re2_over_rg2", e.mean / g.mean);
+    summary.report("kinetic_temperature", t.mean);
+    summary.report("kinetic_temperature_err", t.error);
+    summary.write(&out);
 }

@@ -1,6 +1,6 @@
 //! The bead side's speed against LAMMPS: an NVE Kremer-Grest melt (WCA + FENE, Lennard-Jones
-//! units) from `KremerGrest::melt`, `--steps` velocity-Verlet steps of `--dt`, timed
-//! `--repeat` times from the same start (median and range), and the same start written for
+//! units) from `KremerGrest::melt`, `--md-steps` velocity-Verlet steps of `--dt`, timed
+//! `--repeats` times from the same start (median and range), and the same start written for
 //! LAMMPS with an input script of the same model, so that both codes run the same steps.
 //!
 //! Output in `--out`: `melt_speed.csv` (`repeat,seconds,us_per_bead_step,list_builds`),
@@ -12,21 +12,43 @@
 
 use crate::common;
 
-use common::{Args, Curve, Scale, plot, write_csv};
+use common::flags::{Run, at_least, non_negative, parse, positive};
+use common::{Curve, Scale, plot, write_csv};
 use lbmd::particles::{KremerGrest, integrator};
+
+/// NVE Kremer-Grest melt: cost per bead-step, with the same start for LAMMPS (LJ units).
+#[derive(clap::Parser, Debug)]
+pub struct Flags {
+    /// Chains in the melt
+    #[arg(long, value_name = "COUNT", default_value_t = 640, value_parser = at_least::<usize, 1>)]
+    chains: usize,
+    /// Beads per chain
+    #[arg(long, value_name = "COUNT", default_value_t = 50, value_parser = at_least::<usize, 2>)]
+    length: usize,
+    /// Bead number density
+    #[arg(long, value_name = "1/SIGMA^3", default_value_t = 0.85, value_parser = positive)]
+    density: f64,
+    /// MD steps per timed run
+    #[arg(long, value_name = "MD_STEPS", default_value_t = 1000, value_parser = at_least::<u64, 1>)]
+    md_steps: u64,
+    /// MD time step
+    #[arg(long, value_name = "TAU_LJ", default_value_t = 0.005, value_parser = positive)]
+    dt: f64,
+    /// Verlet skin
+    #[arg(long, value_name = "SIGMA", default_value_t = 0.4, value_parser = non_negative)]
+    skin: f64,
+    /// Timed repeats (median)
+    #[arg(long, value_name = "COUNT", default_value_t = 3, value_parser = at_least::<usize, 1>)]
+    repeats: usize,
+    #[command(flatten)]
+    run: Run,
+}
 
 /// The program (`cargo run --release --bin melt_speed -- --help`).
 pub fn main() {
-    let mut args = Args::parse("NVE Kremer-Grest melt: cost per bead-step, with the same start for LAMMPS.");
-    let chains: usize = args.at_least("chains", 640, 1, "chains in the melt");
-    let length: usize = args.at_least("length", 50, 2, "beads per chain");
-    let density: f64 = args.positive("density", 0.85, "bead number density (sigma^-3)");
-    let steps: u64 = args.at_least("steps", 1000, 1, "MD steps per timed run");
-    let dt: f64 = args.positive("dt", 0.005, "MD time step (tau_LJ)");
-    let skin: f64 = args.non_negative("skin", 0.4, "Verlet skin (sigma)");
-    let repeat: usize = args.at_least("repeat", 3, 1, "timed runs (median)");
-    args.threads();
-    let out = args.finish("melt_speed");
+    let (f, out, mut summary) = parse::<Flags>("melt_speed", |f| f.run.output());
+    let (chains, length, density, steps, dt, skin, repeat) =
+        (f.chains, f.length, f.density, f.md_steps, f.dt, f.skin, f.repeats);
     let fail = |e: lbmd::Error| -> ! { common::fail(e) };
     let (start, force_field) = KremerGrest::melt(chains, length, density).unwrap_or_else(|e| fail(e));
     let force_field = force_field.with_skin(skin);
@@ -92,7 +114,7 @@ pub fn main() {
         ("energy_per_bead_start", e0),
         ("energy_per_bead_end", e1),
     ] {
-        args.report(key, value);
+        summary.report(key, value);
     }
-    args.write_summary(&out);
+    summary.write(&out);
 }

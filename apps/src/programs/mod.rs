@@ -18,3 +18,27 @@ pub mod shear_wave;
 pub mod stability;
 pub mod thermal_fluid;
 pub mod vacf;
+
+/// Every program's name and flags (its clap command), for the checks across programs
+/// (`apps/tests/example_flags.rs`: one unit per flag name).
+pub fn commands() -> Vec<(&'static str, clap::Command)> {
+    use clap::CommandFactory;
+    vec![
+        ("accuracy_cost", accuracy_cost::Flags::command()),
+        ("bead_diffusion", bead_diffusion::Flags::command()),
+        ("chain_diffusion", chain_diffusion::Flags::command()),
+        ("custom_coupling", custom_coupling::Flags::command()),
+        ("friction_mapping", friction_mapping::Flags::command()),
+        ("kicked_particle", kicked_particle::Flags::command()),
+        ("kremer_grest_chain", kremer_grest_chain::Flags::command()),
+        ("melt_speed", melt_speed::Flags::command()),
+        ("output_speed", output_speed::Flags::command()),
+        ("particle_temperature", particle_temperature::Flags::command()),
+        ("polymer_chain", polymer_chain::Flags::command()),
+        ("rouse_scaling", rouse_scaling::Flags::command()),
+        ("shear_wave", shear_wave::Flags::command()),
+        ("stability", stability::Flags::command()),
+        ("thermal_fluid", thermal_fluid::Flags::command()),
+        ("vacf", vacf::Flags::command()),
+    ]
+}

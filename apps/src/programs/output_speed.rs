@@ -1,6 +1,6 @@
 //! What restarts and output cost: a thermal D3Q19 fluid of `--grid`^3 nodes coupled (FDT
 //! friction) to `--beads` beads of a WCA force field on a simple cubic lattice, run for
-//! `--steps` LB steps, then each of the following `--repeat` times, median and range:
+//! `--steps` LB steps, then each of the following `--repeats` times, median and range:
 //! - a checkpoint written (`System::write_checkpoint`: encode, fsync, rename) and restored
 //!   (`System::restore`: read, check, decode);
 //! - a VTK frame of the fluid (`VtkSeries::write`) and an extended-XYZ frame of the beads
@@ -14,19 +14,34 @@
 
 use crate::common;
 
-use common::{Args, Curve, Scale, plot, timed, write_csv};
+use common::flags::{Run, at_least, parse};
+use common::{Curve, Scale, plot, timed, write_csv};
 use lbmd::output::{Positions, VtkSeries, XyzWriter};
 use lbmd::prelude::*;
 
+/// Checkpoint, VTK and XYZ cost for a large coupled scene.
+#[derive(clap::Parser, Debug)]
+pub struct Flags {
+    /// Cubic box edge
+    #[arg(long, value_name = "NODES", default_value_t = 128, value_parser = at_least::<usize, 8>)]
+    grid: usize,
+    /// Beads (on a simple cubic lattice)
+    #[arg(long, value_name = "COUNT", default_value_t = 10_000, value_parser = at_least::<usize, 1>)]
+    beads: usize,
+    /// LB steps before timing
+    #[arg(long, value_name = "LB_STEPS", default_value_t = 2)]
+    steps: u64,
+    /// Timed repeats (median)
+    #[arg(long, value_name = "COUNT", default_value_t = 3, value_parser = at_least::<usize, 1>)]
+    repeats: usize,
+    #[command(flatten)]
+    run: Run,
+}
+
 /// The program (`cargo run --release --bin output_speed -- --help`).
 pub fn main() {
-    let mut args = Args::parse("Checkpoint, VTK and XYZ cost for a large coupled scene.");
-    let grid: usize = args.at_least("grid", 128, 8, "fluid nodes per edge");
-    let beads: usize = args.at_least("beads", 10_000, 1, "beads (on a simple cubic lattice)");
-    let steps: u64 = args.non_negative("steps", 2, "LB steps before timing");
-    let repeat: usize = args.at_least("repeat", 3, 1, "timed repetitions");
-    args.threads();
-    let out = args.finish("output_speed");
+    let (f, out, mut summary) = parse::<Flags>("output_speed", |f| f.run.output());
+    let (grid, beads, steps, repeat) = (f.grid, f.beads, f.steps, f.repeats);
     let fail = |e: lbmd::Error| -> ! { common::fail(e) };
     let scene = Scene { grid: [grid; 3], ..Scene::default() };
     let edge = grid as f64 * scene.a;
@@ -106,7 +121,7 @@ pub fn main() {
         ("xyz_bytes", xyz_bytes),
         ("xyz_s", xyz_time[0]),
     ] {
-        args.report(key, value);
+        summary.report(key, value);
     }
-    args.write_summary(&out);
+    summary.write(&out);
 }

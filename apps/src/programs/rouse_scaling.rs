@@ -3,20 +3,21 @@
 //! with the fitted exponents (Zimm: `3 nu`, Rouse in good solvent: `1 + 2 nu`, `nu = 0.5876`),
 //! and the exponent of the corrected diffusion coefficient `D_inf ~ N^-nu` of the LB runs.
 //!
-//! Reads the `summary.json` of each folder of `--runs` (written by
+//! Reads the `summary.json` of each folder of `--folders` (written by
 //! `cargo run --release --bin polymer_chain -- --solvent lb|langevin --n N --out DIR`).
 //! Output in `--out`: `rouse_scaling.csv` (`solvent,n,p,n_over_p,tau_p`, solvent 0 = LB,
 //! 1 = Langevin), `rouse_scaling.png`, and `summary.json` with `exponent_lb`, `exponent_langevin`
 //! (least-squares slopes of `log tau_p` against `log N/p` over the modes with
 //! `tau_p >= --shortest` tau_LJ) and `nu_diffusion` (the slope of `-log D_inf` against `log N`).
 //!
-//! `cargo run --release --bin rouse_scaling -- --runs out/polymer_chain/lb_10,out/polymer_chain/lb_20`
+//! `cargo run --release --bin rouse_scaling -- --folders out/polymer_chain/lb_10,out/polymer_chain/lb_20`
 
 use crate::common;
 
 use std::path::Path;
 
-use common::{Args, Curve, Scale, plot, write_csv};
+use common::flags::{Output, non_negative, parse};
+use common::{Curve, Scale, plot, write_csv};
 use serde_json::Value;
 
 /// The Flory exponent of a self-avoiding walk (Clisby, Phys. Rev. Lett. 104, 055702 (2010)).
@@ -53,18 +54,29 @@ fn slope(points: &[(f64, f64)]) -> f64 {
     sxy / sxx
 }
 
+/// Zimm against Rouse: Rouse-mode times of polymer_chain runs against N/p.
+#[derive(clap::Parser, Debug)]
+pub struct Flags {
+    /// polymer_chain output folders (comma-separated)
+    #[arg(
+        long,
+        value_name = "DIR",
+        value_delimiter = ',',
+        default_value = "out/polymer_chain/lb_10,out/polymer_chain/lb_20,out/polymer_chain/lb_40,out/polymer_chain/langevin_10,out/polymer_chain/langevin_20,out/polymer_chain/langevin_40"
+    )]
+    folders: Vec<String>,
+    /// Shortest tau_p in the fits (short modes see the bond scale)
+    #[arg(long, value_name = "TAU_LJ", default_value_t = 10.0, value_parser = non_negative)]
+    shortest: f64,
+    #[command(flatten)]
+    output: Output,
+}
+
 /// The program (`cargo run --release --bin rouse_scaling -- --help`).
 pub fn main() {
-    let mut args = Args::parse("Zimm against Rouse: Rouse-mode times of polymer_chain runs against N/p.");
-    let runs: String = args.get(
-        "runs",
-        "out/polymer_chain/lb_10,out/polymer_chain/lb_20,out/polymer_chain/lb_40,out/polymer_chain/langevin_10,out/polymer_chain/langevin_20,out/polymer_chain/langevin_40".to_string(),
-        "polymer_chain output folders (comma-separated)",
-    );
-    let shortest: f64 =
-        args.non_negative("shortest", 10.0, "shortest tau_p in the fits (tau_LJ; short modes see the bond scale)");
-    let out = args.finish("rouse_scaling");
-    let summaries: Vec<RunSummary> = runs.split(',').filter(|r| !r.is_empty()).map(read).collect();
+    let (f, out, mut summary) = parse::<Flags>("rouse_scaling", |f| f.output.clone());
+    let shortest = f.shortest;
+    let summaries: Vec<RunSummary> = f.folders.iter().filter(|r| !r.is_empty()).map(|r| read(r)).collect();
     let mut rows = vec![];
     let mut series = [vec![], vec![]];
     for s in &summaries {
@@ -77,7 +89,7 @@ pub fn main() {
         }
     }
     if series.iter().any(|s| s.len() < 2) {
-        common::fail("--runs: need at least two Rouse times for each solvent (lb and langevin runs)");
+        common::fail("--folders: need at least two Rouse times for each solvent (lb and langevin runs)");
     }
     write_csv(
         &out.join("rouse_scaling.csv"),
@@ -111,10 +123,10 @@ pub fn main() {
         ],
         Scale::LogLog,
     );
-    args.report("exponent_lb", lb);
-    args.report("exponent_langevin", langevin);
-    args.report("exponent_zimm", 3.0 * NU);
-    args.report("exponent_rouse", 1.0 + 2.0 * NU);
-    args.report("nu_diffusion", nu_d);
-    args.write_summary(&out);
+    summary.report("exponent_lb", lb);
+    summary.report("exponent_langevin", langevin);
+    summary.report("exponent_zimm", 3.0 * NU);
+    summary.report("exponent_rouse", 1.0 + 2.0 * NU);
+    summary.report("nu_diffusion", nu_d);
+    summary.write(&out);
 }

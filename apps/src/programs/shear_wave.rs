@@ -10,12 +10,13 @@
 //! `summary.json` with `nu_measured`, `nu_uncorrected`, `nu_theory`, `nu_rel_error`,
 //! `cs_measured`, `cs_theory`, `cs_rel_error` and the parameters.
 //!
-//! `cargo run --release --bin shear_wave -- --lattice d3q19 --lambda -1.9 --box 64`
+//! `cargo run --release --bin shear_wave -- --lattice d3q19 --lambda -1.9 --nx 64`
 
 use crate::common;
 
+use common::flags::{Collision, LatticeKind, Output, at_least, parse, positive};
 use common::validation::{ShearWave, SoundWave, shear_wave, sound_wave};
-use common::{Args, Curve, Scale, plot, write_csv};
+use common::{Curve, Scale, plot, write_csv};
 use lbmd::lattice::{CollisionParams, D3Q18, D3Q19, Lattice};
 
 fn run<L: Lattice>(c: CollisionParams, length: usize, e_folds: f64, periods: f64) -> (ShearWave, SoundWave) {
@@ -24,19 +25,30 @@ fn run<L: Lattice>(c: CollisionParams, length: usize, e_folds: f64, periods: f64
     (s, w)
 }
 
+/// Shear-wave decay (viscosity, AD98 eq. 3) and sound speed of the LB fluid (lattice units).
+#[derive(clap::Parser, Debug)]
+pub struct Flags {
+    #[command(flatten)]
+    collision: Collision,
+    /// Box length L along the wave (x; the box is L x 1 x 1)
+    #[arg(long, value_name = "NODES", default_value_t = 32, value_parser = at_least::<usize, 4>)]
+    nx: usize,
+    /// Shear-wave decay fitted over this many e-folds
+    #[arg(long, value_name = "COUNT", default_value_t = 2.0, value_parser = positive)]
+    e_folds: f64,
+    /// Sound periods simulated
+    #[arg(long, value_name = "COUNT", default_value_t = 6.0, value_parser = positive)]
+    periods: f64,
+    #[command(flatten)]
+    output: Output,
+}
+
 /// The program (`cargo run --release --bin shear_wave -- --help`).
 pub fn main() {
-    let mut args = Args::parse("Shear-wave decay (viscosity, AD98 eq. 3) and sound speed of the LB fluid.");
-    let lattice = args.lattice();
-    let c = args.collision(-1.75);
-    let length: usize = args.at_least("box", 32, 4, "box length L along the wave (nodes)");
-    let e_folds: f64 = args.positive("e-folds", 2.0, "shear-wave decay fitted over this many e-folds");
-    let periods: f64 = args.positive("periods", 6.0, "sound periods simulated");
-    let out = args.finish("shear_wave");
-    if length < 4 {
-        common::fail("--box must be >= 4");
-    }
-    let (s, w) = if lattice == "d3q18" {
+    let (f, out, mut summary) = parse::<Flags>("shear_wave", |f| f.output.clone());
+    let (lattice, c, length, e_folds, periods) =
+        (f.collision.lattice, f.collision.params(), f.nx, f.e_folds, f.periods);
+    let (s, w) = if lattice == LatticeKind::D3q18 {
         run::<D3Q18>(c, length, e_folds, periods)
     } else {
         run::<D3Q19>(c, length, e_folds, periods)
@@ -72,12 +84,12 @@ pub fn main() {
         &[Curve::line("measured", w.series.iter().map(|&(t, a)| (t as f64, a)).collect())],
         Scale::Linear,
     );
-    args.report("nu_measured", s.nu_measured);
-    args.report("nu_uncorrected", s.nu_uncorrected);
-    args.report("nu_theory", s.nu_theory);
-    args.report("nu_rel_error", s.nu_measured / s.nu_theory - 1.0);
-    args.report("cs_measured", w.cs_measured);
-    args.report("cs_theory", w.cs_theory);
-    args.report("cs_rel_error", w.cs_measured / w.cs_theory - 1.0);
-    args.write_summary(&out);
+    summary.report("nu_measured", s.nu_measured);
+    summary.report("nu_uncorrected", s.nu_uncorrected);
+    summary.report("nu_theory", s.nu_theory);
+    summary.report("nu_rel_error", s.nu_measured / s.nu_theory - 1.0);
+    summary.report("cs_measured", w.cs_measured);
+    summary.report("cs_theory", w.cs_theory);
+    summary.report("cs_rel_error", w.cs_measured / w.cs_theory - 1.0);
+    summary.write(&out);
 }

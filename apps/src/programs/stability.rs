@@ -32,8 +32,9 @@
 
 use crate::common;
 
+use common::flags::{LatticeKind, Run as RunFlags, at_least, parse};
 use common::validation::equipartition_factor;
-use common::{Args, Curve, Scale, plot, write_csv};
+use common::{Curve, Scale, plot, write_csv};
 use lbmd::coupling::{Coupling, Deposit, FdtFriction, PlainFriction, Spreading, SubStep, friction_limit};
 use lbmd::lattice::{CollisionParams, D3Q18, D3Q19, Fluid, FluidParams, Lattice, Noise, equilibrium, flow_limit};
 use lbmd::observables::{block_average, kinetic_energy_per_node};
@@ -463,27 +464,39 @@ fn all<L: Lattice>(s: &Setup, case: &str) -> (Vec<Row>, Vec<[f64; 4]>) {
     (rows, series)
 }
 
+/// The stability suite: hard cases run stably or are refused (docs/stability.md).
+#[derive(clap::Parser, Debug)]
+pub struct Flags {
+    /// Velocity set
+    #[arg(long, value_enum, default_value_t = LatticeKind::D3q18)]
+    lattice: LatticeKind,
+    /// The cases run (friction runs with the crowd)
+    #[arg(long, default_value = "all", value_parser = ["all", "viscosity", "temperature", "flow", "friction", "boundary", "chain", "soak"])]
+    case: String,
+    /// LB steps of each case
+    #[arg(long, value_name = "LB_STEPS", default_value_t = 100_000, value_parser = at_least::<u64, 1000>)]
+    steps: u64,
+    /// LB steps of the soak
+    #[arg(long, value_name = "LB_STEPS", default_value_t = 1_000_000, value_parser = at_least::<u64, 20_000>)]
+    soak_steps: u64,
+    /// Cubic box edge of the fluid cases
+    #[arg(long, value_name = "NODES", default_value_t = 8, value_parser = at_least::<usize, 4>)]
+    grid: usize,
+    /// Seed of the noise
+    #[arg(long, value_name = "SEED", default_value_t = 1)]
+    seed: u64,
+    #[command(flatten)]
+    run: RunFlags,
+}
+
 /// The program (`cargo run --release --bin stability -- --help`).
 pub fn main() {
-    let mut args = Args::parse("The stability suite: hard cases run stably or are refused (docs/stability.md).");
-    let lattice = args.lattice();
-    let case: String = args.get(
-        "case",
-        "all".to_string(),
-        "all | viscosity | temperature | flow | friction (with the crowd) | boundary | chain | soak",
-    );
-    let valid = ["all", "viscosity", "temperature", "flow", "friction", "boundary", "chain", "soak"];
-    if !valid.contains(&case.as_str()) {
-        common::fail(format!("--case {case}: valid are {}", valid.join(", ")));
-    }
-    let steps: u64 = args.at_least("steps", 100_000, 1000, "LB steps of each case");
-    let soak_steps: u64 = args.at_least("soak-steps", 1_000_000, 20_000, "LB steps of the soak");
-    let n: usize = args.at_least("box", 8, 4, "cubic box edge of the fluid cases (nodes)");
-    let seed: u64 = args.non_negative("seed", 1, "noise seed");
-    args.threads();
-    let out = args.finish("stability");
+    let (f, out, mut summary) = parse::<Flags>("stability", |f| f.run.output());
+    let (lattice, case, steps, soak_steps, n, seed) =
+        (f.lattice, f.case.clone(), f.steps, f.soak_steps, f.grid, f.seed);
     let setup = Setup { steps, soak_steps, n, seed };
-    let (rows, series) = if lattice == "d3q18" { all::<D3Q18>(&setup, &case) } else { all::<D3Q19>(&setup, &case) };
+    let (rows, series) =
+        if lattice == LatticeKind::D3q18 { all::<D3Q18>(&setup, &case) } else { all::<D3Q19>(&setup, &case) };
     let mut text = String::from(
         "case,parameters,steps,stable,expected,failed_at,mass_drift,momentum_drift,measure,value,value_err (drifts relative to the fluid mass; failed_at 0: ran to the end; value_err: block-average standard error, 0 where value is no mean)\n",
     );
@@ -508,8 +521,8 @@ pub fn main() {
         );
     }
     std::fs::write(out.join("stability.csv"), text).unwrap_or_else(|e| common::fail(e));
-    args.report("cases", rows.len() as f64);
-    args.report("unexpected", rows.iter().filter(|r| !r.expected).count() as f64);
+    summary.report("cases", rows.len() as f64);
+    summary.report("unexpected", rows.iter().filter(|r| !r.expected).count() as f64);
     if !series.is_empty() {
         write_csv(
             &out.join("soak.csv"),
@@ -545,11 +558,11 @@ pub fn main() {
             let all = block_average(&x, 20).unwrap_or_else(|e| common::fail(e));
             let (a, b) = x.split_at(x.len() / 2);
             let (a, b) = (block_average(a, 10).unwrap(), block_average(b, 10).unwrap());
-            args.report(name, all.mean);
-            args.report(&format!("{name}_err"), all.error);
-            args.report(&format!("{name}_creep"), (b.mean - a.mean) / (a.error.powi(2) + b.error.powi(2)).sqrt());
+            summary.report(name, all.mean);
+            summary.report(&format!("{name}_err"), all.error);
+            summary.report(&format!("{name}_creep"), (b.mean - a.mean) / (a.error.powi(2) + b.error.powi(2)).sqrt());
         }
-        args.report("soak_momentum_drift", series.iter().map(|r| r[3]).fold(0.0, f64::max));
+        summary.report("soak_momentum_drift", series.iter().map(|r| r[3]).fold(0.0, f64::max));
     }
-    args.write_summary(&out);
+    summary.write(&out);
 }

@@ -11,12 +11,13 @@
 //! over the lags), `vacf_at_10` / `kicked_at_10`, `kt_bead_ratio` and `kt_bead_ratio_err`, and
 //! the parameters.
 //!
-//! `cargo run --release --bin vacf -- --zeta 0.03 --lags 100`
+//! `cargo run --release --bin vacf -- --zeta-lattice 0.03 --max-lag 100`
 
 use crate::common;
 
-use common::validation::{ThermalBeads, ThermalBeadsResult, thermal_beads};
-use common::{Args, Curve, Scale, plot, write_csv};
+use common::flags::{LatticeKind, Run, ThermalBeadFlags, at_least, parse};
+use common::validation::{Friction, ThermalBeads, ThermalBeadsResult, thermal_beads};
+use common::{Curve, Scale, plot, write_csv};
 use lbmd::coupling::PlainFriction;
 use lbmd::lattice::{D3Q18, D3Q19, FluidParams, Lattice, Noise};
 use lbmd::mapping::{KickedBead, cell_positions};
@@ -32,14 +33,33 @@ fn run<L: Lattice>(scene: &ThermalBeads, kicked: &KickedBead, positions: usize) 
     (thermal, response)
 }
 
+/// AD98 Fig. 3: thermal VACF of a bead against the kicked-bead response (lattice units).
+#[derive(clap::Parser, Debug)]
+pub struct Flags {
+    #[command(flatten)]
+    scene: ThermalBeadFlags,
+    /// The coupling
+    #[arg(long, value_enum, default_value_t = Friction::Fdt)]
+    coupling: Friction,
+    /// LB steps measured
+    #[arg(long, value_name = "LB_STEPS", default_value_t = 100_000, value_parser = at_least::<usize, 2>)]
+    steps: usize,
+    /// Largest lag of the VACF
+    #[arg(long, value_name = "LB_STEPS", default_value_t = 100, value_parser = at_least::<usize, 1>)]
+    max_lag: usize,
+    /// Kicked-bead positions averaged over a cell
+    #[arg(long, value_name = "COUNT", default_value_t = 8, value_parser = at_least::<usize, 1>)]
+    positions: usize,
+    #[command(flatten)]
+    run: Run,
+}
+
 /// The program (`cargo run --release --bin vacf -- --help`).
 pub fn main() {
-    let mut args = Args::parse("AD98 Fig. 3: thermal VACF of a bead against the kicked-bead response.");
-    let (lattice, mut scene) = args.thermal_beads("fdt", 100_000);
-    scene.vacf_lags = args.at_least("lags", 100, 1, "largest lag of the VACF (LB steps)");
-    let positions: usize = args.at_least("positions", 8, 1, "kicked-bead positions averaged over a cell");
-    args.threads();
-    let out = args.finish("vacf");
+    let (f, out, mut summary) = parse::<Flags>("vacf", |f| f.run.output());
+    let lattice = f.scene.fluid.collision.lattice;
+    let scene = ThermalBeads { vacf_lags: f.max_lag, ..f.scene.scene(f.coupling, f.steps) };
+    let positions = f.positions;
     let (lags, c, zeta, friction) = (scene.vacf_lags, scene.fluid.collision, scene.zeta, scene.friction);
     let kicked = KickedBead {
         fluid: FluidParams { kt: 0.0, noise: Noise::None, ..scene.fluid },
@@ -50,7 +70,7 @@ pub fn main() {
             .with_update(scene.update),
         substeps: scene.substeps,
     };
-    let (thermal, response) = if lattice == "d3q18" {
+    let (thermal, response) = if lattice == LatticeKind::D3q18 {
         run::<D3Q18>(&scene, &kicked, positions)
     } else {
         run::<D3Q19>(&scene, &kicked, positions)
@@ -74,11 +94,11 @@ pub fn main() {
         Scale::LogY,
     );
     let at = 10.min(lags);
-    args.report("max_abs_deviation_sigma", deviation);
-    args.report("vacf_at_10", thermal.vacf[at].mean);
-    args.report("vacf_at_10_err", thermal.vacf[at].error);
-    args.report("kicked_at_10", response[at]);
-    args.report("kt_bead_ratio", thermal.kt_bead_ratio.mean);
-    args.report("kt_bead_ratio_err", thermal.kt_bead_ratio.error);
-    args.write_summary(&out);
+    summary.report("max_abs_deviation_sigma", deviation);
+    summary.report("vacf_at_10", thermal.vacf[at].mean);
+    summary.report("vacf_at_10_err", thermal.vacf[at].error);
+    summary.report("kicked_at_10", response[at]);
+    summary.report("kt_bead_ratio", thermal.kt_bead_ratio.mean);
+    summary.report("kt_bead_ratio_err", thermal.kt_bead_ratio.error);
+    summary.write(&out);
 }

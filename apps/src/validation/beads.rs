@@ -90,7 +90,7 @@ fn mode_sum(size: [usize; 3], mass: f64, rho: f64, term: impl Fn([f64; 3], f64) 
 
 /// Which built-in friction an experiment couples with: with or without the random force of
 /// eqs. 17 and 20.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum Friction {
     /// Eqs. 9-10 only (AD98 Fig. 2: the bead temperature depends on `zeta`).
     Plain,

@@ -13,7 +13,7 @@
 //!   centres and the diagonal between): trilinear `sum w^2` runs from 1/8 to 1 across a cell,
 //!   Peskin's kernels keep it constant (`sum_j phi(r - j)^2` is 1/2 and 3/8 for every `r`);
 //! - the bead temperature of the FDT version in a thermal fluid (`measured_bead_temperature`,
-//!   `--thermal-steps`, at `--thermal-zeta`, where trilinear is measurably hot);
+//!   `--thermal-steps`, at `--thermal-zeta-lattice`, where trilinear is measurably hot);
 //! - the stability limit of the explicit update (`measured_friction_limit`, a bead on a node);
 //! - the cost per bead and MD step (medians of `--repeats` timed runs of `--cost-beads` beads in a
 //!   32^3 fluid, minus the same fluid with the beads uncoupled).
@@ -32,7 +32,8 @@ use std::time::Instant;
 
 use kernel::{Kernel, KernelFriction};
 
-use common::{Args, Curve, Scale, plot, write_csv};
+use common::flags::{LatticeFluid, LatticeKind, Run, at_least, in_range, parse, positive};
+use common::{Curve, Scale, plot, write_csv};
 use lbmd::coupling::{Coupling, PlainFriction, friction_limit};
 use lbmd::lattice::{D3Q18, D3Q19, FluidParams, Lattice, Noise};
 use lbmd::mapping::{
@@ -171,35 +172,61 @@ fn measure<L: Lattice>(s: &Study, kernel: Kernel) -> Row {
     }
 }
 
+/// A user's coupling (Peskin kernels) calibrated with the crate's generic tools (lattice units).
+#[derive(clap::Parser, Debug)]
+pub struct Flags {
+    #[command(flatten)]
+    fluid: LatticeFluid,
+    /// Cubic box edge of the kicked-bead runs
+    #[arg(long, value_name = "NODES", default_value_t = 16, value_parser = at_least::<usize, 6>)]
+    grid: usize,
+    /// Bare friction of the kicked-bead runs
+    #[arg(long, value_name = "MU/TAU", default_value_t = 0.1, value_parser = positive)]
+    zeta_lattice: f64,
+    /// LB steps of each kicked response
+    #[arg(long, value_name = "LB_STEPS", default_value_t = 3000, value_parser = at_least::<usize, 10>)]
+    steps: usize,
+    /// Gauss-Legendre points per axis of the cell average
+    #[arg(long, value_name = "COUNT", default_value_t = 3, value_parser = in_range::<2, 4>)]
+    quadrature: usize,
+    /// Positions per leg of the node -> edge -> face -> centre path
+    #[arg(long, value_name = "COUNT", default_value_t = 4, value_parser = at_least::<usize, 1>)]
+    points: usize,
+    /// Fluid temperature k_B T of the bead-temperature runs
+    #[arg(long, value_name = "MU*A^2/TAU^2", default_value_t = 1e-4, value_parser = positive)]
+    kt_lattice: f64,
+    /// Bare friction of the bead-temperature runs
+    #[arg(long, value_name = "MU/TAU", default_value_t = 0.3, value_parser = positive)]
+    thermal_zeta_lattice: f64,
+    /// LB steps of the bead-temperature runs
+    #[arg(long, value_name = "LB_STEPS", default_value_t = 100_000, value_parser = at_least::<usize, 40>)]
+    thermal_steps: usize,
+    /// Beads of the cost runs (32^3 fluid)
+    #[arg(long, value_name = "COUNT", default_value_t = 4096, value_parser = at_least::<usize, 1>)]
+    cost_beads: usize,
+    /// Timed repeats of the cost runs (median)
+    #[arg(long, value_name = "COUNT", default_value_t = 5, value_parser = at_least::<usize, 1>)]
+    repeats: usize,
+    #[command(flatten)]
+    run: Run,
+}
+
 /// The program (`cargo run --release --bin custom_coupling -- --help`).
 pub fn main() {
-    let mut args = Args::parse("A user's coupling (Peskin kernels) calibrated with the crate's generic tools.");
-    let lattice = args.lattice();
-    let c = args.collision(-1.75);
-    let rho: f64 = args.positive("rho", 0.85, "fluid density (mass per node)");
-    let l: usize = args.at_least("box", 16, 6, "cubic box edge of the kicked-bead runs (nodes)");
-    let zeta: f64 = args.positive("zeta", 0.1, "bare friction of the kicked-bead runs (mass per LB step)");
-    let steps: usize = args.at_least("steps", 3000, 10, "LB steps of each kicked response");
-    let order: usize = args.in_range("quadrature", 3, (2, 4), "Gauss-Legendre points per axis of the cell average");
-    let points: usize = args.at_least("points", 4, 1, "positions per leg of the node -> edge -> face -> centre path");
-    let kt: f64 = args.positive("kt", 1e-4, "temperature of the bead-temperature runs (lattice units)");
-    let thermal_zeta: f64 = args.positive("thermal-zeta", 0.3, "bare friction of the bead-temperature runs");
-    let thermal_steps: usize = args.at_least("thermal-steps", 100_000, 40, "LB steps of the bead-temperature runs");
-    let cost_beads: usize = args.at_least("cost-beads", 4096, 1, "beads of the cost runs (32^3 fluid)");
-    let repeats: usize = args.at_least("repeats", 5, 1, "timed repeats of the cost runs (median)");
-    args.threads();
-    let out = args.finish("custom_coupling");
+    let (f, out, mut summary) = parse::<Flags>("custom_coupling", |f| f.run.output());
+    let (lattice, l, zeta, steps, order) = (f.fluid.collision.lattice, f.grid, f.zeta_lattice, f.steps, f.quadrature);
     let study = Study {
-        fluid: FluidParams::new([l; 3], c).with_density(rho),
+        fluid: f.fluid.params(l),
         zeta,
         order,
         steps,
-        points,
-        thermal: (kt, thermal_steps, thermal_zeta),
-        cost: (cost_beads, repeats),
+        points: f.points,
+        thermal: (f.kt_lattice, f.thermal_steps, f.thermal_zeta_lattice),
+        cost: (f.cost_beads, f.repeats),
     };
-    let run =
-        |kernel| if lattice == "d3q18" { measure::<D3Q18>(&study, kernel) } else { measure::<D3Q19>(&study, kernel) };
+    let run = |kernel| {
+        if lattice == LatticeKind::D3q18 { measure::<D3Q18>(&study, kernel) } else { measure::<D3Q19>(&study, kernel) }
+    };
     let bar = common::progress(Kernel::ALL.len() as u64, "kernels");
     let rows: Vec<(Kernel, Row)> = Kernel::ALL
         .iter()
@@ -214,7 +241,7 @@ pub fn main() {
     // The built-in trilinear friction, for the check and the cost comparison.
     let builtin = PlainFriction::new(zeta).unwrap_or_else(|e| common::fail(e));
     let scene = KickedBead { fluid: study.fluid, mass: 1.0, coupling: builtin.clone(), substeps: 1 };
-    let (builtin_zeta_eff, builtin_limit, builtin_cost) = if lattice == "d3q18" {
+    let (builtin_zeta_eff, builtin_limit, builtin_cost) = if lattice == LatticeKind::D3q18 {
         let z = effective_friction_of::<D3Q18>(&scene, order, steps).unwrap_or_else(|e| common::fail(e)).0;
         let lim = friction_limit::<D3Q18>(&FluidParams { size: [8; 3], ..study.fluid }, Default::default(), 1.0, 1);
         (z, lim.unwrap_or_else(|e| common::fail(e)).zeta, cost::<D3Q18>(&study.fluid, study.cost, builtin))
@@ -259,20 +286,20 @@ pub fn main() {
             r.limit,
             r.cost_us
         );
-        args.report(&format!("{}_g", k.name()), r.g);
-        args.report(&format!("{}_g_err", k.name()), r.g_err);
-        args.report(&format!("{}_zeta_eff_spread", k.name()), r.spread);
-        args.report(&format!("{}_kt_ratio", k.name()), r.kt.0);
-        args.report(&format!("{}_kt_ratio_err", k.name()), r.kt.1);
-        args.report(&format!("{}_friction_limit", k.name()), r.limit);
-        args.report(&format!("{}_cost_us_per_bead", k.name()), r.cost_us);
+        summary.report(&format!("{}_g", k.name()), r.g);
+        summary.report(&format!("{}_g_err", k.name()), r.g_err);
+        summary.report(&format!("{}_zeta_eff_spread", k.name()), r.spread);
+        summary.report(&format!("{}_kt_ratio", k.name()), r.kt.0);
+        summary.report(&format!("{}_kt_ratio_err", k.name()), r.kt.1);
+        summary.report(&format!("{}_friction_limit", k.name()), r.limit);
+        summary.report(&format!("{}_cost_us_per_bead", k.name()), r.cost_us);
     }
     println!(
         "built-in PlainFriction: zeta_eff {builtin_zeta_eff:.6}, limit {builtin_limit:.3} (linear response), {builtin_cost:.3} us per bead"
     );
-    args.report("builtin_zeta_eff", builtin_zeta_eff);
-    args.report("builtin_friction_limit", builtin_limit);
-    args.report("builtin_cost_us_per_bead", builtin_cost);
-    args.report("custom_trilinear_zeta_eff", rows[0].1.zeta_eff);
-    args.write_summary(&out);
+    summary.report("builtin_zeta_eff", builtin_zeta_eff);
+    summary.report("builtin_friction_limit", builtin_limit);
+    summary.report("builtin_cost_us_per_bead", builtin_cost);
+    summary.report("custom_trilinear_zeta_eff", rows[0].1.zeta_eff);
+    summary.write(&out);
 }

@@ -14,7 +14,7 @@
 //! - `langevin`: a Langevin thermostat of friction `--zeta` without fluid: the same statics,
 //!   Rouse dynamics (no box correction, `d_kirkwood = kT / (N zeta)`);
 //! - `explicit`: WCA solvent particles at `--solvent-density` in a box of the fcc cells closest
-//!   to `--box * --a` (`explicit.rs`), Langevin of friction 1 while equilibrating, then NVE with
+//!   to `--grid * --a` (`explicit.rs`), Langevin of friction 1 while equilibrating, then NVE with
 //!   MD step `--dt`; `--lammps-data FILE` writes its start for LAMMPS. The box correction uses
 //!   `eta = --rho * --nu`, which must then be the explicit solvent's viscosity;
 //! - `brownian`: Ermak-McCammon Brownian dynamics with the RPY tensor (`brownian.rs`), step
@@ -42,7 +42,11 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use brownian::Brownian;
-use common::{Args, Curve, Scale, plot, write_csv};
+use clap::ValueEnum;
+use common::flags::{
+    self, LatticeKind, Run as RunFlags, UpdateKind, at_least, from_str, non_negative, parse, positive,
+};
+use common::{Curve, Scale, plot, write_csv};
 use indicatif::ProgressBar;
 use lbmd::coupling::{FdtFriction, PlainFriction, Update};
 use lbmd::lattice::{D3Q18, D3Q19, Lattice, Precision};
@@ -68,11 +72,15 @@ const MODES: usize = 4;
 const LAGS: [f64; 4] = [1.0, 5.0, 10.0, 20.0];
 
 /// What moves the chain.
-#[derive(Clone, Copy, PartialEq)]
+#[derive(Clone, Copy, PartialEq, Debug, clap::ValueEnum)]
 enum Kind {
+    /// The thermal lattice-Boltzmann fluid
     Lb,
+    /// A Langevin thermostat (no hydrodynamics)
     Langevin,
+    /// WCA solvent particles
     Explicit,
+    /// Brownian dynamics with the Rotne-Prager tensor
     Brownian,
 }
 
@@ -407,53 +415,92 @@ fn effective_zeta<L: Lattice>(run: &Run) -> f64 {
     units.friction_from_lattice(z)
 }
 
+/// A Kremer-Grest chain in a solvent (LJ units): statics, diffusion, Rouse modes; LB and its
+/// alternatives.
+#[derive(clap::Parser, Debug)]
+pub struct Flags {
+    /// Velocity set
+    #[arg(long, value_enum, default_value_t = LatticeKind::D3q19)]
+    lattice: LatticeKind,
+    /// Beads in the chain
+    #[arg(long, value_name = "COUNT", default_value_t = 20, value_parser = at_least::<usize, 2>)]
+    n: usize,
+    /// Cubic box edge
+    #[arg(long, value_name = "NODES", default_value_t = 16, value_parser = at_least::<usize, 6>)]
+    grid: usize,
+    /// Lattice spacing
+    #[arg(long, value_name = "SIGMA", default_value_t = 1.0, value_parser = positive)]
+    a: f64,
+    /// LB time step
+    #[arg(long, value_name = "TAU_LJ", default_value_t = 0.01, value_parser = positive)]
+    tau: f64,
+    /// MD time step; tau / dt whole
+    #[arg(long, value_name = "TAU_LJ", default_value_t = 0.01, value_parser = positive)]
+    dt: f64,
+    #[command(flatten)]
+    solvent_flags: flags::Solvent,
+    /// Bare friction (AD99's 20.8)
+    #[arg(long, value_name = "M/TAU_LJ", default_value_t = 20.8, value_parser = positive)]
+    zeta: f64,
+    /// The friction's time discretisation
+    #[arg(long, value_enum, default_value_t = UpdateKind::Explicit)]
+    update: UpdateKind,
+    /// What moves the chain (see the docs)
+    #[arg(long, value_enum, default_value_t = Kind::Lb)]
+    solvent: Kind,
+    /// Explicit solvent number density
+    #[arg(long, value_name = "1/SIGMA^3", default_value_t = 0.864, value_parser = positive)]
+    solvent_density: f64,
+    /// Write the explicit start as a LAMMPS data file
+    #[arg(long, value_name = "FILE")]
+    lammps_data: Option<PathBuf>,
+    /// Equilibration time
+    #[arg(long, value_name = "TAU_LJ", default_value_t = 100.0, value_parser = non_negative)]
+    equilibration: f64,
+    /// Measured time
+    #[arg(long, value_name = "TAU_LJ", default_value_t = 1000.0, value_parser = positive)]
+    tau_lj: f64,
+    /// LB steps between samples
+    #[arg(long, value_name = "LB_STEPS", default_value_t = 10, value_parser = at_least::<u64, 1>)]
+    every: u64,
+    /// LB steps between checkpoints (0: only at the end of the run)
+    #[arg(long, value_name = "LB_STEPS", default_value_t = 0)]
+    checkpoint_every: u64,
+    /// Checkpoint file, written atomically (lb, langevin)
+    #[arg(long, value_name = "FILE")]
+    checkpoint: Option<PathBuf>,
+    /// Continue the run of these flags from this checkpoint
+    #[arg(long, value_name = "FILE")]
+    resume: Option<PathBuf>,
+    /// LB steps between VTK frames of the fluid (OUT/vtk/fluid.pvd; 0: none)
+    #[arg(long, value_name = "LB_STEPS", default_value_t = 0)]
+    vtk_every: u64,
+    /// LB steps between extended-XYZ frames of the beads (OUT/beads.xyz, unwrapped; 0: none)
+    #[arg(long, value_name = "LB_STEPS", default_value_t = 0)]
+    xyz_every: u64,
+    /// Seed of the chain, the fluid noise and the random force
+    #[arg(long, value_name = "SEED", default_value_t = 1)]
+    seed: u64,
+    /// Storage of the fluid's populations: f64 | f32
+    #[arg(long, value_name = "PRECISION", default_value = "f64", value_parser = from_str::<Precision>)]
+    precision: Precision,
+    #[command(flatten)]
+    run: RunFlags,
+}
+
 /// The program (`cargo run --release --bin polymer_chain -- --help`).
 pub fn main() {
-    let mut args = Args::parse(
-        "A Kremer-Grest chain in a solvent (LJ units): statics, diffusion, Rouse modes; LB and its alternatives.",
-    );
-    let lattice = args.lattice_default("d3q19");
-    let n: usize = args.at_least("n", 20, 2, "beads in the chain");
-    let grid: usize = args.at_least("box", 16, 6, "cubic box edge in lattice nodes");
-    let a: f64 = args.positive("a", 1.0, "lattice spacing (sigma)");
-    let tau: f64 = args.positive("tau", 0.01, "LB time step (tau_LJ)");
-    let dt: f64 = args.positive("dt", 0.01, "MD time step (tau_LJ); tau / dt whole");
-    let rho: f64 = args.positive("rho", 0.85, "solvent density (m / sigma^3)");
-    let nu: f64 = args.positive("nu", 2.4, "solvent kinematic viscosity (sigma^2 / tau_LJ)");
-    let kt: f64 = args.positive("kt", 1.0, "temperature k_B T (epsilon)");
-    let zeta: f64 = args.positive("zeta", 20.8, "bare friction (m / tau_LJ; AD99's 20.8)");
-    let update = args.update();
-    let solvent = args.get("solvent", "lb".to_string(), "lb | langevin | explicit | brownian (see the docs)");
-    let kind = match solvent.as_str() {
-        "lb" => Kind::Lb,
-        "langevin" => Kind::Langevin,
-        "explicit" => Kind::Explicit,
-        "brownian" => Kind::Brownian,
-        other => common::fail(format!("--solvent {other}: valid are lb, langevin, explicit, brownian")),
-    };
-    let solvent_density: f64 = args.positive("solvent-density", 0.864, "explicit solvent number density (sigma^-3)");
-    let lammps_data = args.get("lammps-data", String::new(), "write the explicit start as a LAMMPS data file");
-    let equilibration: f64 = args.non_negative("equilibration", 100.0, "equilibration time (tau_LJ)");
-    let measured: f64 = args.positive("tau-lj", 1000.0, "measured time (tau_LJ)");
-    let every: u64 = args.at_least("every", 10, 1, "LB steps between samples");
-    let checkpoint_every: u64 =
-        args.non_negative("checkpoint-every", 0, "LB steps between checkpoints (0: only at the end of the run)");
-    let checkpoint = args.get("checkpoint", String::new(), "checkpoint file, written atomically (lb, langevin)");
-    let resume = args.get("resume", String::new(), "continue the run of these flags from this checkpoint");
-    let vtk_every: u64 =
-        args.non_negative("vtk-every", 0, "LB steps between VTK frames of the fluid (OUT/vtk/fluid.pvd)");
-    let xyz_every: u64 = args.non_negative(
-        "xyz-every",
-        0,
-        "LB steps between extended-XYZ frames of the beads (OUT/beads.xyz, unwrapped)",
-    );
-    let seed: u64 = args.non_negative("seed", 1, "seed of the chain, the fluid noise and the random force");
-    let precision = args.get("precision", Precision::F64, "storage of the fluid's populations: f64 | f32");
-    args.threads();
-    let out = args.finish("polymer_chain");
+    let (f, out, mut summary) = parse::<Flags>("polymer_chain", |f| f.run.output());
+    let (lattice, n, grid, a, tau, dt, zeta, update, kind) =
+        (f.lattice, f.n, f.grid, f.a, f.tau, f.dt, f.zeta, f.update.into(), f.solvent);
+    let flags::Solvent { rho, nu, kt } = f.solvent_flags;
+    let (solvent_density, equilibration, measured, every, seed, precision) =
+        (f.solvent_density, f.equilibration, f.tau_lj, f.every, f.seed, f.precision);
+    let (checkpoint_every, vtk_every, xyz_every) = (f.checkpoint_every, f.vtk_every, f.xyz_every);
+    let (lammps_data, checkpoint, resume) = (f.lammps_data.clone(), f.checkpoint.clone(), f.resume.clone());
+    let solvent = kind.to_possible_value().expect("no skipped kind").get_name().to_string();
     let scene =
         Scene { grid: [grid; 3], a, tau, dt, density: rho, viscosity: nu, kt, seed, precision, ..Scene::default() };
-    let lammps_data = (!lammps_data.is_empty()).then(|| PathBuf::from(lammps_data));
     let run = Run {
         scene,
         solvent: kind,
@@ -474,7 +521,6 @@ pub fn main() {
             20 * BLOCKS
         ));
     }
-    let (checkpoint, resume) = ([checkpoint, resume]).map(|f| (!f.is_empty()).then(|| PathBuf::from(f))).into();
     if matches!(kind, Kind::Explicit | Kind::Brownian) && (checkpoint.is_some() || resume.is_some()) {
         common::fail(format!("--checkpoint / --resume with --solvent {solvent}: valid with lb and langevin"));
     }
@@ -494,18 +540,18 @@ pub fn main() {
             .then(|| XyzWriter::create(out.join("beads.xyz"), Positions::Unwrapped).unwrap_or_else(|e| fail(e))),
         checkpointed: None,
     };
-    let zeta_eff = match (kind, lattice.as_str()) {
+    let zeta_eff = match (kind, lattice) {
         (Kind::Langevin, _) => zeta,
-        (_, "d3q18") => effective_zeta::<D3Q18>(&run),
+        (_, LatticeKind::D3q18) => effective_zeta::<D3Q18>(&run),
         _ => effective_zeta::<D3Q19>(&run),
     };
     let steps = ((equilibration + measured) / tau).round() as u64;
     let bar = common::progress(steps, "steps of tau");
     let o = &mut outputs;
-    let mut solvent: Box<dyn Solvent> = match (kind, lattice.as_str()) {
+    let mut solvent: Box<dyn Solvent> = match (kind, lattice) {
         (Kind::Explicit, _) => Box::new(explicit_solvent(&run, o, &bar)),
         (Kind::Brownian, _) => Box::new(brownian(&run, zeta_eff)),
-        (_, "d3q18") => Box::new(implicit::<D3Q18>(&run)),
+        (_, LatticeKind::D3q18) => Box::new(implicit::<D3Q18>(&run)),
         _ => Box::new(implicit::<D3Q19>(&run)),
     };
     if let Some(path) = &resume {
@@ -586,10 +632,10 @@ pub fn main() {
         ("tau_rouse_1", tau_1),
         ("wall_s_per_tau_lj", m.wall / measured),
     ] {
-        args.report(key, value);
+        summary.report(key, value);
     }
     for (p, t) in tau_p.iter().enumerate().skip(1) {
-        args.report(&format!("tau_rouse_{}", p + 1), *t);
+        summary.report(&format!("tau_rouse_{}", p + 1), *t);
     }
     // D(t) = MSD(t) / 6t at the fixed lags, where the sampling resolves them (null otherwise).
     for lag in LAGS {
@@ -600,8 +646,8 @@ pub fn main() {
         } else {
             (f64::NAN, f64::NAN)
         };
-        args.report(&format!("d_lag_{lag}"), d);
-        args.report(&format!("d_lag_{lag}_err"), err);
+        summary.report(&format!("d_lag_{lag}"), d);
+        summary.report(&format!("d_lag_{lag}_err"), err);
     }
-    args.write_summary(&out);
+    summary.write(&out);
 }

@@ -58,10 +58,13 @@ impl Grid {
     pub fn stride(&self) -> [usize; 3] {
         self.stride
     }
-    /// Index of the point at coordinates `p` (each inside the grid: no check).
+    /// Index of the point at coordinates `p` (each inside the grid: no check). Wrapping
+    /// arithmetic, which cannot wrap for a point inside a grid that fits in memory: the same
+    /// code as `+` and `*` in a release build, without the overflow checks that keep the
+    /// kernel's row setup out of line in the test build.
     #[inline(always)]
     pub fn index(&self, p: [usize; 3]) -> usize {
-        p[0] + self.stride[1] * p[1] + self.stride[2] * p[2]
+        p[0].wrapping_add(self.stride[1].wrapping_mul(p[1])).wrapping_add(self.stride[2].wrapping_mul(p[2]))
     }
     /// Coordinates of point `i`.
     #[inline]
@@ -82,12 +85,13 @@ impl Grid {
     #[inline(always)]
     pub fn step_axis(&self, axis: usize, x: usize, d: isize) -> usize {
         let n = self.size[axis] as isize;
-        let v = x as isize + d;
         debug_assert!(x < self.size[axis] && d.abs() <= n, "step {d} from {x} on an axis of {n}");
+        // Wrapping arithmetic, which cannot wrap under the assertion (as in `index`).
+        let v = (x as isize).wrapping_add(d);
         (if v < 0 {
-            v + n
+            v.wrapping_add(n)
         } else if v >= n {
-            v - n
+            v.wrapping_sub(n)
         } else {
             v
         }) as usize

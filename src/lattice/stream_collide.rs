@@ -270,6 +270,14 @@ impl Simd {
         z: usize,
         input: &StepInput,
     ) -> PlaneSummary {
+        // Checked and counted here, once per plane, not per chunk: in the test build a check
+        // and a thread-local count per chunk cost a fifth of the thermal step in small boxes.
+        #[cfg(debug_assertions)]
+        if NOISE > 0 {
+            let plane = input.domain.grid().stride()[2];
+            debug_assert!(input.domain.global_id((z + 1) * plane - 1) < 1 << 40, "node ids below 2^40");
+            rng::count_blocks((noise_blocks(NOISE) * plane) as u64);
+        }
         match self {
             // SAFETY: `Simd::best` and `Execution::with_simd` choose only a variant this CPU runs.
             #[cfg(target_arch = "x86_64")]
@@ -325,6 +333,11 @@ plane_variant!(
 #[cfg(feature = "parallel")]
 const MIN_PARALLEL_NODES: usize = 2048;
 
+/// Philox blocks per node and step of the noise kind `NOISE` (1: stress, 2: all modes).
+const fn noise_blocks(noise: u8) -> usize {
+    if noise == 1 { 2 } else { 4 }
+}
+
 /// Unit variates for the non-conserved modes of the cells `cell0 .. cell0 + LANES`, as
 /// `u[k][lane]`: 4 per Philox block, 2 blocks for the stress modes, 4 for all modes.
 #[inline(always)]
@@ -358,15 +371,12 @@ fn draw<R: Real, const NOISE: u8, const LANES: usize>(
     unit: impl Fn([u32; 4]) -> [f64; 4],
 ) -> [[R; W]; VARIATES] {
     let mut u = [[R::default(); W]; VARIATES];
-    let blocks = if NOISE == 1 { 2 } else { 4 };
-    // The chunk's nodes are consecutive in the whole box too (a process owns whole rows).
+    // The chunk's nodes are consecutive in the whole box too (a process owns whole rows); their
+    // ids are below 2^40 and the blocks counted, once per plane ([`Simd::plane`]).
     let id0 = input.domain.global_id(cell0);
-    debug_assert!(id0 + (LANES as u64) <= 1 << 40); // the ids `id0 .. id0 + LANES` are below 2^40
-    #[cfg(debug_assertions)]
-    rng::count_blocks((blocks * LANES) as u64);
-    for b in 0..blocks {
+    for b in 0..noise_blocks(NOISE) {
         for l in 0..LANES {
-            // `wrapping_add` never wraps here (checked above); unlike `+` it carries no
+            // `wrapping_add` never wraps here (checked per plane); unlike `+` it carries no
             // overflow check per lane, which would keep the loop scalar in the test build.
             let id = id0.wrapping_add(l as u64);
             let v = unit(rng::unchecked_block(input.key, Stream::FluidModes, b as u32, id, input.step));

@@ -3,6 +3,7 @@
 //! step, and for beads on nodes, on cell faces and across the periodic boundary.
 
 use lbmd::coupling::{FdtFriction, PlainFriction, Spreading};
+use lbmd::execution::Execution;
 use lbmd::lattice::{CollisionParams, D3Q18, D3Q19, FluidParams, Lattice, Noise};
 use lbmd::particles::{Fene, ForceField, LennardJones, Particles, SimBox};
 use lbmd::system::SystemBuilder;
@@ -18,6 +19,11 @@ fn special(l: f64, u: f64, kind: u8) -> f64 {
         _ => u * l,
     }
 }
+
+/// One execution for all cases, so that each lattice, mass, sub-step count and spreading has
+/// its friction limit worked out once (the builder's stability check was 85 % of this test's
+/// time when every case worked out its own).
+static EXECUTION: std::sync::LazyLock<Execution> = std::sync::LazyLock::new(Execution::default);
 
 fn conserves<L: Lattice>(
     beads: &[(f64, f64, f64, u8, f64)],
@@ -40,7 +46,7 @@ fn conserves<L: Lattice>(
         p.add(r, Vector3::new(v, -0.5 * v, 0.3 * v), 1.0 + (i % 3) as f64, 0).unwrap();
     }
     let ff: ForceField<LennardJones, Fene> = ForceField::new(1);
-    let builder = SystemBuilder::<L, _, _>::new().fluid(fluid).beads(p, ff).substeps(k);
+    let builder = SystemBuilder::<L, _, _>::new().fluid(fluid).beads(p, ff).substeps(k).execution(EXECUTION.clone());
     let mut sys = if fdt {
         // At kT = 0 the FDT coupling is asked for by name (it is then plain friction).
         let fdt = FdtFriction::new(0.5, seed).unwrap().with_spreading(spreading);

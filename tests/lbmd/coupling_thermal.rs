@@ -93,55 +93,74 @@ fn plain_friction_bead_is_colder_than_the_fluid() {
     assert!(large.mean + 3.0 * large.error < 1.0, "zeta 1: {large:?}");
 }
 
-/// Beyond small `zeta` the bead temperature of the discrete scheme is not the fluid's, and linear
-/// response predicts by how much (`coupling::bead_temperature`, cell-averaged on a 12^3 midpoint
-/// grid, whose truncation error is below 1e-3 here: 1.1430, 1.1483, 1.1502, 1.1515 for grids of
-/// 4^3 .. 12^3 at zeta = 1). One bead in an odd 9^3 box (no staggered modes), 200 000 LB steps:
-/// full- and half-step temperatures within 3 standard errors of the prediction, for the FDT
-/// coupling at zeta = 0.3 and 1 (predicted 3.7 % and 15 % hot), for the plain one at zeta = 1,
-/// and for the FDT coupling at zeta = 1 with 4 MD sub-steps per LB step (predicted 15 % hot at
-/// the full step, 31 % at the half step: the fluid velocity the bead reads is 4 sub-steps old
-/// at the end of the LB step).
-#[test]
-fn bead_temperature_follows_linear_response() {
+/// One bead in an odd 9^3 box (no staggered modes) at kT 1e-4 with all-mode noise, its full- and
+/// half-step temperatures against the linear-response prediction (`coupling::bead_temperature`,
+/// cell-averaged on a 12^3 midpoint grid, whose truncation error is below 1e-3 here: 1.1430,
+/// 1.1483, 1.1502, 1.1515 for grids of 4^3 .. 12^3 at zeta = 1), each within 3 standard errors
+/// of 20 blocks, and each more than 3 standard errors from the fluid's temperature: the scheme's
+/// own, not equipartition.
+fn follows_linear_response(friction: Friction, zeta: f64, substeps: u32, seed: u64, steps: usize) {
     let fluid = FluidParams::new([9; 3], CollisionParams::new(-1.75))
         .with_density(0.85)
         .with_temperature(1e-4, Noise::AllModes);
-    let cases = [
-        (Friction::Fdt, 0.3, 1, 21),
-        (Friction::Fdt, 1.0, 1, 22),
-        (Friction::Plain, 1.0, 1, 23),
-        (Friction::Fdt, 1.0, 4, 24),
-    ];
-    for (friction, zeta, substeps, seed) in cases {
-        let scene = ThermalBeads {
-            fluid: fluid.with_seed(seed),
-            beads: 1,
-            mass: 1.0,
-            friction,
-            zeta,
-            spreading: Spreading::Trilinear,
-            update: lbmd::coupling::Update::Explicit,
-            substeps,
-            equilibration: 2000,
-            steps: 200_000,
-            vacf_lags: 0,
-            blocks: 20,
-            seed,
-        };
-        let got = thermal_beads::<D3Q18>(&scene).unwrap();
-        let want = scene.predicted::<D3Q18>(6).unwrap();
-        for (name, g, w) in
-            [("full", got.kt_bead_ratio, want.full_step), ("half", got.kt_half_step_ratio, want.half_step)]
-        {
-            assert!(
-                (g.mean - w).abs() < 3.0 * g.error,
-                "{friction:?} zeta {zeta}, {substeps} sub-steps, {name}-step: measured {:.4} +- {:.4}, predicted {w:.4}",
-                g.mean,
-                g.error
-            );
-        }
+    let scene = ThermalBeads {
+        fluid: fluid.with_seed(seed),
+        beads: 1,
+        mass: 1.0,
+        friction,
+        zeta,
+        spreading: Spreading::Trilinear,
+        update: lbmd::coupling::Update::Explicit,
+        substeps,
+        equilibration: 2000,
+        steps,
+        vacf_lags: 0,
+        blocks: 20,
+        seed,
+    };
+    let got = thermal_beads::<D3Q18>(&scene).unwrap();
+    let want = scene.predicted::<D3Q18>(6).unwrap();
+    for (name, g, w) in [("full", got.kt_bead_ratio, want.full_step), ("half", got.kt_half_step_ratio, want.half_step)]
+    {
+        let case = format!("{friction:?} zeta {zeta}, {substeps} sub-steps, {name}-step");
+        assert!(
+            (g.mean - w).abs() < 3.0 * g.error,
+            "{case}: measured {:.4} +- {:.4}, predicted {w:.4}",
+            g.mean,
+            g.error
+        );
+        assert!(
+            (g.mean - got.kt_expected_ratio).abs() > 3.0 * g.error,
+            "{case}: measured {:.4} +- {:.4} cannot tell the prediction from the fluid's {:.4}",
+            g.mean,
+            g.error,
+            got.kt_expected_ratio
+        );
     }
+}
+
+/// Beyond small `zeta` the bead temperature of the discrete scheme is not the fluid's, and linear
+/// response predicts by how much: the FDT coupling at zeta = 0.3 and 1 (predicted 3.7 % and 15 %
+/// hot at the full step) and the plain one at zeta = 1, 50 000 LB steps each (measured: 1.029(9),
+/// 1.158(8), 0.190(5) at the full step against 1.0375, 1.1516, 0.1830). The same runs 4x longer
+/// (the test's length before issue 24), and at other frictions: `particle_temperature`
+/// (docs/validation.md 7.3).
+#[test]
+fn bead_temperature_follows_linear_response() {
+    for (friction, zeta, seed) in [(Friction::Fdt, 0.3, 21), (Friction::Fdt, 1.0, 22), (Friction::Plain, 1.0, 23)] {
+        follows_linear_response(friction, zeta, 1, seed, 50_000);
+    }
+}
+
+/// With 4 MD sub-steps per LB step the FDT coupling at zeta = 1 is predicted 15 % hot at the full
+/// step and 31 % at the half step: the fluid velocity the bead reads is 4 sub-steps old at the
+/// end of the LB step. 200 000 LB steps, as before the reduction of its k = 1 companions: longer
+/// runs put the measurement about 0.5 % below the prediction (400 000 steps, seeds 24 and 25:
+/// 1.1462(21) and 1.1487(20) against 1.1529, 1.1534 on a finer position grid), an open question
+/// recorded in docs/validation.md 7.3; this run (1.1472(25)) is within 3 standard errors.
+#[test]
+fn bead_temperature_with_substeps_follows_linear_response() {
+    follows_linear_response(Friction::Fdt, 1.0, 4, 24, 200_000);
 }
 
 /// The prediction's response covers 8 relaxation times `m / zeta` of the bead (a fixed 512 LB

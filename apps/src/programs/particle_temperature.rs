@@ -11,7 +11,7 @@
 //! `--zeta-lattice`, `kt_expected_ratio` (`1 - m/M`: equipartition with the total momentum fixed),
 //! `kt_predicted_ratio` and `kt_half_step_predicted_ratio` (the linear-response prediction of the
 //! discrete scheme, `PlainFriction::bead_temperature` / `FdtFriction::bead_temperature`, cell-averaged on a `(2 grid)^3` midpoint
-//! grid, `--predict-grid`; one sub-step and all-mode noise only; the CSV has them as
+//! grid, `--predict-grid`; all-mode noise only; the CSV has them as
 //! `kt_predicted,kt_half_step_predicted`) and the parameters.
 //!
 //! `cargo run --release --bin particle_temperature -- --coupling fdt --zeta-lattice-list 0.01,0.1,1`
@@ -32,9 +32,9 @@ fn run(lattice: LatticeKind, scene: &ThermalBeads) -> ThermalBeadsResult {
     r.unwrap_or_else(|e| common::fail(e))
 }
 
-/// The linear-response prediction for `scene` (one sub-step, all-mode noise), or NaN.
+/// The linear-response prediction for `scene` (all-mode noise), or NaN.
 fn predict(lattice: LatticeKind, scene: &ThermalBeads, grid: usize) -> BeadTemperature {
-    if grid == 0 || scene.substeps != 1 || scene.fluid.noise != Noise::AllModes {
+    if grid == 0 || scene.fluid.noise != Noise::AllModes {
         return BeadTemperature { full_step: f64::NAN, half_step: f64::NAN };
     }
     let r = if lattice == LatticeKind::D3q18 { scene.predicted::<D3Q18>(grid) } else { scene.predicted::<D3Q19>(grid) };

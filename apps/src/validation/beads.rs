@@ -15,8 +15,8 @@ use lbmd::particles::{Fene, ForceField, LennardJones, Particles, SimBox};
 use lbmd::system::SystemBuilder;
 
 impl ThermalBeads {
-    /// The linear-response prediction of the bead temperature for this scene (one MD step per
-    /// LB step, all-mode noise), on `(2 grid)^3` positions per cell.
+    /// The linear-response prediction of the bead temperature for this scene (all-mode noise,
+    /// any number of MD sub-steps), on `(2 grid)^3` positions per cell.
     pub fn predicted<L: Lattice>(&self, grid: usize) -> Result<BeadTemperature> {
         let (f, m) = (&self.fluid, self.mass);
         match self.friction {

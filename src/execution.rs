@@ -41,6 +41,29 @@ pub struct Execution {
     limits: Limits,
 }
 
+/// Threads per core above which a pool is refused: they only take turns, and a count the system
+/// can hardly start stalls (100 000 asked for on 2 cores: still starting after 100 s).
+const MAX_THREADS_PER_CORE: usize = 8;
+
+/// Refuses a thread count outside 1 to 8 per core this process may use
+/// (`std::thread::available_parallelism`), and warns above one per core: each step waits for
+/// the slowest of threads that take turns.
+pub fn check_threads(n: usize) -> Result<()> {
+    let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
+    let max = MAX_THREADS_PER_CORE * cores;
+    if n == 0 || n > max {
+        return Err(Error::invalid(
+            "threads",
+            n,
+            format!("1 to {max} ({MAX_THREADS_PER_CORE} per core of the {cores} this process may use)"),
+        ));
+    }
+    if n > cores {
+        log::warn!("{n} threads on {cores} cores: they take turns, and each step waits for the slowest");
+    }
+    Ok(())
+}
+
 impl Default for Execution {
     /// Rayon's global pool and the best kernel variant this CPU runs.
     fn default() -> Self {
@@ -55,11 +78,9 @@ impl Execution {
         Self::with_threads(1)
     }
 
-    /// A pool of `n >= 1` threads of its own.
+    /// A pool of `n` threads of its own ([`check_threads`]: 1 to 8 per core).
     pub fn with_threads(n: usize) -> Result<Self> {
-        if n == 0 {
-            return Err(Error::invalid("threads", n, ">= 1"));
-        }
+        check_threads(n)?;
         #[cfg(feature = "parallel")]
         {
             let pool = rayon::ThreadPoolBuilder::new()

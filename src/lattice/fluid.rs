@@ -180,12 +180,31 @@ pub struct Fluid<L: Lattice> {
     _lattice: PhantomData<L>,
 }
 
+/// Refuses a fluid whose memory this process cannot have, naming the bytes, before allocating
+/// it (a failed allocation aborts the process): the populations and the per-step force field.
+/// The check reserves that much address space and hands it back untouched.
+fn check_memory<L: Lattice>(params: &FluidParams, nodes: usize) -> Result<()> {
+    let per_node = L::Q * params.precision.bytes() + 3 * std::mem::size_of::<f64>();
+    let bytes = nodes as u128 * per_node as u128;
+    let fits = usize::try_from(bytes).is_ok_and(|b| Vec::<u8>::new().try_reserve_exact(b).is_ok());
+    if fits {
+        return Ok(());
+    }
+    Err(Error::invalid(
+        "grid",
+        format!("{:?} ({nodes} nodes, {bytes} bytes at {per_node} per node)", params.size),
+        "a fluid whose memory this process can allocate",
+    ))
+}
+
 impl<L: Lattice> Fluid<L> {
-    /// A fluid at rest at the mean density, after validating `params`.
+    /// A fluid at rest at the mean density, after validating `params`; refused with the bytes
+    /// it needs where this process cannot allocate them.
     pub fn new(params: FluidParams) -> Result<Self> {
         params.validate::<L>()?;
         let domain = Domain::new(params.size)?;
         let n = domain.len();
+        check_memory::<L>(&params, n)?;
         let mut fluid = Fluid {
             relax: relaxation::<L>(&params.collision, params.kt, params.noise),
             params,

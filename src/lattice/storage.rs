@@ -20,6 +20,13 @@ pub enum Precision {
 }
 
 impl Precision {
+    /// Bytes of one stored population.
+    pub fn bytes(self) -> usize {
+        match self {
+            Precision::F64 => 8,
+            Precision::F32 => 4,
+        }
+    }
     /// "f64" or "f32".
     pub fn name(self) -> &'static str {
         match self {

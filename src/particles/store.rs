@@ -5,6 +5,9 @@ use nalgebra::Vector3;
 use super::SimBox;
 use crate::error::{Error, Result, check_positive};
 
+/// Box lengths a bead may start from the box: its image counts are `i32`.
+const IMAGES: f64 = 2_147_483_648.0;
+
 /// Bead ids to indices ([`Particles::index_of`]).
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct IdMap<'a> {
@@ -84,6 +87,14 @@ impl Particles {
         if !x.iter().chain(v.iter()).all(|c| c.is_finite()) {
             return Err(Error::invalid("bead position/velocity", format!("{x:?} / {v:?}"), "finite values"));
         }
+        let l = self.simbox.length();
+        if (0..3).any(|a| (x[a] / l[a]).abs() >= IMAGES) {
+            return Err(Error::invalid(
+                "bead position",
+                format!("{x:?}"),
+                format!("within 2^31 box lengths of the box (edges {l:?}: the image counts are 32-bit)"),
+            ));
+        }
         let (folded, image) = self.simbox.wrap(x);
         self.pos.push(folded);
         self.image.push(image);
@@ -158,9 +169,17 @@ impl Particles {
             )
     }
     /// The unwrapped positions of beads `range` (a chain in bond order, for
-    /// [`crate::observables::polymer`]).
-    pub fn unwrapped_positions(&self, range: std::ops::Range<usize>) -> Vec<Vector3<f64>> {
-        range.map(|i| self.unwrapped(i)).collect()
+    /// [`crate::observables::polymer`]); refused for a range that is empty or runs past the
+    /// last bead.
+    pub fn unwrapped_positions(&self, range: std::ops::Range<usize>) -> Result<Vec<Vector3<f64>>> {
+        if range.is_empty() || range.end > self.len() {
+            return Err(Error::invalid(
+                "bead range",
+                format!("{range:?}"),
+                format!("a non-empty range of the {} beads (indices 0..{})", self.len(), self.len()),
+            ));
+        }
+        Ok(range.map(|i| self.unwrapped(i)).collect())
     }
     /// Velocities.
     pub fn velocities(&self) -> &[Vector3<f64>] {

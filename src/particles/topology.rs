@@ -73,6 +73,9 @@ pub fn self_avoiding_chain(
     seed: u64,
 ) -> Result<Vec<Vector3<f64>>> {
     check_positive("bond length", bond)?;
+    if n == 0 {
+        return Err(Error::invalid("chain length", n, ">= 1 bead"));
+    }
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
     'restart: for _ in 0..100 {
         let mut r = vec![start];

@@ -1,6 +1,7 @@
 //! The crate's integration tests: one binary, one module per topic.
 #![allow(clippy::needless_range_loop)]
 
+mod bad_inputs;
 #[cfg(feature = "serde")]
 mod checkpoint;
 mod common;

@@ -314,7 +314,7 @@ fn kremer_grest_chain_matches_published_bond_length() {
         integrator::step(&mut p, &mut ff, 0.01, Some(&t), s).unwrap();
         if s >= 5_000 && s % 50 == 0 {
             bonds.push((1..n).map(|i| (p.unwrapped(i) - p.unwrapped(i - 1)).norm()).sum::<f64>() / (n - 1) as f64);
-            rg2.push(gyration_radius_sq(&p.unwrapped_positions(0..n)));
+            rg2.push(gyration_radius_sq(&p.unwrapped_positions(0..n).unwrap()));
             re2.push(p.end_to_end(0, n - 1).norm_squared());
         }
     }

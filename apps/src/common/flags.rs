@@ -61,6 +61,9 @@ fn parameters<F: CommandFactory>(matches: &ArgMatches) -> Vec<(String, Value)> {
 /// the calling thread instead of waking the pool and waiting (docs/performance.md, "Large LB
 /// time steps"); 0: one per core.
 fn threads(n: usize) {
+    if n > 0 {
+        lbmd::execution::check_threads(n).unwrap_or_else(|e| fail(format!("--threads {n}: {e}")));
+    }
     rayon::ThreadPoolBuilder::new()
         .num_threads(n)
         .use_current_thread()

@@ -68,7 +68,7 @@ pub fn main() {
             bar.set_message(format!("kT {:.3}, |P| {:.2e}", p.temperature(), p.total_momentum().norm()));
         }
         if s >= warmup && (s - warmup).is_multiple_of(every) {
-            let g = gyration_radius_sq(&p.unwrapped_positions(0..n));
+            let g = gyration_radius_sq(&p.unwrapped_positions(0..n).unwrap_or_else(|e| common::fail(e)));
             let e = p.end_to_end(0, n - 1).norm_squared();
             let b = (1..n).map(|i| (p.unwrapped(i) - p.unwrapped(i - 1)).norm()).sum::<f64>() / (n - 1) as f64;
             rows.push(vec![(s - warmup) as f64 * dt, g, e, b]);

@@ -58,6 +58,16 @@ pub fn shear_wave<L: Lattice>(collision: CollisionParams, length: usize, e_folds
 /// [`shear_wave`] in a fluid of `params` (deterministic, density 1, the wave along x over
 /// `params.size[0]` nodes): another storage precision, for example.
 pub fn shear_wave_of<L: Lattice>(params: FluidParams, e_folds: f64) -> Result<ShearWave> {
+    // The fit stops where the wave falls below 1e-8 of its start: more e-folds would only add
+    // steps (and a series sized by them), not points.
+    let most = 1e8f64.ln();
+    if !(e_folds > 0.0 && e_folds <= most) {
+        return Err(Error::invalid(
+            "e-folds",
+            e_folds,
+            format!("0 < e-folds <= {most:.1} (ln 1e8: the fit ends where the wave is 1e-8 of its start)"),
+        ));
+    }
     let (length, collision) = (params.size[0], params.collision);
     let k = 2.0 * PI / length as f64;
     let nu = collision.shear_viscosity();

@@ -65,7 +65,7 @@ impl Brownian {
     pub fn step(&mut self) -> lbmd::Result<()> {
         self.force_field.compute(&mut self.particles, self.steps)?;
         let n = self.particles.len();
-        let r = self.particles.unwrapped_positions(0..n);
+        let r = self.particles.unwrapped_positions(0..n).expect("the chain's beads");
         for (i, f) in self.particles.forces().iter().enumerate() {
             self.force.fixed_rows_mut::<3>(3 * i).copy_from(f);
         }

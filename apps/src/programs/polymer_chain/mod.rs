@@ -164,7 +164,7 @@ impl<L: Lattice> Solvent for Md<L> {
         xyz.write(self.system.particles().expect("the scene has beads"), self.system.time())
     }
     fn chain(&self) -> Vec<Vector3<f64>> {
-        self.system.particles().expect("the scene has beads").unwrapped_positions(0..self.n)
+        self.system.particles().expect("the scene has beads").unwrapped_positions(0..self.n).expect("the chain's beads")
     }
     fn temperature(&self) -> f64 {
         let p = self.system.particles().expect("the scene has beads");
@@ -208,7 +208,7 @@ impl Solvent for Bd {
     }
     fn chain(&self) -> Vec<Vector3<f64>> {
         let p = self.brownian.particles();
-        p.unwrapped_positions(0..p.len())
+        p.unwrapped_positions(0..p.len()).expect("the chain's beads")
     }
     fn temperature(&self) -> f64 {
         f64::NAN

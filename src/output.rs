@@ -41,6 +41,12 @@ pub struct VtkSeries {
     frames: Vec<(f64, String)>,
 }
 
+/// Refuses a frame's simulated time that is not finite (it would be written as `NaN` or `inf`
+/// into the series' index or the frame's header).
+fn check_time(time: f64) -> Result<()> {
+    if time.is_finite() { Ok(()) } else { Err(Error::invalid("output time", time, "a finite time")) }
+}
+
 impl VtkSeries {
     /// A series in `dir` (created if missing) with file names starting with `name`.
     pub fn new(dir: impl AsRef<Path>, name: &str) -> Result<Self> {
@@ -52,6 +58,7 @@ impl VtkSeries {
     /// Writes `fluid`'s density and velocity at simulated time `time` as the next frame and
     /// updates the index; returns the frame's path.
     pub fn write<L: Lattice>(&mut self, fluid: &Fluid<L>, units: &Units, time: f64) -> Result<PathBuf> {
+        check_time(time)?;
         let file_name = format!("{}_{:06}.vti", self.name, self.frames.len());
         let path = self.dir.join(&file_name);
         write_vti(&path, fluid, units).map_err(io_error(&path))?;
@@ -159,6 +166,7 @@ impl XyzWriter {
 
     /// Appends a frame of `particles` at simulated time `time`.
     pub fn write(&mut self, particles: &Particles, time: f64) -> Result<()> {
+        check_time(time)?;
         let [lx, ly, lz] = particles.simbox().length();
         let mut frame = || -> std::io::Result<()> {
             let out = &mut self.out;
@@ -205,8 +213,21 @@ pub struct CsvWriter {
 }
 
 impl CsvWriter {
-    /// A new file at `path` with `(name, unit)` columns.
+    /// A new file at `path` with `(name, unit)` columns; refuses none, and a name or unit with
+    /// a comma, a quote or a line break (it would shift every later column).
     pub fn create(path: impl AsRef<Path>, columns: &[(&str, &str)]) -> Result<Self> {
+        if columns.is_empty() {
+            return Err(Error::invalid("CSV columns", "none", "at least one (name, unit)"));
+        }
+        if let Some((n, u)) =
+            columns.iter().find(|(n, u)| n.contains([',', '"', '\n', '\r']) || u.contains([',', '"', '\n', '\r']))
+        {
+            return Err(Error::invalid(
+                "CSV column",
+                format!("{n:?} ({u:?})"),
+                "a name and unit without commas, quotes or line breaks",
+            ));
+        }
         let path = path.as_ref().to_path_buf();
         let mut out = BufWriter::new(File::create(&path).map_err(io_error(&path))?);
         let header: Vec<String> = columns.iter().map(|(n, u)| format!("{n} ({u})")).collect();

@@ -52,6 +52,8 @@ fn examples_refuse_bad_flags_by_name() {
         ("polymer_chain", &["--solvent", "water"][..], "invalid value 'water' for '--solvent <SOLVENT>'"),
         ("bead_diffusion", &["--lag", "0.5"][..], "--lag 0.5: valid is a whole multiple of the sample spacing"),
         ("bead_diffusion", &["--lag", "300", "--tau-lj", "5000"][..], "up to half a block"),
+        ("polymer_chain", &["--checkpoint-every", "100"][..], "--checkpoint-every 100: valid with --checkpoint FILE"),
+        ("polymer_chain", &["--lammps-data", "x.data"][..], "--lammps-data with --solvent lb: valid with explicit"),
         ("kicked_particle", &["--threads", "100000"][..], "--threads 100000: invalid threads = 100000: valid is 1 to"),
         ("shear_wave", &["--e-folds", "1e9"][..], "invalid e-folds = 1000000000: valid is 0 < e-folds <= 18.4"),
         ("chain_diffusion", &[][..], "--runs: valid is at least one CSV file"),

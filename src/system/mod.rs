@@ -199,6 +199,12 @@ impl<L: Lattice, P: PairPotential, B: BondPotential> SystemBuilder<L, P, B> {
                 "a Langevin thermostat and a fluid coupling on the same beads (allowed by name): both thermostat them"
             );
         }
+        if self.coupling.is_none() && fluid.is_some() && has_beads {
+            log::warn!(
+                "a fluid and beads without a coupling: they do not exchange momentum (SystemBuilder::coupling, \
+                 for example FdtFriction, couples them)"
+            );
+        }
         let dt = units.tau / self.substeps as f64;
         let mut beads = self.beads;
         if let (Some(f), Some((particles, _))) = (&fluid, &beads) {

@@ -56,3 +56,24 @@ fn inputs_that_panicked_or_aborted_are_refused_by_name() {
     refused("beads 0..5 of 3", chain.unwrapped_positions(0..5), "bead range", "0..5", "of the 3 beads");
     refused("no beads", chain.unwrapped_positions(1..1), "bead range", "1..1", "non-empty");
 }
+
+#[test]
+fn output_that_was_written_as_nonsense_is_refused_by_name() {
+    use lbmd::output::{CsvWriter, Positions, VtkSeries, XyzWriter};
+    let dir = std::env::temp_dir().join("lbmd-bad-inputs");
+    std::fs::create_dir_all(&dir).unwrap();
+    // A CSV column whose name or unit carries a comma, a quote or a line break shifted every
+    // later column; a file of no columns had only an empty header.
+    for column in [("rg,2", "sigma^2"), ("rg2", "sigma\n2"), ("\"rg2\"", "sigma^2")] {
+        let csv = CsvWriter::create(dir.join("bad.csv"), &[("time", "tau_LJ"), column]);
+        refused("CSV column", csv, "CSV column", "rg", "without commas, quotes or line breaks");
+    }
+    refused("no CSV columns", CsvWriter::create(dir.join("none.csv"), &[]), "CSV columns", "none", "at least one");
+    // A frame at a time that is not finite went into the .pvd index and the XYZ header as NaN.
+    let fluid = Fluid::<D3Q19>::new(FluidParams::new([4; 3], CollisionParams::new(-1.5))).unwrap();
+    let mut vtk = VtkSeries::new(dir.join("vtk"), "fluid").unwrap();
+    refused("VTK at NaN", vtk.write(&fluid, &lbmd::units::Units::default(), f64::NAN), "output time", "NaN", "finite");
+    let (chain, _) = KremerGrest::chain(3, 10.0, 1).unwrap();
+    let mut xyz = XyzWriter::create(dir.join("beads.xyz"), Positions::Unwrapped).unwrap();
+    refused("XYZ at inf", xyz.write(&chain, f64::INFINITY), "output time", "inf", "finite");
+}

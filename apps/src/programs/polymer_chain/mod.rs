@@ -524,6 +524,12 @@ pub fn main() {
     if matches!(kind, Kind::Explicit | Kind::Brownian) && (checkpoint.is_some() || resume.is_some()) {
         common::fail(format!("--checkpoint / --resume with --solvent {solvent}: valid with lb and langevin"));
     }
+    if checkpoint_every > 0 && checkpoint.is_none() {
+        common::fail(format!("--checkpoint-every {checkpoint_every}: valid with --checkpoint FILE (where to write)"));
+    }
+    if f.lammps_data.is_some() && kind != Kind::Explicit {
+        common::fail(format!("--lammps-data with --solvent {solvent}: valid with explicit (the start it writes)"));
+    }
     if kind != Kind::Lb && vtk_every > 0 {
         common::fail(format!(
             "--vtk-every {vtk_every} with --solvent {solvent}: valid with lb (the solvent with a fluid)"

@@ -219,9 +219,8 @@ impl CsvWriter {
         if columns.is_empty() {
             return Err(Error::invalid("CSV columns", "none", "at least one (name, unit)"));
         }
-        if let Some((n, u)) =
-            columns.iter().find(|(n, u)| n.contains([',', '"', '\n', '\r']) || u.contains([',', '"', '\n', '\r']))
-        {
+        let breaks_csv = |text: &str| text.contains([',', '"', '\n', '\r']);
+        if let Some((n, u)) = columns.iter().find(|(n, u)| breaks_csv(n) || breaks_csv(u)) {
             return Err(Error::invalid(
                 "CSV column",
                 format!("{n:?} ({u:?})"),

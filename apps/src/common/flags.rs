@@ -14,7 +14,7 @@ use std::fmt::Display;
 use std::path::PathBuf;
 use std::str::FromStr;
 
-use clap::{ArgMatches, CommandFactory, ValueEnum};
+use clap::{ArgMatches, Command, ValueEnum};
 use lbmd::coupling::{Spreading, Update};
 use lbmd::lattice::{CollisionParams, FluidParams, Noise};
 use serde_json::{Value, json};
@@ -29,10 +29,11 @@ use super::{Summary, fail, install_logger};
 /// flag's value as `param_NAME`.
 pub fn parse<F: clap::Parser>(program: &str, output: impl Fn(&F) -> Output) -> (F, PathBuf, Summary) {
     install_logger();
-    let command = F::command().name(program.to_string()).bin_name(format!("cargo run --release --bin {program} --"));
-    let matches = command.try_get_matches_from(std::env::args_os()).unwrap_or_else(|e| e.exit());
+    let mut command =
+        F::command().name(program.to_string()).bin_name(format!("cargo run --release --bin {program} --"));
+    let matches = command.try_get_matches_from_mut(std::env::args_os()).unwrap_or_else(|e| e.exit());
     let flags = F::from_arg_matches(&matches).unwrap_or_else(|e| e.exit());
-    let summary = Summary::of(parameters::<F>(&matches));
+    let summary = Summary::of(parameters(&command, &matches));
     let o = output(&flags);
     if let Some(n) = o.threads {
         threads(n);
@@ -44,8 +45,8 @@ pub fn parse<F: clap::Parser>(program: &str, output: impl Fn(&F) -> Output) -> (
 
 /// Every flag's value (given or default) as `param_NAME`: a number where it reads as one, else
 /// the text; a list as its comma-separated text.
-fn parameters<F: CommandFactory>(matches: &ArgMatches) -> Vec<(String, Value)> {
-    F::command()
+fn parameters(command: &Command, matches: &ArgMatches) -> Vec<(String, Value)> {
+    command
         .get_arguments()
         .filter_map(|arg| {
             let id = arg.get_id().as_str();

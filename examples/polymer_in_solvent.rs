@@ -21,7 +21,8 @@ pub fn polymer_in_solvent(steps: u64) -> lbmd::Result<(BlockAverage, BlockAverag
     let (mut rg2, mut kt) = (vec![], vec![]);
     system.run_with(steps, 100, |s| {
         let beads = s.particles().expect("the scene has beads");
-        rg2.push(gyration_radius_sq(&beads.unwrapped_positions(0..20).expect("the chain's 20 beads")));
+        let chain = beads.unwrapped_positions(0..20).expect("the chain's 20 beads");
+        rg2.push(gyration_radius_sq(&chain).expect("a chain of 20 beads"));
         kt.push(beads.temperature());
     })?;
     Ok((block_average(&rg2, 10)?, block_average(&kt, 10)?))

@@ -32,7 +32,7 @@ pub enum Error {
     /// A node's density fell to zero or below: the flow left the range the lattice can
     /// represent (too fast, too hot, or a viscosity too close to the stability edge).
     #[error(
-        "fluid density fell to {density:.3e} at node ({}, {}, {}) at step {step} (must stay > 0): the run was stopped",
+        "fluid density fell to {density:.3e} at node ({}, {}, {}) at step {step} (must stay > 0){cause}: the run was stopped",
         node[0], node[1], node[2]
     )]
     NegativeDensity {
@@ -42,6 +42,9 @@ pub enum Error {
         node: [usize; 3],
         /// The smallest density found.
         density: f64,
+        /// What drove it there, as far as the scene knows (a [`crate::system::System`] names the
+        /// bead nearest the node with its speed, and the body force; empty for a bare fluid).
+        cause: String,
     },
     /// A bond reached the end of its range (a FENE bond at or past `R0`): the time step is too
     /// large or the beads were placed too far apart.
@@ -126,12 +129,18 @@ pub enum Error {
     },
     /// A checkpoint of another scene than the system it is restored into: another lattice, grid,
     /// precision or parameter, both named.
-    #[error("checkpoint {path} cannot be restored here: its {what} is {saved}, this system's is {this}")]
+    #[error(
+        "checkpoint {path} cannot be restored here: its {what}{} is {saved}, this system's is {this}",
+        if field.is_empty() { String::new() } else { format!(" {field}") }
+    )]
     CheckpointMismatch {
         /// The file.
         path: String,
         /// What differs ("lattice", "grid", "fluid parameters", ...).
         what: &'static str,
+        /// The field within it that differs first (`collision.shear`, `pairs[0].epsilon`), or
+        /// empty when `what` is one value.
+        field: String,
         /// The checkpoint's value.
         saved: String,
         /// This system's value.

@@ -23,8 +23,8 @@
 //! # Ok::<(), lbmd::Error>(())
 //! ```
 
-use crate::error::{Error, Result, check_positive, significant};
-use crate::lattice::{D3Q19, FluidParams, Lattice, Noise, Precision};
+use crate::error::{Error, Result, check_non_negative, check_positive, significant};
+use crate::lattice::{D3Q19, FluidParams, Lattice, Noise, Precision, max_viscosity};
 use crate::particles::{BondPotential, Fene, LennardJones, PairPotential, SimBox};
 use crate::system::SystemBuilder;
 use crate::units::Units;
@@ -108,21 +108,57 @@ impl Scene {
     /// ([`FluidParams::validate`]).
     pub fn fluid<L: Lattice>(&self) -> Result<FluidParams> {
         let units = self.units()?;
-        let fluid = FluidParams::from_physical(&units, self.grid, self.viscosity, self.density, self.kt)?;
+        check_positive("kinematic viscosity nu", self.viscosity)?;
+        check_non_negative("kT", self.kt)?;
+        let fluid = FluidParams::from_physical(&units, self.grid, self.viscosity, self.density, self.kt)
+            .map_err(|e| self.in_scene_units(e, &units))?;
         let noise = if self.kt > 0.0 { self.noise } else { Noise::None };
         let fluid = fluid.with_temperature(fluid.kt, noise).with_seed(self.seed).with_precision(self.precision);
-        match fluid.validate::<L>() {
-            // The lattice's limit on kT, said in the scene's terms.
-            Err(Error::InvalidParameter { name: "temperature kT", valid, .. }) => Err(Error::invalid(
-                "kT",
-                format!("{} (scene units)", significant(self.kt)),
+        fluid.validate::<L>().map_err(|e| self.in_scene_units(e, &units))?;
+        Ok(fluid)
+    }
+
+    /// A refusal of the lattice fluid said in the scene's terms: which of its fields it comes
+    /// from, with their values, the valid range in scene units and what would fix it.
+    fn in_scene_units(&self, err: Error, units: &Units) -> Error {
+        let Error::InvalidParameter { name, valid, .. } = &err else { return err };
+        let (nu, kt) = (significant(self.viscosity), significant(self.kt));
+        let (a, tau, rho) = (significant(self.a), significant(self.tau), significant(self.density));
+        let nu_lattice = significant(units.viscosity_to_lattice(self.viscosity));
+        match *name {
+            "shear eigenvalue lambda" => Error::invalid(
+                "kinematic viscosity nu",
+                format!("{nu} (scene units)"),
                 format!(
-                    "a lattice temperature kT tau^2 / (rho a^5) = {} within the fluid's range, {valid}: \
-                     a smaller tau or a larger a",
-                    significant(fluid.kt)
+                    "nu tau / a^2 (here {nu_lattice}, with tau = {tau} and a = {a}) large enough that the shear \
+                     eigenvalue -2 / (6 nu tau / a^2 + 1) stays above -2, which it rounds to: a larger viscosity, \
+                     a larger tau or a smaller a"
                 ),
-            )),
-            other => other.map(|()| fluid),
+            ),
+            "kinematic viscosity nu" => {
+                let nu_max = units.viscosity_from_lattice(max_viscosity(self.grid));
+                Error::invalid(
+                    "kinematic viscosity nu",
+                    format!("{nu} (scene units; nu tau / a^2 = {nu_lattice})"),
+                    format!(
+                        "< {} (scene units) on the grid {:?} with tau = {tau} and a = {a} (above it the box's \
+                         longest shear wave oscillates instead of decaying: the fluid is not Newtonian): a longer \
+                         grid, a smaller viscosity, or a smaller tau",
+                        significant(nu_max),
+                        self.grid
+                    ),
+                )
+            }
+            "temperature kT" => Error::invalid(
+                "kT",
+                format!("{kt} (scene units)"),
+                format!(
+                    "a lattice temperature kT tau^2 / (rho a^5) (here {}, from kT = {kt}, tau = {tau}, rho = {rho}, \
+                     a = {a}) within the fluid's range, {valid}: a smaller kT or tau, a larger density or a",
+                    significant(units.energy_to_lattice(self.kt))
+                ),
+            ),
+            _ => err,
         }
     }
 

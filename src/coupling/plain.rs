@@ -394,26 +394,29 @@ impl Friction {
             let per_bead = limit.zeta / beads as f64;
             if zeta >= per_bead {
                 let [x, y, z] = limit.position;
+                let mass = significant(units.mass_from_lattice(m));
                 let who = if beads == 1 {
-                    format!("for a bead of mass {m} mu")
+                    format!("for a bead of mass {mass}")
                 } else {
                     format!(
-                        "for the {beads} beads of total mass {m} mu that share a cell at the start (together one bead of friction {beads} zeta)"
+                        "for the {beads} beads of total mass {mass} that share a cell at the start (together one bead of friction {beads} zeta)"
                     )
                 };
                 return Err(Error::invalid(
                     "friction zeta",
-                    format!("{} mu/tau", significant(zeta)),
+                    format!("{} (scene units)", significant(self.zeta)),
                     format!(
-                        "< {} mu/tau (zeta dt / m < {}) {who} with {substeps} MD sub-step(s) per LB step \
-                         (lattice units: mu = {} and tau = {} in scene units): \
-                         the stability limit of the explicit friction update, tightest at cell position \
-                         ({x:.3}, {y:.3}, {z:.3}); {} {spreading:?}, rho {}, lambda {}. Update::Midpoint has no limit; \
-                         a smaller LB time step lowers zeta in lattice units",
-                        significant(per_bead),
+                        "< {} (scene units; zeta dt / m < {}) {who} with {substeps} MD sub-step(s) per LB step of \
+                         {}: the stability limit of the explicit friction update, tightest at cell position \
+                         ({x:.3}, {y:.3}, {z:.3}) (lattice units: {} mu/tau against {} mu/tau, mu = {}); {} \
+                         {spreading:?}, rho {}, lambda {}. Update::Midpoint has no such limit; a smaller LB time \
+                         step lowers zeta tau / mu",
+                        significant(units.friction_from_lattice(per_bead)),
                         significant(limit.zeta / (substeps as f64 * m)),
-                        significant(units.mass),
                         significant(units.tau),
+                        significant(zeta),
+                        significant(per_bead),
+                        significant(units.mass),
                         L::NAME,
                         fluid.density,
                         fluid.collision.shear

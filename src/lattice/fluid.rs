@@ -16,7 +16,7 @@ use super::noise::{Noise, Variates, relaxation};
 use super::storage::{Precision, Real, Store, load};
 use super::stream_collide::{self, FORCE_BLOCK, PlaneSummary, StepInput};
 use crate::domain::Domain;
-use crate::error::{Error, Result, check_non_negative, check_positive};
+use crate::error::{Error, Result, check_non_negative, check_positive, significant};
 use crate::execution::Execution;
 use crate::units::Units;
 
@@ -129,12 +129,28 @@ impl FluidParams {
         FluidParams { seed, ..self }
     }
 
-    /// Refuses anything outside its valid range; see each field.
+    /// Refuses anything outside its valid range: see each field, and
+    /// [`max_viscosity`].
     pub fn validate<L: Lattice>(&self) -> Result<()> {
         Domain::new(self.size)?;
         check_positive("density rho", self.density)?;
         check_non_negative("temperature kT", self.kt)?;
         self.collision.validate()?;
+        let nu = self.collision.shear_viscosity();
+        let nu_max = max_viscosity(self.size);
+        if nu >= nu_max {
+            let longest = self.size.iter().copied().max().unwrap_or(1);
+            return Err(Error::invalid(
+                "kinematic viscosity nu",
+                format!("{} a^2/tau (shear eigenvalue {})", significant(nu), significant(self.collision.shear)),
+                format!(
+                    "< {} a^2/tau on a grid whose longest axis has {longest} nodes (above it the stress relaxes \
+                     slower than the box's longest shear wave decays: the wave oscillates instead, the fluid is \
+                     not Newtonian): a longer grid, or a smaller viscosity",
+                    significant(nu_max)
+                ),
+            ));
+        }
         let w_min = L::WEIGHTS.iter().copied().fold(f64::INFINITY, f64::min);
         let kt_max = MAX_THERMAL_SPREAD * MAX_THERMAL_SPREAD * L::CS2 * self.density * w_min;
         if self.kt > kt_max {
@@ -152,11 +168,29 @@ impl FluidParams {
     }
 }
 
+/// The largest kinematic viscosity (lattice units) for which the longest shear wave of a grid
+/// of `size` nodes, `k = 2 pi / N` on its longest axis of `N >= 2` nodes, still decays rather
+/// than oscillates: `nu < N / (4 pi sqrt 3)`. The lattice's non-equilibrium stress relaxes in
+/// `tau_s = nu / c_s^2` (a Maxwell fluid of shear modulus `rho c_s^2`), and a wave of `k` is
+/// overdamped (Newtonian) only while `2 c_s k tau_s < 1` (docs/stability.md, measured with the
+/// shear_wave program). Infinite for a grid with no axis longer than one node.
+pub fn max_viscosity(size: [usize; 3]) -> f64 {
+    match size.iter().copied().max() {
+        Some(n) if n >= 2 => n as f64 / (4.0 * std::f64::consts::PI * 3f64.sqrt()),
+        _ => f64::INFINITY,
+    }
+}
+
 /// A periodic lattice-Boltzmann fluid on lattice `L` (AD98 eqs. 1-7).
 ///
 /// One array of populations stepped in place by a fused stream-and-collide kernel (AA pattern),
 /// parallel over planes. Forces go into a force-density field ([`Fluid::add_force_density`])
 /// that the next step applies and then clears (back to the external field, if one is set).
+///
+/// # Panics
+///
+/// The node accessors (`populations`, `density`, `velocity`, `force_density`, ...) take a node
+/// index as slices do, and panic for one past the grid, naming the grid.
 #[derive(Debug, Clone)]
 pub struct Fluid<L: Lattice> {
     params: FluidParams,
@@ -331,7 +365,19 @@ impl<L: Lattice> Fluid<L> {
     }
     /// Coordinates of node `node`.
     pub fn coords(&self, node: usize) -> [usize; 3] {
+        self.check_node(node);
         self.domain.coords(node)
+    }
+
+    /// Panics, like slice indexing, for a node index past the grid, naming the grid: the node
+    /// accessors take an index, as `&[T]` does (an observable over a range returns a `Result`).
+    #[inline]
+    fn check_node(&self, node: usize) {
+        let n = self.domain.len();
+        if node >= n {
+            let [nx, ny, nz] = self.size();
+            panic!("node {node} is outside the {nx}x{ny}x{nz} grid of {n} nodes");
+        }
     }
 
     /// The rest value `w_q rho_0` of population `q` (what f32 storage subtracts).
@@ -341,6 +387,7 @@ impl<L: Lattice> Fluid<L> {
 
     /// The populations of node `node` at the start of the next step (streamed, pre-collision).
     pub fn populations(&self, node: usize) -> L::Populations {
+        self.check_node(node);
         let mut p = L::Populations::default();
         let at = layout::slots::<L>(self.domain.grid(), node, !self.after_even);
         for (q, v) in p.as_mut().iter_mut().enumerate() {
@@ -351,6 +398,7 @@ impl<L: Lattice> Fluid<L> {
 
     /// Overwrites the populations of node `node` (no check: a state is what the user makes it).
     pub fn set_populations(&mut self, node: usize, n: &L::Populations) {
+        self.check_node(node);
         let at = layout::slots::<L>(self.domain.grid(), node, !self.after_even);
         for (q, &v) in n.as_ref().iter().enumerate() {
             self.pops.set(at[q], v, self.rest(q));
@@ -361,6 +409,7 @@ impl<L: Lattice> Fluid<L> {
     /// momentum exchange of AD98 eq. 11 works this way: a pair of such changes at neighbouring
     /// nodes moves momentum without moving mass.
     pub fn add_to_population(&mut self, node: usize, q: usize, dn: f64) {
+        self.check_node(node);
         let i = layout::slot::<L>(self.domain.grid(), node, q, !self.after_even);
         self.pops.set(i, self.pops.get(i, self.rest(q)) + dn, self.rest(q));
     }
@@ -570,6 +619,7 @@ impl<L: Lattice> Fluid<L> {
     /// Adds `f` to the force density of node `node` for the next step (momentum per node per
     /// step). The step applies it with second-order accuracy and then clears it.
     pub fn add_force_density(&mut self, node: usize, f: [f64; 3]) {
+        self.check_node(node);
         for a in 0..3 {
             self.force[a][node] += f[a];
         }
@@ -578,6 +628,7 @@ impl<L: Lattice> Fluid<L> {
 
     /// The force density the next step will apply at node `node`.
     pub fn force_density(&self, node: usize) -> [f64; 3] {
+        self.check_node(node);
         std::array::from_fn(|a| self.force[a][node])
     }
 
@@ -665,7 +716,12 @@ impl<L: Lattice> Fluid<L> {
             Err(Error::NonFinite { step: self.steps, field: "density", part: "fluid node", index: index as u64 })
         } else if min_density <= 0.0 {
             let node = self.find_in_plane(|p| p.min_density == min_density, |d| d);
-            Err(Error::NegativeDensity { step: self.steps, node: self.coords(node), density: min_density })
+            Err(Error::NegativeDensity {
+                step: self.steps,
+                node: self.coords(node),
+                density: min_density,
+                cause: String::new(),
+            })
         } else {
             Ok(())
         }

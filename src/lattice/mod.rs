@@ -25,7 +25,7 @@ pub use equilibrium::{EquilibriumCoefficients, coefficients, equilibrium};
 pub use flow_limit::flow_limit;
 #[cfg(feature = "serde")]
 pub(crate) use fluid::FluidState;
-pub use fluid::{Fluid, FluidParams};
+pub use fluid::{Fluid, FluidParams, max_viscosity};
 pub use modes::{Mode, ModeGroup, polynomial};
 pub use noise::{Noise, Variates};
 pub use storage::Precision;

@@ -27,6 +27,13 @@ impl Precision {
             Precision::F32 => 4,
         }
     }
+    /// Its machine epsilon, the relative rounding of a stored population.
+    pub fn epsilon(self) -> f64 {
+        match self {
+            Precision::F64 => f64::EPSILON,
+            Precision::F32 => f32::EPSILON as f64,
+        }
+    }
     /// "f64" or "f32".
     pub fn name(self) -> &'static str {
         match self {

@@ -132,15 +132,31 @@ impl<P: PairPotential, B: BondPotential> ForceField<P, B> {
     }
 
     /// The parameters (types, pairs, cut-off, topology, bond, skin) as a checkpoint compares
-    /// them, encoded.
+    /// them: JSON, so that a mismatch can name the field that differs.
     #[cfg(feature = "serde")]
-    pub(crate) fn parameter_bytes(&self) -> Vec<u8>
+    pub(crate) fn parameter_json(&self) -> String
     where
         P: serde::Serialize,
         B: serde::Serialize,
     {
-        postcard::to_stdvec(&(self.n_types, &self.pairs, self.cutoff, &self.topology, &self.bond, self.skin))
-            .expect("plain data encodes")
+        #[derive(serde::Serialize)]
+        struct Named<'a, P, B> {
+            types: usize,
+            pairs: &'a [Option<P>],
+            cutoff: f64,
+            topology: &'a Topology,
+            bond: &'a Option<B>,
+            skin: f64,
+        }
+        let named = Named {
+            types: self.n_types,
+            pairs: &self.pairs,
+            cutoff: self.cutoff,
+            topology: &self.topology,
+            bond: &self.bond,
+            skin: self.skin,
+        };
+        serde_json::to_string(&named).expect("plain data encodes")
     }
 
     /// What is carried from one force computation to the next: the neighbour list (its order
@@ -166,6 +182,23 @@ impl<P: PairPotential, B: BondPotential> ForceField<P, B> {
             })
             .transpose()?;
         self.stats = stats;
+        Ok(())
+    }
+
+    /// Refuses, before a run, what the force loops would not see: a bead of a type this field
+    /// does not have (also when it has no pair potential), and a bond listed twice (its force
+    /// would count twice).
+    pub(crate) fn check(&self, particles: &Particles) -> Result<()> {
+        let nt = self.n_types;
+        if let Some(&t) = particles.kinds().iter().find(|&&t| t as usize >= nt) {
+            return Err(Error::invalid("bead type", t, format!("0..{nt} (the force field's types)")));
+        }
+        let mut pairs: Vec<(u64, u64)> = self.topology.bonds().iter().map(|b| (b.i.min(b.j), b.i.max(b.j))).collect();
+        pairs.sort_unstable();
+        if let Some(w) = pairs.windows(2).find(|w| w[0] == w[1]) {
+            let (i, j) = w[0];
+            return Err(Error::invalid("bond", format!("{i}-{j} (bead ids), listed twice"), "each bond once"));
+        }
         Ok(())
     }
 

@@ -108,8 +108,10 @@ impl Particles {
     }
 
     /// Removes bead `i` and returns its id; later beads move down by one index and keep their
-    /// ids (and so their noise). Its bonds go with [`super::Topology::remove_bead`].
-    pub fn remove(&mut self, i: usize) -> u64 {
+    /// ids (and so their noise). Its bonds go with [`super::Topology::remove_bead`]. Refused
+    /// for an index past the last bead.
+    pub fn remove(&mut self, i: usize) -> Result<u64> {
+        self.check_range(i..i + 1)?;
         self.pos.remove(i);
         self.image.remove(i);
         self.vel.remove(i);
@@ -121,7 +123,7 @@ impl Particles {
         for &later in &self.id[i..] {
             self.index[later as usize] -= 1;
         }
-        id
+        Ok(id)
     }
 
     /// The beads' ids, by index.
@@ -172,6 +174,10 @@ impl Particles {
     /// [`crate::observables::polymer`]); refused for a range that is empty or runs past the
     /// last bead.
     pub fn unwrapped_positions(&self, range: std::ops::Range<usize>) -> Result<Vec<Vector3<f64>>> {
+        Ok(self.check_range(range)?.map(|i| self.unwrapped(i)).collect())
+    }
+    /// `range`, refused when empty or past the last bead.
+    fn check_range(&self, range: std::ops::Range<usize>) -> Result<std::ops::Range<usize>> {
         if range.is_empty() || range.end > self.len() {
             return Err(Error::invalid(
                 "bead range",
@@ -179,7 +185,7 @@ impl Particles {
                 format!("a non-empty range of the {} beads (indices 0..{})", self.len(), self.len()),
             ));
         }
-        Ok(range.map(|i| self.unwrapped(i)).collect())
+        Ok(range)
     }
     /// Velocities.
     pub fn velocities(&self) -> &[Vector3<f64>] {
@@ -275,20 +281,32 @@ impl Particles {
     }
 
     /// Centre of mass of beads `range` (unwrapped, mass-weighted): it moves continuously across
-    /// the periodic boundary.
-    pub fn center_of_mass(&self, range: std::ops::Range<usize>) -> Vector3<f64> {
+    /// the periodic boundary. Refused for an empty range or one past the last bead.
+    pub fn center_of_mass(&self, range: std::ops::Range<usize>) -> Result<Vector3<f64>> {
+        let range = self.check_range(range)?;
         let mass: f64 = self.mass[range.clone()].iter().sum();
-        range.map(|i| self.unwrapped(i) * self.mass[i]).sum::<Vector3<f64>>() / mass
+        Ok(range.map(|i| self.unwrapped(i) * self.mass[i]).sum::<Vector3<f64>>() / mass)
     }
 
-    /// End-to-end vector `r_last - r_first` of beads `first..=last` (unwrapped).
-    pub fn end_to_end(&self, first: usize, last: usize) -> Vector3<f64> {
-        self.unwrapped(last) - self.unwrapped(first)
+    /// End-to-end vector `r_last - r_first` of beads `first..=last` (unwrapped). Refused for
+    /// `last < first` or past the last bead.
+    pub fn end_to_end(&self, first: usize, last: usize) -> Result<Vector3<f64>> {
+        self.check_range(first..last.saturating_add(1))?;
+        Ok(self.unwrapped(last) - self.unwrapped(first))
     }
 
     /// Mean square displacement of all beads from `reference` (unwrapped positions taken
-    /// earlier with [`Particles::unwrapped`]): unaffected by periodic folding.
-    pub fn mean_square_displacement(&self, reference: &[Vector3<f64>]) -> f64 {
-        (0..self.len()).map(|i| (self.unwrapped(i) - reference[i]).norm_squared()).sum::<f64>() / self.len() as f64
+    /// earlier with [`Particles::unwrapped`]): unaffected by periodic folding. Refused unless
+    /// `reference` has one position per bead (and there are beads).
+    pub fn mean_square_displacement(&self, reference: &[Vector3<f64>]) -> Result<f64> {
+        if reference.len() != self.len() || self.is_empty() {
+            return Err(Error::invalid(
+                "reference positions",
+                format!("{} positions", reference.len()),
+                format!("one per bead: {} (at least one)", self.len()),
+            ));
+        }
+        let sum: f64 = (0..self.len()).map(|i| (self.unwrapped(i) - reference[i]).norm_squared()).sum();
+        Ok(sum / self.len() as f64)
     }
 }

@@ -102,6 +102,10 @@ pub fn self_avoiding_chain(
 /// `k = 30 eps/sigma^2`, `R0 = 1.5 sigma` along the chain (added to the WCA).
 pub struct KremerGrest;
 
+/// The smallest bead spacing of [`KremerGrest::melt`]'s start, in sigma: its WCA force, 3e2
+/// epsilon / sigma, moves a bead by 0.03 sigma in an MD step of 0.01 tau_LJ.
+const MIN_MELT_SPACING: f64 = 0.85;
+
 impl KremerGrest {
     /// The force field: WCA between beads of type 0, FENE along `topology`.
     pub fn force_field(topology: Topology) -> ForceField<LennardJones, Fene> {
@@ -126,6 +130,7 @@ impl KremerGrest {
     /// A melt of `n_chains` chains of `chain_length` beads at number density `density`, laid
     /// on a simple cubic lattice (spacing `density^(-1/3)`, below the FENE range for
     /// `density > 0.3`) along a serpentine path: a start for equilibration and benchmarks.
+    /// Refused above `0.85^-3 = 1.63` (the spacing below 0.85 sigma: WCA overlaps).
     pub fn melt(
         n_chains: usize,
         chain_length: usize,
@@ -137,6 +142,16 @@ impl KremerGrest {
         let a = density.powf(-1.0 / 3.0);
         if a >= 1.45 {
             return Err(Error::invalid("density", density, "> 0.3 (lattice spacing below the FENE range)"));
+        }
+        if a < MIN_MELT_SPACING {
+            return Err(Error::invalid(
+                "density",
+                density,
+                format!(
+                    "<= {} (a simple-cubic start of spacing >= {MIN_MELT_SPACING} sigma; denser starts overlap)",
+                    MIN_MELT_SPACING.powi(-3)
+                ),
+            ));
         }
         let simbox = SimBox::cubic(side as f64 * a)?;
         let mut p = Particles::new(simbox);

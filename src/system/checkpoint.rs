@@ -26,6 +26,7 @@ use std::io::{BufWriter, Write};
 use std::path::Path;
 
 use serde::{Deserialize, Serialize};
+use serde_json::Value;
 
 use super::System;
 use crate::error::{Error, Result, io_error};
@@ -35,8 +36,9 @@ use crate::units::Units;
 
 /// The file's first bytes.
 const MAGIC: &[u8; 8] = b"LBMDCKPT";
-/// The format version this build writes and reads (5: beads carry their ids, issue 24).
-pub const FORMAT_VERSION: u32 = 5;
+/// The format version this build writes and reads (5: beads carry their ids, issue 24; 6: the
+/// force field's parameters as JSON, so that a mismatch names its field).
+pub const FORMAT_VERSION: u32 = 6;
 /// Magic and version.
 const PREFIX: usize = 12;
 /// Payload length and CRC-32.
@@ -52,7 +54,8 @@ struct Parameters {
     units: Units,
     substeps: u32,
     beads: Option<usize>,
-    force_field: Option<Vec<u8>>,
+    /// The force field's parameters as JSON ([`ForceField::parameter_json`](crate::particles::ForceField)).
+    force_field: Option<String>,
     thermostat: Option<Langevin>,
     /// The coupling's description (for the message) and its encoded parameters (compared).
     coupling: Option<(String, Vec<u8>)>,
@@ -101,7 +104,7 @@ impl<L: Lattice, P: PairPotential + Serialize, B: BondPotential + Serialize> Sys
             units: self.units,
             substeps: self.substeps,
             beads: self.beads.as_ref().map(|b| b.particles.len()),
-            force_field: self.beads.as_ref().map(|b| b.force_field.parameter_bytes()),
+            force_field: self.beads.as_ref().map(|b| b.force_field.parameter_json()),
             thermostat: self.thermostat,
             coupling: self.coupling.as_ref().map(|c| (c.describe(), c.parameter_bytes())),
         }
@@ -216,50 +219,73 @@ impl<L: Lattice, P: PairPotential + Serialize, B: BondPotential + Serialize> Sys
         Ok(())
     }
 
-    /// Refuses `saved` parameters that differ from this system's, naming the first difference.
+    /// Refuses `saved` parameters that differ from this system's, naming the first difference:
+    /// its group, the field within it and both values.
     fn check(&self, saved: &Parameters, path: &Path) -> Result<()> {
         let this = self.parameters();
-        let mismatch = |what: &'static str, saved: String, this: String| {
-            Err(Error::CheckpointMismatch { path: path.display().to_string(), what, saved, this })
+        let mismatch = |what: &'static str, (field, saved, this): (String, String, String)| {
+            Err(Error::CheckpointMismatch { path: path.display().to_string(), what, field, saved, this })
         };
-        let bytes =
-            |ff: &Option<Vec<u8>>| ff.as_ref().map_or("none".to_string(), |b| format!("{} encoded bytes", b.len()));
+        let whole = |saved: String, this: String| (String::new(), saved, this);
         if saved.lattice != this.lattice {
-            return mismatch("lattice", saved.lattice.clone(), this.lattice);
+            return mismatch("lattice", whole(saved.lattice.clone(), this.lattice));
         }
         if saved.precision != this.precision {
-            return mismatch("precision", saved.precision.to_string(), this.precision.to_string());
+            return mismatch("precision", whole(saved.precision.to_string(), this.precision.to_string()));
         }
         if saved.grid != this.grid {
-            return mismatch("grid", format!("{:?}", saved.grid), format!("{:?}", this.grid));
+            return mismatch("grid", whole(format!("{:?}", saved.grid), format!("{:?}", this.grid)));
         }
         if saved.fluid != this.fluid {
-            return mismatch("fluid parameters", format!("{:?}", saved.fluid), format!("{:?}", this.fluid));
+            return mismatch("fluid parameters", difference(&json(&saved.fluid), &json(&this.fluid)));
         }
-        if saved.units != this.units || saved.substeps != this.substeps {
-            return mismatch(
-                "units and sub-steps",
-                format!("{:?}, k = {}", saved.units, saved.substeps),
-                format!("{:?}, k = {}", this.units, this.substeps),
-            );
+        if saved.units != this.units {
+            return mismatch("units", difference(&json(&saved.units), &json(&this.units)));
+        }
+        if saved.substeps != this.substeps {
+            return mismatch("MD sub-steps per LB step", whole(saved.substeps.to_string(), this.substeps.to_string()));
         }
         if saved.beads != this.beads {
-            return mismatch("number of beads", format!("{:?}", saved.beads), format!("{:?}", this.beads));
+            return mismatch("number of beads", whole(format!("{:?}", saved.beads), format!("{:?}", this.beads)));
         }
         if saved.force_field != this.force_field {
-            return mismatch(
-                "force field (pair and bond potentials, topology, skin)",
-                bytes(&saved.force_field),
-                format!("{}, with other values", bytes(&this.force_field)),
-            );
+            let parse =
+                |f: &Option<String>| f.as_deref().map_or(Value::Null, |s| serde_json::from_str(s).unwrap_or_default());
+            return mismatch("force field", difference(&parse(&saved.force_field), &parse(&this.force_field)));
         }
         if saved.thermostat != this.thermostat {
-            return mismatch("thermostat", format!("{:?}", saved.thermostat), format!("{:?}", this.thermostat));
+            return mismatch("thermostat", difference(&json(&saved.thermostat), &json(&this.thermostat)));
         }
         if saved.coupling.as_ref().map(|c| &c.1) != this.coupling.as_ref().map(|c| &c.1) {
-            let describe = |c: &Option<(String, Vec<u8>)>| format!("{:?}", c.as_ref().map(|c| &c.0));
-            return mismatch("coupling", describe(&saved.coupling), describe(&this.coupling));
+            let describe = |c: &Option<(String, Vec<u8>)>| c.as_ref().map_or("none".to_string(), |c| c.0.clone());
+            return mismatch("coupling", whole(describe(&saved.coupling), describe(&this.coupling)));
         }
         Ok(())
+    }
+}
+
+/// `value` as JSON (`null` for `None`).
+fn json(value: &impl Serialize) -> Value {
+    serde_json::to_value(value).unwrap_or_default()
+}
+
+/// The first field where `saved` and `this` differ, by its path (`collision.shear`,
+/// `pairs[0].epsilon`, `topology.bonds length`), with both values; the whole values if none is
+/// found (equal JSON of values that compared unequal).
+fn difference(saved: &Value, this: &Value) -> (String, String, String) {
+    first_difference("", saved, this).unwrap_or_else(|| (String::new(), saved.to_string(), this.to_string()))
+}
+
+fn first_difference(path: &str, saved: &Value, this: &Value) -> Option<(String, String, String)> {
+    let join = |key: &str| if path.is_empty() { key.to_string() } else { format!("{path}.{key}") };
+    match (saved, this) {
+        (Value::Object(a), Value::Object(b)) => {
+            a.iter().find_map(|(key, v)| first_difference(&join(key), v, b.get(key).unwrap_or(&Value::Null)))
+        }
+        (Value::Array(a), Value::Array(b)) if a.len() == b.len() => {
+            a.iter().zip(b).enumerate().find_map(|(i, (x, y))| first_difference(&format!("{path}[{i}]"), x, y))
+        }
+        (Value::Array(a), Value::Array(b)) => Some((join("length"), a.len().to_string(), b.len().to_string())),
+        _ => (saved != this).then(|| (path.to_string(), saved.to_string(), this.to_string())),
     }
 }

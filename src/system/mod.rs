@@ -224,12 +224,14 @@ impl<L: Lattice, P: PairPotential, B: BondPotential> SystemBuilder<L, P, B> {
         }
         let kt = fluid.as_ref().map_or(0.0, |f| units.energy_from_lattice(f.params().kt));
         if let (Some(c), Some(f), Some((particles, _))) = (&self.coupling, &fluid, &beads) {
+            check_bead_masses(particles, f.params(), &units)?;
             c.validate(
                 &CouplingContext::new(f.params(), units, particles, self.substeps).remembering(self.execution.limits()),
             )?;
         }
         let mut potential_energy = 0.0;
         if let Some((particles, force_field)) = beads.as_mut().filter(|b| !b.0.is_empty()) {
+            force_field.check(particles)?;
             potential_energy = self.execution.install(|| force_field.compute(particles, 0))?;
             check_first_step(particles, force_field.cutoff(), dt)?;
         }
@@ -252,6 +254,31 @@ impl<L: Lattice, P: PairPotential, B: BondPotential> SystemBuilder<L, P, B> {
             execution: self.execution,
         })
     }
+}
+
+/// Refuses beads so light against the fluid of one cell, `m / (rho a^3) < sqrt(epsilon)` of the
+/// populations' precision, that the momentum they exchange with their nodes keeps less than half
+/// its digits there (at `1e-300` of it, none: the fluid never feels them). An absurd solvent
+/// density in a scene is refused here, said in the scene's units.
+fn check_bead_masses(p: &Particles, fluid: &FluidParams, units: &Units) -> Result<()> {
+    let floor = fluid.precision.epsilon().sqrt();
+    let cell = units.mass_from_lattice(fluid.density);
+    let lightest = p.masses().iter().copied().fold(f64::INFINITY, f64::min);
+    if lightest / cell < floor {
+        return Err(Error::invalid(
+            "bead mass",
+            format!("{} (scene units)", significant(lightest)),
+            format!(
+                ">= {} times the fluid mass of one cell, rho a^3 = {} ({} populations keep the momentum a \
+                 bead exchanges with its nodes to at least half its digits): a heavier bead, or a lighter \
+                 solvent or smaller lattice spacing",
+                significant(floor),
+                significant(cell),
+                fluid.precision.name()
+            ),
+        ));
+    }
+    Ok(())
 }
 
 /// Refuses initial forces that move a bead by more than [`FIRST_STEP_LIMIT`] of the cut-off in
@@ -468,10 +495,42 @@ impl<L: Lattice, P: PairPotential, B: BondPotential> System<L, P, B> {
         }
         if let Some(f) = self.fluid.as_mut() {
             self.deposit.apply(f);
-            f.step()?;
+            if let Err(err) = f.step() {
+                return Err(self.with_cause(err));
+            }
         }
         self.lb_steps += 1;
         Ok(())
+    }
+
+    /// A fluid's [`Error::NegativeDensity`] with what drove the node there, in scene units: the
+    /// body force at the node and the bead nearest it with its speed (against the lattice's
+    /// speed of sound, which no flow may approach).
+    fn with_cause(&self, err: Error) -> Error {
+        let (Error::NegativeDensity { step, node, density, .. }, Some(fluid)) = (&err, &self.fluid) else { return err };
+        let units = &self.units;
+        let mut cause = String::new();
+        let g = fluid.force_density(fluid.node(node[0], node[1], node[2]));
+        if g.iter().any(|&x| x != 0.0) {
+            let scene = g.map(|x| significant(x / units.force_density_to_lattice(1.0)));
+            cause += &format!("; the body force there is [{}] (scene units)", scene.join(", "));
+        }
+        let particles = self.beads.as_ref().map(|b| &b.particles).filter(|p| !p.is_empty());
+        if let Some(p) = particles {
+            let at = Vector3::from(node.map(|n| n as f64 * units.a));
+            let distance = |i: usize| p.simbox().minimum_image(&p.positions()[i], &at).norm();
+            let nearest = (0..p.len()).min_by(|&i, &j| distance(i).total_cmp(&distance(j))).expect("beads");
+            let speed = p.velocities()[nearest].norm();
+            let mach = units.velocity_to_lattice(speed) / L::CS2.sqrt();
+            cause += &format!(
+                "; the nearest bead, id {}, is {} a away at speed {} (scene units; {} times the lattice's speed of sound)",
+                p.ids()[nearest],
+                significant(distance(nearest) / units.a),
+                significant(speed),
+                significant(mach)
+            );
+        }
+        Error::NegativeDensity { step: *step, node: *node, density: *density, cause }
     }
 
     /// `steps` LB steps; stops at the first error.

@@ -276,7 +276,7 @@ fn blow_up_is_reported<L: Lattice>() {
     let g = |[x, y, _]: [usize; 3]| [0.01 * (k * y as f64).sin(), 0.01 * (k * x as f64).sin(), 0.0];
     f.set_external_force_density(g).unwrap();
     match f.run(10_000) {
-        Err(Error::NegativeDensity { step, node, density }) => {
+        Err(Error::NegativeDensity { step, node, density, .. }) => {
             assert!(step > 1 && step < 10_000 && density <= 0.0, "step {step}");
             assert_eq!(f.steps(), step);
             assert!(node[0] < 8 && node[1] < 8 && node[2] == 0, "{node:?}");

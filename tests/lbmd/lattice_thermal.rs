@@ -20,7 +20,8 @@ fn all_modes<L: Lattice>() {
     let sets = [
         CollisionParams::new(-1.0),
         CollisionParams::new(-1.9).with_bulk(-0.5),
-        CollisionParams::new(-0.5).with_bulk(-1.5).with_ghosts(-1.2, -0.8),
+        // Shear -0.9: -0.5 (nu = 0.5) is past the 5^3 grid's Newtonian limit nu < 5 / (4 pi sqrt 3) = 0.23.
+        CollisionParams::new(-0.9).with_bulk(-1.5).with_ghosts(-1.2, -0.8),
     ];
     for (i, c) in sets.into_iter().enumerate() {
         let p = FluidParams::new([5, 5, 5], c).with_temperature(1e-5, Noise::AllModes).with_seed(11 + i as u64);

@@ -314,8 +314,8 @@ fn kremer_grest_chain_matches_published_bond_length() {
         integrator::step(&mut p, &mut ff, 0.01, Some(&t), s).unwrap();
         if s >= 5_000 && s % 50 == 0 {
             bonds.push((1..n).map(|i| (p.unwrapped(i) - p.unwrapped(i - 1)).norm()).sum::<f64>() / (n - 1) as f64);
-            rg2.push(gyration_radius_sq(&p.unwrapped_positions(0..n).unwrap()));
-            re2.push(p.end_to_end(0, n - 1).norm_squared());
+            rg2.push(gyration_radius_sq(&p.unwrapped_positions(0..n).unwrap()).unwrap());
+            re2.push(p.end_to_end(0, n - 1).unwrap().norm_squared());
         }
     }
     let b = lbmd::observables::block_average(&bonds, 20).unwrap();
@@ -335,7 +335,11 @@ fn msd_is_unaffected_by_wrapping() {
         p.drift(0.1);
     }
     assert!(p.positions()[0].iter().all(|&c| (0.0..4.0).contains(&c)));
-    assert!((p.mean_square_displacement(&start) - 200.0).abs() < 1e-9, "{}", p.mean_square_displacement(&start));
+    assert!(
+        (p.mean_square_displacement(&start).unwrap() - 200.0).abs() < 1e-9,
+        "{}",
+        p.mean_square_displacement(&start).unwrap()
+    );
 }
 
 /// The centre of mass is mass-weighted and unwrapped: a pair straddling the boundary has its
@@ -346,7 +350,7 @@ fn center_of_mass_is_unwrapped_and_mass_weighted() {
     p.add(Vector3::new(9.5, 1.0, 1.0), Vector3::zeros(), 1.0, 0).unwrap();
     p.add(Vector3::new(10.5, 1.0, 1.0), Vector3::zeros(), 3.0, 0).unwrap();
     assert_eq!(p.positions()[1].x, 0.5);
-    assert!((p.center_of_mass(0..2) - Vector3::new(10.25, 1.0, 1.0)).norm() < 1e-12);
+    assert!((p.center_of_mass(0..2).unwrap() - Vector3::new(10.25, 1.0, 1.0)).norm() < 1e-12);
 }
 
 /// Chain observables on known configurations: a straight chain of 3 beads one apart
@@ -356,17 +360,17 @@ fn center_of_mass_is_unwrapped_and_mass_weighted() {
 fn chain_observables_on_a_straight_chain() {
     use lbmd::observables::polymer::{center, end_to_end_sq, inverse_hydrodynamic_radius, rouse_mode};
     let r: Vec<Vector3<f64>> = (0..3).map(|i| Vector3::new(i as f64, 0.0, 0.0)).collect();
-    assert!((gyration_radius_sq(&r) - 2.0 / 3.0).abs() < 1e-15);
-    assert!((end_to_end_sq(&r) - 4.0).abs() < 1e-15);
-    assert!((inverse_hydrodynamic_radius(&r) - 2.0 / 9.0 * 2.5).abs() < 1e-15);
-    assert!((rouse_mode(&r, 0) - center(&r)).norm() < 1e-15);
-    let x1 = rouse_mode(&r, 1);
+    assert!((gyration_radius_sq(&r).unwrap() - 2.0 / 3.0).abs() < 1e-15);
+    assert!((end_to_end_sq(&r).unwrap() - 4.0).abs() < 1e-15);
+    assert!((inverse_hydrodynamic_radius(&r).unwrap() - 2.0 / 9.0 * 2.5).abs() < 1e-15);
+    assert!((rouse_mode(&r, 0).unwrap() - center(&r).unwrap()).norm() < 1e-15);
+    let x1 = rouse_mode(&r, 1).unwrap();
     assert!(
         (x1.x - (0.0 * (std::f64::consts::PI / 6.0).cos() + 2.0 * (5.0 * std::f64::consts::PI / 6.0).cos()) / 3.0)
             .abs()
             < 1e-15
     );
-    assert!(rouse_mode(&r, 2).x.abs() < 1e-15);
+    assert!(rouse_mode(&r, 2).unwrap().x.abs() < 1e-15);
 }
 
 /// A bead's id stays with it: removing a bead renumbers the later ones' indices but not their
@@ -385,7 +389,7 @@ fn removing_a_bead_keeps_the_others_ids_and_noise() {
         let mut bonds = Topology::new();
         bonds.add_bond(4, 5).unwrap();
         if let Some(i) = skip {
-            let id = p.remove(i);
+            let id = p.remove(i).unwrap();
             bonds.remove_bead(id);
             assert_eq!(id, i as u64);
         }

@@ -27,7 +27,7 @@ fn langevin_rg2(samples: usize) -> Vec<f64> {
     s.run(10_000).unwrap();
     let mut rg2 = vec![];
     s.run_with(100 * samples as u64, 100, |s| {
-        rg2.push(gyration_radius_sq(&s.particles().unwrap().unwrapped_positions(0..N).unwrap()))
+        rg2.push(gyration_radius_sq(&s.particles().unwrap().unwrapped_positions(0..N).unwrap()).unwrap())
     })
     .unwrap();
     rg2
@@ -50,7 +50,7 @@ fn chain_in_a_thermal_fluid() {
     let (mut rg2, mut kt, mut drift) = (vec![], vec![], 0.0f64);
     s.run_with(100_000, 100, |s| {
         let beads = s.particles().unwrap();
-        rg2.push(gyration_radius_sq(&beads.unwrapped_positions(0..N).unwrap()));
+        rg2.push(gyration_radius_sq(&beads.unwrapped_positions(0..N).unwrap()).unwrap());
         kt.push(beads.temperature());
         drift = drift.max((s.total_momentum() - p0).norm());
     })
@@ -112,7 +112,7 @@ fn langevin_chain_diffuses_with_the_rouse_coefficient() {
             let mut msd = Correlator::new(Correlation::SquareDistance, 3, 16, 2).unwrap();
             s.run_with(100_000, 10, |s| {
                 let r = s.particles().unwrap().unwrapped_positions(0..N).unwrap();
-                msd.push(center(&r).as_slice()).unwrap();
+                msd.push(center(&r).unwrap().as_slice()).unwrap();
             })
             .unwrap();
             let fit: Vec<f64> = msd
@@ -144,10 +144,10 @@ fn chain_block(s: &mut System, samples: u64, every: u64, sample_dt: f64) -> Bloc
     let (mut com, mut x2, mut x4, mut inv_rh) = (vec![], vec![], vec![], 0.0);
     s.run_with(samples * every, every, |s| {
         let r = s.particles().unwrap().unwrapped_positions(0..N).unwrap();
-        com.push(center(&r));
-        x2.push(rouse_mode(&r, 2));
-        x4.push(rouse_mode(&r, 4));
-        inv_rh += inverse_hydrodynamic_radius(&r) / samples as f64;
+        com.push(center(&r).unwrap());
+        x2.push(rouse_mode(&r, 2).unwrap());
+        x4.push(rouse_mode(&r, 4).unwrap());
+        inv_rh += inverse_hydrodynamic_radius(&r).unwrap() / samples as f64;
     })
     .unwrap();
     let msd = |x: &[Vector3<f64>], lag: usize| {

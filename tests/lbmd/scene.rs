@@ -42,7 +42,11 @@ fn scene_converts_as_section_3_3() {
     // Too hot for the lattice: the refusal is in the scene's terms, with what to change.
     let (name, why) = refusal(Scene { a: 0.5, kt: 1.0, ..base }.fluid::<D3Q19>());
     assert_eq!(name, "kT");
-    assert!(why.contains("1.0000 (scene units)") && why.contains("a smaller tau or a larger a"), "{why}");
+    assert!(
+        why.contains("1.0000 (scene units)") && why.contains("a smaller kT or tau, a larger density or a"),
+        "{why}"
+    );
+    assert!(why.contains("tau = 0.010000") && why.contains("rho = 0.85000") && why.contains("a = 0.50000"), "{why}");
 }
 
 /// A Kremer-Grest chain of `n` beads in `scene`, scaled from Lennard-Jones units by `length`,

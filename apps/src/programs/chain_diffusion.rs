@@ -116,9 +116,9 @@ fn at_lag(runs: &[Run], lag_tau: f64, block_tau: f64) -> AtLag {
             "--lags {lag_tau}: valid are whole multiples of the sample spacing {dt} shorter than --block {block_tau}"
         ));
     }
-    let per_run: Vec<f64> = runs.iter().map(|r| diffusion_at_lag(&r.com, lag, dt)).collect();
-    let blocks: Vec<f64> =
-        runs.iter().flat_map(|r| r.com.chunks_exact(block).map(|b| diffusion_at_lag(b, lag, dt))).collect();
+    let d_at = |r: &[[f64; 3]]| diffusion_at_lag(r, lag, dt).unwrap_or_else(|e| common::fail(e));
+    let per_run: Vec<f64> = runs.iter().map(|r| d_at(&r.com)).collect();
+    let blocks: Vec<f64> = runs.iter().flat_map(|r| r.com.chunks_exact(block).map(d_at)).collect();
     let (d, err) = mean_error(&per_run);
     let pair_correlation = (0..runs.len())
         .flat_map(|i| (i + 1..runs.len()).map(move |j| (i, j)))

@@ -13,7 +13,7 @@ use crate::common;
 use common::flags::{Output, at_least, non_negative, parse, positive};
 use common::{Curve, Scale, plot, write_csv};
 use lbmd::observables::block_average;
-use lbmd::observables::polymer::gyration_radius_sq;
+use lbmd::observables::polymer::{end_to_end_sq, gyration_radius_sq};
 use lbmd::particles::{KremerGrest, Langevin, integrator};
 
 /// A Kremer-Grest bead-spring chain with a Langevin thermostat (plain MD, LJ units).
@@ -68,8 +68,9 @@ pub fn main() {
             bar.set_message(format!("kT {:.3}, |P| {:.2e}", p.temperature(), p.total_momentum().norm()));
         }
         if s >= warmup && (s - warmup).is_multiple_of(every) {
-            let g = gyration_radius_sq(&p.unwrapped_positions(0..n).unwrap_or_else(|e| common::fail(e)));
-            let e = p.end_to_end(0, n - 1).norm_squared();
+            let chain = p.unwrapped_positions(0..n).unwrap_or_else(|e| common::fail(e));
+            let (g, e) = (gyration_radius_sq(&chain), end_to_end_sq(&chain));
+            let (g, e) = g.and_then(|g| Ok((g, e?))).unwrap_or_else(|e| common::fail(e));
             let b = (1..n).map(|i| (p.unwrapped(i) - p.unwrapped(i - 1)).norm()).sum::<f64>() / (n - 1) as f64;
             rows.push(vec![(s - warmup) as f64 * dt, g, e, b]);
             rg2.push(g);

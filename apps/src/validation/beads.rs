@@ -303,9 +303,9 @@ pub fn bead_diffusion(run: &BeadDiffusion) -> Result<BeadDiffusionResult> {
         let per_block: Vec<f64> = (0..run.blocks)
             .map(|k| {
                 let in_block = |t: &Vec<[f64; 3]>| diffusion_at_lag(&t[k * block..(k + 1) * block], lag, dt);
-                tracks.iter().map(in_block).sum::<f64>() / n as f64
+                Ok(tracks.iter().map(in_block).sum::<lbmd::Result<f64>>()? / n as f64)
             })
-            .collect();
+            .collect::<lbmd::Result<Vec<f64>>>()?;
         block_average(&per_block, run.blocks)
     };
     // The kicked bead of the same scene: its response has decayed to the plateau after 12 e-folds

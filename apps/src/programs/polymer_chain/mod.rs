@@ -214,7 +214,7 @@ impl Solvent for Bd {
         f64::NAN
     }
     fn status(&self) -> String {
-        format!("R_g^2 {:.2}", gyration_radius_sq(&self.chain()))
+        format!("R_g^2 {:.2}", gyration_radius_sq(&self.chain()).unwrap_or(f64::NAN))
     }
 }
 
@@ -372,14 +372,18 @@ fn measure(solvent: &mut dyn Solvent, run: &Run, out: &mut Outputs, bar: &Progre
         }
         advance_to(solvent, target, out, bar);
         let r = solvent.chain();
-        let c = center(&r);
-        msd.push(c.as_slice()).unwrap_or_else(|e| common::fail(e));
-        for (p, c) in rouse.iter_mut().enumerate() {
-            c.push(rouse_mode(&r, p + 1).as_slice()).unwrap_or_else(|e| common::fail(e));
-        }
+        let mut measured = || -> lbmd::Result<(Vector3<f64>, [f64; 3])> {
+            let c = center(&r)?;
+            msd.push(c.as_slice())?;
+            for (p, c) in rouse.iter_mut().enumerate() {
+                c.push(rouse_mode(&r, p + 1)?.as_slice())?;
+            }
+            Ok((c, [gyration_radius_sq(&r)?, end_to_end_sq(&r)?, inverse_hydrodynamic_radius(&r)?]))
+        };
+        let (c, [rg2, re2, inv_rh]) = measured().unwrap_or_else(|e| common::fail(e));
         let t = (k + 1) as f64 * run.every as f64 * run.scene.tau;
         let kt = solvent.temperature();
-        times.push([t, gyration_radius_sq(&r), end_to_end_sq(&r), inverse_hydrodynamic_radius(&r), kt]);
+        times.push([t, rg2, re2, inv_rh, kt]);
         com.push([c.x, c.y, c.z]);
         if k % 100 == 0 {
             bar.set_message(format!("bead kT {kt:.3}, {}", solvent.status()));
@@ -395,7 +399,8 @@ fn measure(solvent: &mut dyn Solvent, run: &Run, out: &mut Outputs, bar: &Progre
 /// `BLOCKS` blocks of the run (`D = <|dR|^2> / (6 lag dt)`), with its block error.
 fn diffusion(com: &[[f64; 3]], lag: usize, dt: f64) -> (f64, f64) {
     let len = com.len() / BLOCKS;
-    let per_block: Vec<f64> = com.chunks_exact(len).map(|b| diffusion_at_lag(b, lag, dt)).collect();
+    let per_block: Vec<f64> =
+        com.chunks_exact(len).map(|b| diffusion_at_lag(b, lag, dt).unwrap_or_else(|e| common::fail(e))).collect();
     let d = block_average(&per_block, BLOCKS).unwrap_or_else(|e| common::fail(e));
     (d.mean, d.error)
 }

@@ -55,7 +55,7 @@ impl<C: FrictionCoupling> KickedBead<C> {
     }
 
     /// The largest bare friction the scene can be stepped with
-    /// ([`FrictionCoupling::largest_friction`]: 0.99 of [`crate::coupling::friction_limit`] for the
+    /// ([`FrictionCoupling::largest_friction`]: 0.99 of [`crate::coupling::friction_limit_lattice`] for the
     /// built-in explicit frictions, 1e4 for the midpoint update; infinite where unknown).
     pub fn largest_friction<L: Lattice>(&self) -> Result<f64> {
         self.coupling.largest_friction::<L>(&self.fluid, self.mass, self.substeps)
@@ -103,7 +103,7 @@ const UNSTABLE_GROWTH: f64 = 10.0;
 /// The stability limit of any coupling's bare friction, measured: the largest `zeta` (to 0.1 %)
 /// for which a bead kicked at `position` in `scene`'s fluid does not grow past ten times its
 /// kick within `steps` LB steps (a bisection of kicked runs, from `scene`'s friction upwards). For
-/// the built-in frictions [`crate::coupling::friction_limit`] computes it from linear response,
+/// the built-in frictions [`crate::coupling::friction_limit_lattice`] computes it from linear response,
 /// minimised over the cell; this is the tool for a coupling without such an analysis. Refuses
 /// a scene already unstable at its own friction; reports `f64::INFINITY` if `zeta` up to
 /// `1e6` stays stable.
@@ -145,7 +145,7 @@ pub fn measured_friction_limit<L: Lattice>(
 /// spread over the box of the thermal `fluid` (lattice units) with `coupling`, `substeps` MD
 /// sub-steps per LB step, equilibrated for a quarter of `steps` and then sampled every LB step;
 /// returns `m <V^2> / 3 kT` of the full-step velocities with its standard error (20 block
-/// averages). The generic counterpart of [`crate::coupling::FdtFriction::bead_temperature`]'s
+/// averages). The generic counterpart of [`crate::coupling::FdtFriction::bead_temperature_lattice`]'s
 /// prediction.
 pub fn measured_bead_temperature<L: Lattice>(
     fluid: &FluidParams,

@@ -14,7 +14,7 @@
 //! # Ok::<(), lbmd::Error>(())
 //! ```
 
-pub use crate::coupling::{Coupling, FdtFriction, PlainFriction, Spreading, Update, friction_limit};
+pub use crate::coupling::{Coupling, FdtFriction, PlainFriction, Spreading, Update};
 pub use crate::error::{Error, Result};
 pub use crate::lattice::{CollisionParams, D3Q18, D3Q19, Fluid, FluidParams, Lattice, Noise, Precision};
 pub use crate::particles::{Fene, ForceField, KremerGrest, Langevin, LennardJones, Particles, SimBox, Topology};

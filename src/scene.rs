@@ -23,6 +23,7 @@
 //! # Ok::<(), lbmd::Error>(())
 //! ```
 
+use crate::coupling::{BeadTemperature, FrictionCoupling, FrictionLimit, Spreading, friction_limit_lattice};
 use crate::error::{Error, Result, check_non_negative, check_positive, significant};
 use crate::lattice::{D3Q19, FluidParams, Lattice, Noise, Precision, max_viscosity};
 use crate::particles::{BondPotential, Fene, LennardJones, PairPotential, SimBox};
@@ -160,6 +161,55 @@ impl Scene {
             ),
             _ => err,
         }
+    }
+
+    /// The largest bare friction (scene units, mass / time) for which a bead of `mass` (scene
+    /// units) anywhere in a cell of this scene's fluid on lattice `L`, giving its reaction by
+    /// `spreading`, is linearly stable with the scene's sub-steps under the explicit update, and
+    /// the tightest place: [`crate::coupling::friction_limit_lattice`] in the scene's units.
+    ///
+    /// ```
+    /// use lbmd::prelude::*;
+    /// let scene = Scene { grid: [8; 3], ..Scene::default() }; // LJ units, tau = dt = 0.01
+    /// let limit = scene.friction_limit::<D3Q19>(Spreading::Trilinear, 1.0)?;
+    /// assert!(limit.zeta > 100.0 && limit.zeta < 200.0); // m / tau_LJ: 2 m / dt is 200
+    /// # Ok::<(), lbmd::Error>(())
+    /// ```
+    pub fn friction_limit<L: Lattice>(&self, spreading: Spreading, mass: f64) -> Result<FrictionLimit> {
+        let units = self.units()?;
+        check_positive("bead mass", mass)?;
+        let fluid = self.fluid::<L>()?;
+        let limit = friction_limit_lattice::<L>(&fluid, spreading, units.mass_to_lattice(mass), self.substeps()?)?;
+        Ok(FrictionLimit { zeta: units.friction_from_lattice(limit.zeta), ..limit })
+    }
+
+    /// The bead temperature over the fluid's that `coupling` (its `zeta` in the scene's units)
+    /// gives a bead of `mass` (scene units) in this scene's thermal fluid on lattice `L`, with
+    /// the scene's sub-steps, by linear response on `(2 points)^3` positions of the cell
+    /// ([`FrictionCoupling::bead_temperature_lattice`] in the scene's units; all-mode noise).
+    ///
+    /// ```
+    /// use lbmd::prelude::*;
+    /// let scene = Scene { grid: [6; 3], ..Scene::default() }; // LJ units
+    /// let t = scene.bead_temperature::<D3Q19>(&FdtFriction::new(1.0, 1)?, 1.0, 1)?;
+    /// assert!((t.full_step - 1.0).abs() < 0.01); // zeta tau / (rho a^3) = 0.012: the FDT holds
+    /// # Ok::<(), lbmd::Error>(())
+    /// ```
+    pub fn bead_temperature<L: Lattice>(
+        &self,
+        coupling: &impl FrictionCoupling,
+        mass: f64,
+        points: usize,
+    ) -> Result<BeadTemperature> {
+        let units = self.units()?;
+        check_positive("bead mass", mass)?;
+        let lattice = coupling.with_zeta(units.friction_to_lattice(coupling.zeta()))?;
+        lattice.bead_temperature_lattice::<L>(
+            &self.fluid::<L>()?,
+            units.mass_to_lattice(mass),
+            self.substeps()?,
+            points,
+        )
     }
 
     /// The periodic box of the beads, `grid * a`.

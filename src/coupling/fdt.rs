@@ -65,15 +65,15 @@ impl FdtFriction {
     /// let fluid = FluidParams::new([5; 3], CollisionParams::new(-1.75))
     ///     .with_density(0.85)
     ///     .with_temperature(1e-5, Noise::AllModes);
-    /// let t = FdtFriction::new(0.01, 1).unwrap().bead_temperature::<D3Q18>(&fluid, 1.0, 1, 1).unwrap();
+    /// let t = FdtFriction::new(0.01, 1).unwrap().bead_temperature_lattice::<D3Q18>(&fluid, 1.0, 1, 1).unwrap();
     /// assert!((t.full_step - 1.0).abs() < 0.01); // small zeta: the FDT holds
     /// let mid = FdtFriction::new(5.0, 1).unwrap().with_update(Update::Midpoint);
-    /// let t = mid.bead_temperature::<D3Q18>(&fluid, 1.0, 1, 1).unwrap();
+    /// let t = mid.bead_temperature_lattice::<D3Q18>(&fluid, 1.0, 1, 1).unwrap();
     /// assert!((t.half_step - (1.0 - 1.0 / (0.85 * 125.0 + 1.0))).abs() < 1e-4);
-    /// let t = mid.bead_temperature::<D3Q18>(&fluid, 1.0, 4, 1).unwrap(); // 4 MD steps per LB step
+    /// let t = mid.bead_temperature_lattice::<D3Q18>(&fluid, 1.0, 4, 1).unwrap(); // 4 MD steps per LB step
     /// assert!((t.half_step - (1.0 - 1.0 / (0.85 * 125.0 + 1.0))).abs() < 1e-4);
     /// ```
-    pub fn bead_temperature<L: Lattice>(
+    pub fn bead_temperature_lattice<L: Lattice>(
         &self,
         fluid: &FluidParams,
         mass: f64,
@@ -106,6 +106,15 @@ impl FrictionCoupling for FdtFriction {
     }
     fn largest_friction<L: Lattice>(&self, fluid: &FluidParams, mass: f64, substeps: u32) -> Result<f64> {
         self.friction.largest_friction::<L>(fluid, mass, substeps)
+    }
+    fn bead_temperature_lattice<L: Lattice>(
+        &self,
+        fluid: &FluidParams,
+        mass: f64,
+        substeps: u32,
+        points: usize,
+    ) -> Result<BeadTemperature> {
+        self.friction.bead_temperature::<L>(fluid, (mass, substeps), points, true)
     }
 }
 

@@ -6,8 +6,8 @@
 //! interpolation of the fluid velocity and trilinear spreading of the reaction) and
 //! [`FdtFriction`] (plus the random force of eq. 17, given to the fluid too, eq. 20). Either
 //! hands the reaction to the fluid by trilinear spreading or by AD98's population pairs
-//! ([`Spreading`]); [`friction_limit`] is the stability limit of the explicit friction update and
-//! [`PlainFriction::bead_temperature`] / [`FdtFriction::bead_temperature`] the bead temperature
+//! ([`Spreading`]); [`friction_limit_lattice`] is the stability limit of the explicit friction update and
+//! [`PlainFriction::bead_temperature_lattice`] / [`FdtFriction::bead_temperature_lattice`] the bead temperature
 //! the discrete scheme gives (both from linear response). [`FrictionCoupling`] is what
 //! [`crate::mapping`]'s calibration needs of any coupling, a user's included.
 //!
@@ -29,14 +29,14 @@ pub use fdt::FdtFriction;
 pub use interpolation::{interpolate, trilinear};
 pub use plain::PlainFriction;
 pub use spreading::Spreading;
-pub use stability::{FrictionLimit, friction_limit, friction_limit_at};
+pub use stability::{FrictionLimit, friction_limit_at_lattice, friction_limit_lattice};
 pub use temperature::BeadTemperature;
 pub use update::Update;
 
 use nalgebra::Vector3;
 
 use crate::domain::Grid;
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::execution::Limits;
 use crate::lattice::{Fluid, FluidParams, Lattice};
 use crate::particles::Particles;
@@ -185,6 +185,19 @@ pub trait FrictionCoupling: Clone + 'static {
     /// (`f64::INFINITY`); [`crate::mapping::measured_friction_limit`] measures one.
     fn largest_friction<L: Lattice>(&self, _fluid: &FluidParams, _mass: f64, _substeps: u32) -> Result<f64> {
         Ok(f64::INFINITY)
+    }
+    /// The bead temperature over the fluid's, predicted by linear response for a bead of `mass`
+    /// in `fluid` with `substeps` MD sub-steps per LB step, on `(2 points)^3` positions of the
+    /// cell (all in lattice units; [`crate::scene::Scene::bead_temperature`] takes the scene's).
+    /// Default: no prediction (an error naming the coupling).
+    fn bead_temperature_lattice<L: Lattice>(
+        &self,
+        _fluid: &FluidParams,
+        _mass: f64,
+        _substeps: u32,
+        _points: usize,
+    ) -> Result<BeadTemperature> {
+        Err(Error::invalid("coupling", "without a linear-response prediction", "PlainFriction or FdtFriction"))
     }
 }
 

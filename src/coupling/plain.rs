@@ -142,10 +142,10 @@ impl PlainFriction {
     /// let fluid = FluidParams::new([5; 3], CollisionParams::new(-1.75))
     ///     .with_density(0.85)
     ///     .with_temperature(1e-5, Noise::AllModes);
-    /// let t = PlainFriction::new(0.1).unwrap().bead_temperature::<D3Q18>(&fluid, 1.0, 1, 1).unwrap();
+    /// let t = PlainFriction::new(0.1).unwrap().bead_temperature_lattice::<D3Q18>(&fluid, 1.0, 1, 1).unwrap();
     /// assert!(t.full_step < 0.9); // the plain friction cools the bead
     /// ```
-    pub fn bead_temperature<L: Lattice>(
+    pub fn bead_temperature_lattice<L: Lattice>(
         &self,
         fluid: &FluidParams,
         mass: f64,
@@ -169,6 +169,15 @@ impl FrictionCoupling for PlainFriction {
     fn largest_friction<L: Lattice>(&self, fluid: &FluidParams, mass: f64, substeps: u32) -> Result<f64> {
         self.friction.largest_friction::<L>(fluid, mass, substeps)
     }
+    fn bead_temperature_lattice<L: Lattice>(
+        &self,
+        fluid: &FluidParams,
+        mass: f64,
+        substeps: u32,
+        points: usize,
+    ) -> Result<BeadTemperature> {
+        self.friction.bead_temperature::<L>(fluid, (mass, substeps), points, false)
+    }
 }
 
 /// The largest bare friction of a midpoint scene's mapping (it has no stability limit; its
@@ -177,11 +186,13 @@ const MIDPOINT_LARGEST_FRICTION: f64 = 1e4;
 
 impl Friction {
     /// The largest usable bare friction of the built-in frictions: 0.99 of the explicit
-    /// update's stability limit ([`super::friction_limit`]), or 1e4 for the midpoint update (no
+    /// update's stability limit ([`super::friction_limit_lattice`]), or 1e4 for the midpoint update (no
     /// limit).
     pub(super) fn largest_friction<L: Lattice>(&self, fluid: &FluidParams, mass: f64, substeps: u32) -> Result<f64> {
         match self.update {
-            Update::Explicit => Ok(0.99 * super::friction_limit::<L>(fluid, self.spreading, mass, substeps)?.zeta),
+            Update::Explicit => {
+                Ok(0.99 * super::friction_limit_lattice::<L>(fluid, self.spreading, mass, substeps)?.zeta)
+            }
             Update::Midpoint => Ok(MIDPOINT_LARGEST_FRICTION),
         }
     }

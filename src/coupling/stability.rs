@@ -21,7 +21,7 @@
 //! With `w = 1/z`, `det M(w) = det[(1 - w)(I + m x R(w)) + x w I]` is a polynomial in `w` with
 //! `det M(0) = 1`; the scene is unstable iff it has a zero in the closed unit disc (a root
 //! `|z| >= 1`), which the argument principle counts from the winding of `det M` along the unit
-//! circle. [`friction_limit`] measures the lattice's Green's function near a node once
+//! circle. [`friction_limit_lattice`] measures the lattice's Green's function near a node once
 //! ([`super::response::Green`], six runs of a deterministic probe fluid), builds `R_l` at each
 //! point of a grid over the cell's symmetry-reduced part `0 <= x <= y <= z <= 1/2` (the cubic
 //! symmetry of lattice and stencils maps every point of the cell there) and refines around the
@@ -85,17 +85,17 @@ pub struct FrictionLimit {
 /// giving its reaction by `spreading`, is linearly stable; and the tightest position.
 ///
 /// ```
-/// use lbmd::coupling::{Spreading, friction_limit};
+/// use lbmd::coupling::{Spreading, friction_limit_lattice};
 /// use lbmd::lattice::{CollisionParams, D3Q18, FluidParams};
 /// let fluid = FluidParams::new([8, 8, 8], CollisionParams::new(-1.75)).with_density(0.85);
 /// // A light bead: the frozen-fluid limit zeta dt / m < 2.
-/// let light = friction_limit::<D3Q18>(&fluid, Spreading::Trilinear, 0.085, 1).unwrap();
+/// let light = friction_limit_lattice::<D3Q18>(&fluid, Spreading::Trilinear, 0.085, 1).unwrap();
 /// assert!(light.zeta > 0.15 && light.zeta < 0.2);
 /// // A heavy bead: the fluid's answer sets the limit, far below 2 m / dt.
-/// let heavy = friction_limit::<D3Q18>(&fluid, Spreading::Trilinear, 8.5, 1).unwrap();
+/// let heavy = friction_limit_lattice::<D3Q18>(&fluid, Spreading::Trilinear, 8.5, 1).unwrap();
 /// assert!(heavy.zeta < 0.5 * 8.5);
 /// ```
-pub fn friction_limit<L: Lattice>(
+pub fn friction_limit_lattice<L: Lattice>(
     fluid: &FluidParams,
     spreading: Spreading,
     mass: f64,
@@ -104,7 +104,7 @@ pub fn friction_limit<L: Lattice>(
     Ok(friction_limits::<L>(fluid, spreading, &[mass], substeps, &Limits::default())?[0])
 }
 
-/// [`friction_limit`] for each of `masses`, measuring the lattice's response once, remembered in
+/// [`friction_limit_lattice`] for each of `masses`, measuring the lattice's response once, remembered in
 /// `memo`.
 pub(crate) fn friction_limits<L: Lattice>(
     fluid: &FluidParams,
@@ -139,8 +139,8 @@ pub(crate) fn friction_limits<L: Lattice>(
 }
 
 /// The limit for a bead held at fractional position `frac` of its cell (each in `[0, 1]`): what
-/// [`friction_limit`] minimises over the cell, for scans of the position dependence.
-pub fn friction_limit_at<L: Lattice>(
+/// [`friction_limit_lattice`] minimises over the cell, for scans of the position dependence.
+pub fn friction_limit_at_lattice<L: Lattice>(
     fluid: &FluidParams,
     spreading: Spreading,
     mass: f64,

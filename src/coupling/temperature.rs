@@ -8,7 +8,7 @@
 //! with `R_l` the lattice's velocity response at `r` to the bead's own impulse ([`super::response`])
 //! and `u^th` the velocity the fluid would have at `r` without the bead. In z-transform
 //! `V(z) D(z) = zeta u^th(z) + f(z)` with `D(z) = m (z - 1)(c + zeta R(z)) + zeta`, the same `D`
-//! whose zeros decide [`super::friction_limit`]; `c = 1` for the explicit update and
+//! whose zeros decide [`super::friction_limit_lattice`]; `c = 1` for the explicit update and
 //! `1 + zeta (1/m + U_0)/2` for the midpoint one ([`super::Update`]). With all-mode noise the fluid alone is in its
 //! Gibbs state, so `<u^th_{n+l} u^th_n> = kT U_l` with `U_0 = sum_n w_n^2 / rho` and, for `l >= 1`,
 //! `U_l` = the response of trilinear spreading (around rest a Guo force and a pre-collision
@@ -62,7 +62,7 @@ use crate::error::{Error, Result, check_positive, significant};
 use crate::lattice::{FluidParams, Lattice, Noise};
 
 /// Bead temperature over fluid temperature, `m <V_x^2> / kT`, predicted by
-/// [`super::PlainFriction::bead_temperature`] and [`super::FdtFriction::bead_temperature`].
+/// [`super::PlainFriction::bead_temperature_lattice`] and [`super::FdtFriction::bead_temperature_lattice`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BeadTemperature {
     /// Of the full-step velocity Verlet `V(t)` (what [`crate::particles::Particles::temperature`] sees).

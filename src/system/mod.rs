@@ -168,7 +168,7 @@ impl<L: Lattice, P: PairPotential, B: BondPotential> SystemBuilder<L, P, B> {
     /// a thermostat and a coupling together need [`SystemBuilder::allow_thermostat_with_coupling`];
     /// the beads' box must be the fluid's grid times `a`; the coupling must accept the scene
     /// ([`Coupling::validate`]: the built-in frictions refuse a `zeta` past
-    /// [`crate::coupling::friction_limit`], the FDT friction a fluid not in its Gibbs state); the
+    /// [`crate::coupling::friction_limit_lattice`], the FDT friction a fluid not in its Gibbs state); the
     /// force field must fit the box, and its initial forces must not move a bead by more than a
     /// tenth of its cut-off in the first MD step (a force field in other units than the scene).
     /// Computes the initial conservative forces.

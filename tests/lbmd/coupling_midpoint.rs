@@ -3,7 +3,7 @@
 //! MD step per LB step and with several, and it is stable far past the explicit update's limit.
 
 use crate::validation::{Friction, ThermalBeads, thermal_beads};
-use lbmd::coupling::{FdtFriction, PlainFriction, Spreading, Update, friction_limit};
+use lbmd::coupling::{FdtFriction, PlainFriction, Spreading, Update, friction_limit_lattice};
 use lbmd::lattice::{CollisionParams, D3Q18, D3Q19, FluidParams, Lattice, Noise};
 use lbmd::particles::{Fene, ForceField, LennardJones, Particles, SimBox};
 use lbmd::system::SystemBuilder;
@@ -82,7 +82,7 @@ fn midpoint_bead_temperature_is_the_fluids_for_any_zeta() {
 #[test]
 fn midpoint_is_stable_past_the_explicit_limit() {
     for m in [0.1, 1.0, 100.0] {
-        let limit = friction_limit::<D3Q19>(&fluid(8), Spreading::Trilinear, m, 1).unwrap().zeta;
+        let limit = friction_limit_lattice::<D3Q19>(&fluid(8), Spreading::Trilinear, m, 1).unwrap().zeta;
         let mut beads = Particles::new(SimBox::cubic(8.0).unwrap());
         beads.add(Vector3::new(4.0, 4.0, 4.0), Vector3::new(1e-3, 0.0, 0.0), m, 0).unwrap();
         let mut s = SystemBuilder::<D3Q19, LennardJones, Fene>::new()

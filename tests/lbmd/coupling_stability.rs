@@ -1,9 +1,11 @@
-//! The explicit friction update's stability limit (`lbmd::coupling::friction_limit`, derived in
+//! The explicit friction update's stability limit (`lbmd::coupling::friction_limit_lattice`, derived in
 //! `src/coupling/stability.rs`): the builder refuses a friction at or past it, scenes just below
 //! it stay bounded at the tightest place in the cell for light and heavy beads, sub-steps and
 //! both spreadings, and just above it they blow up (run through a coupling that skips the check).
 
-use lbmd::coupling::{Coupling, Deposit, PlainFriction, Spreading, SubStep, friction_limit, friction_limit_at};
+use lbmd::coupling::{
+    Coupling, Deposit, PlainFriction, Spreading, SubStep, friction_limit_at_lattice, friction_limit_lattice,
+};
 use lbmd::lattice::{CollisionParams, D3Q18, D3Q19, Fluid, FluidParams, Lattice};
 use lbmd::particles::{Fene, ForceField, LennardJones, Particles, SimBox};
 use lbmd::system::{System, SystemBuilder};
@@ -12,7 +14,7 @@ use nalgebra::Vector3;
 
 use crate::both_lattices;
 
-/// The probe box of the analysis (`friction_limit` measures the response on 9^3 nodes): there
+/// The probe box of the analysis (`friction_limit_lattice` measures the response on 9^3 nodes): there
 /// it is exact but for the response truncated after 64 steps (0.4 % conservative for a heavy
 /// bead); other boxes differ by their periodic images (docs/stability.md).
 const N: usize = 9;
@@ -75,7 +77,7 @@ fn speeds<L: Lattice>(mut s: System<L, LennardJones, Fene>) -> (f64, f64) {
 /// 3 % below the limit the kicked bead, at the tightest place, settles on the momentum plateau
 /// `m / (m + rho L^3)`; 3 % above it grows by orders of magnitude.
 fn assert_sharp<L: Lattice>(fluid: FluidParams, spreading: Spreading, m: f64, k: u32) {
-    let limit = friction_limit::<L>(&fluid, spreading, m, k).unwrap();
+    let limit = friction_limit_lattice::<L>(&fluid, spreading, m, k).unwrap();
     let at = limit.position;
     let coupling = |f: f64| PlainFriction::new(f * limit.zeta).unwrap().with_spreading(spreading);
     let plateau = m / (m + fluid.density * (N * N * N) as f64);
@@ -108,9 +110,9 @@ both_lattices!(friction_limit_is_sharp_at_the_tightest_place, sharp);
 #[test]
 fn the_limit_holds_off_the_nodes() {
     let f = fluid_at(-1.0, 1.0);
-    let limit = friction_limit::<D3Q18>(&f, Spreading::Trilinear, 1.0, 1).unwrap();
-    let node = friction_limit_at::<D3Q18>(&f, Spreading::Trilinear, 1.0, 1, [0.0; 3]).unwrap();
-    let edge = friction_limit_at::<D3Q18>(&f, Spreading::Trilinear, 1.0, 1, [0.5, 0.0, 0.0]).unwrap();
+    let limit = friction_limit_lattice::<D3Q18>(&f, Spreading::Trilinear, 1.0, 1).unwrap();
+    let node = friction_limit_at_lattice::<D3Q18>(&f, Spreading::Trilinear, 1.0, 1, [0.0; 3]).unwrap();
+    let edge = friction_limit_at_lattice::<D3Q18>(&f, Spreading::Trilinear, 1.0, 1, [0.5, 0.0, 0.0]).unwrap();
     assert!((node - 2.1522).abs() < 1e-3 && (edge - 1.8591).abs() < 1e-3, "node {node}, edge {edge}");
     assert!(limit.zeta <= edge + 1e-9 && limit.position != [0.0; 3], "{limit:?}");
     match scene::<D3Q18>(f, PlainFriction::new(2.1).unwrap(), 1.0, 1, [0.5, 0.0, 0.0]) {
@@ -136,9 +138,9 @@ fn no_position_is_tighter_than_the_limit() {
         (fluid_at(-1.0, 1.0), Spreading::PairDeposit, 1.0),
         (fluid_at(-1.9, 1.0), Spreading::PairDeposit, 0.3),
     ] {
-        let limit = friction_limit::<D3Q19>(&f, spreading, m, 1).unwrap();
+        let limit = friction_limit_lattice::<D3Q19>(&f, spreading, m, 1).unwrap();
         for r in lbmd::mapping::cell_positions(12, [0.0; 3]) {
-            let here = friction_limit_at::<D3Q19>(&f, spreading, m, 1, r).unwrap();
+            let here = friction_limit_at_lattice::<D3Q19>(&f, spreading, m, 1, r).unwrap();
             assert!(here >= limit.zeta * (1.0 - 1e-6), "{spreading:?} m {m}: {here} at {r:?} < {limit:?}");
         }
     }
@@ -147,9 +149,9 @@ fn no_position_is_tighter_than_the_limit() {
 /// The limit is not `zeta dt / m < 2` alone: for a heavy bead the fluid's answer sets it.
 #[test]
 fn heavy_beads_are_limited_by_the_fluid() {
-    let light = friction_limit::<D3Q18>(&fluid(), Spreading::Trilinear, 0.1 * RHO, 1).unwrap().zeta;
+    let light = friction_limit_lattice::<D3Q18>(&fluid(), Spreading::Trilinear, 0.1 * RHO, 1).unwrap().zeta;
     assert!((light / (0.1 * RHO) - 2.0).abs() < 0.2, "light bead: zeta* dt / m = {}", light / (0.1 * RHO));
-    let heavy = friction_limit::<D3Q18>(&fluid(), Spreading::Trilinear, 100.0 * RHO, 1).unwrap().zeta;
+    let heavy = friction_limit_lattice::<D3Q18>(&fluid(), Spreading::Trilinear, 100.0 * RHO, 1).unwrap().zeta;
     assert!(heavy / (100.0 * RHO) < 0.1, "heavy bead: zeta* dt / m = {}", heavy / (100.0 * RHO));
 }
 
@@ -157,7 +159,7 @@ fn heavy_beads_are_limited_by_the_fluid() {
 #[test]
 fn builder_refuses_past_the_limit() {
     for spreading in [Spreading::Trilinear, Spreading::PairDeposit] {
-        let limit = friction_limit::<D3Q19>(&fluid(), spreading, 1.0, 2).unwrap().zeta;
+        let limit = friction_limit_lattice::<D3Q19>(&fluid(), spreading, 1.0, 2).unwrap().zeta;
         let c = PlainFriction::new(1.01 * limit).unwrap().with_spreading(spreading);
         match scene::<D3Q19>(fluid(), c, 1.0, 2, [0.0; 3]) {
             Err(Error::InvalidParameter { name, valid, .. }) => {
@@ -179,7 +181,7 @@ fn builder_refuses_past_the_limit() {
 #[test]
 fn unstable_scene_stops_with_an_error() {
     let m = RHO;
-    let limit = friction_limit::<D3Q18>(&fluid(), Spreading::Trilinear, m, 1).unwrap();
+    let limit = friction_limit_lattice::<D3Q18>(&fluid(), Spreading::Trilinear, m, 1).unwrap();
     let mut s = scene::<D3Q18>(fluid(), Unchecked(PlainFriction::new(1.5 * limit.zeta).unwrap()), m, 1, limit.position)
         .unwrap();
     let err = (0..5000).find_map(|_| s.step().err()).expect("the blow-up is reported");

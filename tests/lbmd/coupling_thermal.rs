@@ -173,9 +173,9 @@ fn bead_temperature_resolves_slow_beads_and_refuses_slower() {
         .with_temperature(1e-4, Noise::AllModes);
     let want = 1.0 - 1.0 / (0.85 * 729.0 + 1.0);
     let slow = lbmd::coupling::FdtFriction::new(1e-3, 1).unwrap().with_update(lbmd::coupling::Update::Midpoint);
-    let t = slow.bead_temperature::<D3Q18>(&fluid, 1.0, 1, 1).unwrap();
+    let t = slow.bead_temperature_lattice::<D3Q18>(&fluid, 1.0, 1, 1).unwrap();
     assert!((t.half_step - want).abs() < 1e-3, "m / zeta = 1000: {t:?}, want {want}");
-    let err = slow.bead_temperature::<D3Q18>(&fluid, 5.0, 1, 1).unwrap_err().to_string();
+    let err = slow.bead_temperature_lattice::<D3Q18>(&fluid, 5.0, 1, 1).unwrap_err().to_string();
     assert!(err.contains("bead relaxation time m / zeta") && err.contains("4096"), "{err}");
 }
 

@@ -6,7 +6,7 @@
 
 use crate::validation::equipartition_factor;
 use lbmd::Error;
-use lbmd::coupling::{Coupling, Deposit, FdtFriction, PlainFriction, Spreading, SubStep, friction_limit};
+use lbmd::coupling::{Coupling, Deposit, FdtFriction, PlainFriction, Spreading, SubStep, friction_limit_lattice};
 use lbmd::lattice::{CollisionParams, D3Q19, Fluid, FluidParams, Lattice, Noise};
 use lbmd::observables::block_average;
 use lbmd::particles::{Fene, ForceField, LennardJones, Particles, SimBox, Topology, self_avoiding_chain};
@@ -166,8 +166,8 @@ impl<L: Lattice> Coupling<L> for Unchecked {
 fn a_crowded_cell_has_the_limit_of_its_total_mass() {
     let fluid = FluidParams::new([9; 3], CollisionParams::new(-1.75)).with_density(0.85);
     let (m, n) = (0.85, 8);
-    let crowd = friction_limit::<D3Q19>(&fluid, Spreading::Trilinear, n as f64 * m, 1).unwrap();
-    let alone = friction_limit::<D3Q19>(&fluid, Spreading::Trilinear, m, 1).unwrap();
+    let crowd = friction_limit_lattice::<D3Q19>(&fluid, Spreading::Trilinear, n as f64 * m, 1).unwrap();
+    let alone = friction_limit_lattice::<D3Q19>(&fluid, Spreading::Trilinear, m, 1).unwrap();
     let per_bead = crowd.zeta / n as f64;
     assert!(per_bead < 0.5 * alone.zeta, "crowd {per_bead} vs alone {}", alone.zeta);
     let beads = || {
@@ -326,7 +326,7 @@ fn a_thermal_polymer_soaks_without_drift() {
 #[test]
 fn a_failing_step_can_leave_the_state_before_it() {
     let fluid = FluidParams::new([9; 3], CollisionParams::new(-1.75)).with_density(0.85);
-    let limit = friction_limit::<D3Q19>(&fluid, Spreading::Trilinear, 0.85, 1).unwrap();
+    let limit = friction_limit_lattice::<D3Q19>(&fluid, Spreading::Trilinear, 0.85, 1).unwrap();
     let mut beads = Particles::new(SimBox::cubic(9.0).unwrap());
     beads.add(Vector3::from(limit.position.map(|f| 4.0 + f)), Vector3::repeat(1e-3), 0.85, 0).unwrap();
     let mut s = SystemBuilder::<D3Q19, LennardJones, Fene>::new()

@@ -201,3 +201,35 @@ fn a_fluid_only_system_has_no_beads() {
     assert!(s.particles().is_none() && s.force_field().is_none());
     assert_eq!((s.steps(), s.md_steps()), (3, 0));
 }
+
+/// The friction limit and the bead temperature of a scene take and give the scene's units
+/// (issue "every input answered": they took lattice units, and the natural call was wrong
+/// without complaint): the same numbers as the lattice-unit functions after conversion, and
+/// the limit is the one the builder enforces.
+#[test]
+fn predictions_speak_the_scenes_units() {
+    use lbmd::coupling::{FrictionCoupling, Spreading, friction_limit_lattice};
+    let scene = Scene { grid: [8; 3], ..Scene::default() };
+    let units = scene.units().unwrap();
+    let fluid = scene.fluid::<D3Q19>().unwrap();
+    let limit = scene.friction_limit::<D3Q19>(Spreading::Trilinear, 1.0).unwrap();
+    let lattice = friction_limit_lattice::<D3Q19>(&fluid, Spreading::Trilinear, units.mass_to_lattice(1.0), 1).unwrap();
+    assert!((units.friction_to_lattice(limit.zeta) / lattice.zeta - 1.0).abs() < 1e-12, "{limit:?} {lattice:?}");
+    let one_bead = |zeta: f64| {
+        let mut bead = Particles::new(scene.simbox().unwrap());
+        bead.add(Vector3::repeat(4.3), Vector3::zeros(), 1.0, 0).unwrap();
+        scene.system().unwrap().beads(bead, ForceField::new(1)).coupling(PlainFriction::new(zeta).unwrap()).build()
+    };
+    assert!(one_bead(0.99 * limit.zeta).is_ok());
+    let err = one_bead(1.01 * limit.zeta).err().expect("past the limit").to_string();
+    assert!(err.contains(&format!("< {:.2}", limit.zeta)) && err.contains("(scene units"), "{err}");
+
+    let fdt = FdtFriction::new(20.0, 1).unwrap();
+    let t = scene.bead_temperature::<D3Q19>(&fdt, 1.0, 1).unwrap();
+    let in_lattice = fdt.with_zeta(units.friction_to_lattice(20.0)).unwrap();
+    let want = in_lattice.bead_temperature_lattice::<D3Q19>(&fluid, units.mass_to_lattice(1.0), 1, 1).unwrap();
+    assert_eq!(t, want);
+    // The natural mistake: the scene's zeta and mass in a lattice-unit call give another number.
+    let wrong = fdt.bead_temperature_lattice::<D3Q19>(&fluid, 1.0, 1, 1).unwrap();
+    assert!((wrong.full_step - t.full_step).abs() > 0.05, "{wrong:?} {t:?}");
+}

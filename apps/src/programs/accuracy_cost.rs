@@ -18,7 +18,7 @@
 //!   `kT tau^2 / rho a^5` leaves the fluid's range) is skipped with the refusal on stderr, in
 //!   this knob and in `substeps`.
 //! - `substeps` (`--k-list`): tau = k dt with dt = 0.01, FDT friction `--zeta` 20.8. Error: the
-//!   free bead's temperature from linear response (`FdtFriction::bead_temperature`, validated
+//!   free bead's temperature from linear response (`FdtFriction::bead_temperature_lattice`, validated
 //!   in docs/validation.md 7.3b), explicit and midpoint update. Cost: a 20-bead KG chain in 16^3.
 //! - `md-step` (`--dt-list`, tau_LJ): the LB step fixed at 0.04, dt = 0.04 / k, midpoint
 //!   update. Error: the 20-bead chain's half-step temperature over 200 tau_LJ (free beads are
@@ -211,7 +211,7 @@ fn coupled(update: Update, spreading: Spreading, k: u32, zeta: f64, repeats: usi
     let fluid = scene.fluid::<D3Q19>().unwrap_or_else(|e| fail(e));
     let (m, z) = (units.mass_to_lattice(1.0), units.friction_to_lattice(zeta));
     let friction = FdtFriction::new(z, 1).unwrap_or_else(|e| fail(e)).with_update(update).with_spreading(spreading);
-    let t = friction.bead_temperature::<D3Q19>(&fluid, m, k, 2).unwrap_or_else(|e| fail(e));
+    let t = friction.bead_temperature_lattice::<D3Q19>(&fluid, m, k, 2).unwrap_or_else(|e| fail(e));
     let nodes: usize = fluid.size.iter().product();
     let kt = if update == Update::Midpoint { t.half_step } else { t.full_step };
     let error = (kt / (1.0 - m / (fluid.density * nodes as f64 + m)) - 1.0).abs();

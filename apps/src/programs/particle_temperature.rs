@@ -10,7 +10,7 @@
 //! `kt_bead_ratio`, `kt_bead_ratio_err`, `kt_half_step_ratio`, `kt_half_step_ratio_err` for
 //! `--zeta-lattice`, `kt_expected_ratio` (`1 - m/M`: equipartition with the total momentum fixed),
 //! `kt_predicted_ratio` and `kt_half_step_predicted_ratio` (the linear-response prediction of the
-//! discrete scheme, `PlainFriction::bead_temperature` / `FdtFriction::bead_temperature`, cell-averaged on a `(2 grid)^3` midpoint
+//! discrete scheme, `PlainFriction::bead_temperature_lattice` / `FdtFriction::bead_temperature_lattice`, cell-averaged on a `(2 grid)^3` midpoint
 //! grid, `--predict-grid`; all-mode noise only; the CSV has them as
 //! `kt_predicted,kt_half_step_predicted`) and the parameters.
 //!

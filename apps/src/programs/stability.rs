@@ -9,7 +9,7 @@
 //!   finite-box equipartition value;
 //! - `flow`: a uniform flow at 0.5 and 0.9 of `lattice::flow_limit` with noise and beads, and at
 //!   1.3 (set by hand: the step it fails at);
-//! - `friction`: a kicked bead at the tightest place at 0.97 and 1.03 of `friction_limit`, for
+//! - `friction`: a kicked bead at the tightest place at 0.97 and 1.03 of `friction_limit_lattice`, for
 //!   m / rho = 0.1 and 10, k = 1, 3, 10, trilinear and pair deposit: the peak `|V| / |V0|`;
 //! - `crowd`: 8 beads at one place at 0.97 and 1.03 of their crowd limit;
 //! - `boundary`: a thermal bead started on the periodic boundary, counting its crossings;
@@ -35,7 +35,7 @@ use crate::common;
 use common::flags::{LatticeKind, Run as RunFlags, at_least, parse};
 use common::validation::equipartition_factor;
 use common::{Curve, Scale, plot, write_csv};
-use lbmd::coupling::{Coupling, Deposit, FdtFriction, PlainFriction, Spreading, SubStep, friction_limit};
+use lbmd::coupling::{Coupling, Deposit, FdtFriction, PlainFriction, Spreading, SubStep, friction_limit_lattice};
 use lbmd::lattice::{CollisionParams, D3Q18, D3Q19, Fluid, FluidParams, Lattice, Noise, equilibrium, flow_limit};
 use lbmd::observables::{block_average, kinetic_energy_per_node};
 use lbmd::particles::{Fene, ForceField, KremerGrest, LennardJones, Particles, SimBox, Topology, self_avoiding_chain};
@@ -305,7 +305,7 @@ fn friction<L: Lattice>(s: &Setup, rows: &mut Vec<Row>) {
         for k in [1, 3, 10] {
             for m_over_rho in [0.1, 10.0] {
                 let m = m_over_rho * rho;
-                let limit = friction_limit::<L>(&fluid, spreading, m, k).unwrap_or_else(|e| common::fail(e));
+                let limit = friction_limit_lattice::<L>(&fluid, spreading, m, k).unwrap_or_else(|e| common::fail(e));
                 for f in [0.97, 1.03] {
                     let c = Unchecked(PlainFriction::new(f * limit.zeta).unwrap().with_spreading(spreading));
                     let (r, p) = peak(
@@ -329,7 +329,7 @@ fn friction<L: Lattice>(s: &Setup, rows: &mut Vec<Row>) {
         }
     }
     // A crowd: 8 beads at one place have the limit of one bead of 8 m and 8 zeta.
-    let limit = friction_limit::<L>(&fluid, Spreading::Trilinear, 8.0 * rho, 1).unwrap();
+    let limit = friction_limit_lattice::<L>(&fluid, Spreading::Trilinear, 8.0 * rho, 1).unwrap();
     for f in [0.97, 1.03] {
         let c = Unchecked(PlainFriction::new(f * limit.zeta / 8.0).unwrap());
         let (r, p) =

@@ -23,11 +23,11 @@ impl ThermalBeads {
             Friction::Plain => PlainFriction::new(self.zeta)?
                 .with_spreading(self.spreading)
                 .with_update(self.update)
-                .bead_temperature::<L>(f, m, self.substeps, grid),
+                .bead_temperature_lattice::<L>(f, m, self.substeps, grid),
             Friction::Fdt => FdtFriction::new(self.zeta, 0)?
                 .with_spreading(self.spreading)
                 .with_update(self.update)
-                .bead_temperature::<L>(f, m, self.substeps, grid),
+                .bead_temperature_lattice::<L>(f, m, self.substeps, grid),
         }
     }
 }

@@ -34,7 +34,7 @@ use kernel::{Kernel, KernelFriction};
 
 use common::flags::{LatticeFluid, LatticeKind, Run, at_least, in_range, parse, positive};
 use common::{Curve, Scale, plot, write_csv};
-use lbmd::coupling::{Coupling, PlainFriction, friction_limit};
+use lbmd::coupling::{Coupling, PlainFriction, friction_limit_lattice};
 use lbmd::lattice::{D3Q18, D3Q19, FluidParams, Lattice, Noise};
 use lbmd::mapping::{
     KickedBead, effective_friction, effective_friction_of, measured_bead_temperature, measured_friction_limit,
@@ -243,16 +243,18 @@ pub fn main() {
     let scene = KickedBead { fluid: study.fluid, mass: 1.0, coupling: builtin.clone(), substeps: 1 };
     let (builtin_zeta_eff, builtin_limit, builtin_cost) = if lattice == LatticeKind::D3q18 {
         let z = effective_friction_of::<D3Q18>(&scene, order, steps).unwrap_or_else(|e| common::fail(e)).0;
-        let lim = friction_limit::<D3Q18>(&FluidParams { size: [8; 3], ..study.fluid }, Default::default(), 1.0, 1);
+        let lim =
+            friction_limit_lattice::<D3Q18>(&FluidParams { size: [8; 3], ..study.fluid }, Default::default(), 1.0, 1);
         (z, lim.unwrap_or_else(|e| common::fail(e)).zeta, cost::<D3Q18>(&study.fluid, study.cost, builtin))
     } else {
         let z = effective_friction_of::<D3Q19>(&scene, order, steps).unwrap_or_else(|e| common::fail(e)).0;
-        let lim = friction_limit::<D3Q19>(&FluidParams { size: [8; 3], ..study.fluid }, Default::default(), 1.0, 1);
+        let lim =
+            friction_limit_lattice::<D3Q19>(&FluidParams { size: [8; 3], ..study.fluid }, Default::default(), 1.0, 1);
         (z, lim.unwrap_or_else(|e| common::fail(e)).zeta, cost::<D3Q19>(&study.fluid, study.cost, builtin))
     };
     write_csv(
         &out.join("custom_coupling.csv"),
-        "kernel,g,g_err,zeta_eff_spread,kt_ratio,kt_ratio_err,friction_limit,cost_us_per_bead (kernel: 0 trilinear, 1 peskin3, 2 peskin4)",
+        "kernel,g,g_err,zeta_eff_spread,kt_ratio,kt_ratio_err,friction_limit_lattice,cost_us_per_bead (kernel: 0 trilinear, 1 peskin3, 2 peskin4)",
         rows.iter()
             .enumerate()
             .map(|(i, (_, r))| vec![i as f64, r.g, r.g_err, r.spread, r.kt.0, r.kt.1, r.limit, r.cost_us]),

@@ -145,7 +145,7 @@ pub fn measured_friction_limit<L: Lattice>(
 /// spread over the box of the thermal `fluid` (lattice units) with `coupling`, `substeps` MD
 /// sub-steps per LB step, equilibrated for a quarter of `steps` and then sampled every LB step;
 /// returns `m <V^2> / 3 kT` of the full-step velocities with its standard error (20 block
-/// averages). The generic counterpart of [`crate::coupling::FdtFriction::bead_temperature_lattice`]'s
+/// averages). The generic counterpart of [`crate::coupling::FrictionCoupling::bead_temperature_lattice`]'s
 /// prediction.
 pub fn measured_bead_temperature<L: Lattice>(
     fluid: &FluidParams,

@@ -50,38 +50,6 @@ impl FdtFriction {
     pub fn zeta(&self) -> f64 {
         self.friction.zeta
     }
-    /// The bead temperature over the fluid's that this friction gives a bead of `mass` in a
-    /// thermal `fluid` with all-mode noise (lattice units) with `substeps` MD steps per LB step,
-    /// as a run sampled after each LB step sees it, predicted by linear response and averaged
-    /// over the cell on `(2 points)^3` positions
-    /// (`src/coupling/temperature.rs`). One in the continuum limit; the explicit update exceeds
-    /// it by a discretisation error that grows with `zeta tau / (rho a^3)` and with the sub-steps
-    /// (the velocity the bead reads is older), the midpoint update gives exactly the fluid's
-    /// (times `1 - m/M`, the zero mode's share) for the half-step velocity at any `substeps`.
-    ///
-    /// ```
-    /// use lbmd::coupling::{FdtFriction, Update};
-    /// use lbmd::lattice::{CollisionParams, D3Q18, FluidParams, Noise};
-    /// let fluid = FluidParams::new([5; 3], CollisionParams::new(-1.75))
-    ///     .with_density(0.85)
-    ///     .with_temperature(1e-5, Noise::AllModes);
-    /// let t = FdtFriction::new(0.01, 1).unwrap().bead_temperature_lattice::<D3Q18>(&fluid, 1.0, 1, 1).unwrap();
-    /// assert!((t.full_step - 1.0).abs() < 0.01); // small zeta: the FDT holds
-    /// let mid = FdtFriction::new(5.0, 1).unwrap().with_update(Update::Midpoint);
-    /// let t = mid.bead_temperature_lattice::<D3Q18>(&fluid, 1.0, 1, 1).unwrap();
-    /// assert!((t.half_step - (1.0 - 1.0 / (0.85 * 125.0 + 1.0))).abs() < 1e-4);
-    /// let t = mid.bead_temperature_lattice::<D3Q18>(&fluid, 1.0, 4, 1).unwrap(); // 4 MD steps per LB step
-    /// assert!((t.half_step - (1.0 - 1.0 / (0.85 * 125.0 + 1.0))).abs() < 1e-4);
-    /// ```
-    pub fn bead_temperature_lattice<L: Lattice>(
-        &self,
-        fluid: &FluidParams,
-        mass: f64,
-        substeps: u32,
-        points: usize,
-    ) -> Result<BeadTemperature> {
-        self.friction.bead_temperature::<L>(fluid, (mass, substeps), points, true)
-    }
     /// The same, with the time discretisation `update` ([`Update::Midpoint`]: exact FDT).
     #[must_use = "builder methods return the changed value"]
     pub fn with_update(self, update: Update) -> Self {
@@ -107,6 +75,29 @@ impl FrictionCoupling for FdtFriction {
     fn largest_friction<L: Lattice>(&self, fluid: &FluidParams, mass: f64, substeps: u32) -> Result<f64> {
         self.friction.largest_friction::<L>(fluid, mass, substeps)
     }
+    /// The bead temperature over the fluid's that this friction gives a bead of `mass` in a
+    /// thermal `fluid` with all-mode noise (lattice units) with `substeps` MD steps per LB step,
+    /// as a run sampled after each LB step sees it, predicted by linear response and averaged
+    /// over the cell on `(2 points)^3` positions
+    /// (`src/coupling/temperature.rs`). One in the continuum limit; the explicit update exceeds
+    /// it by a discretisation error that grows with `zeta tau / (rho a^3)` and with the sub-steps
+    /// (the velocity the bead reads is older), the midpoint update gives exactly the fluid's
+    /// (times `1 - m/M`, the zero mode's share) for the half-step velocity at any `substeps`.
+    ///
+    /// ```
+    /// use lbmd::coupling::{FdtFriction, FrictionCoupling, Update};
+    /// use lbmd::lattice::{CollisionParams, D3Q18, FluidParams, Noise};
+    /// let fluid = FluidParams::new([5; 3], CollisionParams::new(-1.75))
+    ///     .with_density(0.85)
+    ///     .with_temperature(1e-5, Noise::AllModes);
+    /// let t = FdtFriction::new(0.01, 1).unwrap().bead_temperature_lattice::<D3Q18>(&fluid, 1.0, 1, 1).unwrap();
+    /// assert!((t.full_step - 1.0).abs() < 0.01); // small zeta: the FDT holds
+    /// let mid = FdtFriction::new(5.0, 1).unwrap().with_update(Update::Midpoint);
+    /// let t = mid.bead_temperature_lattice::<D3Q18>(&fluid, 1.0, 1, 1).unwrap();
+    /// assert!((t.half_step - (1.0 - 1.0 / (0.85 * 125.0 + 1.0))).abs() < 1e-4);
+    /// let t = mid.bead_temperature_lattice::<D3Q18>(&fluid, 1.0, 4, 1).unwrap(); // 4 MD steps per LB step
+    /// assert!((t.half_step - (1.0 - 1.0 / (0.85 * 125.0 + 1.0))).abs() < 1e-4);
+    /// ```
     fn bead_temperature_lattice<L: Lattice>(
         &self,
         fluid: &FluidParams,

@@ -7,7 +7,7 @@
 //! [`FdtFriction`] (plus the random force of eq. 17, given to the fluid too, eq. 20). Either
 //! hands the reaction to the fluid by trilinear spreading or by AD98's population pairs
 //! ([`Spreading`]); [`friction_limit_lattice`] is the stability limit of the explicit friction update and
-//! [`PlainFriction::bead_temperature_lattice`] / [`FdtFriction::bead_temperature_lattice`] the bead temperature
+//! [`FrictionCoupling::bead_temperature_lattice`] the bead temperature
 //! the discrete scheme gives (both from linear response). [`FrictionCoupling`] is what
 //! [`crate::mapping`]'s calibration needs of any coupling, a user's included.
 //!

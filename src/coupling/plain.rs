@@ -130,30 +130,6 @@ impl PlainFriction {
     pub fn zeta(&self) -> f64 {
         self.friction.zeta
     }
-    /// The bead temperature over the fluid's that this friction gives a bead of `mass` in a
-    /// thermal `fluid` with all-mode noise (lattice units) with `substeps` MD steps per LB step,
-    /// as a run sampled after each LB step sees it, predicted by linear response and averaged
-    /// over the cell on `(2 points)^3` positions
-    /// (`src/coupling/temperature.rs`): below one, and the more so the smaller `zeta` (AD98 Fig. 2).
-    ///
-    /// ```
-    /// use lbmd::coupling::PlainFriction;
-    /// use lbmd::lattice::{CollisionParams, D3Q18, FluidParams, Noise};
-    /// let fluid = FluidParams::new([5; 3], CollisionParams::new(-1.75))
-    ///     .with_density(0.85)
-    ///     .with_temperature(1e-5, Noise::AllModes);
-    /// let t = PlainFriction::new(0.1).unwrap().bead_temperature_lattice::<D3Q18>(&fluid, 1.0, 1, 1).unwrap();
-    /// assert!(t.full_step < 0.9); // the plain friction cools the bead
-    /// ```
-    pub fn bead_temperature_lattice<L: Lattice>(
-        &self,
-        fluid: &FluidParams,
-        mass: f64,
-        substeps: u32,
-        points: usize,
-    ) -> Result<BeadTemperature> {
-        self.friction.bead_temperature::<L>(fluid, (mass, substeps), points, false)
-    }
 }
 
 impl FrictionCoupling for PlainFriction {
@@ -169,6 +145,21 @@ impl FrictionCoupling for PlainFriction {
     fn largest_friction<L: Lattice>(&self, fluid: &FluidParams, mass: f64, substeps: u32) -> Result<f64> {
         self.friction.largest_friction::<L>(fluid, mass, substeps)
     }
+    /// The bead temperature over the fluid's that this friction gives a bead of `mass` in a
+    /// thermal `fluid` with all-mode noise (lattice units) with `substeps` MD steps per LB step,
+    /// as a run sampled after each LB step sees it, predicted by linear response and averaged
+    /// over the cell on `(2 points)^3` positions
+    /// (`src/coupling/temperature.rs`): below one, and the more so the smaller `zeta` (AD98 Fig. 2).
+    ///
+    /// ```
+    /// use lbmd::coupling::{FrictionCoupling, PlainFriction};
+    /// use lbmd::lattice::{CollisionParams, D3Q18, FluidParams, Noise};
+    /// let fluid = FluidParams::new([5; 3], CollisionParams::new(-1.75))
+    ///     .with_density(0.85)
+    ///     .with_temperature(1e-5, Noise::AllModes);
+    /// let t = PlainFriction::new(0.1).unwrap().bead_temperature_lattice::<D3Q18>(&fluid, 1.0, 1, 1).unwrap();
+    /// assert!(t.full_step < 0.9); // the plain friction cools the bead
+    /// ```
     fn bead_temperature_lattice<L: Lattice>(
         &self,
         fluid: &FluidParams,

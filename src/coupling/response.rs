@@ -1,5 +1,5 @@
 //! The lattice's linear answer to a bead's impulse, the common ground of the coupled scheme's
-//! linear analyses ([`super::friction_limit_lattice`], [`super::FdtFriction::bead_temperature_lattice`]).
+//! linear analyses ([`super::friction_limit_lattice`], [`super::FrictionCoupling::bead_temperature_lattice`]).
 
 use nalgebra::{Complex, Matrix3};
 

@@ -62,7 +62,7 @@ use crate::error::{Error, Result, check_positive, significant};
 use crate::lattice::{FluidParams, Lattice, Noise};
 
 /// Bead temperature over fluid temperature, `m <V_x^2> / kT`, predicted by
-/// [`super::PlainFriction::bead_temperature_lattice`] and [`super::FdtFriction::bead_temperature_lattice`].
+/// [`super::FrictionCoupling::bead_temperature_lattice`] (both built-in frictions).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BeadTemperature {
     /// Of the full-step velocity Verlet `V(t)` (what [`crate::particles::Particles::temperature`] sees).

@@ -7,7 +7,7 @@
 ///   the fluid velocity at the start of the LB step, without this step's reaction. The bead
 ///   temperature then exceeds the fluid's by a discretisation error that grows with
 ///   `zeta tau / (rho a^3)` (1 % at 0.1 for `m = 1`, `rho = 0.85`; see
-///   [`super::FdtFriction::bead_temperature_lattice`]), and the update has a stability limit ([`super::friction_limit_lattice`]).
+///   [`super::FrictionCoupling::bead_temperature_lattice`]), and the update has a stability limit ([`super::friction_limit_lattice`]).
 /// - [`Update::Midpoint`]: both velocities at the middle of the step: the bead's
 ///   `(V_n + V_{n+1})/2` and the fluid's observed velocity `(j + f/2)/rho` with the bead's own
 ///   reaction `f` included. Solved exactly for the bead's own share,
@@ -22,7 +22,7 @@
 ///   bead then reads, besides the fluid's velocity at the start of the LB step, the answer to
 ///   its own impulses of the earlier sub-steps of this LB step (`-S` times their sum: the
 ///   momentum they left at its nodes until the fluid steps), so that every sub-step is the same
-///   time-centred map as for `k = 1`; linear response ([`super::FdtFriction::bead_temperature_lattice`])
+///   time-centred map as for `k = 1`; linear response ([`super::FrictionCoupling::bead_temperature_lattice`])
 ///   gives the fluid's temperature at every `k`, and so do the runs (docs/validation.md 7.3b).
 ///   Other beads' reactions of the same step are not included (they enter one LB step later, as
 ///   in the explicit update).

@@ -168,6 +168,7 @@ fn bead_temperature_with_substeps_follows_linear_response() {
 /// than 4096 LB steps is refused by name.
 #[test]
 fn bead_temperature_resolves_slow_beads_and_refuses_slower() {
+    use lbmd::coupling::FrictionCoupling;
     let fluid = FluidParams::new([9; 3], CollisionParams::new(-1.75))
         .with_density(0.85)
         .with_temperature(1e-4, Noise::AllModes);

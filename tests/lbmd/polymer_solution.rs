@@ -57,12 +57,8 @@ fn chain_in_a_thermal_fluid() {
     .unwrap();
     assert!(drift < 1e-13 * fluid_mass, "total momentum drifted by {drift:e} (fluid mass {fluid_mass})");
 
-    // Bead temperature: the linear-response prediction of the explicit scheme, lattice units.
-    let units = scene.units().unwrap();
-    let fluid = scene.fluid::<D3Q19>().unwrap();
-    let (m, zeta) = (units.mass_to_lattice(1.0), units.friction_to_lattice(ZETA));
-    let coupling = FdtFriction::new(zeta, 0).unwrap();
-    let predicted = coupling.bead_temperature_lattice::<D3Q19>(&fluid, m, 1, 2).unwrap().full_step;
+    // Bead temperature: the linear-response prediction of the explicit scheme, in the scene's units.
+    let predicted = scene.bead_temperature::<D3Q19>(&FdtFriction::new(ZETA, 0).unwrap(), 1.0, 2).unwrap().full_step;
     let kt = block_average(&kt, 20).unwrap();
     assert!((kt.mean - predicted).abs() < 4.0 * kt.error, "bead kT {} +- {}, predicted {predicted}", kt.mean, kt.error);
 

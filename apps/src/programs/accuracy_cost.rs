@@ -58,7 +58,7 @@ use crate::common;
 
 use common::flags::{Run, at_least, non_negative, parse, positive};
 use common::{Curve, Scale, plot, validation, write_csv};
-use lbmd::coupling::{FdtFriction, PlainFriction, Spreading, Update};
+use lbmd::coupling::{FdtFriction, FrictionCoupling, PlainFriction, Spreading, Update};
 use lbmd::lattice::{CollisionParams, D3Q19, Fluid, FluidParams, Noise, Precision, Variates};
 use lbmd::mapping::KickedBead;
 use lbmd::particles::{Fene, ForceField, KremerGrest, LennardJones, Particles};

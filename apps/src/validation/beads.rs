@@ -5,7 +5,7 @@ use std::f64::consts::PI;
 
 use nalgebra::Vector3;
 
-use lbmd::coupling::{BeadTemperature, FdtFriction, PlainFriction, Spreading, Update};
+use lbmd::coupling::{BeadTemperature, FdtFriction, FrictionCoupling, PlainFriction, Spreading, Update};
 use lbmd::error::{Error, Result};
 use lbmd::lattice::{FluidParams, Lattice, Noise};
 use lbmd::mapping::cell_positions;

@@ -27,7 +27,7 @@ mod update;
 
 pub use fdt::FdtFriction;
 pub use interpolation::{interpolate, trilinear};
-pub use plain::PlainFriction;
+pub use plain::{MIDPOINT_EXACT, MIDPOINT_MAX, PlainFriction};
 pub use spreading::Spreading;
 pub use stability::{FrictionLimit, friction_limit_at_lattice, friction_limit_lattice};
 pub use temperature::BeadTemperature;

@@ -171,20 +171,17 @@ impl FrictionCoupling for PlainFriction {
     }
 }
 
-/// The largest bare friction of a midpoint scene's mapping (it has no stability limit; its
-/// effective friction has saturated long before).
-const MIDPOINT_LARGEST_FRICTION: f64 = 1e4;
-
 impl Friction {
     /// The largest usable bare friction of the built-in frictions: 0.99 of the explicit
-    /// update's stability limit ([`super::friction_limit_lattice`]), or 1e4 for the midpoint update (no
-    /// limit).
+    /// update's stability limit ([`super::friction_limit_lattice`]), or 0.99 of the midpoint
+    /// update's range, `zeta dt / m <= MIDPOINT_MAX` (the effective friction has saturated long
+    /// before).
     pub(super) fn largest_friction<L: Lattice>(&self, fluid: &FluidParams, mass: f64, substeps: u32) -> Result<f64> {
         match self.update {
             Update::Explicit => {
                 Ok(0.99 * super::friction_limit_lattice::<L>(fluid, self.spreading, mass, substeps)?.zeta)
             }
-            Update::Midpoint => Ok(MIDPOINT_LARGEST_FRICTION),
+            Update::Midpoint => Ok(0.99 * MIDPOINT_MAX * mass * substeps as f64),
         }
     }
 }
@@ -364,6 +361,46 @@ fn exchange(p: &mut Particles, deposit: &mut Deposit, forces: &Forces, spreading
     }
 }
 
+/// `zeta dt / m` up to which the midpoint update keeps every bead at the fluid's temperature
+/// within 2 % (more: a warning; docs/stability.md, "The midpoint update's range").
+pub const MIDPOINT_EXACT: f64 = 5.0;
+/// `zeta dt / m` above which the midpoint update is refused: free beads run 1.8 % hot at 250, 3.7 %
+/// at 500, 12 % at 1000, 31 % at 2500.
+pub const MIDPOINT_MAX: f64 = 250.0;
+
+/// The midpoint update's range for the lightest bead of `scene`: a warning past
+/// [`MIDPOINT_EXACT`] (beads that share nodes, as a chain's do, exchange their reactions of the
+/// same step explicitly, with a gain that saturates at `2 S_ij / (1/m + S_ii)` and heats them),
+/// refused past [`MIDPOINT_MAX`] (the bead moves against the stencil its own impulses were left
+/// on, and even a free bead heats).
+fn check_midpoint(zeta: f64, scene: &CouplingContext) -> Result<()> {
+    let dt = scene.units.tau / scene.substeps as f64;
+    let lightest = scene.masses.iter().copied().fold(f64::INFINITY, f64::min);
+    let x = zeta * dt / lightest;
+    if x > MIDPOINT_MAX {
+        return Err(Error::invalid(
+            "friction zeta",
+            format!("{} (scene units; zeta dt / m = {})", significant(zeta), significant(x)),
+            format!(
+                "zeta dt / m <= {MIDPOINT_MAX} with the midpoint update, zeta <= {} for the lightest bead \
+                 (mass {}, dt = {}): beyond it even free beads run hot (3.7 % at 500, 31 % at 2500; docs/stability.md)",
+                significant(MIDPOINT_MAX * lightest / dt),
+                significant(lightest),
+                significant(dt)
+            ),
+        ));
+    }
+    if x > MIDPOINT_EXACT {
+        log::warn!(
+            "midpoint friction update at zeta dt / m = {} (> {MIDPOINT_EXACT}): beads that share nodes, as a \
+             chain's do, run hot (a Kremer-Grest chain +2.6 % at 5, +13 % at 50, +18 % at 100 and above); free beads stay \
+             within 2 % up to 250 (docs/stability.md)",
+            significant(x)
+        );
+    }
+    Ok(())
+}
+
 impl Friction {
     /// Refuses a friction past the stability limit of the explicit update for any bead mass of
     /// `scene`, and for its most crowded cell (`k` beads of total mass `M` there: `k zeta` must stay
@@ -372,8 +409,7 @@ impl Friction {
         let (zeta, spreading, update) = (self.zeta, self.spreading, self.update);
         let (fluid, substeps, units) = (scene.fluid, scene.substeps, scene.units);
         if update == Update::Midpoint {
-            // Stable for every zeta (module docs of `update`): no limit to check.
-            return Ok(());
+            return check_midpoint(zeta, scene);
         }
         // The limit is computed in lattice units.
         let zeta = units.friction_to_lattice(zeta);
@@ -411,7 +447,7 @@ impl Friction {
                         "< {} (scene units; zeta dt / m < {}) {who} with {substeps} MD sub-step(s) per LB step of \
                          {}: the stability limit of the explicit friction update, tightest at cell position \
                          ({x:.3}, {y:.3}, {z:.3}) (lattice units: {} mu/tau against {} mu/tau, mu = {}); {} \
-                         {spreading:?}, rho {}, lambda {}. Update::Midpoint has no such limit; a smaller LB time \
+                         {spreading:?}, rho {}, lambda {}. Update::Midpoint has no such limit (its own range is wider: zeta dt / m <= {MIDPOINT_MAX}); a smaller LB time \
                          step lowers zeta tau / mu",
                         significant(units.friction_from_lattice(per_bead)),
                         significant(limit.zeta / (substeps as f64 * m)),

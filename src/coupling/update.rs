@@ -18,7 +18,14 @@
 ///   friction acts on, `V + F dt/2m` after the step, is Maxwell-distributed at the fluid's `kT`
 ///   for every `zeta` (random force included), and the update is stable for every `zeta` and `m`
 ///   (`src/coupling/temperature.rs` and `docs/validation.md` have the derivation and the
-///   measurements). With `k > 1` MD sub-steps per LB step the fluid steps once per `k`: the
+///   measurements). That holds for a bead at a fixed position, alone in its stencil. **Its
+///   range** in a real scene is `zeta dt / m <= 5` within 2 % for beads that share nodes, as a
+///   chain's neighbours do (their reactions of the same step are explicit to each other, with
+///   a gain that saturates at `2 S_ij / (1/m + S_ii)`: a Kremer-Grest chain runs 2.6 % hot at 5,
+///   13 % at 50, 18-20 % from 100 on), and `<= 250` for free beads (the bead moves against the
+///   stencil its earlier impulses were left on: 1.8 % at 250, 3.7 % at 500, 31 % at 2500). The
+///   builder warns past 5 and refuses past 250 (`MIDPOINT_EXACT`, `MIDPOINT_MAX`;
+///   docs/stability.md). With `k > 1` MD sub-steps per LB step the fluid steps once per `k`: the
 ///   bead then reads, besides the fluid's velocity at the start of the LB step, the answer to
 ///   its own impulses of the earlier sub-steps of this LB step (`-S` times their sum: the
 ///   momentum they left at its nodes until the fluid steps), so that every sub-step is the same

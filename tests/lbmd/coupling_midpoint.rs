@@ -66,7 +66,7 @@ fn one_bead(zeta: f64, substeps: u32, seed: u64) -> ThermalBeads {
 /// nonlinear effect outside the fixed-position theory, and the block errors undercount it); and `bead_temperature` says exactly `1 - m/M` too (to 1e-4: it leaves out the
 /// zero mode, whose share is that `m/M`).
 #[test]
-fn midpoint_bead_temperature_is_the_fluids_for_any_zeta() {
+fn midpoint_bead_temperature_is_the_fluids_past_the_explicit_limit() {
     for (zeta, seed) in [(1.0, 31), (10.0, 32)] {
         let scene = one_bead(zeta, 1, seed);
         let r = thermal_beads::<D3Q18>(&scene).unwrap();
@@ -203,4 +203,22 @@ fn midpoint_with_substeps_keeps_the_dynamics() {
     let explicit = zeta_eff(Update::Explicit, 4) / zeta_eff(Update::Explicit, 1) - 1.0;
     assert!(midpoint.abs() < 2e-3, "midpoint: zeta_eff at k = 4 {:+.3} % off k = 1", 100.0 * midpoint);
     assert!(explicit < -0.02, "explicit: zeta_eff at k = 4 {:+.3} % off k = 1", 100.0 * explicit);
+}
+
+/// The midpoint update's range (docs/stability.md): refused past `zeta dt / m = MIDPOINT_MAX`
+/// for the lightest bead, with the largest friction in the scene's units; built up to it.
+#[test]
+fn midpoint_beyond_its_range_is_refused() {
+    use lbmd::coupling::{MIDPOINT_MAX, Update};
+    use lbmd::prelude::*;
+    let scene = Scene { grid: [8; 3], dt: 0.0025, ..Scene::default() }; // k = 4
+    let build = |zeta: f64| {
+        let (chain, force_field) = KremerGrest::chain(5, 8.0, 1).unwrap();
+        let coupling = FdtFriction::new(zeta, 1).unwrap().with_update(Update::Midpoint);
+        scene.system().unwrap().beads(chain, force_field).coupling(coupling).build()
+    };
+    let largest = MIDPOINT_MAX * 1.0 / 0.0025;
+    assert!(build(0.99 * largest).is_ok());
+    let err = build(1.01 * largest).err().expect("past the range").to_string();
+    assert!(err.contains("zeta dt / m = 252.50") && err.contains("zeta <= 1.0000e5"), "{err}");
 }

@@ -73,6 +73,12 @@ fn examples_refuse_bad_flags_by_name() {
             &["--resume", "/nonexistent/x.ckpt", "--n", "4", "--grid", "6", "--tau-lj", "2", "--every", "1"][..],
             "/nonexistent/x.ckpt: No such file",
         ),
+        (
+            // An unwritable checkpoint is found before the run, not at its end.
+            "polymer_chain",
+            &["--checkpoint", "/nonexistent/x.ckpt", "--n", "4", "--grid", "6", "--tau-lj", "2000"][..],
+            "--checkpoint /nonexistent/x.ckpt: No such file or directory (os error 2): valid is a file in a writable folder",
+        ),
     ] {
         let Some((code, stderr)) = refuse(name, args) else { continue };
         assert_eq!(code, 2, "{name} {args:?}: exit code {code}, stderr {stderr}");
@@ -107,6 +113,19 @@ fn polymer_chain_resumes_bit_for_bit() {
     run(&["--tau-lj", "4", "--threads", "2", "--resume", &first, "--checkpoint", &resumed], "resumed");
     let (a, b) = (std::fs::read(&straight).unwrap(), std::fs::read(&resumed).unwrap());
     assert!(a.len() > 1000 && a == b, "the resumed run's final state differs from the straight run's");
+    // Refused, each with what to do: a finished run resumed (it said "invalid samples = 0"), and
+    // a resume into the folder whose trajectory it would overwrite.
+    let refused = |extra: &[&str], name: &str| {
+        let out = Command::new(&exe).args(common).args(extra).arg("--out").arg(dir.join(name)).output().expect("runs");
+        assert_eq!(out.status.code(), Some(2), "{name}");
+        String::from_utf8_lossy(&out.stderr).into_owned()
+    };
+    let finished = refused(&["--tau-lj", "4", "--resume", &straight], "finished");
+    assert!(finished.contains("where this run ends") && finished.contains("a longer --tau-lj"), "{finished}");
+    run(&["--tau-lj", "2", "--checkpoint", &first, "--xyz-every", "50"], "segments");
+    let again = refused(&["--tau-lj", "4", "--resume", &first, "--xyz-every", "50"], "segments");
+    assert!(again.contains("beads.xyz from an earlier segment") && again.contains("another --out folder"), "{again}");
+    assert!(!dir.join(format!("{first}.tmp")).exists() && !dir.join("segments").join("beads.xyz.tmp").exists());
 }
 
 /// The reduced `accuracy_cost` (the tau knob): it skips an LB step the thermal scene refuses,

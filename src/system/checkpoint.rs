@@ -133,21 +133,12 @@ impl<L: Lattice, P: PairPotential + Serialize, B: BondPotential + Serialize> Sys
         let mut tmp_name = path.as_os_str().to_owned();
         tmp_name.push(".tmp");
         let tmp = Path::new(&tmp_name);
-        let file = std::fs::File::create(tmp).map_err(io_error(tmp))?;
-        let mut out =
-            Checksummed { inner: BufWriter::with_capacity(1 << 20, file), crc: crc32fast::Hasher::new(), len: 0 };
-        out.write_all(MAGIC).map_err(io_error(tmp))?;
-        out.write_all(&FORMAT_VERSION.to_le_bytes()).map_err(io_error(tmp))?;
-        postcard::to_io(&saved, &mut out)
-            .map_err(|e| Error::Io { path: tmp.display().to_string(), reason: e.to_string() })?;
-        let payload = out.len - PREFIX as u64;
-        out.write_all(&payload.to_le_bytes()).map_err(io_error(tmp))?;
-        let crc = out.crc.clone().finalize();
-        let mut writer = out.inner;
-        writer.write_all(&crc.to_le_bytes()).map_err(io_error(tmp))?;
-        let file = writer.into_inner().map_err(|e| io_error(tmp)(e.into_error()))?;
-        file.sync_all().map_err(io_error(tmp))?;
-        drop(file);
+        let written = write_file(tmp, &saved);
+        if written.is_err() {
+            // A failed write (a full disk, a lost mount) leaves no partial file behind.
+            let _ = std::fs::remove_file(tmp);
+        }
+        let payload = written?;
         std::fs::rename(tmp, path).map_err(io_error(path))?;
         if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
             // The rename itself is durable once the directory is synced (where the platform allows).
@@ -262,6 +253,26 @@ impl<L: Lattice, P: PairPotential + Serialize, B: BondPotential + Serialize> Sys
         }
         Ok(())
     }
+}
+
+/// Writes `saved` to `tmp` with the magic, the version and the trailer, and syncs it; returns the
+/// payload's length.
+fn write_file(tmp: &Path, saved: &Saved) -> Result<u64> {
+    let file = std::fs::File::create(tmp).map_err(io_error(tmp))?;
+    let mut out = Checksummed { inner: BufWriter::with_capacity(1 << 20, file), crc: crc32fast::Hasher::new(), len: 0 };
+    out.write_all(MAGIC).map_err(io_error(tmp))?;
+    out.write_all(&FORMAT_VERSION.to_le_bytes()).map_err(io_error(tmp))?;
+    postcard::to_io(saved, &mut out)
+        .map_err(|e| Error::Io { path: tmp.display().to_string(), reason: e.to_string() })?;
+    let payload = out.len - PREFIX as u64;
+    out.write_all(&payload.to_le_bytes()).map_err(io_error(tmp))?;
+    let crc = out.crc.clone().finalize();
+    let mut writer = out.inner;
+    writer.write_all(&crc.to_le_bytes()).map_err(io_error(tmp))?;
+    let file = writer.into_inner().map_err(|e| io_error(tmp)(e.into_error()))?;
+    file.sync_all().map_err(io_error(tmp))?;
+    drop(file);
+    Ok(payload)
 }
 
 /// `value` as JSON (`null` for `None`).

@@ -540,6 +540,29 @@ pub fn main() {
             "--vtk-every {vtk_every} with --solvent {solvent}: valid with lb (the solvent with a fluid)"
         ));
     }
+    if resume.is_some() {
+        // A resumed run's frames start again at 0: into the first segment's folder they would
+        // overwrite its frames (and truncate its trajectory) before a step is run.
+        let earlier = [(vtk_every, out.join("vtk").join("fluid.pvd")), (xyz_every, out.join("beads.xyz"))];
+        if let Some((_, file)) = earlier.iter().find(|(every, file)| *every > 0 && file.exists()) {
+            common::fail(format!(
+                "--resume into --out {}: it holds {} from an earlier segment, which this run's output would \
+                 overwrite: valid is another --out folder for each segment",
+                out.display(),
+                file.display()
+            ));
+        }
+    }
+    if let Some(path) = &checkpoint {
+        // Found now, not at the end of the run: a checkpoint path that cannot be written.
+        let mut probe = path.as_os_str().to_owned();
+        probe.push(".tmp"); // the name the checkpoint is written under before its rename
+        let probe = std::path::PathBuf::from(probe);
+        std::fs::write(&probe, b"").unwrap_or_else(|e| {
+            common::fail(format!("--checkpoint {}: {e}: valid is a file in a writable folder", path.display()))
+        });
+        let _ = std::fs::remove_file(&probe);
+    }
     let fail = |e: lbmd::Error| -> ! { common::fail(e) };
     let mut outputs = Outputs {
         checkpoint_every,
@@ -567,6 +590,14 @@ pub fn main() {
     };
     if let Some(path) = &resume {
         solvent.restore(path).unwrap_or_else(|e| fail(e));
+        if solvent.steps() >= steps {
+            common::fail(format!(
+                "--resume {}: the checkpoint is at step {} of --tau, where this run ends (--equilibration + \
+                 --tau-lj = {steps} steps): nothing is left to run; a longer --tau-lj continues it",
+                path.display(),
+                solvent.steps()
+            ));
+        }
         bar.set_position(solvent.steps());
     }
     let m = measure(solvent.as_mut(), &run, o, &bar, kind == Kind::Explicit);

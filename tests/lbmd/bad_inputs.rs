@@ -77,3 +77,111 @@ fn output_that_was_written_as_nonsense_is_refused_by_name() {
     let mut xyz = XyzWriter::create(dir.join("beads.xyz"), Positions::Unwrapped).unwrap();
     refused("XYZ at inf", xyz.write(&chain, f64::INFINITY), "output time", "inf", "finite");
 }
+
+/// The misleading and the silently accepted classes of the issue, each input with the kind of
+/// its refusal and what the message must name: the parameter, the value given and the valid
+/// range, in the user's units.
+#[test]
+fn misleading_and_silent_inputs_are_refused_in_the_users_terms() {
+    use lbmd::coupling::{FdtFriction, Update};
+    use lbmd::observables::polymer;
+    use lbmd::scene::Scene;
+    let lj = Scene { grid: [8; 3], ..Scene::default() };
+    let fluid = |s: Scene| s.fluid::<D3Q19>();
+    let coupled = |s: Scene, zeta: f64, update: Update| {
+        let (chain, force_field) = KremerGrest::chain(3, s.grid[0] as f64 * s.a, 1)?;
+        let coupling = FdtFriction::new(zeta, 1)?.with_update(update);
+        s.system()?.beads(chain, force_field).coupling(coupling).build()
+    };
+    // Misleading before: said in lattice terms, or blamed on another parameter.
+    refused(
+        "tau = 1e-300",
+        fluid(Scene { tau: 1e-300, dt: 1e-300, ..lj }),
+        "kinematic viscosity nu",
+        "2.4000 (scene units)",
+        "tau = 1.0000e-300",
+    );
+    refused(
+        "density 1e-300",
+        fluid(Scene { density: 1e-300, ..lj }),
+        "kT",
+        "1.0000 (scene units)",
+        "rho = 1.0000e-300",
+    );
+    refused("viscosity -1", fluid(Scene { viscosity: -1.0, ..lj }), "kinematic viscosity nu", "-1", "> 0");
+    refused(
+        "zeta 1e6",
+        coupled(lj, 1e6, Update::Explicit),
+        "friction zeta",
+        "1.0000e6 (scene units)",
+        "< 146.31 (scene units",
+    );
+    // Accepted silently before.
+    refused(
+        "viscosity 1e4 on 8^3",
+        fluid(Scene { viscosity: 1e4, ..lj }),
+        "kinematic viscosity nu",
+        "10000 (scene units",
+        "< 36.755 (scene units)",
+    );
+    refused(
+        "density 1e300",
+        coupled(Scene { density: 1e300, ..lj }, 20.0, Update::Explicit),
+        "bead mass",
+        "1.0000 (scene units)",
+        ">= 1.4901e-8 times the fluid mass of one cell",
+    );
+    refused(
+        "midpoint zeta dt / m = 1e4",
+        coupled(lj, 1e6, Update::Midpoint),
+        "friction zeta",
+        "zeta dt / m = 10000",
+        "zeta <= 25000",
+    );
+    let lattice = FluidParams::new([8; 3], CollisionParams::new(-0.1));
+    refused(
+        "lattice nu 3.2 on 8^3",
+        lattice.validate::<D3Q19>(),
+        "kinematic viscosity nu",
+        "3.1667 a^2/tau",
+        "< 0.36755 a^2/tau",
+    );
+    let (chain, force_field) = KremerGrest::chain(3, 10.0, 1).unwrap();
+    let mut twice = Topology::linear_chain(0, 3);
+    twice.add_bond(1, 0).unwrap();
+    let built =
+        SystemBuilder::<D3Q19>::new().beads(chain.clone(), force_field.with_bonds(twice, Fene::kremer_grest())).build();
+    refused("a bond twice", built, "bond", "0-1 (bead ids), listed twice", "each bond once");
+    let untyped = SystemBuilder::<D3Q19>::new().beads(chain.clone(), lbmd::particles::ForceField::new(0)).build();
+    refused("type 0 of 0", untyped, "bead type", "0", "0..0");
+    refused("melt at 50", KremerGrest::melt(2, 10, 50.0), "density", "50", "<= 1.6283");
+    refused("R_g of none", polymer::gyration_radius_sq(&[]), "chain", "0 beads", ">= 1 bead");
+    refused("1/R_h of one", polymer::inverse_hydrodynamic_radius(&[Vector3::zeros()]), "chain", "1 beads", ">= 2 bead");
+    refused("lag past the end", polymer::diffusion_at_lag(&[[0.0; 3]; 3], 5, 1.0), "lag", "5", "1..3");
+    refused("centre of mass past the end", chain.center_of_mass(0..5), "bead range", "0..5", "of the 3 beads");
+    refused(
+        "MSD of other beads",
+        chain.mean_square_displacement(&[Vector3::zeros()]),
+        "reference positions",
+        "1 positions",
+        "one per bead: 3",
+    );
+}
+
+/// A run driven to a negative density names what drove it: the bead nearest the node, with its
+/// speed against the lattice's speed of sound (was: the node only).
+#[test]
+fn a_negative_density_names_the_bead_that_drove_it() {
+    use lbmd::coupling::FdtFriction;
+    use lbmd::scene::Scene;
+    let scene = Scene { grid: [8; 3], ..Scene::default() };
+    let mut bead = Particles::new(scene.simbox().unwrap());
+    bead.add(Vector3::repeat(1.0), Vector3::new(1e6, 0.0, 0.0), 1.0, 0).unwrap();
+    let coupling = FdtFriction::new(20.0, 2).unwrap();
+    let mut system =
+        scene.system().unwrap().beads(bead, lbmd::particles::ForceField::new(1)).coupling(coupling).build().unwrap();
+    let err = system.run(3).unwrap_err();
+    let text = err.to_string();
+    assert!(matches!(err, Error::NegativeDensity { .. }), "{err:?}");
+    assert!(text.contains("the nearest bead, id 0") && text.contains("times the lattice's speed of sound"), "{text}");
+}

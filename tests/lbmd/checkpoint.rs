@@ -146,6 +146,25 @@ fn bad_checkpoints_are_refused_each_with_its_own_error() {
     assert!(matches!(&zeta, Error::CheckpointMismatch { what: "coupling", .. }), "{zeta}");
     assert!(zeta.to_string().contains("zeta: 20,") && zeta.to_string().contains("zeta: 21,"), "{zeta}");
 
+    // A parameter inside a group is named with both values (was a dump of the whole struct).
+    let (chain, force_field) = KremerGrest::chain(N, 8.0, 32).unwrap();
+    let hotter = Scene { grid: [8; 3], dt: 0.005, seed: 31, kt: 1.5, ..Scene::default() };
+    let coupling = FdtFriction::new(20.0, 33).unwrap();
+    let mut hot =
+        hotter.system().unwrap().beads(chain.clone(), force_field.clone()).coupling(coupling).build().unwrap();
+    let kt = hot.restore(&good).unwrap_err();
+    assert!(
+        matches!(&kt, Error::CheckpointMismatch { what: "fluid parameters", field, .. } if field == "kt"),
+        "{kt:?}"
+    );
+    assert!(kt.to_string().contains("its fluid parameters kt is 0.000117647") && kt.to_string().len() < 250, "{kt}");
+    let softer = force_field.with_pair(0, 0, lbmd::particles::LennardJones::wca(0.5, 1.0).unwrap());
+    let coupling = FdtFriction::new(20.0, 33).unwrap();
+    let scene8 = Scene { grid: [8; 3], dt: 0.005, seed: 31, ..Scene::default() };
+    let mut soft = scene8.system().unwrap().beads(chain, softer).coupling(coupling).build().unwrap();
+    let pairs = soft.restore(&good).unwrap_err();
+    assert!(pairs.to_string().contains("its force field pairs[0].epsilon is 1.0, this system's is 0.5"), "{pairs}");
+
     // A refused restore changes nothing.
     let mut untouched = scene(10, 20.0);
     let before = bits(&untouched);

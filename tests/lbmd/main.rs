@@ -28,6 +28,7 @@ mod polymer_in_solvent;
 mod polymer_solution;
 mod reference_espresso;
 mod scene;
+mod scene_fields;
 mod system_scenes;
 /// The user's coupling of the `custom_coupling` program, tested by `custom_coupling`.
 use lbmd_apps::programs::custom_coupling::kernel;

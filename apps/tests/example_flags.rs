@@ -73,6 +73,15 @@ fn examples_refuse_bad_flags_by_name() {
             &["--resume", "/nonexistent/x.ckpt", "--n", "4", "--grid", "6", "--tau-lj", "2", "--every", "1"][..],
             "/nonexistent/x.ckpt: No such file",
         ),
+        // A negative number is a value refused by its range (was "unexpected argument '-1' found").
+        (
+            "kicked_particle",
+            &["--rho-lattice", "-1"][..],
+            "invalid value '-1' for '--rho-lattice <MU/A^3>': valid is > 0",
+        ),
+        ("polymer_chain", &["--nu", "-2.4"][..], "invalid value '-2.4' for '--nu <SIGMA^2/TAU_LJ>': valid is > 0"),
+        // A friction past the limit in the flag's units (was the mapping's lattice-unit refusal).
+        ("polymer_chain", &["--zeta", "1e9"][..], "--zeta 1000000000: valid is < 146.4855 m/tau_LJ"),
         (
             // An unwritable checkpoint is found before the run, not at its end.
             "polymer_chain",

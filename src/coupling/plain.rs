@@ -10,6 +10,7 @@ use crate::error::{Error, Result, check_positive, significant};
 use crate::execution::Limits;
 use crate::lattice::{Fluid, FluidParams, Lattice};
 use crate::particles::Particles;
+use crate::units::Units;
 
 /// `F = -zeta [V - u(R)]` (eq. 9) with `u` interpolated trilinearly, and the reaction `-F`
 /// given to the fluid (eq. 10) by a [`Spreading`]: by default onto the same 8 nodes with the
@@ -361,6 +362,11 @@ fn exchange(p: &mut Particles, deposit: &mut Deposit, forces: &Forces, spreading
     }
 }
 
+/// What a system's units are called in a message: lattice units when it has no others.
+fn units_name(units: &Units) -> &'static str {
+    if *units == Units::default() { "lattice units" } else { "scene units" }
+}
+
 /// `zeta dt / m` up to which the midpoint update keeps every bead at the fluid's temperature
 /// within 2 % (more: a warning; docs/stability.md, "The midpoint update's range").
 pub const MIDPOINT_EXACT: f64 = 5.0;
@@ -374,13 +380,14 @@ pub const MIDPOINT_MAX: f64 = 250.0;
 /// refused past [`MIDPOINT_MAX`] (the bead moves against the stencil its own impulses were left
 /// on, and even a free bead heats).
 fn check_midpoint(zeta: f64, scene: &CouplingContext) -> Result<()> {
+    let label = units_name(&scene.units);
     let dt = scene.units.tau / scene.substeps as f64;
     let lightest = scene.masses.iter().copied().fold(f64::INFINITY, f64::min);
     let x = zeta * dt / lightest;
     if x > MIDPOINT_MAX {
         return Err(Error::invalid(
             "friction zeta",
-            format!("{} (scene units; zeta dt / m = {})", significant(zeta), significant(x)),
+            format!("{} ({label}; zeta dt / m = {})", significant(zeta), significant(x)),
             format!(
                 "zeta dt / m <= {MIDPOINT_MAX} with the midpoint update, zeta <= {} for the lightest bead \
                  (mass {}, dt = {}): beyond it even free beads run hot (3.7 % at 500, 31 % at 2500; docs/stability.md)",
@@ -440,11 +447,12 @@ impl Friction {
                         "for the {beads} beads of total mass {mass} that share a cell at the start (together one bead of friction {beads} zeta)"
                     )
                 };
+                let label = units_name(&units);
                 return Err(Error::invalid(
                     "friction zeta",
-                    format!("{} (scene units)", significant(self.zeta)),
+                    format!("{} ({label})", significant(self.zeta)),
                     format!(
-                        "< {} (scene units; zeta dt / m < {}) {who} with {substeps} MD sub-step(s) per LB step of \
+                        "< {} ({label}; zeta dt / m < {}) {who} with {substeps} MD sub-step(s) per LB step of \
                          {}: the stability limit of the explicit friction update, tightest at cell position \
                          ({x:.3}, {y:.3}, {z:.3}) (lattice units: {} mu/tau against {} mu/tau, mu = {}); {} \
                          {spreading:?}, rho {}, lambda {}. Update::Midpoint has no such limit (its own range is wider: zeta dt / m <= {MIDPOINT_MAX}); a smaller LB time \

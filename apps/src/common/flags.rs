@@ -29,8 +29,13 @@ use super::{Summary, fail, install_logger};
 /// flag's value as `param_NAME`.
 pub fn parse<F: clap::Parser>(program: &str, output: impl Fn(&F) -> Output) -> (F, PathBuf, Summary) {
     install_logger();
-    let mut command =
-        F::command().name(program.to_string()).bin_name(format!("cargo run --release --bin {program} --"));
+    // A negative number is a value (`--rho-lattice -1` is refused by its range, not read as a
+    // flag `-1`; clap's test is digits and a point, so `-1e-5` still reads as a flag). Not every
+    // value that starts with '-': a flag given without its value would swallow the next flag.
+    let mut command = F::command()
+        .name(program.to_string())
+        .bin_name(format!("cargo run --release --bin {program} --"))
+        .mut_args(|arg| arg.allow_negative_numbers(true));
     let matches = command.try_get_matches_from_mut(std::env::args_os()).unwrap_or_else(|e| e.exit());
     let flags = F::from_arg_matches(&matches).unwrap_or_else(|e| e.exit());
     let summary = Summary::of(parameters(&command, &matches));

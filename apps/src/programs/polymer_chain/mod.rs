@@ -48,7 +48,7 @@ use common::flags::{
 };
 use common::{Curve, Scale, plot, write_csv};
 use indicatif::ProgressBar;
-use lbmd::coupling::{FdtFriction, PlainFriction, Update};
+use lbmd::coupling::{FdtFriction, PlainFriction, Spreading, Update};
 use lbmd::lattice::{D3Q18, D3Q19, Lattice, Precision};
 use lbmd::mapping::{KickedBead, effective_friction_of};
 use lbmd::observables::polymer::{
@@ -412,6 +412,17 @@ fn effective_zeta<L: Lattice>(run: &Run) -> f64 {
     let fail = |e: lbmd::Error| -> ! { common::fail(e) };
     let units = run.scene.units().unwrap_or_else(|e| fail(e));
     let fluid = run.scene.fluid::<L>().unwrap_or_else(|e| fail(e));
+    if run.update == Update::Explicit && run.solvent == Kind::Lb {
+        // Refused in the flags' units before the mapping's lattice-unit scene refuses it in its own.
+        let limit = run.scene.friction_limit::<L>(Spreading::Trilinear, 1.0).unwrap_or_else(|e| fail(e));
+        if run.zeta >= limit.zeta {
+            common::fail(format!(
+                "--zeta {}: valid is < {:.4} m/tau_LJ, the explicit update's stability limit for a bead of mass 1 \
+                 at --tau {} (--update midpoint has a wider range)",
+                run.zeta, limit.zeta, run.scene.tau
+            ));
+        }
+    }
     let zeta = units.friction_to_lattice(run.zeta);
     let coupling = PlainFriction::new(zeta).unwrap_or_else(|e| fail(e)).with_update(run.update);
     let substeps = if run.solvent == Kind::Lb { run.scene.substeps().unwrap_or_else(|e| fail(e)) } else { 1 };

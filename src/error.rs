@@ -46,6 +46,24 @@ pub enum Error {
         /// bead nearest the node with its speed, and the body force; empty for a bare fluid).
         cause: String,
     },
+    /// A forced fluid's mean flow passed the stable flow speed of its collision
+    /// ([`crate::lattice::flow_limit`]): a body force accelerates a periodic box without bound
+    /// (nothing dissipates a uniform flow), and past that speed the lattice is no fluid.
+    #[error(
+        "the fluid's mean flow reached |u| = {speed:.4} a/tau (Mach {mach:.3}) at step {step}, past the stable flow \
+         speed {limit:.4} of its collision: a body force accelerates a periodic box without bound (nothing dissipates \
+         a uniform flow): a smaller force or a shorter run; the run was stopped"
+    )]
+    FlowTooFast {
+        /// The step at which it was found (checked every 256 steps of a forced fluid).
+        step: u64,
+        /// The mean flow speed, lattice units.
+        speed: f64,
+        /// The stable flow speed, lattice units.
+        limit: f64,
+        /// `speed / c_s`.
+        mach: f64,
+    },
     /// A bond reached the end of its range (a FENE bond at or past `R0`): the time step is too
     /// large or the beads were placed too far apart.
     #[error(

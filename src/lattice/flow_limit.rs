@@ -50,7 +50,7 @@ pub fn flow_limit<L: Lattice>(collision: &CollisionParams) -> Result<f64> {
 }
 
 /// [`flow_limit`], remembered in `known`.
-fn flow_limit_in<L: Lattice>(collision: &CollisionParams, known: &Limits) -> Result<f64> {
+pub(crate) fn flow_limit_in<L: Lattice>(collision: &CollisionParams, known: &Limits) -> Result<f64> {
     collision.validate()?;
     let eigenvalues = [collision.shear, collision.bulk, collision.odd_ghost, collision.even_ghost];
     let key = LimitKey { analysis: "flow limit", lattice: L::NAME, inputs: eigenvalues.map(f64::to_bits).to_vec() };

@@ -10,7 +10,7 @@ use rand_xoshiro::Xoshiro256PlusPlus;
 use super::Lattice;
 use super::collision::{CollisionParams, Relaxation, shear_eigenvalue};
 use super::equilibrium::equilibrium;
-use super::flow_limit::check_flow;
+use super::flow_limit::{check_flow, flow_limit_in};
 use super::layout;
 use super::noise::{Noise, Variates, relaxation};
 use super::storage::{Precision, Real, Store, load};
@@ -180,6 +180,9 @@ pub fn max_viscosity(size: [usize; 3]) -> f64 {
         _ => f64::INFINITY,
     }
 }
+
+/// Steps between two checks of a forced fluid's mean flow against its stable flow speed.
+const FLOW_CHECK_EVERY: u64 = 256;
 
 /// A periodic lattice-Boltzmann fluid on lattice `L` (AD98 eqs. 1-7).
 ///
@@ -672,7 +675,9 @@ impl<L: Lattice> Fluid<L> {
     /// Fails with [`Error::NonFinite`] when the state turned NaN or infinite and with
     /// [`Error::NegativeDensity`] when a node's density reached zero or below, naming the node
     /// (both checked on the way, at no extra pass over memory; the node is looked up only when
-    /// the step failed). The check reads the state the
+    /// the step failed). A fluid with an external force also fails with [`Error::FlowTooFast`]
+    /// once its mean flow passes the collision's stable flow speed (checked every
+    /// 256 steps). The check reads the state the
     /// previous step left, which the in-place step then overwrites: after an error the fluid
     /// holds the state one step past the bad one (stepping it again is refused the same way).
     pub fn step(&mut self) -> Result<()> {
@@ -722,9 +727,28 @@ impl<L: Lattice> Fluid<L> {
                 density: min_density,
                 cause: String::new(),
             })
+        } else if self.external_force.is_some() && self.steps.is_multiple_of(FLOW_CHECK_EVERY) {
+            self.check_mean_flow()
         } else {
             Ok(())
         }
+    }
+
+    /// Refuses a mean flow past the collision's stable flow speed ([`super::flow_limit`]): a
+    /// body force accelerates a periodic box without bound, since nothing dissipates a uniform
+    /// flow. One pass over the populations every [`FLOW_CHECK_EVERY`] steps of a forced fluid;
+    /// the limit is worked out (once, remembered) only for a flow faster than `0.05 a/tau`.
+    fn check_mean_flow(&self) -> Result<()> {
+        let mass = self.planes.iter().map(|p| p.mass).sum::<f64>();
+        let speed = self.total_momentum().iter().map(|p| p * p).sum::<f64>().sqrt() / mass;
+        if speed <= 0.05 {
+            return Ok(());
+        }
+        let limit = flow_limit_in::<L>(&self.params.collision, self.execution.limits())?;
+        if speed < limit {
+            return Ok(());
+        }
+        Err(Error::FlowTooFast { step: self.steps, speed, limit, mach: speed / L::CS2.sqrt() })
     }
 
     /// After a failed step (rare): the node of the first plane the kernel flagged (`flagged`)

@@ -185,3 +185,18 @@ fn a_negative_density_names_the_bead_that_drove_it() {
     assert!(matches!(err, Error::NegativeDensity { .. }), "{err:?}");
     assert!(text.contains("the nearest bead, id 0") && text.contains("times the lattice's speed of sound"), "{text}");
 }
+
+/// A uniform body force in a periodic box accelerates the fluid without bound (nothing
+/// dissipates a uniform flow): the run stops once the mean flow passes the stable flow speed
+/// (was: `u = 35` after three steps at `g = 10`, run on as if it were a fluid).
+#[test]
+fn a_body_force_that_accelerates_past_the_flow_limit_is_stopped() {
+    let mut fluid = Fluid::<D3Q19>::new(FluidParams::new([4; 3], CollisionParams::new(-1.5))).unwrap();
+    fluid.set_uniform_force_density([1e-3, 0.0, 0.0]).unwrap();
+    let err = fluid.run(2000).unwrap_err();
+    let Error::FlowTooFast { step, speed, limit, .. } = err else { panic!("{err:?}") };
+    // u = g t / rho: past the limit (0.42 a/tau) at step 420, found at the next check, 512.
+    assert_eq!(step, 512, "{err}");
+    assert!((speed - 0.512).abs() < 1e-9 && limit > 0.4 && limit < speed, "{err}");
+    assert!(err.to_string().contains("a body force accelerates a periodic box without bound"), "{err}");
+}

@@ -643,9 +643,7 @@ impl<L: Lattice> Fluid<L> {
         let mut ext = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
         for node in 0..n {
             let v = g(self.coords(node));
-            if v.iter().any(|x| !x.is_finite()) {
-                return Err(Error::invalid("external force density", format!("{v:?}"), "finite values"));
-            }
+            self.check_force_density(v)?;
             (0..3).for_each(|a| ext[a][node] = v[a]);
         }
         for a in 0..3 {
@@ -656,13 +654,30 @@ impl<L: Lattice> Fluid<L> {
         Ok(())
     }
 
+    /// Refuses an external force density that is not finite, or that alone changes a node's
+    /// velocity by the speed of sound or more in one step (`|g| >= rho c_s`).
+    fn check_force_density(&self, g: [f64; 3]) -> Result<()> {
+        let largest = self.params.density * L::CS2.sqrt();
+        let size = g.iter().map(|x| x * x).sum::<f64>().sqrt();
+        if size.is_nan() || size >= largest {
+            return Err(Error::invalid(
+                "external force density",
+                format!("{g:?}"),
+                format!(
+                    "finite, |g| < rho c_s = {} (lattice units; one step of a larger force moves the fluid faster \
+                     than sound)",
+                    significant(largest)
+                ),
+            ));
+        }
+        Ok(())
+    }
+
     /// Sets a persistent uniform external force density `g` (a pressure gradient, gravity):
     /// [`Fluid::set_external_force_density`] with the same `g` at every node, kept as one
     /// vector rather than a field. Refuses non-finite values.
     pub fn set_uniform_force_density(&mut self, g: [f64; 3]) -> Result<()> {
-        if g.iter().any(|x| !x.is_finite()) {
-            return Err(Error::invalid("external force density", format!("{g:?}"), "finite values"));
-        }
+        self.check_force_density(g)?;
         for a in 0..3 {
             self.force[a].iter_mut().for_each(|f| *f += g[a]);
         }

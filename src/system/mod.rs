@@ -427,7 +427,19 @@ impl<L: Lattice, P: PairPotential, B: BondPotential> System<L, P, B> {
         let Some(fluid) = self.fluid.as_mut() else {
             return Err(Error::invalid("body force", "on a scene without a fluid", "a scene with a fluid"));
         };
-        fluid.set_uniform_force_density(lattice.into())
+        let per_lattice_unit = self.units.force_density_to_lattice(1.0);
+        let rho_cs = fluid.params().density * L::CS2.sqrt() / per_lattice_unit;
+        fluid.set_uniform_force_density(lattice.into()).map_err(|_| {
+            Error::invalid(
+                "body force density",
+                format!("{force_density:?} (scene units)"),
+                format!(
+                    "finite, |f| < rho c_s / tau = {} (scene units): one LB step of a larger force moves the fluid \
+                     faster than sound",
+                    significant(rho_cs)
+                ),
+            )
+        })
     }
 
     /// One LB step: `k` MD sub-steps, then the fluid (only the parts the scene has run). Fails

@@ -200,3 +200,22 @@ fn a_body_force_that_accelerates_past_the_flow_limit_is_stopped() {
     assert!((speed - 0.512).abs() < 1e-9 && limit > 0.4 && limit < speed, "{err}");
     assert!(err.to_string().contains("a body force accelerates a periodic box without bound"), "{err}");
 }
+
+/// A body force whose one step moves the fluid faster than sound is refused when it is set,
+/// in the units it was given in (was: `u = 35 a/tau` after three steps at `g = 10`).
+#[test]
+fn a_body_force_past_the_speed_of_sound_per_step_is_refused() {
+    let mut fluid = Fluid::<D3Q19>::new(FluidParams::new([4; 3], CollisionParams::new(-1.5))).unwrap();
+    refused(
+        "g = 10",
+        fluid.set_uniform_force_density([10.0, 0.0, 0.0]),
+        "external force density",
+        "10.0",
+        "rho c_s = 0.57735",
+    );
+    let scene = lbmd::scene::Scene { grid: [8; 3], ..lbmd::scene::Scene::default() };
+    let mut system = scene.system().unwrap().build().unwrap();
+    let set = system.set_body_force(Vector3::new(1e6, 0.0, 0.0));
+    // rho c_s / tau = 0.85 m/sigma^3 * 57.735 sigma/tau_LJ / 0.01 tau_LJ.
+    refused("f = 1e6 epsilon/sigma^4", set, "body force density", "1000000.0", "rho c_s / tau = 4907.5 (scene units)");
+}

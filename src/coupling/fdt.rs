@@ -12,7 +12,14 @@ use crate::rng::{self, Stream};
 
 /// `F = -zeta [V - u(R)] + f` with `<f_a f_b> = 2 kT zeta delta_ab / dt` per MD step (eq. 17,
 /// discretised with the MD step), and `-F`, random part included, given to the fluid (eq. 20):
-/// total momentum is conserved and bead and fluid share `kT` for any `zeta`.
+/// total momentum is conserved and bead and fluid share `kT` in the continuum limit.
+///
+/// The discrete update decides how closely they share it. The explicit one (default) runs hot
+/// by an error [`crate::scene::Scene::bead_temperature`] predicts, and has the stability limit
+/// [`crate::scene::Scene::friction_limit`]. [`Update::Midpoint`] is exact for one bead at a
+/// fixed position; in a scene it stays within 2 % up to `zeta dt / m = 5` for beads that share
+/// nodes (a chain: +18 % from 100 on) and up to 250 for free beads, and the builder warns past
+/// [`super::MIDPOINT_EXACT`] and refuses past [`super::MIDPOINT_MAX`] (docs/stability.md).
 ///
 /// `kT` is the fluid's ([`SubStep::kt`]): the scene states it once. The argument needs a fluid in
 /// its Gibbs state, thermal noise on every non-conserved mode ([`Noise::AllModes`]);

@@ -202,6 +202,34 @@ impl<P: PairPotential, B: BondPotential> ForceField<P, B> {
         Ok(())
     }
 
+    /// The bond that vibrates fastest at its present length, as `(i, j, omega)` (bead ids and
+    /// the angular frequency `omega = sqrt(k (1/m_i + 1/m_j))` of its stiffness `k = -dF/dr`,
+    /// bond and pair force together, by central differences); `None` without bonds. Velocity
+    /// Verlet is linearly stable for `omega dt < 2`.
+    pub(crate) fn fastest_bond(&self, particles: &Particles) -> Option<(u64, u64, f64)> {
+        let bond = self.bond.as_ref()?;
+        let (pos, kinds, masses) = (particles.positions(), particles.kinds(), particles.masses());
+        let simbox = particles.simbox();
+        let mut fastest: Option<(u64, u64, f64)> = None;
+        for b in self.topology.bonds() {
+            let (Some(i), Some(j)) = (particles.index_of(b.i), particles.index_of(b.j)) else { continue };
+            let pair = self.pairs[kinds[i] as usize * self.n_types + kinds[j] as usize].as_ref();
+            let force = |r: f64| {
+                let bonded = bond.energy_force(r * r).map_or(f64::NAN, |(_, fr)| fr * r);
+                let paired = pair.filter(|p| r < p.cutoff()).map_or(0.0, |p| p.energy_force(r * r).1 * r);
+                bonded + paired
+            };
+            let r = simbox.minimum_image(&pos[i], &pos[j]).norm();
+            let h = 1e-6 * r;
+            let stiffness = -(force(r + h) - force(r - h)) / (2.0 * h);
+            let omega = (stiffness.max(0.0) * (1.0 / masses[i] + 1.0 / masses[j])).sqrt();
+            if omega.is_finite() && fastest.is_none_or(|f| omega > f.2) {
+                fastest = Some((b.i, b.j, omega));
+            }
+        }
+        fastest
+    }
+
     /// Sets the forces on `particles` (overwriting them) and returns the potential energy.
     /// `step` only labels errors: a bond at or past its range ([`Error::BondBroken`]), a pair
     /// so close that its force is not finite ([`Error::Overlap`]), a box below twice the

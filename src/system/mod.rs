@@ -234,6 +234,22 @@ impl<L: Lattice, P: PairPotential, B: BondPotential> SystemBuilder<L, P, B> {
             force_field.check(particles)?;
             potential_energy = self.execution.install(|| force_field.compute(particles, 0))?;
             check_first_step(particles, force_field.cutoff(), dt)?;
+            if let Some((i, j, omega)) = force_field.fastest_bond(particles)
+                && omega * dt >= MAX_BOND_OMEGA_DT
+            {
+                return Err(Error::invalid(
+                    "MD time step dt",
+                    format!("{} (scene units)", significant(dt)),
+                    format!(
+                        "< {MAX_BOND_OMEGA_DT} / omega = {} for the stiffest bond, bead ids {i}-{j} (omega = {}, its \
+                         bond and pair force's stiffness over the reduced mass): a bond period of fewer than 2 pi MD \
+                         steps, where velocity Verlet with a friction breaks bonds; a smaller dt (more MD sub-steps \
+                         per LB step)",
+                        significant(MAX_BOND_OMEGA_DT / omega),
+                        significant(omega)
+                    ),
+                ));
+            }
         }
         let previous = self.keep_previous.then(|| {
             Box::new(Previous { fluid: fluid.clone(), particles: beads.as_ref().map(|b| b.0.clone()), steps: (0, 0) })
@@ -280,6 +296,12 @@ fn check_bead_masses(p: &Particles, fluid: &FluidParams, units: &Units) -> Resul
     }
     Ok(())
 }
+
+/// The largest `omega dt` of the stiffest bond a scene is built with: velocity Verlet alone is
+/// stable to 2, but with a friction of `zeta dt / m ~ 1` and thermal kicks a Kremer-Grest bond
+/// broke within 6 MD steps at `omega dt = 1.63` (the property test over a scene's fields); at 1
+/// a bond period has 2 pi steps (the Kremer-Grest chain at `dt = 0.01 tau_LJ`: 0.42).
+const MAX_BOND_OMEGA_DT: f64 = 1.0;
 
 /// Refuses initial forces that move a bead by more than [`FIRST_STEP_LIMIT`] of the cut-off in
 /// one MD step of `dt`.

@@ -138,6 +138,12 @@ fn misleading_and_silent_inputs_are_refused_in_the_users_terms() {
         "zeta dt / m = 10000",
         "zeta <= 25000",
     );
+    // An MD step past the stiffest bond's resolution (omega = 41.6 for a KG bond: dt < 0.024);
+    // the property test found a bond broken in 6 steps at omega dt = 1.63, accepted before.
+    let (kg, kg_field) = KremerGrest::chain(10, 20.0, 1).unwrap();
+    let coarse =
+        SystemBuilder::<D3Q19>::new().beads(kg, kg_field).units(lbmd::units::Units::new(1.0, 0.03, 1.0).unwrap());
+    refused("KG at dt = 0.03", coarse.build(), "MD time step dt", "0.030000 (scene units)", "< 1 / omega = 0.024012");
     let lattice = FluidParams::new([8; 3], CollisionParams::new(-0.1));
     refused(
         "lattice nu 3.2 on 8^3",

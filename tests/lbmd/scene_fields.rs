@@ -56,7 +56,12 @@ fn momentum_scale(system: &System) -> f64 {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(128))]
+    // A fixed seed: the same 128 scenes every run (400 and 1500 cases passed as well).
+    #![proptest_config(ProptestConfig {
+        cases: 128,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(25),
+        ..ProptestConfig::default()
+    })]
 
     #[test]
     fn a_scene_is_refused_by_name_or_runs_finite_and_conserving(

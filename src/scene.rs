@@ -126,7 +126,12 @@ impl Scene {
         let (nu, kt) = (significant(self.viscosity), significant(self.kt));
         let (a, tau, rho) = (significant(self.a), significant(self.tau), significant(self.density));
         let nu_lattice = significant(units.viscosity_to_lattice(self.viscosity));
-        match *name {
+        // A `nu tau / a^2` that underflows to 0 fails the lattice's positivity check: too small, not too large.
+        let name = match *name {
+            "kinematic viscosity nu" if units.viscosity_to_lattice(self.viscosity) == 0.0 => "shear eigenvalue lambda",
+            other => other,
+        };
+        match name {
             "shear eigenvalue lambda" => Error::invalid(
                 "kinematic viscosity nu",
                 format!("{nu} (scene units)"),

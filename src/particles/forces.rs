@@ -189,10 +189,7 @@ impl<P: PairPotential, B: BondPotential> ForceField<P, B> {
     /// does not have (also when it has no pair potential), and a bond listed twice (its force
     /// would count twice).
     pub(crate) fn check(&self, particles: &Particles) -> Result<()> {
-        let nt = self.n_types;
-        if let Some(&t) = particles.kinds().iter().find(|&&t| t as usize >= nt) {
-            return Err(Error::invalid("bead type", t, format!("0..{nt} (the force field's types)")));
-        }
+        self.check_kinds(particles)?;
         let mut pairs: Vec<(u64, u64)> = self.topology.bonds().iter().map(|b| (b.i.min(b.j), b.i.max(b.j))).collect();
         pairs.sort_unstable();
         if let Some(w) = pairs.windows(2).find(|w| w[0] == w[1]) {
@@ -200,6 +197,15 @@ impl<P: PairPotential, B: BondPotential> ForceField<P, B> {
             return Err(Error::invalid("bond", format!("{i}-{j} (bead ids), listed twice"), "each bond once"));
         }
         Ok(())
+    }
+
+    /// Refuses a bead of a type this field does not have.
+    fn check_kinds(&self, particles: &Particles) -> Result<()> {
+        let nt = self.n_types;
+        match particles.kinds().iter().find(|&&t| t as usize >= nt) {
+            Some(&t) => Err(Error::invalid("bead type", t, format!("0..{nt} (the force field's types)"))),
+            None => Ok(()),
+        }
     }
 
     /// The bond that vibrates fastest at its present length, as `(i, j, omega)` (bead ids and
@@ -265,6 +271,7 @@ impl<P: PairPotential, B: BondPotential> ForceField<P, B> {
     /// in the same order, so the forces are bit-identical for any thread count; the energy is
     /// summed per bead and then in bead order, the same way in both.
     fn pair_forces(&mut self, particles: &mut Particles, step: u64) -> Result<f64> {
+        self.check_kinds(particles)?;
         let simbox = *particles.simbox();
         if self.neighbors.is_none() {
             self.neighbors = Some(VerletList::new(&simbox, self.cutoff, self.skin)?);
@@ -273,9 +280,6 @@ impl<P: PairPotential, B: BondPotential> ForceField<P, B> {
         self.stats.neighbor_builds += list.update(particles.positions(), &simbox) as u64;
         self.stats.pair_loops += 1;
         let nt = self.n_types;
-        if let Some(&t) = particles.kinds().iter().find(|&&t| t as usize >= nt) {
-            return Err(Error::invalid("bead type", t, format!("0..{nt} (the force field's types)")));
-        }
         let (pos, kinds, forces) = particles.positions_kinds_forces();
         self.energy.resize(pos.len(), 0.0);
         let (list, pairs) = (&*list, &self.pairs);

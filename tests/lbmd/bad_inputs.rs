@@ -101,6 +101,8 @@ fn misleading_and_silent_inputs_are_refused_in_the_users_terms() {
         "2.4000 (scene units)",
         "tau = 1.0000e-300",
     );
+    let underflow = Scene { tau: 1e-300, dt: 1e-300, a: 1e20, ..lj }; // nu tau / a^2 = 0 in f64
+    refused("nu tau / a^2 = 0", fluid(underflow), "kinematic viscosity nu", "2.4000 (scene units)", "large enough");
     refused(
         "density 1e-300",
         fluid(Scene { density: 1e-300, ..lj }),

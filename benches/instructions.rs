@@ -3,18 +3,22 @@
 //!
 //! `cargo build --release --bench instructions`, then
 //! `RAYON_NUM_THREADS=1 valgrind --tool=callgrind target/release/deps/instructions-* SCENE STEPS`
-//! with SCENE none, all, f32 (a D3Q19 32^3 fluid), coupled (720 beads, FDT friction, 13^3) or
+//! with SCENE none, all, f32 (a D3Q19 32^3 fluid), slit (`none` with solid layers z = 0 and
+//! 31 bouncing back), coupled (720 beads, FDT friction, 13^3) or
 //! melt (5000 beads, NVE); the cost of `N2 - N1` steps is the difference of two counts.
 use lbmd::coupling::FdtFriction;
-use lbmd::lattice::{CollisionParams, D3Q19, Fluid, FluidParams, Noise, Precision};
+use lbmd::lattice::{CollisionParams, D3Q19, Fluid, FluidParams, Noise, Precision, Wall};
 use lbmd::particles::{Fene, ForceField, KremerGrest, LennardJones, Particles, SimBox, integrator};
+use lbmd::shapes::Shape;
 use lbmd::system::SystemBuilder;
 
 fn main() {
     let a: Vec<String> = std::env::args().collect();
     // `cargo bench` runs every bench with its own flags: this one only runs when asked.
     let (Some(scene), Some(Ok(steps))) = (a.get(1), a.get(2).map(|s| s.parse::<u64>())) else {
-        eprintln!("instructions SCENE STEPS (none, all, f32, coupled, melt): for callgrind, see the file's header");
+        eprintln!(
+            "instructions SCENE STEPS (none, all, f32, slit, coupled, melt): for callgrind, see the file's header"
+        );
         return;
     };
     let scene = scene.as_str();
@@ -26,9 +30,15 @@ fn main() {
         Fluid::<D3Q19>::new(p).unwrap()
     };
     match scene {
-        "none" | "all" | "f32" => {
+        "none" | "all" | "f32" | "slit" => {
             let mut f = match scene {
                 "none" => fluid(Noise::None, Precision::F64),
+                "slit" => {
+                    let mut f = fluid(Noise::None, Precision::F64);
+                    f.add_wall(Wall::at_rest(Shape::half_space([0.0, 0.0, 1.0], 0.5))).unwrap();
+                    f.add_wall(Wall::at_rest(Shape::half_space([0.0, 0.0, -1.0], -30.5))).unwrap();
+                    f
+                }
                 "all" => fluid(Noise::AllModes, Precision::F64),
                 _ => fluid(Noise::AllModes, Precision::F32),
             };

@@ -6,11 +6,12 @@
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use lbmd::coupling::{FdtFriction, PlainFriction, Spreading};
-use lbmd::lattice::{CollisionParams, D3Q18, D3Q19, Fluid, FluidParams, Lattice, Noise, Precision, Variates};
+use lbmd::lattice::{CollisionParams, D3Q18, D3Q19, Fluid, FluidParams, Lattice, Noise, Precision, Variates, Wall};
 use lbmd::mapping::cell_positions;
 use lbmd::particles::{
     Fene, ForceField, KremerGrest, LennardJones, PairPotential, Particles, SimBox, Topology, integrator,
 };
+use lbmd::shapes::Shape;
 use lbmd::system::{System, SystemBuilder};
 use nalgebra::Vector3;
 use std::time::Duration;
@@ -85,6 +86,19 @@ fn lattice_pays_for_what_it_uses(c: &mut Criterion) {
             pool.install(|| one_bead.step().expect("stable"))
         })
     });
+    // Walls: bounce-back runs over the boundary links only (a slit's two wall layers, 2 x 5 x n^2
+    // links on D3Q19; a sphere of radius n/6), the bulk kernel as without walls.
+    let wall = |z: f64, up: f64| Wall::at_rest(Shape::half_space([0.0, 0.0, up], up * z));
+    let mut slit = fluid::<D3Q19>(n, 0.0, Noise::None);
+    slit.add_wall(wall(0.5, 1.0)).expect("a wall");
+    slit.add_wall(wall(n as f64 - 1.5, -1.0)).expect("a wall");
+    g.bench_function("walls-slit", |b| b.iter(|| pool.install(|| slit.step().expect("stable"))));
+    slit.set_uniform_force_density([1e-7, 0.0, 0.0]).expect("finite");
+    g.bench_function("walls-slit+body-force", |b| b.iter(|| pool.install(|| slit.step().expect("stable"))));
+    let mut sphere = fluid::<D3Q19>(n, 0.0, Noise::None);
+    let c = n as f64 / 2.0;
+    sphere.add_wall(Wall::at_rest(Shape::sphere([c; 3], n as f64 / 6.0))).expect("a wall");
+    g.bench_function("walls-sphere", |b| b.iter(|| pool.install(|| sphere.step().expect("stable"))));
     g.finish();
 }
 

@@ -6,7 +6,7 @@
 //!   neighbour search's bins and the VTK writer all number their points through it.
 //! - [`Domain`]: the fluid's nodes as a [`Grid`], with the periodicity of each axis, the part of
 //!   the box this process owns and the global id of each node (the key of its noise, eq. 7).
-//!   Walls will make an axis non-periodic here; a rank of a domain decomposition will own a
+//!   Walls make an axis non-periodic here; a rank of a domain decomposition will own a
 //!   slab of it with ghost layers, its nodes keeping their global ids (docs/architecture.md).
 
 use std::ops::Range;
@@ -180,9 +180,14 @@ impl Domain {
     pub fn is_empty(&self) -> bool {
         self.grid.is_empty()
     }
-    /// Whether each axis is periodic.
+    /// Whether each axis is periodic: all are, unless walls close one (no link between two fluid
+    /// nodes crosses the box edge along it: [`crate::lattice::Fluid::add_wall`]).
     pub fn periodic(&self) -> [bool; 3] {
         self.periodic
+    }
+    /// Marks which axes are periodic (the fluid's walls decide it).
+    pub(crate) fn set_periodic(&mut self, periodic: [bool; 3]) {
+        self.periodic = periodic;
     }
     /// The nodes this process owns along each axis.
     pub fn owned(&self) -> &[Range<usize>; 3] {

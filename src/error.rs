@@ -105,6 +105,22 @@ pub enum Error {
         /// The value it was asked to match.
         target: f64,
     },
+    /// A bead reached the surface of a wall of the force field, or got inside it: the wall
+    /// potential is infinite there (the time step is too large, the wall potential too soft for
+    /// the flow, or the bead was placed inside).
+    #[error(
+        "bead of id {id} is {distance:.3e} from the surface of wall potential {wall} at step {step} (inside or on it:          the wall's force is not finite): the run was stopped"
+    )]
+    BeadInWall {
+        /// The step at which it was found.
+        step: u64,
+        /// The bead's id.
+        id: u64,
+        /// The wall potential's index (order of [`crate::particles::ForceField::with_wall`]).
+        wall: usize,
+        /// Its signed distance from the surface (negative inside).
+        distance: f64,
+    },
     /// Two beads so close that their pair force is not finite.
     #[error("beads of ids {i} and {j} overlap (distance {distance:.3e}) at step {step}: the pair force is not finite")]
     Overlap {

@@ -50,6 +50,7 @@ pub mod particles;
 pub mod prelude;
 pub mod rng;
 pub mod scene;
+pub mod shapes;
 pub mod system;
 pub mod units;
 

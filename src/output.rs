@@ -1,5 +1,6 @@
 //! Files that common tools open, each written incrementally, one frame at a time:
-//! - [`VtkSeries`]: the fluid's density and velocity as VTK XML image data (`.vti`, one file per
+//! - [`VtkSeries`]: the fluid's density, velocity and node kind (0 fluid, `k` solid of wall
+//!   `k - 1`) as VTK XML image data (`.vti`, one file per
 //!   frame, raw binary appended data) and a `.pvd` index of the series, for ParaView and VisIt;
 //! - [`XyzWriter`]: bead trajectories as extended XYZ (OVITO, VMD, ASE), with the box in every
 //!   frame's header and positions wrapped into the box or unwrapped;
@@ -13,7 +14,7 @@ use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
 use crate::error::{Error, Result, io_error};
-use crate::lattice::{Fluid, Lattice};
+use crate::lattice::{Fluid, Lattice, NodeKind};
 use crate::particles::Particles;
 use crate::units::Units;
 
@@ -98,15 +99,22 @@ fn write_vti<L: Lattice>(path: &Path, fluid: &Fluid<L>, units: &Units) -> std::i
         "<DataArray type=\"Float64\" Name=\"velocity\" NumberOfComponents=\"3\" format=\"appended\" offset=\"{}\"/>",
         8 + 8 * n
     )?;
+    writeln!(out, "<DataArray type=\"UInt8\" Name=\"node_kind\" format=\"appended\" offset=\"{}\"/>", 16 + 32 * n)?;
     writeln!(out, "</PointData>\n</Piece>\n</ImageData>\n<AppendedData encoding=\"raw\">")?;
     out.write_all(b"_")?;
     // VTK's point order, x fastest, then y, then z, whatever the fluid's own numbering.
     let domain = fluid.domain();
     let (mut density, mut velocity) = (Vec::with_capacity(8 * n), Vec::with_capacity(24 * n));
+    let mut kind = Vec::with_capacity(n);
     for z in 0..nz {
         for y in 0..ny {
             for x in 0..nx {
-                let (rho, u) = fluid.density_velocity(domain.node([x, y, z]));
+                let node = domain.node([x, y, z]);
+                kind.push(match fluid.node_kind(node) {
+                    NodeKind::Fluid => 0,
+                    NodeKind::Solid { wall } => wall as u8 + 1,
+                });
+                let (rho, u) = fluid.density_velocity(node);
                 density.extend_from_slice(&units.density_from_lattice(rho).to_le_bytes());
                 for c in units.velocity_vector_from_lattice(u.into()).iter() {
                     velocity.extend_from_slice(&c.to_le_bytes());
@@ -114,7 +122,7 @@ fn write_vti<L: Lattice>(path: &Path, fluid: &Fluid<L>, units: &Units) -> std::i
             }
         }
     }
-    for block in [density, velocity] {
+    for block in [density, velocity, kind] {
         out.write_all(&(block.len() as u64).to_le_bytes())?;
         out.write_all(&block)?;
     }

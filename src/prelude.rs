@@ -16,9 +16,12 @@
 
 pub use crate::coupling::{Coupling, FdtFriction, PlainFriction, Spreading, Update};
 pub use crate::error::{Error, Result};
-pub use crate::lattice::{CollisionParams, D3Q18, D3Q19, Fluid, FluidParams, Lattice, Noise, Precision};
+pub use crate::lattice::{
+    CollisionParams, D3Q18, D3Q19, Fluid, FluidParams, Lattice, NodeKind, Noise, POISEUILLE_EXACT, Precision, Wall,
+};
 pub use crate::particles::{Fene, ForceField, KremerGrest, Langevin, LennardJones, Particles, SimBox, Topology};
 pub use crate::scene::Scene;
+pub use crate::shapes::Shape;
 pub use crate::system::{System, SystemBuilder};
 pub use crate::units::Units;
 pub use nalgebra::Vector3;

@@ -15,6 +15,9 @@ pub(crate) struct Cell {
     hi: [usize; 3],
     /// Position inside the cell along each axis, in `[0, 1]`.
     pub(crate) frac: [f64; 3],
+    /// The corners' weights where some are solid ([`Cell::near_walls`]); the trilinear ones
+    /// otherwise.
+    walled: Option<[f64; 8]>,
 }
 
 impl Cell {
@@ -30,7 +33,34 @@ impl Cell {
             frac[a] = (r[a] - f).clamp(0.0, 1.0);
         }
         let hi = std::array::from_fn(|a| grid.step_axis(a, lo[a], 1));
-        Cell { grid, lo, hi, frac }
+        Cell { grid, lo, hi, frac, walled: None }
+    }
+
+    /// The weights of a cell some of whose corners are solid (bit `k` of `solid`: corner `k`),
+    /// so that the velocity is read where the wall really is, half-way along the links: a solid
+    /// corner's value is the ghost `2 u_w - u_adj` mirrored through the wall from its fluid
+    /// neighbours along the cell's edges (their mean; `u_w` alone for a corner with none). As
+    /// weights: a fluid corner `m` keeps `w_m - sum_k w_k / n_k` over its solid neighbours `k`
+    /// (`n_k` fluid neighbours each), and a solid corner, which the fluid reads as its wall's
+    /// velocity ([`Fluid::cell_nodes`]), weighs `2 w_k` (`w_k` with no fluid neighbour). They
+    /// sum to one; spreading with them gives the solid corners' share to their walls. A flat
+    /// wall half-way between a cell's fluid plane and its solid plane gives, at distance
+    /// `d <= 1/2` from the wall, `u = (1 - 2d) u_w + 2d u_f`: linear from the wall's velocity at
+    /// the wall to the fluid nodes' (interpolated in the plane) half a spacing away.
+    pub(crate) fn near_walls(&mut self, solid: u8) {
+        let w: [f64; 8] = std::array::from_fn(|k| self.corner_weight(k));
+        let mut out = w;
+        for k in (0..8).filter(|k| solid >> k & 1 == 1) {
+            let fluid = |a: usize| solid >> (k ^ (1 << a)) & 1 == 0;
+            let n = (0..3).filter(|&a| fluid(a)).count();
+            if n > 0 {
+                out[k] = 2.0 * w[k];
+                for a in (0..3).filter(|&a| fluid(a)) {
+                    out[k ^ (1 << a)] -= w[k] / n as f64;
+                }
+            }
+        }
+        self.walled = Some(out);
     }
 
     /// The coordinates of its lower corner.
@@ -45,17 +75,27 @@ impl Cell {
         self.grid.index(std::array::from_fn(|a| if pick[a] == 1 { self.hi[a] } else { self.lo[a] }))
     }
 
+    /// Index of corner `k` (numbered as in [`Cell::corner`]).
+    #[inline]
+    pub(crate) fn corner_node(&self, k: usize) -> usize {
+        self.node([k & 1, (k >> 1) & 1, (k >> 2) & 1])
+    }
+
     /// Corner `k` of the 8 (bit `a` of `k` set: the upper side along axis `a`) and its trilinear
     /// weight `prod_a (1 - |r_a - x_a|)`.
     #[inline]
     pub(crate) fn corner(&self, k: usize) -> (usize, f64) {
-        (self.node([k & 1, (k >> 1) & 1, (k >> 2) & 1]), self.corner_weight(k))
+        (self.corner_node(k), self.corner_weight(k))
     }
 
-    /// The trilinear weight of corner `k` (numbered as in [`Cell::corner`]).
+    /// The weight of corner `k` (numbered as in [`Cell::corner`]): trilinear, or its wall-aware
+    /// weight after [`Cell::near_walls`].
     #[inline]
     pub(crate) fn corner_weight(&self, k: usize) -> f64 {
-        (0..3).map(|a| self.weight(a, (k >> a) & 1)).product()
+        match &self.walled {
+            Some(w) => w[k],
+            None => (0..3).map(|a| self.weight(a, (k >> a) & 1)).product(),
+        }
     }
 
     /// The linear weight of corner side `pick_a` along axis `a`.
@@ -83,7 +123,8 @@ pub fn trilinear(size: [usize; 3], r: [f64; 3]) -> [(usize, f64); 8] {
 
 /// The fluid velocity at `r` (lattice units, node coordinates; folded periodically), trilinearly
 /// interpolated from the 8 nodes around it: `u(r) = sum_n w_n u_n` (AD98 eq. 9's `u(R)`), with
-/// the velocity convention of the module documentation.
+/// the velocity convention of the module documentation; next to a wall with the wall's velocity
+/// taken half-way along the links, where the wall is (the weights of `Cell::near_walls`).
 ///
 /// ```
 /// use lbmd::coupling::interpolate;
@@ -94,7 +135,11 @@ pub fn trilinear(size: [usize; 3], r: [f64; 3]) -> [(usize, f64); 8] {
 /// assert!((interpolate(&fluid, Vector3::new(1.25, 0.5, 3.0)).y - 1.25e-3).abs() < 1e-15);
 /// ```
 pub fn interpolate<L: Lattice>(fluid: &Fluid<L>, r: Vector3<f64>) -> Vector3<f64> {
-    let cell = Cell::of(*fluid.domain().grid(), r.into());
+    let mut cell = Cell::of(*fluid.domain().grid(), r.into());
+    let solid = fluid.solid_corners(&cell);
+    if solid != 0 {
+        cell.near_walls(solid);
+    }
     let nodes = fluid.cell_nodes(cell.lo());
     (0..8).map(|k| Vector3::from(nodes[k].1) * cell.corner_weight(k)).sum()
 }

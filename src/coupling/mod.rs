@@ -17,7 +17,7 @@
 //! section 2). It is held fixed during the `k` MD sub-steps of one LB step.
 
 mod fdt;
-mod interpolation;
+pub(crate) mod interpolation;
 mod plain;
 mod response;
 mod spreading;

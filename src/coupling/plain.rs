@@ -200,18 +200,25 @@ fn drag<L: Lattice>(
     bead: &mut BeadScratch,
 ) -> (Vector3<f64>, Cell, f64) {
     let units = step.units;
-    let cell = Cell::of(*fluid.domain().grid(), units.position_to_lattice(p.positions()[i]).into());
+    let mut cell = Cell::of(*fluid.domain().grid(), units.position_to_lattice(p.positions()[i]).into());
     // The fluid does not change within an LB step: gather the 8 nodes once per cell visited.
     let corner = cell.node([0; 3]);
     if bead.corner != corner {
         bead.nodes = fluid.cell_nodes(cell.lo());
+        bead.solid = fluid.solid_corners(&cell);
         bead.corner = corner;
+    }
+    if bead.solid != 0 {
+        cell.near_walls(bead.solid);
     }
     let (mut u, mut s) = (Vector3::zeros(), 0.0);
     for (k, (rho, v)) in bead.nodes.iter().enumerate() {
         let w = cell.corner_weight(k);
         u += Vector3::from(*v) * w;
-        s += w * w / rho;
+        // A wall's share moves no fluid: the bead's own impulse reaches it through fluid nodes.
+        if bead.solid >> k & 1 == 0 {
+            s += w * w / rho;
+        }
     }
     // To scene units: u in a / tau, S (an inverse mass) in 1 / mu.
     let s = s / units.mass;
@@ -242,8 +249,11 @@ type Order = [(usize, usize)];
 struct BeadScratch {
     /// The node at the lower corner of the cell whose 8 nodes `nodes` holds (`usize::MAX`: none).
     corner: usize,
-    /// Density and observed velocity of the cell's nodes, in the order of [`Cell::corner`].
+    /// Density and observed velocity of the cell's nodes, in the order of [`Cell::corner`] (a
+    /// solid node's: the rest density and its wall's velocity).
     nodes: [(f64, [f64; 3]); 8],
+    /// Bit `k` set where corner `k` is solid.
+    solid: u8,
     /// The impulse the bead has given the fluid (as `-impulse`) in the earlier sub-steps of this
     /// LB step (the midpoint update only).
     impulse: Vector3<f64>,
@@ -251,7 +261,7 @@ struct BeadScratch {
 
 impl Default for BeadScratch {
     fn default() -> Self {
-        BeadScratch { corner: usize::MAX, nodes: [(0.0, [0.0; 3]); 8], impulse: Vector3::zeros() }
+        BeadScratch { corner: usize::MAX, nodes: [(0.0, [0.0; 3]); 8], solid: 0, impulse: Vector3::zeros() }
     }
 }
 

@@ -57,6 +57,32 @@ impl CollisionParams {
         CollisionParams { odd_ghost: odd, even_ghost: even, ..self }
     }
 
+    /// The same with the odd ghosts relaxed so that the "magic" product of the shear and odd
+    /// relaxation times is `magic`: `Lambda = (1/omega_s - 1/2)(1/omega_odd - 1/2)` with
+    /// `omega = -lambda` (Ginzburg, Verhaeghe & d'Humieres, Commun. Comput. Phys. 3, 427 (2008)).
+    /// Half-way bounce-back puts a wall exactly half-way along its links, for Poiseuille flow,
+    /// at [`POISEUILLE_EXACT`] = 3/16 (the wall-position error at other values:
+    /// docs/accuracy-cost.md); the odd ghosts at -1 give `Lambda = 3 nu / 2`, exact only at
+    /// `nu = 1/8`. `magic > 0`; the odd eigenvalue stays in `(-2, 0)` for any.
+    ///
+    /// ```
+    /// use lbmd::lattice::{CollisionParams, POISEUILLE_EXACT};
+    /// let c = CollisionParams::new(-1.2).with_magic(POISEUILLE_EXACT);
+    /// assert!((c.magic() - 3.0 / 16.0).abs() < 1e-15);
+    /// assert!((CollisionParams::new(-1.6).magic() - 1.5 * CollisionParams::new(-1.6).shear_viscosity()).abs() < 1e-15);
+    /// ```
+    #[must_use = "builder methods return the changed value"]
+    pub fn with_magic(self, magic: f64) -> Self {
+        let shear_time = -1.0 / self.shear - 0.5;
+        CollisionParams { odd_ghost: -1.0 / (0.5 + magic / shear_time), ..self }
+    }
+
+    /// The magic product `Lambda = (1/omega_s - 1/2)(1/omega_odd - 1/2)` of these eigenvalues
+    /// ([`CollisionParams::with_magic`]).
+    pub fn magic(&self) -> f64 {
+        (-1.0 / self.shear - 0.5) * (-1.0 / self.odd_ghost - 0.5)
+    }
+
     /// Kinematic shear viscosity (eq. 3), lattice units.
     pub fn shear_viscosity(&self) -> f64 {
         shear_viscosity(self.shear)
@@ -76,6 +102,10 @@ impl CollisionParams {
         Ok(())
     }
 }
+
+/// The magic product `Lambda` at which half-way bounce-back gives Poiseuille flow exactly, the
+/// wall half-way along the links ([`CollisionParams::with_magic`]).
+pub const POISEUILLE_EXACT: f64 = 3.0 / 16.0;
 
 /// AD98 eq. 3: `nu = -(2/lambda + 1)/6`, on both lattices (the fourth moment of `B_q` is 1/3
 /// on both, which is what sets the viscosity; `c_s^2` does not).

@@ -15,6 +15,7 @@ use super::layout;
 use super::noise::{Noise, Variates, relaxation};
 use super::storage::{Precision, Real, Store, load};
 use super::stream_collide::{self, FORCE_BLOCK, PlaneSummary, StepInput};
+use super::walls::{NodeKind, Wall, Walls};
 use crate::domain::Domain;
 use crate::error::{Error, Result, check_non_negative, check_positive, significant};
 use crate::execution::Execution;
@@ -212,6 +213,8 @@ pub struct Fluid<L: Lattice> {
     /// need no reset).
     forced_blocks: Vec<bool>,
     external_force: Option<External>,
+    /// Solid nodes, boundary links and the walls' forces (none: a periodic box).
+    walls: Walls,
     planes: Vec<PlaneSummary>,
     steps: u64,
     _lattice: PhantomData<L>,
@@ -252,6 +255,7 @@ impl<L: Lattice> Fluid<L> {
             force: [vec![0.0; n], vec![0.0; n], vec![0.0; n]],
             forced_blocks: vec![false; n.div_ceil(FORCE_BLOCK)],
             external_force: None,
+            walls: Walls::new(n),
             planes: vec![PlaneSummary::default(); params.size[2]],
             steps: 0,
             _lattice: PhantomData,
@@ -270,6 +274,7 @@ impl<L: Lattice> Fluid<L> {
             self.force[a].copy_from_slice(&other.force[a]);
         }
         self.forced_blocks.copy_from_slice(&other.forced_blocks);
+        self.walls.clone_from(&other.walls);
         self.steps = other.steps;
     }
     /// What a checkpoint keeps of the fluid: populations and their phase, the force densities
@@ -286,6 +291,7 @@ impl<L: Lattice> Fluid<L> {
                 External::Uniform(g) => ExternalState::Uniform(*g),
                 External::Field(field) => ExternalState::Field(field.each_ref().map(|f| Cow::Borrowed(f.as_slice()))),
             }),
+            walls: Cow::Borrowed(&self.walls),
             steps: self.steps,
         }
     }
@@ -318,6 +324,7 @@ impl<L: Lattice> Fluid<L> {
             ExternalState::Uniform(g) => External::Uniform(g),
             ExternalState::Field(field) => External::Field(field.map(|f| f.into_owned())),
         });
+        self.walls = state.walls.into_owned();
         self.steps = state.steps;
         Ok(())
     }
@@ -388,6 +395,94 @@ impl<L: Lattice> Fluid<L> {
         L::WEIGHTS[q] * self.params.density
     }
 
+    /// Adds a wall: the fluid nodes inside `wall.shape` (node `(x, y, z)` at position
+    /// `(x, y, z)`) become solid, their fluid removed, and every link from a fluid node into
+    /// them bounces back half-way ([`Wall`]: AA-pattern link bounce-back with the
+    /// moving-wall term). A node inside walls already keeps its first wall. Returns the
+    /// wall's index (for [`Fluid::wall_force`]).
+    ///
+    /// Refuses a shape that takes no fluid node (outside the box, or inside the walls
+    /// already), one that leaves no fluid, a wall faster than the collision's stable flow
+    /// speed ([`super::flow_limit`]), non-finite numbers, and more than
+    /// [`super::MAX_WALLS`] walls; nothing is changed then. An axis across whose edge no
+    /// fluid node links to another becomes non-periodic in [`Fluid::domain`].
+    pub fn add_wall(&mut self, wall: Wall) -> Result<usize> {
+        if !wall.shape.is_valid() {
+            return Err(Error::invalid("wall shape", format!("{:?}", wall.shape), "finite numbers"));
+        }
+        let shape = wall.shape.clone();
+        self.add_wall_nodes(wall, |p| shape.contains(p.map(|x| x as f64)))
+    }
+
+    /// [`Fluid::add_wall`] on the nodes `solid([x, y, z])` picks (the wall's shape is kept for
+    /// the record, not used): a geometry given per node, read from an image for example.
+    pub fn add_wall_nodes(&mut self, wall: Wall, solid: impl Fn([usize; 3]) -> bool) -> Result<usize> {
+        let u = wall.velocity;
+        let speed = u.iter().map(|v| v * v).sum::<f64>().sqrt();
+        if !speed.is_finite() {
+            return Err(Error::invalid("wall velocity", format!("{u:?}"), "finite (a / tau)"));
+        }
+        if speed > 0.0 {
+            check_flow::<L>(&self.params.collision, speed, self.execution.limits())?;
+        }
+        let taken = self.walls.add::<L>(&self.domain, wall, self.params.density, solid)?;
+        let rest = equilibrium::<L>(self.params.density, u);
+        taken.iter().for_each(|&node| self.set_populations(node, &rest));
+        let periodic = self.walls.periodic::<L>(&self.domain);
+        self.domain.set_periodic(periodic);
+        Ok(self.walls.walls().len() - 1)
+    }
+
+    /// Bit `k` set where corner `k` of `cell` is a solid node (0 without walls): what the
+    /// coupling's wall-aware weights need.
+    #[inline]
+    pub(crate) fn solid_corners(&self, cell: &crate::coupling::interpolation::Cell) -> u8 {
+        if !self.walls.any() {
+            return 0;
+        }
+        (0..8).filter(|&k| self.walls.solid_velocity(cell.corner_node(k)).is_some()).fold(0, |m, k| m | 1 << k)
+    }
+
+    /// The walls, in the order added.
+    pub fn walls(&self) -> &[Wall] {
+        self.walls.walls()
+    }
+
+    /// Whether node `node` is fluid or solid (and whose).
+    pub fn node_kind(&self, node: usize) -> NodeKind {
+        self.check_node(node);
+        self.walls.kind(node)
+    }
+
+    /// Number of fluid nodes (all of them without walls).
+    pub fn n_fluid_nodes(&self) -> usize {
+        self.walls.fluid_nodes()
+    }
+
+    /// Number of boundary links (fluid node to solid node), the work of a bounce-back pass.
+    pub fn n_boundary_links(&self) -> usize {
+        self.walls.n_links()
+    }
+
+    /// The force on wall `wall` in the last step (the momentum it received from the fluid by
+    /// momentum exchange at its links, plus what couplings deposited into its solid nodes;
+    /// `mu a / tau^2`, lattice units).
+    ///
+    /// # Panics
+    /// For a wall index that was not returned by [`Fluid::add_wall`].
+    pub fn wall_force(&self, wall: usize) -> [f64; 3] {
+        self.walls.force(wall)
+    }
+
+    /// The momentum wall `wall` received since it was added (`mu a / tau`): with the fluid's,
+    /// the beads' and the external forces' it closes the momentum balance to round-off.
+    ///
+    /// # Panics
+    /// As [`Fluid::wall_force`].
+    pub fn wall_impulse(&self, wall: usize) -> [f64; 3] {
+        self.walls.impulse(wall)
+    }
+
     /// The populations of node `node` at the start of the next step (streamed, pre-collision).
     pub fn populations(&self, node: usize) -> L::Populations {
         self.check_node(node);
@@ -410,9 +505,14 @@ impl<L: Lattice> Fluid<L> {
 
     /// Adds `dn` to population `q` of node `node` (pre-collision state of the next step). The
     /// momentum exchange of AD98 eq. 11 works this way: a pair of such changes at neighbouring
-    /// nodes moves momentum without moving mass.
+    /// nodes moves momentum without moving mass. At a solid node its momentum `dn c_q` goes to
+    /// the node's wall instead (the pair's other half still changes the fluid's mass: near a
+    /// wall, spread by force density).
     pub fn add_to_population(&mut self, node: usize, q: usize, dn: f64) {
         self.check_node(node);
+        if self.walls.absorb(node, L::VELOCITIES[q].map(|c| c as f64 * dn)) {
+            return;
+        }
         let i = layout::slot::<L>(self.domain.grid(), node, q, !self.after_even);
         self.pops.set(i, self.pops.get(i, self.rest(q)) + dn, self.rest(q));
     }
@@ -423,7 +523,7 @@ impl<L: Lattice> Fluid<L> {
     /// on D3Q19 at `lambda = -1.5`, 0.10 at -1.99); nothing is changed then.
     pub fn set_equilibrium(&mut self, state: impl Fn([usize; 3]) -> (f64, [f64; 3])) -> Result<()> {
         let mut top: f64 = 0.0;
-        for node in 0..self.n_nodes() {
+        for node in self.fluid_node_indices() {
             let (rho, u) = state(self.coords(node));
             check_positive("density rho", rho)?;
             let u2 = u.iter().map(|v| v * v).sum::<f64>();
@@ -436,7 +536,10 @@ impl<L: Lattice> Fluid<L> {
             check_flow::<L>(&self.params.collision, top, self.execution.limits())?;
         }
         for node in 0..self.n_nodes() {
-            let (rho, u) = state(self.coords(node));
+            let (rho, u) = match self.walls.solid_velocity(node) {
+                Some(u) => (self.params.density, u),
+                None => state(self.coords(node)),
+            };
             self.set_populations(node, &equilibrium::<L>(rho, u));
         }
         Ok(())
@@ -445,7 +548,9 @@ impl<L: Lattice> Fluid<L> {
     /// Draws a thermal state at the fluid's `kT`: every mode of every node is Gaussian with the
     /// stationary variance `(kT / c_s^2) rho b_k` of all-mode noise, then the mean density, the
     /// total momentum and (along even axes) the staggered momentum are set to `rho`, zero and
-    /// zero. Uses `seed` (a xoshiro256++ stream).
+    /// zero. With walls only the mean density of the fluid nodes is set (walls do not conserve
+    /// momentum), and solid nodes are at rest with their wall. Uses `seed` (a xoshiro256++
+    /// stream).
     pub fn thermalize(&mut self, seed: u64) {
         let n = self.n_nodes();
         let rho = self.params.density;
@@ -458,20 +563,35 @@ impl<L: Lattice> Fluid<L> {
                 m[mode.slot] = (mu * rho * mode.norm).sqrt() * g;
             }
         }
-        // Remove the mean of the conserved modes (mass slot 0, momentum slots 1..=3) and, along
-        // an even axis a, the staggered momentum sum_r (-1)^(r_a) j_a(r): the step only flips
-        // its sign (docs/validation.md), so it never thermalises and starts at zero.
+        // Remove what the step conserves, over the fluid nodes: the mean mass (slot 0), the mean
+        // momentum (slots 1..=3) unless walls take it up, and, along an axis a that is even and
+        // periodic or closed by walls, the staggered momentum sum_r (-1)^(r_a) j_a(r): the step
+        // only flips its sign (docs/validation.md), so it never thermalises and starts at zero.
         let coords: Vec<[usize; 3]> = (0..n).map(|c| self.coords(c)).collect();
-        for slot in 0..4 {
-            let mean = modes.iter().map(|m| m[slot]).sum::<f64>() / n as f64;
-            modes.iter_mut().for_each(|m| m[slot] -= mean);
-            if slot > 0 && self.params.size[slot - 1].is_multiple_of(2) {
-                let sign = |c: &[usize; 3]| if c[slot - 1].is_multiple_of(2) { 1.0 } else { -1.0 };
-                let stag = modes.iter().zip(&coords).map(|(m, c)| sign(c) * m[slot]).sum::<f64>() / n as f64;
-                modes.iter_mut().zip(&coords).for_each(|(m, c)| m[slot] -= sign(c) * stag);
+        let fluid: Vec<bool> = (0..n).map(|c| self.walls.kind(c) == NodeKind::Fluid).collect();
+        let project = |modes: &mut [[f64; SLOTS]], slot: usize, weight: &dyn Fn(&[usize; 3]) -> f64| {
+            let nodes = || modes.iter().zip(&coords).zip(&fluid).filter(|(_, f)| **f).map(|(mc, _)| mc);
+            let norm: f64 = nodes().map(|(_, c)| weight(c).powi(2)).sum();
+            let along = nodes().map(|(m, c)| weight(c) * m[slot]).sum::<f64>() / norm;
+            modes.iter_mut().zip(&coords).zip(&fluid).filter(|(_, f)| **f).for_each(|((m, c), _)| {
+                m[slot] -= weight(c) * along;
+            });
+        };
+        project(&mut modes, 0, &|_| 1.0);
+        let periodic = self.domain.periodic();
+        for a in 0..3 {
+            if !self.walls.any() {
+                project(&mut modes, a + 1, &|_| 1.0);
+            }
+            if !periodic[a] || self.params.size[a].is_multiple_of(2) {
+                project(&mut modes, a + 1, &|c| if c[a].is_multiple_of(2) { 1.0 } else { -1.0 });
             }
         }
         for (node, m) in modes.iter().enumerate() {
+            if let Some(u) = self.walls.solid_velocity(node) {
+                self.set_populations(node, &equilibrium::<L>(rho, u));
+                continue;
+            }
             let mut p = equilibrium::<L>(rho, [0.0; 3]);
             for (i, v) in p.as_mut().iter_mut().enumerate() {
                 let c = L::VELOCITIES[i];
@@ -485,9 +605,10 @@ impl<L: Lattice> Fluid<L> {
         }
     }
 
-    /// Density of node `node` (mass per node).
+    /// Density of node `node` (mass per node); the rest density at a solid node, which holds
+    /// no fluid.
     pub fn density(&self, node: usize) -> f64 {
-        self.populations(node).as_ref().iter().sum()
+        self.density_velocity(node).0
     }
 
     /// Raw momentum density `j = sum_i n_i c_i` of node `node` (without the half force).
@@ -501,9 +622,13 @@ impl<L: Lattice> Fluid<L> {
         self.density_velocity(node).1
     }
 
-    /// The density and the observed velocity of node `node` from one gather of its populations.
+    /// The density and the observed velocity of node `node` from one gather of its populations;
+    /// at a solid node the rest density and its wall's velocity.
     pub fn density_velocity(&self, node: usize) -> (f64, [f64; 3]) {
         let p = self.populations(node);
+        if let Some(u) = self.walls.solid_velocity(node) {
+            return (self.params.density, u);
+        }
         let rho: f64 = p.as_ref().iter().sum();
         let j = momentum::<L>(&p);
         (rho, std::array::from_fn(|a| (j[a] + 0.5 * self.force[a][node]) / rho))
@@ -586,6 +711,13 @@ impl<L: Lattice> Fluid<L> {
                 out[corner(k)] = (rho[k], std::array::from_fn(|a| (j[a][k] + 0.5 * self.force[a][node]) / rho[k]));
             }
         }
+        if self.walls.any() {
+            for (k, &node) in nodes.iter().enumerate() {
+                if let Some(u) = self.walls.solid_velocity(node) {
+                    out[k] = (self.params.density, u);
+                }
+            }
+        }
         out
     }
 
@@ -604,15 +736,21 @@ impl<L: Lattice> Fluid<L> {
         s
     }
 
-    /// Total mass `sum_nodes rho`, summed node by node in index order.
+    /// Total mass of the fluid nodes, `sum rho`, summed node by node in index order.
     pub fn total_mass(&self) -> f64 {
-        (0..self.n_nodes()).map(|c| self.density(c)).sum()
+        self.fluid_node_indices().map(|c| self.density(c)).sum()
     }
 
-    /// Total raw momentum `sum_nodes j` (without the pending half force), in index order.
+    /// The fluid nodes, in index order.
+    fn fluid_node_indices(&self) -> impl Iterator<Item = usize> + '_ {
+        (0..self.n_nodes()).filter(|&c| self.walls.kind(c) == NodeKind::Fluid)
+    }
+
+    /// Total raw momentum of the fluid nodes, `sum j` (without the pending half force), in index
+    /// order.
     pub fn total_momentum(&self) -> [f64; 3] {
         let mut p = [0.0; 3];
-        for node in 0..self.n_nodes() {
+        for node in self.fluid_node_indices() {
             let j = self.momentum_density(node);
             (0..3).for_each(|a| p[a] += j[a]);
         }
@@ -620,9 +758,13 @@ impl<L: Lattice> Fluid<L> {
     }
 
     /// Adds `f` to the force density of node `node` for the next step (momentum per node per
-    /// step). The step applies it with second-order accuracy and then clears it.
+    /// step). The step applies it with second-order accuracy and then clears it. At a solid
+    /// node it goes to the node's wall instead ([`Fluid::wall_impulse`]).
     pub fn add_force_density(&mut self, node: usize, f: [f64; 3]) {
         self.check_node(node);
+        if self.walls.absorb(node, f) {
+            return;
+        }
         for a in 0..3 {
             self.force[a][node] += f[a];
         }
@@ -712,6 +854,9 @@ impl<L: Lattice> Fluid<L> {
         let noise = self.params.noise.effective(self.params.kt);
         let (pops, planes) = (&mut self.pops, &mut self.planes);
         self.execution.install(|| L::step(pops, even, noise, &input, planes));
+        if self.walls.any() {
+            self.walls.bounce::<L>(&mut self.pops, !even, self.params.density);
+        }
         self.after_even = even;
         self.steps += 1;
         if forced {
@@ -754,7 +899,7 @@ impl<L: Lattice> Fluid<L> {
     /// flow. One pass over the populations every [`FLOW_CHECK_EVERY`] steps of a forced fluid;
     /// the limit is worked out (once, remembered) only for a flow faster than `0.05 a/tau`.
     fn check_mean_flow(&self) -> Result<()> {
-        let mass = self.planes.iter().map(|p| p.mass).sum::<f64>();
+        let mass = if self.walls.any() { self.total_mass() } else { self.planes.iter().map(|p| p.mass).sum::<f64>() };
         let speed = self.total_momentum().iter().map(|p| p * p).sum::<f64>().sqrt() / mass;
         if speed <= 0.05 {
             return Ok(());
@@ -813,6 +958,7 @@ pub(crate) struct FluidState<'a> {
     force: [std::borrow::Cow<'a, [f64]>; 3],
     forced_blocks: std::borrow::Cow<'a, [bool]>,
     external_force: Option<ExternalState<'a>>,
+    walls: std::borrow::Cow<'a, Walls>,
     steps: u64,
 }
 

@@ -6,7 +6,8 @@
 //! - body forces applied with second-order accuracy ([`forcing`]);
 //! - thermal noise ([`Noise`]: none, the stress noise of eqs. 4-7, or all modes);
 //! - populations stored in f64 or, as deviations from the rest state, in f32 ([`Precision`]);
-//! - [`Fluid`]: a periodic box stepped by one fused stream-and-collide kernel.
+//! - [`Fluid`]: a box stepped by one fused stream-and-collide kernel, periodic or closed by
+//!   [`Wall`]s (half-way link bounce-back, moving walls, the force on each wall).
 
 mod collision;
 mod equilibrium;
@@ -19,8 +20,11 @@ mod noise;
 mod storage;
 mod stream_collide;
 mod velocities;
+mod walls;
 
-pub use collision::{CollisionParams, bulk_eigenvalue, bulk_viscosity, shear_eigenvalue, shear_viscosity};
+pub use collision::{
+    CollisionParams, POISEUILLE_EXACT, bulk_eigenvalue, bulk_viscosity, shear_eigenvalue, shear_viscosity,
+};
 pub use equilibrium::{EquilibriumCoefficients, coefficients, equilibrium};
 pub use flow_limit::flow_limit;
 #[cfg(feature = "serde")]
@@ -31,6 +35,7 @@ pub use noise::{Noise, Variates};
 pub use storage::Precision;
 pub use stream_collide::Simd;
 pub use velocities::{D3Q18, D3Q19};
+pub use walls::{MAX_WALLS, NodeKind, Wall};
 
 /// Population and mode slots of the kernel: D3Q19's 19 (D3Q18 leaves the last population slot
 /// and one even ghost mode empty), so that both lattices share one kernel shape.

@@ -2,6 +2,7 @@
 
 use super::{Bond, BondPotential, MIN_PARALLEL_BEADS, PairPotential, Particles, SimBox, Topology, VerletList};
 use crate::error::{Error, Result};
+use crate::shapes::Shape;
 use nalgebra::Vector3;
 
 /// Default Verlet skin (sigma): measured fastest for a Kremer-Grest melt, docs/performance.md.
@@ -40,6 +41,10 @@ pub struct ForceField<P, B> {
     cutoff: f64,
     topology: Topology,
     bond: Option<B>,
+    /// Wall potentials: a shape and the potential of a bead's distance from its surface.
+    walls: Vec<(Shape, P)>,
+    /// The force each wall potential exerted on the beads in the last computation.
+    wall_forces: Vec<Vector3<f64>>,
     skin: f64,
     neighbors: Option<VerletList>,
     /// Per-bead pair energy (scratch of the force loop).
@@ -62,6 +67,8 @@ impl<P: PairPotential, B: BondPotential> ForceField<P, B> {
             cutoff: 0.0,
             topology: Topology::new(),
             bond: None,
+            walls: vec![],
+            wall_forces: vec![],
             skin: DEFAULT_SKIN,
             neighbors: None,
             energy: vec![],
@@ -116,6 +123,29 @@ impl<P: PairPotential, B: BondPotential> ForceField<P, B> {
         self
     }
 
+    /// A wall for the beads: `potential` of a bead's distance `d` from the surface of `shape`
+    /// (scene units, the box's frame: shapes are not repeated periodically), acting along the
+    /// surface's normal, `F = -U'(d) n` (a WCA wall: `LennardJones::wca(epsilon, sigma)`, which
+    /// keeps bead centres about `sigma` from the surface). Runs only for the beads within the
+    /// potential's cut-off of the shape. A bead on or inside the surface stops the run with
+    /// [`Error::BeadInWall`].
+    #[must_use = "builder methods return the changed value"]
+    pub fn with_wall(mut self, shape: Shape, potential: P) -> Self {
+        if !shape.is_valid() {
+            self.invalid.get_or_insert(Error::invalid("wall shape", format!("{shape:?}"), "finite numbers"));
+            return self;
+        }
+        self.walls.push((shape, potential));
+        self.wall_forces.push(Vector3::zeros());
+        self
+    }
+
+    /// The force each wall potential exerted on the beads in the last computation (the walls
+    /// received the opposite), in the order added.
+    pub fn wall_forces(&self) -> &[Vector3<f64>] {
+        &self.wall_forces
+    }
+
     /// The bonds.
     pub fn topology(&self) -> &Topology {
         &self.topology
@@ -146,6 +176,7 @@ impl<P: PairPotential, B: BondPotential> ForceField<P, B> {
             cutoff: f64,
             topology: &'a Topology,
             bond: &'a Option<B>,
+            walls: &'a [(Shape, P)],
             skin: f64,
         }
         let named = Named {
@@ -154,6 +185,7 @@ impl<P: PairPotential, B: BondPotential> ForceField<P, B> {
             cutoff: self.cutoff,
             topology: &self.topology,
             bond: &self.bond,
+            walls: &self.walls,
             skin: self.skin,
         };
         serde_json::to_string(&named).expect("plain data encodes")
@@ -249,6 +281,9 @@ impl<P: PairPotential, B: BondPotential> ForceField<P, B> {
         if self.pairs.iter().any(Option::is_some) {
             energy += self.pair_forces(particles, step)?;
         }
+        if !self.walls.is_empty() {
+            energy += self.wall_potential_forces(particles, step)?;
+        }
         if let (Some(bond), false) = (&self.bond, self.topology.is_empty()) {
             self.stats.bond_loops += 1;
             let simbox = *particles.simbox();
@@ -261,6 +296,39 @@ impl<P: PairPotential, B: BondPotential> ForceField<P, B> {
             };
         }
         Ok(energy)
+    }
+
+    /// The wall potentials' forces (added) and energy; each wall's total kept for
+    /// [`ForceField::wall_forces`].
+    fn wall_potential_forces(&mut self, particles: &mut Particles, step: u64) -> Result<f64> {
+        let mut energy = 0.0;
+        let (pos, forces, _) = particles.positions_forces_ids();
+        let mut inside = None;
+        'walls: for (w, (shape, potential)) in self.walls.iter().enumerate() {
+            let cutoff = potential.cutoff();
+            let mut total = Vector3::zeros();
+            for (i, r) in pos.iter().enumerate() {
+                let d = shape.signed_distance([r.x, r.y, r.z]);
+                if d >= cutoff {
+                    continue;
+                }
+                if d <= 0.0 {
+                    inside = Some((i, w, d));
+                    break 'walls;
+                }
+                let (u, fr) = potential.energy_force(d * d);
+                let n = Vector3::from(shape.normal([r.x, r.y, r.z], 1e-6 * d.max(1e-3)));
+                let f = n * (fr * d);
+                energy += u;
+                forces[i] += f;
+                total += f;
+            }
+            self.wall_forces[w] = total;
+        }
+        match inside {
+            Some((i, wall, distance)) => Err(Error::BeadInWall { step, id: particles.ids()[i], wall, distance }),
+            None => Ok(energy),
+        }
     }
 
     /// Pair forces over the half list, each pair evaluated once (Newton's third law). With one

@@ -30,15 +30,16 @@ use serde_json::Value;
 
 use super::System;
 use crate::error::{Error, Result, io_error};
-use crate::lattice::{FluidParams, FluidState, Lattice, Precision};
+use crate::lattice::{FluidParams, FluidState, Lattice, Precision, Wall};
 use crate::particles::{BondPotential, ForceStats, Langevin, PairPotential, Particles, VerletList};
 use crate::units::Units;
 
 /// The file's first bytes.
 const MAGIC: &[u8; 8] = b"LBMDCKPT";
 /// The format version this build writes and reads (5: beads carry their ids, issue 24; 6: the
-/// force field's parameters as JSON, so that a mismatch names its field).
-pub const FORMAT_VERSION: u32 = 6;
+/// force field's parameters as JSON, so that a mismatch names its field; 7: the fluid's walls,
+/// node kinds, boundary links and wall impulses).
+pub const FORMAT_VERSION: u32 = 7;
 /// Magic and version.
 const PREFIX: usize = 12;
 /// Payload length and CRC-32.
@@ -51,6 +52,8 @@ struct Parameters {
     precision: Precision,
     grid: Option<[usize; 3]>,
     fluid: Option<FluidParams>,
+    /// The fluid's walls, in the order added (shapes and velocities).
+    walls: Vec<Wall>,
     units: Units,
     substeps: u32,
     beads: Option<usize>,
@@ -73,6 +76,7 @@ struct Saved<'a> {
     md_steps: u64,
     lb_steps: u64,
     potential_energy: f64,
+    wall_potential_impulse: [f64; 3],
 }
 
 /// A writer that counts and checksums what passes through it.
@@ -101,6 +105,7 @@ impl<L: Lattice, P: PairPotential + Serialize, B: BondPotential + Serialize> Sys
             precision: self.fluid.as_ref().map_or(Precision::F64, |f| f.params().precision),
             grid: self.fluid.as_ref().map(|f| f.size()),
             fluid: self.fluid.as_ref().map(|f| *f.params()),
+            walls: self.fluid.as_ref().map_or(vec![], |f| f.walls().to_vec()),
             units: self.units,
             substeps: self.substeps,
             beads: self.beads.as_ref().map(|b| b.particles.len()),
@@ -129,6 +134,7 @@ impl<L: Lattice, P: PairPotential + Serialize, B: BondPotential + Serialize> Sys
             md_steps: self.md_steps,
             lb_steps: self.lb_steps,
             potential_energy: self.potential_energy,
+            wall_potential_impulse: self.wall_potential_impulse.into(),
         };
         let mut tmp_name = path.as_os_str().to_owned();
         tmp_name.push(".tmp");
@@ -206,6 +212,7 @@ impl<L: Lattice, P: PairPotential + Serialize, B: BondPotential + Serialize> Sys
         self.md_steps = saved.md_steps;
         self.lb_steps = saved.lb_steps;
         self.potential_energy = saved.potential_energy;
+        self.wall_potential_impulse = saved.wall_potential_impulse.into();
         log::info!("restored {} (written by lbmd {}): step {}", path.display(), saved.crate_version, self.lb_steps);
         Ok(())
     }
@@ -229,6 +236,9 @@ impl<L: Lattice, P: PairPotential + Serialize, B: BondPotential + Serialize> Sys
         }
         if saved.fluid != this.fluid {
             return mismatch("fluid parameters", difference(&json(&saved.fluid), &json(&this.fluid)));
+        }
+        if saved.walls != this.walls {
+            return mismatch("walls", difference(&json(&saved.walls), &json(&this.walls)));
         }
         if saved.units != this.units {
             return mismatch("units", difference(&json(&saved.units), &json(&this.units)));

@@ -26,7 +26,7 @@ use nalgebra::Vector3;
 use crate::coupling::{Coupling, CouplingContext, Deposit, SubStep};
 use crate::error::{Error, Result, significant};
 use crate::execution::Execution;
-use crate::lattice::{D3Q19, Fluid, FluidParams, Lattice};
+use crate::lattice::{D3Q19, Fluid, FluidParams, Lattice, POISEUILLE_EXACT, Wall};
 use crate::particles::{BondPotential, Fene, ForceField, Langevin, LennardJones, PairPotential, Particles, integrator};
 use crate::units::Units;
 #[cfg(feature = "serde")]
@@ -74,6 +74,8 @@ pub struct SystemBuilder<L: Lattice = D3Q19, P = LennardJones, B = Fene> {
     keep_previous: bool,
     thermostat_with_coupling: bool,
     execution: Execution,
+    /// Walls of the fluid, scene units.
+    walls: Vec<Wall>,
 }
 
 impl<L: Lattice, P: PairPotential, B: BondPotential> Default for SystemBuilder<L, P, B> {
@@ -88,6 +90,7 @@ impl<L: Lattice, P: PairPotential, B: BondPotential> Default for SystemBuilder<L
             keep_previous: false,
             thermostat_with_coupling: false,
             execution: Execution::default(),
+            walls: vec![],
         }
     }
 }
@@ -96,6 +99,18 @@ impl<L: Lattice, P: PairPotential, B: BondPotential> SystemBuilder<L, P, B> {
     /// An empty scene in lattice units.
     pub fn new() -> Self {
         Self::default()
+    }
+    /// A wall of the fluid, in the scene's units: its shape's lengths (node `(x, y, z)` at
+    /// `(x, y, z) a`) and its surface velocity, converted at [`SystemBuilder::build`], which
+    /// adds it with [`Fluid::add_wall`] (and refuses it as that does). Walls also make the
+    /// odd ghosts relax at the magic product [`crate::lattice::POISEUILLE_EXACT`], where the
+    /// wall lies half-way along the links at any viscosity (docs/accuracy-cost.md), unless the
+    /// fluid's odd ghost eigenvalue was set to another value than -1. The beads do not see
+    /// the wall: give the force field a wall potential for it ([`ForceField::with_wall`]).
+    #[must_use = "builder methods return the changed value"]
+    pub fn wall(mut self, wall: Wall) -> Self {
+        self.walls.push(wall);
+        self
     }
     /// Runs on the threads and with the kernel variant of `execution`, and remembers the
     /// stability limits it works out there (shared with the systems built with its clones).
@@ -177,9 +192,21 @@ impl<L: Lattice, P: PairPotential, B: BondPotential> SystemBuilder<L, P, B> {
             return Err(Error::invalid("MD sub-steps per LB step", 0, ">= 1"));
         }
         let units = self.units;
-        let mut fluid = self.fluid.map(Fluid::<L>::new).transpose()?;
+        let walled = |mut p: FluidParams| {
+            if !self.walls.is_empty() && p.collision.odd_ghost == -1.0 {
+                p.collision = p.collision.with_magic(POISEUILLE_EXACT);
+            }
+            p
+        };
+        let mut fluid = self.fluid.map(walled).map(Fluid::<L>::new).transpose()?;
         if let Some(f) = fluid.as_mut() {
             f.set_execution(self.execution.clone());
+            for wall in &self.walls {
+                let velocity = wall.velocity.map(|v| units.velocity_to_lattice(v));
+                f.add_wall(Wall { shape: wall.shape.scaled(1.0 / units.a), velocity })?;
+            }
+        } else if !self.walls.is_empty() {
+            return Err(Error::invalid("walls", self.walls.len(), "walls in a scene with a fluid"));
         }
         let has_beads = self.beads.as_ref().is_some_and(|b| !b.0.is_empty());
         if self.coupling.is_some() && (fluid.is_none() || !has_beads) {
@@ -266,6 +293,7 @@ impl<L: Lattice, P: PairPotential, B: BondPotential> SystemBuilder<L, P, B> {
             md_steps: 0,
             lb_steps: 0,
             potential_energy,
+            wall_potential_impulse: Vector3::zeros(),
             previous,
             execution: self.execution,
         })
@@ -361,6 +389,9 @@ pub struct System<L: Lattice = D3Q19, P = LennardJones, B = Fene> {
     md_steps: u64,
     lb_steps: u64,
     potential_energy: f64,
+    /// The momentum the force field's wall potentials gave the beads so far (scene units; the
+    /// walls received the opposite): `dt` times the wall force of every MD step.
+    wall_potential_impulse: Vector3<f64>,
     previous: Option<Box<Previous<L>>>,
     execution: Execution,
 }
@@ -519,6 +550,9 @@ impl<L: Lattice, P: PairPotential, B: BondPotential> System<L, P, B> {
                         _ => Ok(()),
                     },
                 )?;
+                for f in beads.force_field.wall_forces() {
+                    self.wall_potential_impulse += f * dt;
+                }
                 self.md_steps += 1;
             }
             let velocities = beads.particles.velocities();
@@ -599,14 +633,19 @@ impl<L: Lattice, P: PairPotential, B: BondPotential> System<L, P, B> {
     }
 
     /// The momentum conserved by the coupled step (module documentation), in scene units: fluid
-    /// momentum, plus the impulses still owed to it, plus `sum (m V + F dt / 2)` over the beads.
+    /// momentum, plus the impulses still owed to it, plus `sum (m V + F dt / 2)` over the beads,
+    /// plus what the walls received: from the fluid ([`Fluid::wall_impulse`]) and from the beads
+    /// through the force field's wall potentials. A body force adds its own.
     pub fn total_momentum(&self) -> Vector3<f64> {
         let mut lattice = Vector3::zeros();
         if let Some(f) = &self.fluid {
             lattice += Vector3::from(f.total_momentum());
+            for w in 0..f.walls().len() {
+                lattice += Vector3::from(f.wall_impulse(w));
+            }
         }
         lattice += Vector3::from(self.deposit.total());
-        let mut total = lattice.map(|p| self.units.momentum_from_lattice(p));
+        let mut total = lattice.map(|p| self.units.momentum_from_lattice(p)) - self.wall_potential_impulse;
         let half = 0.5 * self.dt();
         if let Some(p) = self.particles() {
             for i in 0..p.len() {

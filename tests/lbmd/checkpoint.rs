@@ -216,3 +216,31 @@ fn a_scene_round_trips_through_json() {
     let back: FdtFriction = serde_json::from_str(&serde_json::to_string(&friction).unwrap()).unwrap();
     assert_eq!(Coupling::<D3Q19>::describe(&back), Coupling::<D3Q19>::describe(&friction));
 }
+
+/// A scene with walls (a moving slab, an obstacle) restarts bit for bit, wall impulses
+/// included; restoring it into a system with other walls names the walls.
+#[test]
+fn walls_restart_bit_for_bit_and_other_walls_are_refused() {
+    let walled = || {
+        let mut s = scene(8, 20.0);
+        let fluid = s.fluid_mut().unwrap();
+        fluid.add_wall(Wall::moving(Shape::slab([0.0, 0.0, 1.0], -0.5, 0.5), [0.01, 0.0, 0.0])).unwrap();
+        fluid.add_wall(Wall::at_rest(Shape::sphere([2.0, 2.0, 5.0], 1.2))).unwrap();
+        s
+    };
+    let impulse =
+        |s: &System| (0..2).flat_map(|w| s.fluid().unwrap().wall_impulse(w)).map(f64::to_bits).collect::<Vec<_>>();
+    let mut straight = walled();
+    straight.run(200).unwrap();
+    let mut first = walled();
+    first.run(100).unwrap();
+    let file = path("walls.ckpt");
+    first.write_checkpoint(&file).unwrap();
+    let mut resumed = walled();
+    resumed.restore(&file).unwrap();
+    resumed.run(100).unwrap();
+    assert!(bits(&straight) == bits(&resumed), "the resumed run with walls differs from the straight one");
+    assert_eq!(impulse(&straight), impulse(&resumed));
+    let other = scene(8, 20.0).restore(&file).unwrap_err();
+    assert!(matches!(&other, Error::CheckpointMismatch { what: "walls", .. }), "{other}");
+}

@@ -30,6 +30,7 @@ mod reference_espresso;
 mod scene;
 mod scene_fields;
 mod system_scenes;
+mod walls;
 /// The user's coupling of the `custom_coupling` program, tested by `custom_coupling`.
 use lbmd_apps::programs::custom_coupling::kernel;
 /// The validation experiments, shared with the programs (which run them at full size).

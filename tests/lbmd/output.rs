@@ -25,7 +25,8 @@ fn dir(name: &str) -> std::path::PathBuf {
 
 #[test]
 fn vti_appended_data_is_the_fluid_in_scene_units() {
-    let (fluid, units) = fields();
+    let (mut fluid, units) = fields();
+    fluid.add_wall(Wall::at_rest(Shape::sphere([2.0, 2.0, 1.0], 1.5))).unwrap();
     let mut series = VtkSeries::new(dir("raw"), "f").unwrap();
     let path = series.write(&fluid, &units, 1.5).unwrap();
     let bytes = std::fs::read(&path).unwrap();
@@ -38,7 +39,11 @@ fn vti_appended_data_is_the_fluid_in_scene_units() {
     };
     let (density, velocity) = (block(0), block(8 + 8 * n));
     assert_eq!((density.len(), velocity.len()), (n, 3 * n));
+    let kinds = &bytes[start + 16 + 32 * n..];
+    assert_eq!(u64::from_le_bytes(kinds[..8].try_into().unwrap()), n as u64);
     for cell in 0..n {
+        let want = if fluid.node_kind(cell) == NodeKind::Fluid { 0 } else { 1 };
+        assert_eq!(kinds[8 + cell], want, "node kind of node {cell}");
         let (rho, u) = fluid.density_velocity(cell);
         assert_eq!(density[cell], units.density_from_lattice(rho));
         let u = units.velocity_vector_from_lattice(u.into());

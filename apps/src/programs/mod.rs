@@ -5,6 +5,7 @@
 pub mod accuracy_cost;
 pub mod bead_diffusion;
 pub mod chain_diffusion;
+pub mod channel_flow;
 pub mod custom_coupling;
 pub mod friction_mapping;
 pub mod kicked_particle;
@@ -18,6 +19,7 @@ pub mod shear_wave;
 pub mod stability;
 pub mod thermal_fluid;
 pub mod vacf;
+pub mod wall_beads;
 
 /// Every program's name and flags (its clap command), for the checks across programs
 /// (`apps/tests/example_flags.rs`: one unit per flag name).
@@ -27,6 +29,7 @@ pub fn commands() -> Vec<(&'static str, clap::Command)> {
         ("accuracy_cost", accuracy_cost::Flags::command()),
         ("bead_diffusion", bead_diffusion::Flags::command()),
         ("chain_diffusion", chain_diffusion::Flags::command()),
+        ("channel_flow", channel_flow::Flags::command()),
         ("custom_coupling", custom_coupling::Flags::command()),
         ("friction_mapping", friction_mapping::Flags::command()),
         ("kicked_particle", kicked_particle::Flags::command()),
@@ -40,5 +43,6 @@ pub fn commands() -> Vec<(&'static str, clap::Command)> {
         ("stability", stability::Flags::command()),
         ("thermal_fluid", thermal_fluid::Flags::command()),
         ("vacf", vacf::Flags::command()),
+        ("wall_beads", wall_beads::Flags::command()),
     ]
 }

@@ -3,12 +3,15 @@
 //! - [`fluid`]: shear-wave decay (viscosity, eq. 3), sound, the Kolmogorov flow, the thermal
 //!   spectrum;
 //! - [`beads`]: the kicked bead's long-time tail (AD98 Fig. 1), the bead temperature and the
-//!   velocity autocorrelation in a thermal fluid (Figs. 2 and 3).
+//!   velocity autocorrelation in a thermal fluid (Figs. 2 and 3);
+//! - [`walls`]: Poiseuille between plates and in a pipe, Couette (steady and start-up) with the
+//!   wall force, the thermal fluid's equipartition per layer of a slit.
 
 #![allow(unused_imports)] // each example uses the part it needs
 
 pub mod beads;
 pub mod fluid;
+pub mod walls;
 
 pub use beads::{
     BeadDiffusion, BeadDiffusionResult, Friction, ThermalBeads, ThermalBeadsResult, bead_diffusion, kicked_tail,

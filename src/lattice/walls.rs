@@ -1,0 +1,322 @@
+//! Walls: solid nodes and the half-way link bounce-back that makes their surface a no-slip (or
+//! moving) wall, with the force on each wall by momentum exchange.
+//!
+//! The algorithm, its conservation and its force are on [`Wall`].
+
+use super::storage::{Real, Store, load};
+use super::{Lattice, SLOTS, layout};
+use crate::domain::Domain;
+use crate::error::{Error, Result};
+use crate::shapes::Shape;
+
+/// A solid region of the fluid's box and the velocity of its surface (lattice units: node
+/// `(x, y, z)` at position `(x, y, z)`, velocities in `a / tau`). A node whose position is inside
+/// the shape is solid; the wall's surface lies half-way along the links between its solid nodes
+/// and their fluid neighbours (a flat wall between node layers `z = 0` and `z = 1` is at
+/// `z = 1/2`).
+///
+/// A link from a fluid node `x` along `c_q` to a solid node is a boundary link. Population `q`
+/// leaving `x` meets the wall half-way along the link and comes back to `x` in the next step as
+/// population `opp(q)`, shifted by the moving-wall term (Ladd 1994; ESPResSo, lbmpy's `UBB`):
+///
+/// `f_opp(q)(x, t + 1) = f*_q(x, t) + 2 w_q rho_0 (c_opp(q) . u_w) / c_s^2`,
+///
+/// with `rho_0` the rest density. In the kernel's AA layout (docs/architecture.md) the step has
+/// written `f*_q(x)` where the solid node would read its incoming population `q`, and the solid
+/// node's outgoing `opp(q)` where `x` reads its incoming `opp(q)`: bounce-back is the *swap* of
+/// these two values, in either phase, after the step. The swap returns to the fluid exactly
+/// what it sent (its mass is conserved to round-off, every step, whatever the shape), and gives
+/// the solid node its own outgoing population back, so the solid region is a closed lattice of
+/// its own: whatever the kernel does there (it steps solid nodes like fluid ones) never reaches
+/// the fluid. The moving-wall term goes into the fluid's value and out of the solid's, so the
+/// two lattices together keep their mass exactly.
+///
+/// The fluid's momentum changes at a boundary link by `-(2 f*_q + delta_q) c_q`; the wall
+/// receives that ([`super::Fluid::wall_impulse`]), so fluid + walls conserve momentum to round-off.
+///
+/// ```
+/// use lbmd::lattice::{CollisionParams, D3Q19, Fluid, FluidParams, Wall};
+/// use lbmd::shapes::Shape;
+/// let mut fluid = Fluid::<D3Q19>::new(FluidParams::new([1, 1, 10], CollisionParams::new(-1.0))).unwrap();
+/// // A slit: solid layers z = 0 and z = 9, the walls at z = 0.5 and 8.5.
+/// fluid.add_wall(Wall::at_rest(Shape::half_space([0.0, 0.0, 1.0], 0.5))).unwrap();
+/// fluid.add_wall(Wall::moving(Shape::half_space([0.0, 0.0, -1.0], -8.5), [0.01, 0.0, 0.0])).unwrap();
+/// assert_eq!(fluid.n_fluid_nodes(), 8);
+/// assert!(!fluid.domain().periodic()[2]);
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Wall {
+    /// Where the solid is (node coordinates).
+    pub shape: Shape,
+    /// The velocity of its surface, `a / tau` (a translating or sliding wall: Couette flow).
+    pub velocity: [f64; 3],
+}
+
+impl Wall {
+    /// A wall at rest (no slip).
+    pub fn at_rest(shape: Shape) -> Self {
+        Wall { shape, velocity: [0.0; 3] }
+    }
+    /// A wall whose surface moves with `velocity` (`a / tau`).
+    pub fn moving(shape: Shape, velocity: [f64; 3]) -> Self {
+        Wall { shape, velocity }
+    }
+}
+
+/// What a node is: fluid, or solid and part of a wall.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum NodeKind {
+    /// A fluid node.
+    Fluid,
+    /// A solid node of wall `wall` (its index in the order the walls were added).
+    Solid {
+        /// The wall's index.
+        wall: usize,
+    },
+}
+
+/// Most walls a fluid holds (a node's kind is one byte).
+pub const MAX_WALLS: usize = 255;
+
+/// One boundary link: where its two values sit before an even and before an odd step, and the
+/// moving-wall term.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+struct Link {
+    /// `at[next_even]`: (the fluid node's incoming `opp(q)`, the solid node's incoming `q`).
+    at: [(usize, usize); 2],
+    /// The velocity `q` of the population leaving the fluid node.
+    q: u8,
+    /// The wall's index.
+    wall: u8,
+    /// `2 w_q rho_0 (c_opp(q) . u_w) / c_s^2`.
+    delta: f64,
+}
+
+/// The walls of a fluid: the kind of every node, the boundary links, and the momentum each wall
+/// has received.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub(crate) struct Walls {
+    walls: Vec<Wall>,
+    /// Per node: 0 fluid, `k` solid of wall `k - 1`.
+    kinds: Vec<u8>,
+    links: Vec<Link>,
+    fluid_nodes: usize,
+    /// Momentum each wall received in the last step (its force, `mu a / tau^2`).
+    force: Vec<[f64; 3]>,
+    /// Momentum deposited into each wall's solid nodes since the last step.
+    pending: Vec<[f64; 3]>,
+    /// Momentum each wall received since it was added.
+    impulse: Vec<[f64; 3]>,
+    /// Scratch of [`Walls::bounce`]: per wall and velocity, the population sent into it.
+    #[cfg_attr(feature = "serde", serde(skip))]
+    sent: Vec<[f64; SLOTS]>,
+}
+
+impl Walls {
+    /// No walls on `nodes` nodes.
+    pub(crate) fn new(nodes: usize) -> Self {
+        Walls {
+            walls: Vec::new(),
+            kinds: vec![0; nodes],
+            links: Vec::new(),
+            fluid_nodes: nodes,
+            force: Vec::new(),
+            pending: Vec::new(),
+            impulse: Vec::new(),
+            sent: Vec::new(),
+        }
+    }
+
+    /// Whether there is any wall.
+    #[inline]
+    pub(crate) fn any(&self) -> bool {
+        !self.walls.is_empty()
+    }
+
+    /// The walls, in the order added.
+    pub(crate) fn walls(&self) -> &[Wall] {
+        &self.walls
+    }
+
+    /// Number of fluid nodes.
+    pub(crate) fn fluid_nodes(&self) -> usize {
+        self.fluid_nodes
+    }
+
+    /// Number of boundary links.
+    pub(crate) fn n_links(&self) -> usize {
+        self.links.len()
+    }
+
+    /// The kind of node `node`.
+    #[inline]
+    pub(crate) fn kind(&self, node: usize) -> NodeKind {
+        match self.kinds[node] {
+            0 => NodeKind::Fluid,
+            k => NodeKind::Solid { wall: k as usize - 1 },
+        }
+    }
+
+    /// The velocity of the wall of solid node `node`, `None` for a fluid node.
+    #[inline]
+    pub(crate) fn solid_velocity(&self, node: usize) -> Option<[f64; 3]> {
+        match self.kinds[node] {
+            0 => None,
+            k => Some(self.walls[k as usize - 1].velocity),
+        }
+    }
+
+    /// The momentum wall `wall` received in the last step.
+    pub(crate) fn force(&self, wall: usize) -> [f64; 3] {
+        self.force[wall]
+    }
+
+    /// The momentum wall `wall` received since it was added.
+    pub(crate) fn impulse(&self, wall: usize) -> [f64; 3] {
+        self.impulse[wall]
+    }
+
+    /// Adds wall `wall` on the nodes `solid` picks among the fluid ones (a node already solid
+    /// keeps its wall), and works out the boundary links again. Refuses a wall that takes no
+    /// node, that leaves no fluid node, or beyond [`MAX_WALLS`]; nothing is changed then.
+    /// Returns the nodes it made solid.
+    pub(crate) fn add<L: Lattice>(
+        &mut self,
+        domain: &Domain,
+        wall: Wall,
+        rest_density: f64,
+        solid: impl Fn([usize; 3]) -> bool,
+    ) -> Result<Vec<usize>> {
+        if self.walls.len() >= MAX_WALLS {
+            return Err(Error::invalid("walls", self.walls.len() + 1, format!("at most {MAX_WALLS} walls per fluid")));
+        }
+        let taken: Vec<usize> = (0..domain.len()).filter(|&i| self.kinds[i] == 0 && solid(domain.coords(i))).collect();
+        if taken.is_empty() {
+            let [nx, ny, nz] = domain.size();
+            return Err(Error::invalid(
+                "wall shape",
+                format!("{:?}", wall.shape),
+                format!(
+                    "a shape that contains at least one fluid node of the {nx}x{ny}x{nz} grid (node (x, y, z) at \
+                     position (x, y, z) a; this one is outside the box or inside the walls already)"
+                ),
+            ));
+        }
+        if taken.len() == self.fluid_nodes {
+            return Err(Error::invalid(
+                "wall shape",
+                format!("{:?}", wall.shape),
+                "a shape that leaves at least one fluid node (this one fills all the fluid that is left)",
+            ));
+        }
+        let k = self.walls.len() as u8 + 1;
+        taken.iter().for_each(|&i| self.kinds[i] = k);
+        self.fluid_nodes -= taken.len();
+        self.walls.push(wall);
+        self.force.push([0.0; 3]);
+        self.pending.push([0.0; 3]);
+        self.impulse.push([0.0; 3]);
+        self.find_links::<L>(domain, rest_density);
+        Ok(taken)
+    }
+
+    /// The boundary links of the current node kinds, and the moving-wall term of each.
+    fn find_links<L: Lattice>(&mut self, domain: &Domain, rest_density: f64) {
+        let grid = domain.grid();
+        self.links.clear();
+        for x in (0..domain.len()).filter(|&x| self.kinds[x] == 0) {
+            for q in 1..L::Q {
+                let c = L::VELOCITIES[q];
+                let s = grid.neighbour(x, c);
+                if self.kinds[s] == 0 {
+                    continue;
+                }
+                let wall = self.kinds[s] - 1;
+                let u = self.walls[wall as usize].velocity;
+                let c_u: f64 = (0..3).map(|a| -(c[a] as f64) * u[a]).sum();
+                let at = [false, true].map(|next_even| {
+                    (layout::slot::<L>(grid, x, L::OPPOSITE[q], next_even), layout::slot::<L>(grid, s, q, next_even))
+                });
+                let delta = 2.0 * L::WEIGHTS[q] * rest_density * c_u / L::CS2;
+                self.links.push(Link { at, q: q as u8, wall, delta });
+            }
+        }
+    }
+
+    /// Whether the fluid connects across the box edge along each axis (some link between two
+    /// fluid nodes crosses it): an axis the walls close is not periodic for the fluid.
+    pub(crate) fn periodic<L: Lattice>(&self, domain: &Domain) -> [bool; 3] {
+        let grid = domain.grid();
+        let size = domain.size();
+        let mut periodic = [false; 3];
+        for x in (0..domain.len()).filter(|&x| self.kinds[x] == 0) {
+            let p = grid.coords(x);
+            for &c in &L::VELOCITIES[1..] {
+                for a in 0..3 {
+                    let crosses = (p[a] == 0 && c[a] < 0) || (p[a] + 1 == size[a] && c[a] > 0);
+                    if crosses && self.kinds[grid.neighbour(x, c)] == 0 {
+                        periodic[a] = true;
+                    }
+                }
+            }
+        }
+        periodic
+    }
+
+    /// Counts momentum `p` given to the solid node `node` (a coupling's deposit) to its wall.
+    /// Returns false for a fluid node.
+    #[inline]
+    pub(crate) fn absorb(&mut self, node: usize, p: [f64; 3]) -> bool {
+        match self.kinds[node] {
+            0 => false,
+            k => {
+                let w = &mut self.pending[k as usize - 1];
+                (0..3).for_each(|a| w[a] += p[a]);
+                true
+            }
+        }
+    }
+
+    /// Half-way bounce-back after a step, before a step of parity `next_even`: the swap of
+    /// every boundary link's two values with the moving-wall term (module docs), and the
+    /// momentum each wall receives: its force in this step is what the links give it plus what
+    /// was deposited into its solid nodes since the last step.
+    pub(crate) fn bounce<L: Lattice>(&mut self, pops: &mut Store, next_even: bool, rest_density: f64) {
+        match pops {
+            Store::F64(v) => self.bounce_in::<L, f64>(v, next_even, rest_density),
+            Store::F32(v) => self.bounce_in::<L, f32>(v, next_even, rest_density),
+        }
+    }
+
+    fn bounce_in<L: Lattice, T: Real>(&mut self, pops: &mut [T], next_even: bool, rest_density: f64) {
+        let phase = next_even as usize;
+        // What each wall receives along each velocity, `sum (2 f*_q + delta)`, turned into a
+        // vector once per step.
+        // (Sized here: a restored checkpoint does not carry the scratch.)
+        self.sent.resize(self.walls.len(), [0.0; SLOTS]);
+        self.sent.iter_mut().for_each(|s| *s = [0.0; SLOTS]);
+        for link in &self.links {
+            let (fluid, solid) = link.at[phase];
+            let q = link.q as usize;
+            let (out, back) = (pops[solid], pops[fluid]);
+            // Population q and opp(q) share their rest value: the stored values swap as they
+            // are, in either precision.
+            let delta = T::of(link.delta);
+            pops[fluid] = out + delta;
+            pops[solid] = back - delta;
+            self.sent[link.wall as usize][q] += 2.0 * load(out, L::WEIGHTS[q] * rest_density) + delta.to_f64();
+        }
+        for w in 0..self.walls.len() {
+            let f = &mut self.force[w];
+            *f = std::mem::take(&mut self.pending[w]);
+            for (q, sent) in self.sent[w][..L::Q].iter().enumerate() {
+                let c = L::VELOCITIES[q];
+                (0..3).for_each(|a| f[a] += sent * c[a] as f64);
+            }
+            (0..3).for_each(|a| self.impulse[w][a] += f[a]);
+        }
+    }
+}

@@ -195,3 +195,30 @@ fn every_flag_name_has_one_unit_in_every_program() {
     }
     assert!(units.len() > 60, "{} flag names", units.len());
 }
+
+/// The channel programs run reduced, both solvents, and write what they announce: the chains'
+/// distribution across the slit with its mean 1, and a finite extension per force.
+#[test]
+fn polymer_channel_runs_both_solvents() {
+    let Some(exe) = example("polymer_channel") else {
+        eprintln!("skipped: example polymer_channel not built next to the tests");
+        return;
+    };
+    for solvent in ["lb", "langevin"] {
+        let dir = std::env::temp_dir().join(format!("lbmd-example-channel-{solvent}"));
+        let args = ["--solvent", solvent, "--chains", "2", "--beads", "4", "--grid", "8", "--width", "5"];
+        let short = ["--tau-lj", "4", "--equilibration", "0.5", "--every", "5", "--force-density-list", "0.1"];
+        let out = Command::new(&exe).args(args).args(short).arg("--out").arg(&dir).output().expect("runs");
+        assert!(out.status.success(), "{solvent}: {}", String::from_utf8_lossy(&out.stderr));
+        let csv = std::fs::read_to_string(dir.join("com_distribution.csv")).unwrap();
+        for column in 1..=2 {
+            let mean: f64 =
+                csv.lines().skip(1).map(|l| l.split(',').nth(column).unwrap().parse::<f64>().unwrap()).sum::<f64>()
+                    / 10.0;
+            assert!((mean - 1.0).abs() < 1e-9, "{solvent}: distribution {column} has mean {mean}");
+        }
+        let extension = std::fs::read_to_string(dir.join("extension.csv")).unwrap();
+        assert_eq!(extension.lines().count(), 3, "{extension}");
+        assert!(dir.join("summary.json").exists() && dir.join("com_distribution.png").exists());
+    }
+}

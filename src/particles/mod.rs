@@ -23,7 +23,7 @@ pub use neighbors::{BinList, VerletList};
 pub use potentials::{BondPotential, Fene, Harmonic, LennardJones, PairPotential};
 pub use simbox::SimBox;
 pub use store::Particles;
-pub use thermostat::Langevin;
+pub use thermostat::{ImposedFlow, Langevin};
 pub use topology::{Bond, KremerGrest, Topology, self_avoiding_chain};
 
 /// Fewer beads run the pair loop and the neighbour-list build on the calling thread

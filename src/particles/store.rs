@@ -64,6 +64,9 @@ pub struct Particles {
     index: Vec<usize>,
 }
 
+/// Positions, velocities (to change), masses and ids: what a thermostat in a flow reads.
+pub(crate) type ThermostatView<'a> = (&'a [Vector3<f64>], &'a mut [Vector3<f64>], &'a [f64], &'a [u64]);
+
 impl Particles {
     /// No beads in `simbox`.
     pub fn new(simbox: SimBox) -> Self {
@@ -210,6 +213,11 @@ impl Particles {
     /// Velocities to change with the masses and ids to read, at once (for thermostats).
     pub fn velocities_masses_ids(&mut self) -> (&mut [Vector3<f64>], &[f64], &[u64]) {
         (&mut self.vel, &self.mass, &self.id)
+    }
+    /// Positions to read with the velocities to change and the masses and ids (for a
+    /// thermostat in a background flow).
+    pub(crate) fn positions_velocities_masses_ids(&mut self) -> ThermostatView<'_> {
+        (&self.pos, &mut self.vel, &self.mass, &self.id)
     }
     /// `V += F h / m` for every bead (a kick of length `h`).
     pub fn kick(&mut self, h: f64) {

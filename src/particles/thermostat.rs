@@ -1,4 +1,6 @@
-//! Langevin thermostat for scenes with beads but no fluid.
+//! Langevin thermostat for scenes with beads but no fluid, at rest or in a prescribed flow.
+
+use nalgebra::Vector3;
 
 use super::Particles;
 use crate::error::{Result, check_non_negative, check_positive};
@@ -6,8 +8,10 @@ use crate::rng::{self, Stream};
 
 /// Friction `zeta` and random force at temperature `kT`, applied as the exact
 /// Ornstein-Uhlenbeck update of the velocities over half a step,
-/// `V <- c V + sqrt((1 - c^2) kT / m) xi`, `c = exp(-zeta dt / (2 m))`, before and after each
-/// velocity-Verlet step (OBABO). Gaussian `xi` from Philox keyed by (seed, step, bead).
+/// `V <- u + c (V - u) + sqrt((1 - c^2) kT / m) xi`, `c = exp(-zeta dt / (2 m))`, before and
+/// after each velocity-Verlet step (OBABO), with `u` the background [`ImposedFlow`] at the bead (zero
+/// unless [`Langevin::with_flow`]: free-draining beads in a flow, the control without
+/// hydrodynamic interactions). Gaussian `xi` from Philox keyed by (seed, step, bead).
 ///
 /// ```
 /// use lbmd::particles::Langevin;
@@ -20,6 +24,49 @@ pub struct Langevin {
     kt: f64,
     zeta: f64,
     seed: u64,
+    #[cfg_attr(feature = "serde", serde(default))]
+    flow: ImposedFlow,
+}
+
+/// A prescribed solvent flow for [`Langevin`] (scene units).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub enum ImposedFlow {
+    /// The solvent at rest.
+    #[default]
+    Rest,
+    /// Plane Poiseuille flow along axis `along` between walls at `lower` and `upper` on axis
+    /// `across`: `u = 4 peak s (H - s) / H^2`, `s = r_across - lower`, `H = upper - lower`,
+    /// zero outside.
+    Poiseuille {
+        /// The flow's axis (0, 1, 2).
+        along: usize,
+        /// The axis across the channel.
+        across: usize,
+        /// The lower wall's coordinate.
+        lower: f64,
+        /// The upper wall's coordinate.
+        upper: f64,
+        /// The speed on the centre line.
+        peak: f64,
+    },
+}
+
+impl ImposedFlow {
+    /// The flow's velocity at `r`.
+    pub fn velocity(&self, r: &Vector3<f64>) -> Vector3<f64> {
+        match *self {
+            ImposedFlow::Rest => Vector3::zeros(),
+            ImposedFlow::Poiseuille { along, across, lower, upper, peak } => {
+                let (h, s) = (upper - lower, r[across] - lower);
+                let mut u = Vector3::zeros();
+                if (0.0..=h).contains(&s) {
+                    u[along] = 4.0 * peak * s * (h - s) / (h * h);
+                }
+                u
+            }
+        }
+    }
 }
 
 impl Langevin {
@@ -29,16 +76,38 @@ impl Langevin {
             kt: check_non_negative("temperature kT", kt)?,
             zeta: check_positive("friction zeta", zeta)?,
             seed,
+            flow: ImposedFlow::Rest,
         })
+    }
+
+    /// The same, dragging the beads towards `flow` instead of rest. Refuses axes past 2, an
+    /// `across` equal to `along`, and non-finite or empty channels.
+    pub fn with_flow(self, flow: ImposedFlow) -> Result<Self> {
+        if let ImposedFlow::Poiseuille { along, across, lower, upper, peak } = flow {
+            let ok = along < 3 && across < 3 && along != across && lower < upper && peak.is_finite();
+            if !ok || !lower.is_finite() || !upper.is_finite() {
+                return Err(crate::error::Error::invalid(
+                    "Poiseuille flow",
+                    format!("{flow:?}"),
+                    "axes 0..3 with along != across, finite lower < upper and a finite peak",
+                ));
+            }
+        }
+        Ok(Langevin { flow, ..self })
     }
 
     /// The OU update over `dt / 2`; `counter` numbers the half steps.
     pub fn half_step(&self, p: &mut Particles, dt: f64, counter: u64) {
         let key = rng::key(self.seed);
-        let (vel, m, ids) = p.velocities_masses_ids();
+        let (pos, vel, m, ids) = p.positions_velocities_masses_ids();
         for (i, v) in vel.iter_mut().enumerate() {
             let c = (-self.zeta * dt / (2.0 * m[i])).exp();
-            *v *= c;
+            if self.flow == ImposedFlow::Rest {
+                *v *= c;
+            } else {
+                let u = self.flow.velocity(&pos[i]);
+                *v = u + (*v - u) * c;
+            }
             if self.kt > 0.0 {
                 let s = ((1.0 - c * c) * self.kt / m[i]).sqrt();
                 let g = rng::gaussians3(key, Stream::Beads, ids[i], counter);

@@ -266,3 +266,72 @@ fn beads_next_to_a_wall_keep_the_fluid_temperature() {
         }
     }
 }
+
+/// The control without hydrodynamics: a Langevin friction towards an imposed Poiseuille flow
+/// carries free beads with the flow at their height and keeps kT in their velocity relative to
+/// it (64 beads spread across the channel, no forces: the OU update is exact; mean and
+/// temperature within four standard errors of 20 blocks).
+#[test]
+fn langevin_in_an_imposed_flow_carries_beads_at_the_local_velocity() {
+    use lbmd::observables::block_average;
+    use lbmd::particles::{Fene, ForceField, ImposedFlow, Langevin, LennardJones, Particles, SimBox};
+    use lbmd::system::SystemBuilder;
+    let flow = ImposedFlow::Poiseuille { along: 0, across: 2, lower: 0.5, upper: 8.5, peak: 0.3 };
+    let mut p = Particles::new(SimBox::new([8.0, 8.0, 9.0]).unwrap());
+    for i in 0..64 {
+        p.add(
+            lbmd::nalgebra::Vector3::new(0.1 * i as f64, 0.0, 0.5 + 8.0 * (i as f64 + 0.5) / 64.0),
+            Default::default(),
+            1.0,
+            0,
+        )
+        .unwrap();
+    }
+    let mut s = SystemBuilder::<D3Q19, LennardJones, Fene>::new()
+        .beads(p, ForceField::new(1))
+        .units(lbmd::units::Units::new(1.0, 0.01, 1.0).unwrap())
+        .thermostat(Langevin::new(1.0, 5.0, 3).unwrap().with_flow(flow).unwrap())
+        .build()
+        .unwrap();
+    s.run(200).unwrap();
+    let (mut drift, mut kt) = (vec![], vec![]);
+    for _ in 0..4000 {
+        s.run(1).unwrap();
+        let p = s.particles().unwrap();
+        let (mut d, mut t) = (0.0, 0.0);
+        for (r, v) in p.positions().iter().zip(p.velocities()) {
+            // Beads move in z too: the flow at their present height.
+            let u = flow.velocity(r);
+            d += (v.x - u.x) / 64.0;
+            t += (v - u).norm_squared() / (3.0 * 64.0);
+        }
+        drift.push(d);
+        kt.push(t);
+    }
+    let (d, t) = (block_average(&drift, 20).unwrap(), block_average(&kt, 20).unwrap());
+    assert!(d.mean.abs() < 4.0 * d.error, "mean velocity off the flow by {d:?}");
+    assert!((t.mean - 1.0).abs() < 4.0 * t.error, "temperature relative to the flow {t:?}");
+}
+
+/// A bead dragged parallel to a wall: its mobility over the bulk one (Hasimoto-corrected,
+/// giving the hydrodynamic radius 0.62 a) follows Faxen's series with the far wall superposed,
+/// within 2 % at 2 and 4 spacings from the wall in a 32 x 32 x 16 slit (the lateral periodic
+/// images: +0.6 % and +0.7 % here, -0.15 % and -0.4 % at 48 x 48, docs/validation.md).
+#[test]
+fn a_bead_dragged_along_a_wall_follows_faxen() {
+    use crate::validation::walls::drag_mobility;
+    use std::f64::consts::PI;
+    let c = CollisionParams::new(-1.0).with_magic(POISEUILLE_EXACT);
+    let eta = c.shear_viscosity();
+    let bulk = drag_mobility::<D3Q19>(c, 4.0, (32, None), 0.0, 0).unwrap() + 2.837297 / (6.0 * PI * eta * 32.0);
+    let a = 1.0 / (6.0 * PI * eta * bulk);
+    let faxen = |x: f64| 1.0 - 9.0 / 16.0 * x + x.powi(3) / 8.0 - 45.0 / 256.0 * x.powi(4) - x.powi(5) / 16.0;
+    for h in [2.0, 4.0] {
+        let measured = drag_mobility::<D3Q19>(c, 4.0, (32, Some(16)), h, 0).unwrap() / bulk;
+        let theory = 1.0 / (1.0 / faxen(a / h) + 1.0 / faxen(a / (16.0 - h)) - 1.0);
+        assert!(
+            (measured / theory - 1.0).abs() < 0.02,
+            "h = {h}: mobility {measured} against Faxen {theory} (a_h = {a})"
+        );
+    }
+}

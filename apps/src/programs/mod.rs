@@ -14,12 +14,14 @@ pub mod melt_speed;
 pub mod output_speed;
 pub mod particle_temperature;
 pub mod polymer_chain;
+pub mod polymer_channel;
 pub mod rouse_scaling;
 pub mod shear_wave;
 pub mod stability;
 pub mod thermal_fluid;
 pub mod vacf;
 pub mod wall_beads;
+pub mod wall_mobility;
 
 /// Every program's name and flags (its clap command), for the checks across programs
 /// (`apps/tests/example_flags.rs`: one unit per flag name).
@@ -38,11 +40,13 @@ pub fn commands() -> Vec<(&'static str, clap::Command)> {
         ("output_speed", output_speed::Flags::command()),
         ("particle_temperature", particle_temperature::Flags::command()),
         ("polymer_chain", polymer_chain::Flags::command()),
+        ("polymer_channel", polymer_channel::Flags::command()),
         ("rouse_scaling", rouse_scaling::Flags::command()),
         ("shear_wave", shear_wave::Flags::command()),
         ("stability", stability::Flags::command()),
         ("thermal_fluid", thermal_fluid::Flags::command()),
         ("vacf", vacf::Flags::command()),
         ("wall_beads", wall_beads::Flags::command()),
+        ("wall_mobility", wall_mobility::Flags::command()),
     ]
 }

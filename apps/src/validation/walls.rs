@@ -369,3 +369,59 @@ pub fn wall_bead_temperature(
     let bulk_predicted = bulk.bead_temperature::<lbmd::lattice::D3Q19>(&friction, mass, 2)?.half_step;
     Ok(WallBeads { bins, full_step, expected: 1.0, bulk_predicted })
 }
+
+/// A bead dragged at a constant small velocity along `direction` (0: x, parallel to the walls;
+/// 2: z, towards them) at height `height` above the lower wall of a slit `width` nodes wide and
+/// `size` nodes across (lattice units, deterministic fluid of `collision`, bare friction
+/// `zeta`, the plain friction), or in a periodic cube of `size` nodes when `width` is `None`:
+/// the mobility `V / F` from the coupling force once the flow is steady (in the cube, `V`
+/// relative to the fluid's mean velocity, which the bead's force accelerates). The bead is heavy
+/// (`1e6 mu`) and its velocity is reset every step, so it moves at `V` (by `V t`, a small
+/// fraction of a spacing over the run).
+pub fn drag_mobility<L: Lattice>(
+    collision: CollisionParams,
+    zeta: f64,
+    (size, width): (usize, Option<usize>),
+    height: f64,
+    direction: usize,
+) -> Result<f64> {
+    use lbmd::coupling::PlainFriction;
+    use lbmd::nalgebra::Vector3;
+    use lbmd::particles::{Fene, ForceField, LennardJones, Particles, SimBox};
+    use lbmd::system::SystemBuilder;
+    let nz = width.map_or(size, |w| w + 2);
+    let mut builder =
+        SystemBuilder::<L, LennardJones, Fene>::new().fluid(FluidParams::new([size, size, nz], collision));
+    let z = match width {
+        Some(w) => {
+            builder = builder
+                .wall(Wall::at_rest(Shape::half_space([0.0, 0.0, 1.0], 0.5)))
+                .wall(Wall::at_rest(Shape::half_space([0.0, 0.0, -1.0], -(w as f64 + 0.5))));
+            0.5 + height
+        }
+        None => 0.5 * size as f64 + 0.31,
+    };
+    let v = 1e-5;
+    let mut velocity = Vector3::zeros();
+    velocity[direction] = v;
+    let mut p = Particles::new(SimBox::new([size as f64, size as f64, nz as f64])?);
+    p.add(Vector3::new(0.5 * size as f64 + 0.23, 0.5 * size as f64 + 0.37, z), velocity, 1e6, 0)?;
+    let mut s = builder.beads(p, ForceField::new(1)).coupling(PlainFriction::new(zeta)?).build()?;
+    let nu = collision.shear_viscosity();
+    let extent = width.map_or(size, |w| w.min(size)) as f64;
+    let steps = (8.0 * extent * extent / (PI * PI * nu)).ceil() as u64 + 200;
+    for _ in 0..steps {
+        s.particles_mut().expect("a bead").velocities_mut()[0] = velocity;
+        s.step()?;
+    }
+    let force = s.particles().expect("a bead").forces()[0][direction];
+    // A periodic cube has no steady state: the bead's force accelerates the whole fluid, and
+    // the bead moves relative to the fluid's mean velocity (Hasimoto's frame).
+    let mean = if width.is_none() {
+        let fluid = s.fluid().expect("a fluid");
+        fluid.total_momentum()[direction] / fluid.total_mass()
+    } else {
+        0.0
+    };
+    Ok(-(v - mean) / force)
+}

@@ -1,0 +1,109 @@
+//! The mobility of a bead next to a wall (lattice units; docs/validation.md, "Walls"): a bead
+//! dragged at a small constant velocity parallel to the walls of a slit and towards them, at
+//! each height of `--height-list`, against the series for a sphere near a plane wall.
+//!
+//! The bead's hydrodynamic radius comes from the bulk: its mobility in a periodic cube of
+//! `--grid` nodes, corrected for the periodic images (Hasimoto: `+ 2.837 / (6 pi eta L)`), is
+//! `1 / (6 pi eta a_h)`. Parallel: Faxen's `1 - 9/16 x + 1/8 x^3 - 45/256 x^4 - 1/16 x^5`,
+//! `x = a_h / h`. Perpendicular: the series that approximates Brenner's exact result,
+//! `1 - 9/8 x + 1/2 x^3 - 57/100 x^4 + 1/5 x^5` (Schaffer, Norrelykke & Howard, Langmuir 23,
+//! 3654 (2007)). The far wall, `H - h` away, enters by superposition:
+//! `1 / (1/f(h) + 1/f(H - h) - 1)`.
+//!
+//! Output in `--out`: `mobility.csv`, `mobility.png`, `summary.json`.
+//!
+//! `cargo run --release --bin wall_mobility -- --grid 32 --width 32 --zeta-lattice 4`
+
+use std::f64::consts::PI;
+
+use crate::common;
+
+use common::flags::{Output, at_least, eigenvalue, parse, positive};
+use common::validation::walls::drag_mobility;
+use common::{Curve, Scale, plot, write_csv};
+use lbmd::lattice::{CollisionParams, D3Q19, POISEUILLE_EXACT};
+
+/// A bead's mobility against its distance from a wall.
+#[derive(clap::Parser, Debug)]
+pub struct Flags {
+    /// Nodes across the slit (x and y) and the edge of the bulk cube
+    #[arg(long, value_name = "NODES", default_value_t = 32, value_parser = at_least::<usize, 8>)]
+    grid: usize,
+    /// Fluid layers between the walls
+    #[arg(long, value_name = "NODES", default_value_t = 32, value_parser = at_least::<usize, 4>)]
+    width: usize,
+    /// Bare friction
+    #[arg(long, value_name = "MU/TAU", default_value_t = 4.0, value_parser = positive)]
+    zeta_lattice: f64,
+    /// Shear eigenvalue (the odd ghosts at the magic product)
+    #[arg(long, value_name = "EIGENVALUE", default_value_t = -1.0, value_parser = eigenvalue, allow_negative_numbers = true)]
+    lambda: f64,
+    /// Heights of the bead above the lower wall
+    #[arg(long, value_name = "A", value_delimiter = ',', default_value = "0.75,1,1.5,2,3,4,6,8,16", value_parser = positive)]
+    height_list: Vec<f64>,
+    #[command(flatten)]
+    output: Output,
+}
+
+fn faxen(x: f64) -> f64 {
+    1.0 - 9.0 / 16.0 * x + x.powi(3) / 8.0 - 45.0 / 256.0 * x.powi(4) - x.powi(5) / 16.0
+}
+
+fn brenner(x: f64) -> f64 {
+    1.0 - 9.0 / 8.0 * x + 0.5 * x.powi(3) - 0.57 * x.powi(4) + 0.2 * x.powi(5)
+}
+
+/// The program (`cargo run --release --bin wall_mobility -- --help`).
+pub fn main() {
+    let (f, out, mut summary) = parse::<Flags>("wall_mobility", |f| f.output.clone());
+    let c = CollisionParams::new(f.lambda).with_magic(POISEUILLE_EXACT);
+    let eta = c.shear_viscosity();
+    let fail = |e: lbmd::Error| -> ! { common::fail(e) };
+    let bulk = drag_mobility::<D3Q19>(c, f.zeta_lattice, (f.grid, None), 0.0, 0).unwrap_or_else(|e| fail(e));
+    let infinite = bulk + 2.837297 / (6.0 * PI * eta * f.grid as f64);
+    let a_h = 1.0 / (6.0 * PI * eta * infinite);
+    let h_total = f.width as f64;
+    let two_walls = |g: &dyn Fn(f64) -> f64, h: f64| 1.0 / (1.0 / g(a_h / h) + 1.0 / g(a_h / (h_total - h)) - 1.0);
+    let bar = common::progress(f.height_list.len() as u64, "heights");
+    let rows: Vec<Vec<f64>> = f
+        .height_list
+        .iter()
+        .map(|&h| {
+            let run = |d| {
+                drag_mobility::<D3Q19>(c, f.zeta_lattice, (f.grid, Some(f.width)), h, d).unwrap_or_else(|e| fail(e))
+            };
+            let (par, perp) = (run(0) / infinite, run(2) / infinite);
+            bar.inc(1);
+            vec![h, par, two_walls(&faxen, h), faxen(a_h / h), perp, two_walls(&brenner, h), brenner(a_h / h)]
+        })
+        .collect();
+    bar.finish_and_clear();
+    write_csv(
+        &out.join("mobility.csv"),
+        "h,parallel,parallel_theory,faxen_one_wall,perpendicular,perpendicular_theory,brenner_one_wall (h: height above \
+         the lower wall, a; mobilities over the bulk one; theory: the near and the far wall superposed)",
+        rows.clone(),
+    );
+    let pick = |k: usize| rows.iter().map(|r| (a_h / r[0], r[k])).collect::<Vec<_>>();
+    plot(
+        &out.join("mobility.png"),
+        &format!("Bead mobility next to a wall, a_h = {a_h:.3} a, slit of {} a", f.width),
+        "a_h / h",
+        "mobility / bulk",
+        &[
+            Curve::markers("parallel", pick(1)),
+            Curve::line("Faxen, two walls", pick(2)),
+            Curve::markers("perpendicular", pick(4)),
+            Curve::line("Brenner (series), two walls", pick(5)),
+        ],
+        Scale::Linear,
+    );
+    summary.report("mobility_bulk_periodic", bulk);
+    summary.report("mobility_bulk_infinite", infinite);
+    summary.report("hydrodynamic_radius", a_h);
+    for r in &rows {
+        summary.report(&format!("parallel_rel_error_h{}", r[0]), r[1] / r[2] - 1.0);
+        summary.report(&format!("perpendicular_rel_error_h{}", r[0]), r[4] / r[5] - 1.0);
+    }
+    summary.write(&out);
+}

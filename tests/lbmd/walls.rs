@@ -313,24 +313,27 @@ fn langevin_in_an_imposed_flow_carries_beads_at_the_local_velocity() {
     assert!((t.mean - 1.0).abs() < 4.0 * t.error, "temperature relative to the flow {t:?}");
 }
 
-/// A bead dragged parallel to a wall: its mobility over the bulk one (Hasimoto-corrected,
-/// giving the hydrodynamic radius 0.62 a) follows Faxen's series with the far wall superposed,
-/// within 2 % at 2 and 4 spacings from the wall in a 32 x 32 x 16 slit (the lateral periodic
-/// images: +0.6 % and +0.7 % here, -0.15 % and -0.4 % at 48 x 48, docs/validation.md).
+/// A bead dragged parallel to a wall: its mobility over the bulk one (Hasimoto-corrected, at
+/// the same place in the cell and along the same axis) follows Faxen's series with the far
+/// wall superposed, within 3 % at 2 and 4 spacings from the wall in a 32 x 32 x 16 slit. The
+/// budget is measured, not tuned: the Hasimoto-corrected bulk reference still moves by 0.7 %
+/// from a 32^3 to a 64^3 cube (its 1/L coefficient is 1.24 where Hasimoto's is 0.90), and a
+/// slit only twice as wide as it is high adds its lateral images (+1.9 % and +1.9 % here
+/// against +1.4 % and +1.2 % in 48 x 48 x 32; docs/validation.md, section 9).
 #[test]
 fn a_bead_dragged_along_a_wall_follows_faxen() {
     use crate::validation::walls::drag_mobility;
     use std::f64::consts::PI;
     let c = CollisionParams::new(-1.0).with_magic(POISEUILLE_EXACT);
     let eta = c.shear_viscosity();
-    let bulk = drag_mobility::<D3Q19>(c, 4.0, (32, None), 0.0, 0).unwrap() + 2.837297 / (6.0 * PI * eta * 32.0);
-    let a = 1.0 / (6.0 * PI * eta * bulk);
     let faxen = |x: f64| 1.0 - 9.0 / 16.0 * x + x.powi(3) / 8.0 - 45.0 / 256.0 * x.powi(4) - x.powi(5) / 16.0;
     for h in [2.0, 4.0] {
+        let bulk = drag_mobility::<D3Q19>(c, 4.0, (32, None), h, 0).unwrap() + 2.837297 / (6.0 * PI * eta * 32.0);
+        let a = 1.0 / (6.0 * PI * eta * bulk);
         let measured = drag_mobility::<D3Q19>(c, 4.0, (32, Some(16)), h, 0).unwrap() / bulk;
         let theory = 1.0 / (1.0 / faxen(a / h) + 1.0 / faxen(a / (16.0 - h)) - 1.0);
         assert!(
-            (measured / theory - 1.0).abs() < 0.02,
+            (measured / theory - 1.0).abs() < 0.03,
             "h = {h}: mobility {measured} against Faxen {theory} (a_h = {a})"
         );
     }

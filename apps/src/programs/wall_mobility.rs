@@ -3,8 +3,10 @@
 //! each height of `--height-list`, against the series for a sphere near a plane wall.
 //!
 //! The bead's hydrodynamic radius comes from the bulk: its mobility in a periodic cube of
-//! `--grid` nodes, corrected for the periodic images (Hasimoto: `+ 2.837 / (6 pi eta L)`), is
-//! `1 / (6 pi eta a_h)`. Parallel: Faxen's `1 - 9/16 x + 1/8 x^3 - 45/256 x^4 - 1/16 x^5`,
+//! `--bulk-grid` nodes, corrected for the periodic images (Hasimoto: `+ 2.837 / (6 pi eta L)`),
+//! is `1 / (6 pi eta a_h)`. A point bead's mobility depends on where it sits in its lattice
+//! cell and on the direction (by up to 7 % here), so the bulk reference of each height and
+//! direction is measured at the same place in the cell and along the same axis. Parallel: Faxen's `1 - 9/16 x + 1/8 x^3 - 45/256 x^4 - 1/16 x^5`,
 //! `x = a_h / h`. Perpendicular: the series that approximates Brenner's exact result,
 //! `1 - 9/8 x + 1/2 x^3 - 57/100 x^4 + 1/5 x^5` (Schaffer, Norrelykke & Howard, Langmuir 23,
 //! 3654 (2007)). The far wall, `H - h` away, enters by superposition:
@@ -29,6 +31,9 @@ pub struct Flags {
     /// Nodes across the slit (x and y) and the edge of the bulk cube
     #[arg(long, value_name = "NODES", default_value_t = 32, value_parser = at_least::<usize, 8>)]
     grid: usize,
+    /// Edge of the periodic cube of the bulk reference
+    #[arg(long, value_name = "NODES", default_value_t = 32, value_parser = at_least::<usize, 8>)]
+    bulk_grid: usize,
     /// Fluid layers between the walls
     #[arg(long, value_name = "NODES", default_value_t = 32, value_parser = at_least::<usize, 4>)]
     width: usize,
@@ -59,11 +64,15 @@ pub fn main() {
     let c = CollisionParams::new(f.lambda).with_magic(POISEUILLE_EXACT);
     let eta = c.shear_viscosity();
     let fail = |e: lbmd::Error| -> ! { common::fail(e) };
-    let bulk = drag_mobility::<D3Q19>(c, f.zeta_lattice, (f.grid, None), 0.0, 0).unwrap_or_else(|e| fail(e));
-    let infinite = bulk + 2.837297 / (6.0 * PI * eta * f.grid as f64);
-    let a_h = 1.0 / (6.0 * PI * eta * infinite);
+    // The isolated bead's mobility at the place of height `h` along axis `d`, and its radius.
+    let bulk = |h: f64, d: usize| {
+        let periodic = drag_mobility::<D3Q19>(c, f.zeta_lattice, (f.bulk_grid, None), h, d).unwrap_or_else(|e| fail(e));
+        let infinite = periodic + 2.837297 / (6.0 * PI * eta * f.bulk_grid as f64);
+        (infinite, 1.0 / (6.0 * PI * eta * infinite))
+    };
     let h_total = f.width as f64;
-    let two_walls = |g: &dyn Fn(f64) -> f64, h: f64| 1.0 / (1.0 / g(a_h / h) + 1.0 / g(a_h / (h_total - h)) - 1.0);
+    let two_walls =
+        |g: &dyn Fn(f64) -> f64, a_h: f64, h: f64| 1.0 / (1.0 / g(a_h / h) + 1.0 / g(a_h / (h_total - h)) - 1.0);
     let bar = common::progress(f.height_list.len() as u64, "heights");
     let rows: Vec<Vec<f64>> = f
         .height_list
@@ -72,22 +81,34 @@ pub fn main() {
             let run = |d| {
                 drag_mobility::<D3Q19>(c, f.zeta_lattice, (f.grid, Some(f.width)), h, d).unwrap_or_else(|e| fail(e))
             };
-            let (par, perp) = (run(0) / infinite, run(2) / infinite);
+            let ((bulk_x, a_x), (bulk_z, a_z)) = (bulk(h, 0), bulk(h, 2));
+            let (par, perp) = (run(0) / bulk_x, run(2) / bulk_z);
             bar.inc(1);
-            vec![h, par, two_walls(&faxen, h), faxen(a_h / h), perp, two_walls(&brenner, h), brenner(a_h / h)]
+            vec![
+                h,
+                par,
+                two_walls(&faxen, a_x, h),
+                faxen(a_x / h),
+                perp,
+                two_walls(&brenner, a_z, h),
+                brenner(a_z / h),
+                a_x,
+                a_z,
+            ]
         })
         .collect();
     bar.finish_and_clear();
     write_csv(
         &out.join("mobility.csv"),
-        "h,parallel,parallel_theory,faxen_one_wall,perpendicular,perpendicular_theory,brenner_one_wall (h: height above \
-         the lower wall, a; mobilities over the bulk one; theory: the near and the far wall superposed)",
+        "h,parallel,parallel_theory,faxen_one_wall,perpendicular,perpendicular_theory,brenner_one_wall,a_h_x,a_h_z (h: \
+         height above the lower wall, a; mobilities over the bulk one at the same place in the cell and along the \
+         same axis; theory: the near and the far wall superposed; a_h: the bulk radii)",
         rows.clone(),
     );
-    let pick = |k: usize| rows.iter().map(|r| (a_h / r[0], r[k])).collect::<Vec<_>>();
+    let pick = |k: usize| rows.iter().map(|r| (r[7] / r[0], r[k])).collect::<Vec<_>>();
     plot(
         &out.join("mobility.png"),
-        &format!("Bead mobility next to a wall, a_h = {a_h:.3} a, slit of {} a", f.width),
+        &format!("Bead mobility next to a wall, slit of {} a", f.width),
         "a_h / h",
         "mobility / bulk",
         &[
@@ -98,9 +119,7 @@ pub fn main() {
         ],
         Scale::Linear,
     );
-    summary.report("mobility_bulk_periodic", bulk);
-    summary.report("mobility_bulk_infinite", infinite);
-    summary.report("hydrodynamic_radius", a_h);
+    summary.report("hydrodynamic_radius_first_height_x", rows[0][7]);
     for r in &rows {
         summary.report(&format!("parallel_rel_error_h{}", r[0]), r[1] / r[2] - 1.0);
         summary.report(&format!("perpendicular_rel_error_h{}", r[0]), r[4] / r[5] - 1.0);

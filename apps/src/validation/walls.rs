@@ -373,7 +373,9 @@ pub fn wall_bead_temperature(
 /// A bead dragged at a constant small velocity along `direction` (0: x, parallel to the walls;
 /// 2: z, towards them) at height `height` above the lower wall of a slit `width` nodes wide and
 /// `size` nodes across (lattice units, deterministic fluid of `collision`, bare friction
-/// `zeta`, the plain friction), or in a periodic cube of `size` nodes when `width` is `None`:
+/// `zeta`, the plain friction), or in a periodic cube of `size` nodes when `width` is `None`
+/// (the bead then where it would sit in its cell at `height` in a slit: a point bead's
+/// mobility depends on its place in the cell by a few per cent):
 /// the mobility `V / F` from the coupling force once the flow is steady (in the cube, `V`
 /// relative to the fluid's mean velocity, which the bead's force accelerates). The bead is heavy
 /// (`1e6 mu`) and its velocity is reset every step, so it moves at `V` (by `V t`, a small
@@ -399,7 +401,8 @@ pub fn drag_mobility<L: Lattice>(
                 .wall(Wall::at_rest(Shape::half_space([0.0, 0.0, -1.0], -(w as f64 + 0.5))));
             0.5 + height
         }
-        None => 0.5 * size as f64 + 0.31,
+        // The bulk reference at the same place in its cell as the bead at `height` in a slit.
+        None => (size / 2) as f64 + (0.5 + height).fract(),
     };
     let v = 1e-5;
     let mut velocity = Vector3::zeros();

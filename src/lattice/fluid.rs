@@ -611,7 +611,8 @@ impl<L: Lattice> Fluid<L> {
         self.density_velocity(node).0
     }
 
-    /// Raw momentum density `j = sum_i n_i c_i` of node `node` (without the half force).
+    /// Raw momentum density `j = sum_i n_i c_i` of node `node` (without the half force; at a
+    /// solid node that of its walls' closed lattice, which holds no fluid).
     pub fn momentum_density(&self, node: usize) -> [f64; 3] {
         momentum::<L>(&self.populations(node))
     }
@@ -625,10 +626,11 @@ impl<L: Lattice> Fluid<L> {
     /// The density and the observed velocity of node `node` from one gather of its populations;
     /// at a solid node the rest density and its wall's velocity.
     pub fn density_velocity(&self, node: usize) -> (f64, [f64; 3]) {
-        let p = self.populations(node);
+        self.check_node(node);
         if let Some(u) = self.walls.solid_velocity(node) {
             return (self.params.density, u);
         }
+        let p = self.populations(node);
         let rho: f64 = p.as_ref().iter().sum();
         let j = momentum::<L>(&p);
         (rho, std::array::from_fn(|a| (j[a] + 0.5 * self.force[a][node]) / rho))

@@ -95,6 +95,26 @@ impl<L: Lattice, P: PairPotential, B: BondPotential> Default for SystemBuilder<L
     }
 }
 
+/// The fluid's refusal of a wall faster than its collision's stable flow speed, said in the
+/// scene's units (other errors as they are).
+fn wall_speed_in_scene_units<L: Lattice>(e: Error, wall: &Wall, units: &Units, fluid: &Fluid<L>) -> Error {
+    if !matches!(e, Error::InvalidParameter { name: "velocity |u|", .. }) {
+        return e;
+    }
+    let speed = wall.velocity.iter().map(|v| v * v).sum::<f64>().sqrt();
+    let limit = crate::lattice::flow_limit::<L>(&fluid.params().collision).unwrap_or(f64::NAN);
+    Error::invalid(
+        "wall velocity",
+        format!("{:?} (scene units; |u| = {})", wall.velocity, significant(speed)),
+        format!(
+            "|u| < {} (scene units): the collision's stable flow speed, {} a/tau on the lattice; a slower wall, \
+             or a smaller LB time step",
+            significant(units.velocity_from_lattice(limit)),
+            significant(limit)
+        ),
+    )
+}
+
 impl<L: Lattice, P: PairPotential, B: BondPotential> SystemBuilder<L, P, B> {
     /// An empty scene in lattice units.
     pub fn new() -> Self {
@@ -203,7 +223,8 @@ impl<L: Lattice, P: PairPotential, B: BondPotential> SystemBuilder<L, P, B> {
             f.set_execution(self.execution.clone());
             for wall in &self.walls {
                 let velocity = wall.velocity.map(|v| units.velocity_to_lattice(v));
-                f.add_wall(Wall { shape: wall.shape.scaled(1.0 / units.a), velocity })?;
+                let added = f.add_wall(Wall { shape: wall.shape.scaled(1.0 / units.a), velocity });
+                added.map_err(|e| wall_speed_in_scene_units(e, wall, &units, f))?;
             }
         } else if !self.walls.is_empty() {
             return Err(Error::invalid("walls", self.walls.len(), "walls in a scene with a fluid"));

@@ -338,3 +338,16 @@ fn a_bead_dragged_along_a_wall_follows_faxen() {
         );
     }
 }
+
+/// A wall too fast for the collision, given to a scene in its units, is refused in those units,
+/// with the limit in them and on the lattice.
+#[test]
+fn a_too_fast_wall_is_refused_in_scene_units() {
+    use lbmd::prelude::*;
+    let scene = Scene { grid: [4, 4, 6], kt: 0.0, ..Scene::default() }; // tau = 0.01 tau_LJ
+    let built =
+        scene.system().unwrap().wall(Wall::moving(Shape::half_space([0.0, 0.0, 1.0], 0.5), [60.0, 0.0, 0.0])).build();
+    let Err(e) = built else { panic!("a wall at 60 sigma/tau_LJ (0.6 a/tau) was accepted") };
+    let text = e.to_string();
+    assert!(text.contains("wall velocity") && text.contains("scene units") && text.contains("a/tau"), "{text}");
+}

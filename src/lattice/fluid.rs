@@ -608,7 +608,11 @@ impl<L: Lattice> Fluid<L> {
     /// Density of node `node` (mass per node); the rest density at a solid node, which holds
     /// no fluid.
     pub fn density(&self, node: usize) -> f64 {
-        self.density_velocity(node).0
+        self.check_node(node);
+        match self.walls.solid_velocity(node) {
+            Some(_) => self.params.density,
+            None => self.populations(node).as_ref().iter().sum(),
+        }
     }
 
     /// Raw momentum density `j = sum_i n_i c_i` of node `node` (without the half force; at a

@@ -322,16 +322,12 @@ fn langevin_in_an_imposed_flow_carries_beads_at_the_local_velocity() {
 /// against +1.4 % and +1.2 % in 48 x 48 x 32; docs/validation.md, section 9).
 #[test]
 fn a_bead_dragged_along_a_wall_follows_faxen() {
-    use crate::validation::walls::drag_mobility;
-    use std::f64::consts::PI;
+    use crate::validation::walls::{drag_mobility, faxen, isolated_mobility, two_walls};
     let c = CollisionParams::new(-1.0).with_magic(POISEUILLE_EXACT);
-    let eta = c.shear_viscosity();
-    let faxen = |x: f64| 1.0 - 9.0 / 16.0 * x + x.powi(3) / 8.0 - 45.0 / 256.0 * x.powi(4) - x.powi(5) / 16.0;
     for h in [2.0, 4.0] {
-        let bulk = drag_mobility::<D3Q19>(c, 4.0, (32, None), h, 0).unwrap() + 2.837297 / (6.0 * PI * eta * 32.0);
-        let a = 1.0 / (6.0 * PI * eta * bulk);
+        let (bulk, a) = isolated_mobility::<D3Q19>(c, 4.0, 32, h, 0).unwrap();
         let measured = drag_mobility::<D3Q19>(c, 4.0, (32, Some(16)), h, 0).unwrap() / bulk;
-        let theory = 1.0 / (1.0 / faxen(a / h) + 1.0 / faxen(a / (16.0 - h)) - 1.0);
+        let theory = two_walls(faxen, a, h, 16.0);
         assert!(
             (measured / theory - 1.0).abs() < 0.03,
             "h = {h}: mobility {measured} against Faxen {theory} (a_h = {a})"

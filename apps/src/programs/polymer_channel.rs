@@ -25,12 +25,13 @@
 use crate::common;
 
 use common::flags::{Output, at_least, non_negative, parse, positive};
+use common::validation::walls::slit_walls;
 use common::{Curve, Scale, plot, write_csv};
 use lbmd::coupling::FdtFriction;
 use lbmd::nalgebra::Vector3;
 use lbmd::output::VtkSeries;
 use lbmd::particles::{ImposedFlow, KremerGrest, Langevin, LennardJones, Particles, Topology, self_avoiding_chain};
-use lbmd::prelude::{Scene, Shape, System, SystemBuilder, Wall};
+use lbmd::prelude::{Scene, System, SystemBuilder, Wall};
 
 /// What moves the chains.
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
@@ -139,9 +140,8 @@ fn chains(
         topology.extend(Topology::linear_chain(first, f.beads));
     }
     let wca = LennardJones::wca(1.0, f.sigma_wall)?;
-    let ff = KremerGrest::force_field(topology)
-        .with_wall(Shape::half_space([0.0, 0.0, 1.0], lower), wca)
-        .with_wall(Shape::half_space([0.0, 0.0, -1.0], -upper), wca);
+    let [bottom, top] = slit_walls(lower, upper);
+    let ff = KremerGrest::force_field(topology).with_wall(bottom, wca).with_wall(top, wca);
     Ok((p, ff))
 }
 
@@ -150,10 +150,11 @@ fn system(f: &Flags, scene: &Scene, g: f64, eta: f64) -> lbmd::Result<System> {
     let (beads, ff) = chains(f, scene, lower, upper)?;
     match f.solvent {
         Solvent::Lb => {
+            let [bottom, top] = slit_walls(lower, upper);
             let mut s = scene
                 .system()?
-                .wall(Wall::at_rest(Shape::half_space([0.0, 0.0, 1.0], lower)))
-                .wall(Wall::at_rest(Shape::half_space([0.0, 0.0, -1.0], -upper)))
+                .wall(Wall::at_rest(bottom))
+                .wall(Wall::at_rest(top))
                 .beads(beads, ff)
                 .coupling(FdtFriction::new(f.zeta, f.seed + 1)?)
                 .build()?;

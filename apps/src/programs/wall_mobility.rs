@@ -16,12 +16,10 @@
 //!
 //! `cargo run --release --bin wall_mobility -- --grid 32 --width 32 --zeta-lattice 4`
 
-use std::f64::consts::PI;
-
 use crate::common;
 
 use common::flags::{Output, at_least, eigenvalue, parse, positive};
-use common::validation::walls::drag_mobility;
+use common::validation::walls::{brenner, drag_mobility, faxen, isolated_mobility, two_walls};
 use common::{Curve, Scale, plot, write_csv};
 use lbmd::lattice::{CollisionParams, D3Q19, POISEUILLE_EXACT};
 
@@ -50,29 +48,15 @@ pub struct Flags {
     output: Output,
 }
 
-fn faxen(x: f64) -> f64 {
-    1.0 - 9.0 / 16.0 * x + x.powi(3) / 8.0 - 45.0 / 256.0 * x.powi(4) - x.powi(5) / 16.0
-}
-
-fn brenner(x: f64) -> f64 {
-    1.0 - 9.0 / 8.0 * x + 0.5 * x.powi(3) - 0.57 * x.powi(4) + 0.2 * x.powi(5)
-}
-
 /// The program (`cargo run --release --bin wall_mobility -- --help`).
 pub fn main() {
     let (f, out, mut summary) = parse::<Flags>("wall_mobility", |f| f.output.clone());
     let c = CollisionParams::new(f.lambda).with_magic(POISEUILLE_EXACT);
-    let eta = c.shear_viscosity();
     let fail = |e: lbmd::Error| -> ! { common::fail(e) };
     // The isolated bead's mobility at the place of height `h` along axis `d`, and its radius.
-    let bulk = |h: f64, d: usize| {
-        let periodic = drag_mobility::<D3Q19>(c, f.zeta_lattice, (f.bulk_grid, None), h, d).unwrap_or_else(|e| fail(e));
-        let infinite = periodic + 2.837297 / (6.0 * PI * eta * f.bulk_grid as f64);
-        (infinite, 1.0 / (6.0 * PI * eta * infinite))
-    };
+    let bulk =
+        |h: f64, d: usize| isolated_mobility::<D3Q19>(c, f.zeta_lattice, f.bulk_grid, h, d).unwrap_or_else(|e| fail(e));
     let h_total = f.width as f64;
-    let two_walls =
-        |g: &dyn Fn(f64) -> f64, a_h: f64, h: f64| 1.0 / (1.0 / g(a_h / h) + 1.0 / g(a_h / (h_total - h)) - 1.0);
     let bar = common::progress(f.height_list.len() as u64, "heights");
     let rows: Vec<Vec<f64>> = f
         .height_list
@@ -87,10 +71,10 @@ pub fn main() {
             vec![
                 h,
                 par,
-                two_walls(&faxen, a_x, h),
+                two_walls(faxen, a_x, h, h_total),
                 faxen(a_x / h),
                 perp,
-                two_walls(&brenner, a_z, h),
+                two_walls(brenner, a_z, h, h_total),
                 brenner(a_z / h),
                 a_x,
                 a_z,

@@ -13,12 +13,18 @@ use lbmd::lattice::{CollisionParams, Fluid, FluidParams, Lattice, Noise, Precisi
 use lbmd::observables::{BlockAverage, block_average};
 use lbmd::shapes::Shape;
 
+/// The two walls of a slit across z, solid below `lower` and above `upper`.
+pub fn slit_walls(lower: f64, upper: f64) -> [Shape; 2] {
+    [Shape::half_space([0.0, 0.0, 1.0], lower), Shape::half_space([0.0, 0.0, -1.0], -upper)]
+}
+
 /// The fluid of a slit of width `width` (nodes) along z, `nx x ny` across, with its lower wall
 /// at rest and its upper wall moving at `top` (lattice units).
 pub fn slit<L: Lattice>(params: FluidParams, width: usize, top: [f64; 3]) -> Result<Fluid<L>> {
     let mut fluid = Fluid::<L>::new(FluidParams { size: [params.size[0], params.size[1], width + 2], ..params })?;
-    fluid.add_wall(Wall::at_rest(Shape::half_space([0.0, 0.0, 1.0], 0.5)))?;
-    fluid.add_wall(Wall::moving(Shape::half_space([0.0, 0.0, -1.0], -(width as f64 + 0.5)), top))?;
+    let [bottom, upper] = slit_walls(0.5, width as f64 + 0.5);
+    fluid.add_wall(Wall::at_rest(bottom))?;
+    fluid.add_wall(Wall::moving(upper, top))?;
     Ok(fluid)
 }
 
@@ -309,7 +315,7 @@ pub fn wall_bead_temperature(
     let a = scene.a;
     let (lower, upper) = (0.5 * a, (scene.grid[2] as f64 - 1.5) * a);
     let half = 0.5 * (upper - lower);
-    let (bottom, top) = (Shape::half_space([0.0, 0.0, 1.0], lower), Shape::half_space([0.0, 0.0, -1.0], -upper));
+    let [bottom, top] = slit_walls(lower, upper);
     let mut p = Particles::new(scene.simbox()?);
     let l = scene.simbox()?.length();
     for i in 0..beads {
@@ -396,9 +402,8 @@ pub fn drag_mobility<L: Lattice>(
         SystemBuilder::<L, LennardJones, Fene>::new().fluid(FluidParams::new([size, size, nz], collision));
     let z = match width {
         Some(w) => {
-            builder = builder
-                .wall(Wall::at_rest(Shape::half_space([0.0, 0.0, 1.0], 0.5)))
-                .wall(Wall::at_rest(Shape::half_space([0.0, 0.0, -1.0], -(w as f64 + 0.5))));
+            let [bottom, top] = slit_walls(0.5, w as f64 + 0.5);
+            builder = builder.wall(Wall::at_rest(bottom)).wall(Wall::at_rest(top));
             0.5 + height
         }
         // The bulk reference at the same place in its cell as the bead at `height` in a slit.
@@ -427,4 +432,38 @@ pub fn drag_mobility<L: Lattice>(
         0.0
     };
     Ok(-(v - mean) / force)
+}
+
+/// Faxen's mobility of a sphere of radius `a` moving parallel to a plane wall at distance `h`,
+/// over its bulk mobility, as a function of `x = a / h`.
+pub fn faxen(x: f64) -> f64 {
+    1.0 - 9.0 / 16.0 * x + x.powi(3) / 8.0 - 45.0 / 256.0 * x.powi(4) - x.powi(5) / 16.0
+}
+
+/// The series approximating Brenner's mobility of a sphere moving towards a plane wall
+/// (Schaffer, Norrelykke & Howard, Langmuir 23, 3654 (2007)), `x = a / h`.
+pub fn brenner(x: f64) -> f64 {
+    1.0 - 9.0 / 8.0 * x + 0.5 * x.powi(3) - 0.57 * x.powi(4) + 0.2 * x.powi(5)
+}
+
+/// A one-wall series `one` for a sphere of radius `a` at `h` in a slit `width` wide, the far
+/// wall superposed: `1 / (1/f(h) + 1/f(width - h) - 1)`.
+pub fn two_walls(one: fn(f64) -> f64, a: f64, h: f64, width: f64) -> f64 {
+    1.0 / (1.0 / one(a / h) + 1.0 / one(a / (width - h)) - 1.0)
+}
+
+/// The isolated bead's mobility and hydrodynamic radius from [`drag_mobility`] in a periodic
+/// cube of `size` (the bead where it sits in its cell at `height` in a slit, dragged along
+/// `direction`), with Hasimoto's correction `+ 2.837 / (6 pi eta L)`.
+pub fn isolated_mobility<L: Lattice>(
+    collision: CollisionParams,
+    zeta: f64,
+    size: usize,
+    height: f64,
+    direction: usize,
+) -> Result<(f64, f64)> {
+    let eta = collision.shear_viscosity();
+    let periodic = drag_mobility::<L>(collision, zeta, (size, None), height, direction)?;
+    let infinite = periodic + 2.837297 / (6.0 * PI * eta * size as f64);
+    Ok((infinite, 1.0 / (6.0 * PI * eta * infinite)))
 }

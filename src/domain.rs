@@ -4,10 +4,11 @@
 //!   periodic wrap of a coordinate and the neighbour of a point. It is the one place that
 //!   formula and that wrap are written: the fluid's nodes, the coupling's cells and probes, the
 //!   neighbour search's bins and the VTK writer all number their points through it.
-//! - [`Domain`]: the fluid's nodes as a [`Grid`], with the periodicity of each axis, the part of
-//!   the box this process owns and the global id of each node (the key of its noise, eq. 7).
-//!   Walls make an axis non-periodic here; a rank of a domain decomposition will own a
-//!   slab of it with ghost layers, its nodes keeping their global ids (docs/architecture.md).
+//! - [`Domain`]: the fluid's nodes: the box, the periodicity of each axis, the part of the box
+//!   this process owns with the [`Grid`] of its arrays, and the global id of each node (the key
+//!   of its noise, eq. 7). Walls make an axis non-periodic here; a rank of several
+//!   ([`crate::ranks`]) owns a slab of z planes between two ghost planes, its nodes keeping their
+//!   global ids.
 
 use std::ops::Range;
 
@@ -123,12 +124,16 @@ fn fold(v: isize, n: isize) -> usize {
     v.rem_euclid(n) as usize
 }
 
-/// The fluid's nodes: a [`Grid`] of the whole box, the periodicity of each axis, and the part
-/// of it this process owns (AD98's periodic box: every axis periodic, one process owning all).
+/// The fluid's nodes: the whole box, the periodicity of each axis, the part of it this
+/// process owns, and the [`Grid`] of this process's arrays (AD98's periodic box: every axis
+/// periodic, one process owning all, its arrays the box itself).
 ///
-/// A node's index is its place in this process's arrays; its [`Domain::global_id`] names it in
-/// the whole box and keys its random numbers, so that a result does not depend on how the box
-/// is shared out.
+/// Shared over ranks ([`crate::ranks::Ranks`]), a process owns a slab of whole z planes,
+/// `owned()[2]`, and its arrays hold that slab between two ghost planes (the planes just below
+/// and above it, periodically): the arrays' plane `0` is the box's plane `z_lo - 1`, plane `k`
+/// its plane `z_lo + k - 1`. A node's index is its place in this process's arrays; its
+/// [`Domain::global_id`] names it in the whole box and keys its random numbers, so that a result
+/// does not depend on how the box is shared out.
 ///
 /// ```
 /// use lbmd::domain::Domain;
@@ -140,10 +145,15 @@ fn fold(v: isize, n: isize) -> usize {
 /// ```
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Domain {
+    /// The arrays' points: the box, or the owned slab with its two ghost planes.
     grid: Grid,
+    /// The whole box.
+    size: [usize; 3],
     periodic: [bool; 3],
     /// The nodes this process owns, per axis (all of them on one process).
     owned: [Range<usize>; 3],
+    /// Ghost planes on each side of the owned slab: 0 on one process, 1 on a slab.
+    ghost: usize,
 }
 
 impl Domain {
@@ -159,19 +169,55 @@ impl Domain {
         if nodes.is_none_or(|c| c > MAX_NODES) {
             return Err(Error::invalid("nx*ny*nz", format!("{size:?}"), "at most 2^40 nodes"));
         }
-        Ok(Domain { grid: Grid::new(size), periodic: [true; 3], owned: size.map(|n| 0..n) })
+        Ok(Domain { grid: Grid::new(size), size, periodic: [true; 3], owned: size.map(|n| 0..n), ghost: 0 })
     }
-    /// The nodes as a grid (numbering, wrap, neighbours).
+    /// The box of `size` nodes of which this process owns the z planes `planes` (at least one),
+    /// held between two ghost planes; the whole box when `planes` is all of it.
+    pub(crate) fn slab(size: [usize; 3], planes: Range<usize>) -> Result<Self> {
+        let mut d = Domain::new(size)?;
+        if planes.start >= planes.end || planes.end > size[2] {
+            return Err(Error::invalid(
+                "owned z planes",
+                format!("{planes:?}"),
+                format!("a range inside 0..{}", size[2]),
+            ));
+        }
+        if planes.len() < size[2] {
+            d.grid = Grid::new([size[0], size[1], planes.len() + 2]);
+            d.ghost = 1;
+        }
+        d.owned[2] = planes;
+        Ok(d)
+    }
+    /// The points of this process's arrays (numbering, wrap, neighbours): the box on one
+    /// process, the owned slab with its ghost planes on a rank of several.
     #[inline(always)]
     pub fn grid(&self) -> &Grid {
         &self.grid
     }
-    /// Nodes along x, y, z.
+    /// The points of the whole box (numbered by their global ids): [`Domain::grid`] on one
+    /// process.
+    #[inline(always)]
+    pub fn whole(&self) -> Grid {
+        Grid::new(self.size)
+    }
+    /// The index in this process's arrays of the node with global id `id`, if it is one of
+    /// the nodes this process owns.
+    #[inline]
+    pub fn owned_node(&self, id: usize) -> Option<usize> {
+        if self.ghost == 0 {
+            return Some(id);
+        }
+        let plane = self.grid.stride[2];
+        let z = id / plane;
+        self.owned[2].contains(&z).then(|| (z - self.owned[2].start + self.ghost) * plane + id % plane)
+    }
+    /// Nodes of the whole box along x, y, z.
     #[inline(always)]
     pub fn size(&self) -> [usize; 3] {
-        self.grid.size
+        self.size
     }
-    /// Number of nodes.
+    /// Number of nodes in this process's arrays (the box's on one process).
     #[inline(always)]
     pub fn len(&self) -> usize {
         self.grid.len()
@@ -189,38 +235,95 @@ impl Domain {
     pub(crate) fn set_periodic(&mut self, periodic: [bool; 3]) {
         self.periodic = periodic;
     }
-    /// The nodes this process owns along each axis.
+    /// The nodes this process owns along each axis (in the box's coordinates).
     pub fn owned(&self) -> &[Range<usize>; 3] {
         &self.owned
     }
-    /// Index of node `(x, y, z)`.
+    /// Whether this process holds only part of the box (a slab between ghost planes).
+    pub fn is_shared(&self) -> bool {
+        self.ghost > 0
+    }
+    /// The planes of this process's arrays that it owns and steps.
+    pub(crate) fn owned_planes(&self) -> Range<usize> {
+        self.ghost..self.ghost + self.owned[2].len()
+    }
+    /// The box's z plane of array plane `k`.
+    #[inline]
+    fn box_plane(&self, k: usize) -> usize {
+        (self.owned[2].start + self.size[2] + k - self.ghost) % self.size[2]
+    }
+    /// Index of node `(x, y, z)` (the box's coordinates) in this process's arrays.
     ///
     /// # Panics
     /// If a coordinate is outside the box (like an index out of bounds: `(8, 0, 0)` in an 8^3
-    /// box would otherwise alias node `(0, 1, 0)`). For stencils that reach across the box
-    /// edge use [`Grid::wrap`].
+    /// box would otherwise alias node `(0, 1, 0)`), or, on a rank, outside its slab and ghost
+    /// planes. For stencils that reach across the box edge use [`Grid::wrap`].
     #[inline]
     pub fn node(&self, p: [usize; 3]) -> usize {
-        let [nx, ny, nz] = self.grid.size;
+        let [nx, ny, nz] = self.size;
         let [x, y, z] = p;
         assert!(x < nx && y < ny && z < nz, "node ({x}, {y}, {z}) is outside the {nx}x{ny}x{nz} grid");
-        self.grid.index(p)
+        if self.ghost == 0 {
+            return self.grid.index(p);
+        }
+        let k = (z + nz + self.ghost - self.owned[2].start) % nz;
+        assert!(
+            k < self.grid.size[2],
+            "node ({x}, {y}, {z}) is outside this rank's planes {:?} and their ghost planes",
+            self.owned[2]
+        );
+        self.grid.index([x, y, k])
     }
-    /// Coordinates of node `i`.
+    /// Coordinates of node `i` in the box.
     #[inline]
     pub fn coords(&self, i: usize) -> [usize; 3] {
-        self.grid.coords(i)
+        let [x, y, k] = self.grid.coords(i);
+        [x, y, if self.ghost == 0 { k } else { self.box_plane(k) }]
     }
     /// The id of node `i` in the whole box (below 2^40): the key of its random numbers.
     #[inline(always)]
     pub fn global_id(&self, i: usize) -> u64 {
-        i as u64
+        if self.ghost == 0 {
+            return i as u64;
+        }
+        let plane = self.grid.stride[2];
+        (i % plane + self.box_plane(i / plane) * plane) as u64
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A slab's arrays: node, coordinates, global id and owned node agree, the ghost planes
+    /// are the box's planes just below and above the slab (periodically), and the owned nodes'
+    /// global ids are the whole planes of the slab, for slabs at either box edge and inside.
+    #[test]
+    fn a_slab_maps_its_nodes_to_the_box() {
+        let size = [3, 2, 7];
+        let plane = 6;
+        for planes in [0..2, 2..5, 5..7, 3..4] {
+            let d = Domain::slab(size, planes.clone()).unwrap();
+            assert!(d.is_shared());
+            assert_eq!(d.len(), plane * (planes.len() + 2));
+            assert_eq!(d.owned_planes(), 1..planes.len() + 1);
+            for i in 0..d.len() {
+                let c = d.coords(i);
+                assert_eq!(d.global_id(i), d.whole().index(c) as u64);
+                assert_eq!(d.node(c), i, "{planes:?} node {i} at {c:?}");
+                let owned = d.owned_planes().contains(&(i / plane));
+                assert_eq!(d.owned_node(d.global_id(i) as usize), owned.then_some(i));
+            }
+            let below = (planes.start + 6) % 7;
+            assert_eq!(d.coords(0)[2], below);
+            assert_eq!(d.coords(d.len() - 1)[2], planes.end % 7);
+        }
+        let whole = Domain::slab(size, 0..7).unwrap();
+        assert!(!whole.is_shared());
+        assert_eq!(whole, Domain::new(size).unwrap());
+        assert!(Domain::slab(size, 3..3).is_err());
+        assert!(Domain::slab(size, 5..8).is_err());
+    }
 
     /// The wrap is `rem_euclid` for any integer, and the neighbour of a point is the wrap of its
     /// coordinates plus the step, on grids with axes of 1 and 2 points too.

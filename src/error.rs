@@ -64,6 +64,17 @@ pub enum Error {
         /// `speed / c_s`.
         mach: f64,
     },
+    /// Another rank of a shared fluid stopped at this step with an error of its own (which it
+    /// returns, naming the node): every rank stops at the same step instead of waiting for it.
+    #[error(
+        "rank {rank} stopped at step {step} with an error of its own (it names the cause); this rank stopped with it"
+    )]
+    OtherRank {
+        /// The lowest rank that failed.
+        rank: usize,
+        /// The step.
+        step: u64,
+    },
     /// A bond reached the end of its range (a FENE bond at or past `R0`): the time step is too
     /// large or the beads were placed too far apart.
     #[error(

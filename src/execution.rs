@@ -8,6 +8,7 @@ use std::sync::{Arc, Mutex};
 
 use crate::error::{Error, Result};
 use crate::lattice::Simd;
+use crate::ranks::Ranks;
 
 /// The threads a run uses.
 #[derive(Debug, Clone, Default)]
@@ -20,7 +21,7 @@ pub enum Threads {
     Pool(Arc<rayon::ThreadPool>),
 }
 
-/// Threads, kernel variant and memoised limits of a run ([`crate::system::SystemBuilder::execution`],
+/// Threads, ranks, kernel variant and memoised limits of a run ([`crate::system::SystemBuilder::execution`],
 /// [`crate::lattice::Fluid::set_execution`]).
 ///
 /// Results are bit-identical for any threads and any variant (tests/lbmd/determinism.rs); only
@@ -39,6 +40,8 @@ pub struct Execution {
     threads: Threads,
     simd: Simd,
     limits: Limits,
+    /// The processes sharing the fluid (one unless given).
+    ranks: Ranks,
 }
 
 /// Threads per core above which a pool is refused: they only take turns, and a count the system
@@ -67,7 +70,7 @@ pub fn check_threads(n: usize) -> Result<()> {
 impl Default for Execution {
     /// Rayon's global pool and the best kernel variant this CPU runs.
     fn default() -> Self {
-        Execution { threads: Threads::Global, simd: Simd::best(), limits: Limits::default() }
+        Execution { threads: Threads::Global, simd: Simd::best(), limits: Limits::default(), ranks: Ranks::single() }
     }
 }
 
@@ -110,6 +113,18 @@ impl Execution {
             ));
         }
         Ok(Execution { simd, ..self })
+    }
+
+    /// The same shared over `ranks` (a fluid built with it owns one slab per rank; with the
+    /// `mpi` feature, `lbmd::ranks::Mpi::world`). Results are bit-identical for any count.
+    #[must_use = "builder methods return the changed value"]
+    pub fn with_ranks(self, ranks: Ranks) -> Self {
+        Execution { ranks, ..self }
+    }
+
+    /// The processes sharing the run.
+    pub fn ranks(&self) -> &Ranks {
+        &self.ranks
     }
 
     /// The LB kernel's instruction set.

@@ -48,6 +48,7 @@ pub mod output;
 mod parallel;
 pub mod particles;
 pub mod prelude;
+pub mod ranks;
 pub mod rng;
 pub mod scene;
 pub mod shapes;

@@ -58,8 +58,17 @@ impl VtkSeries {
 
     /// Writes `fluid`'s density and velocity at simulated time `time` as the next frame and
     /// updates the index; returns the frame's path.
+    /// Refused on a fluid shared over ranks (each holds only its slab): not yet gathered.
     pub fn write<L: Lattice>(&mut self, fluid: &Fluid<L>, units: &Units, time: f64) -> Result<PathBuf> {
         check_time(time)?;
+        if fluid.domain().is_shared() {
+            return Err(crate::Error::invalid(
+                "VTK frame",
+                "of a fluid shared over ranks",
+                "a fluid on one process: each rank holds only its slab, and frames are not yet gathered \
+                 (docs/user-guide.md, \"Several processes\")",
+            ));
+        }
         let file_name = format!("{}_{:06}.vti", self.name, self.frames.len());
         let path = self.dir.join(&file_name);
         write_vti(&path, fluid, units).map_err(io_error(&path))?;

@@ -135,7 +135,7 @@ pub fn trilinear(size: [usize; 3], r: [f64; 3]) -> [(usize, f64); 8] {
 /// assert!((interpolate(&fluid, Vector3::new(1.25, 0.5, 3.0)).y - 1.25e-3).abs() < 1e-15);
 /// ```
 pub fn interpolate<L: Lattice>(fluid: &Fluid<L>, r: Vector3<f64>) -> Vector3<f64> {
-    let mut cell = Cell::of(*fluid.domain().grid(), r.into());
+    let mut cell = Cell::of(fluid.domain().whole(), r.into());
     let solid = fluid.solid_corners(&cell);
     if solid != 0 {
         cell.near_walls(solid);

@@ -56,6 +56,8 @@ pub struct Deposit {
 
 impl Deposit {
     /// Owes `impulse` (lattice units) to node `cell`, as a force density of the next LB step.
+    /// `cell` is the node's global id ([`crate::domain::Domain::global_id`]: its index on one
+    /// process); on a box shared over ranks each rank keeps what its own nodes are owed.
     #[inline]
     pub fn add(&mut self, cell: usize, impulse: Vector3<f64>) {
         self.forces.push((cell, impulse.into()));
@@ -80,7 +82,7 @@ impl Deposit {
     /// Hands everything to `fluid` and empties itself.
     pub fn apply<L: Lattice>(&mut self, fluid: &mut Fluid<L>) {
         for &(cell, p) in &self.forces {
-            fluid.add_force_density(cell, p);
+            fluid.deposit_force(cell, p);
         }
         // The `+axis` unit velocities' indices, looked up once per call, not per pair.
         let plus: [usize; 3] = std::array::from_fn(|axis| {
@@ -90,8 +92,8 @@ impl Deposit {
         });
         for &(lower, upper, axis, delta) in &self.pairs {
             let plus = plus[axis];
-            fluid.add_to_population(lower, plus, delta);
-            fluid.add_to_population(upper, L::OPPOSITE[plus], -delta);
+            fluid.deposit_population(lower, plus, delta);
+            fluid.deposit_population(upper, L::OPPOSITE[plus], -delta);
         }
         self.forces.clear();
         self.pairs.clear();

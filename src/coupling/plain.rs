@@ -200,7 +200,7 @@ fn drag<L: Lattice>(
     bead: &mut BeadScratch,
 ) -> (Vector3<f64>, Cell, f64) {
     let units = step.units;
-    let mut cell = Cell::of(*fluid.domain().grid(), units.position_to_lattice(p.positions()[i]).into());
+    let mut cell = Cell::of(fluid.domain().whole(), units.position_to_lattice(p.positions()[i]).into());
     // The fluid does not change within an LB step: gather the 8 nodes once per cell visited.
     let corner = cell.node([0; 3]);
     if bead.corner != corner {
@@ -308,7 +308,7 @@ impl WithinStep {
             }
             // Last step's order with this step's cells: nearly sorted, and the sorted result is the
             // same from any start (the keys are unique).
-            let corner = |r| Cell::of(*fluid.domain().grid(), step.units.position_to_lattice(r).into()).node([0; 3]);
+            let corner = |r| Cell::of(fluid.domain().whole(), step.units.position_to_lattice(r).into()).node([0; 3]);
             self.order.iter_mut().for_each(|(node, i)| *node = corner(p.positions()[*i]));
             self.order.sort_unstable();
         }

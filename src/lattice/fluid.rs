@@ -11,6 +11,7 @@ use super::Lattice;
 use super::collision::{CollisionParams, Relaxation, shear_eigenvalue};
 use super::equilibrium::equilibrium;
 use super::flow_limit::{check_flow, flow_limit_in};
+use super::halo::Halo;
 use super::layout;
 use super::noise::{Noise, Variates, relaxation};
 use super::storage::{Precision, Real, Store, load};
@@ -19,6 +20,7 @@ use super::walls::{NodeKind, Wall, Walls};
 use crate::domain::Domain;
 use crate::error::{Error, Result, check_non_negative, check_positive, significant};
 use crate::execution::Execution;
+use crate::ranks::Ranks;
 use crate::units::Units;
 
 /// `sum_i n_i c_i` of one node's populations.
@@ -217,6 +219,15 @@ pub struct Fluid<L: Lattice> {
     walls: Walls,
     planes: Vec<PlaneSummary>,
     steps: u64,
+    /// The processes sharing the box (fixed at construction: the domain is cut for them).
+    ranks: Ranks,
+    /// The message buffers of the ghost planes (empty on one process).
+    halo: Halo,
+    /// On a shared box, the nodes the beads may read in this LB step, with their density and
+    /// velocity ([`Fluid::gather_probe`]).
+    probe: Probe,
+    /// Where a shared box's steps spent their time talking to other ranks.
+    comm: CommTime,
     _lattice: PhantomData<L>,
 }
 
@@ -241,23 +252,38 @@ impl<L: Lattice> Fluid<L> {
     /// A fluid at rest at the mean density, after validating `params`; refused with the bytes
     /// it needs where this process cannot allocate them.
     pub fn new(params: FluidParams) -> Result<Self> {
+        Self::with_execution(params, Execution::default())
+    }
+
+    /// [`Fluid::new`] stepped with `execution`; shared over its ranks
+    /// ([`Execution::with_ranks`]), each process holds the z planes [`Ranks::slab`] gives it
+    /// between two ghost planes (refused with fewer planes than ranks). The node accessors
+    /// then take the nodes of this rank's planes and ghost planes, [`Fluid::total_mass`] and
+    /// [`Fluid::total_momentum`] are the whole box's on every rank (collective calls, as
+    /// [`Fluid::step`] is), and everything is bit-identical to one process.
+    pub fn with_execution(params: FluidParams, execution: Execution) -> Result<Self> {
         params.validate::<L>()?;
-        let domain = Domain::new(params.size)?;
+        let ranks = execution.ranks().clone();
+        let domain = Domain::slab(params.size, ranks.slab(params.size[2])?)?;
         let n = domain.len();
         check_memory::<L>(&params, n)?;
         let mut fluid = Fluid {
             relax: relaxation::<L>(&params.collision, params.kt, params.noise),
             params,
-            domain,
-            execution: Execution::default(),
+            execution,
             pops: Store::new(params.precision, L::Q * n),
             after_even: false,
             force: [vec![0.0; n], vec![0.0; n], vec![0.0; n]],
             forced_blocks: vec![false; n.div_ceil(FORCE_BLOCK)],
             external_force: None,
             walls: Walls::new(n),
-            planes: vec![PlaneSummary::default(); params.size[2]],
+            planes: vec![PlaneSummary::default(); domain.owned()[2].len()],
             steps: 0,
+            ranks,
+            halo: Halo::default(),
+            probe: Probe::default(),
+            comm: CommTime::default(),
+            domain,
             _lattice: PhantomData,
         };
         let rho = params.density;
@@ -296,9 +322,147 @@ impl<L: Lattice> Fluid<L> {
         }
     }
 
-    /// Restores [`Fluid::state`] into a fluid of the same parameters.
+    /// [`Fluid::state`] of the whole box on rank 0 (`None` on the others) when the box is
+    /// shared: each rank's owned nodes gathered in rank order, which is the box's z order (a
+    /// collective call). Every slot a rank owns holds what one process holds there, in either
+    /// phase of the AA pattern, so the result is the one process's state bit for bit.
+    #[cfg(feature = "serde")]
+    pub(crate) fn whole_state(&self) -> Option<FluidState<'static>> {
+        use std::borrow::Cow;
+        let (n, owned) = (self.n_nodes(), self.owned_nodes());
+        let part = |v: &[f64]| v[owned.clone()].to_vec();
+        use super::storage::StoredValues;
+        let pops = match &self.pops {
+            Store::F64(v) => {
+                StoredValues::F64(Cow::Owned((0..L::Q).flat_map(|q| v[q * n..][owned.clone()].to_vec()).collect()))
+            }
+            Store::F32(v) => {
+                StoredValues::F32(Cow::Owned((0..L::Q).flat_map(|q| v[q * n..][owned.clone()].to_vec()).collect()))
+            }
+        };
+        let slab = Slab {
+            pops,
+            force: self.force.each_ref().map(|f| part(f)),
+            flags: owned.clone().map(|c| self.forced_blocks[c / FORCE_BLOCK]).collect(),
+            field: match &self.external_force {
+                Some(External::Field(ext)) => Some(ext.each_ref().map(|f| part(f))),
+                _ => None,
+            },
+        };
+        let bytes = postcard::to_stdvec(&slab).expect("plain data encodes");
+        let slabs: Vec<Slab> = self
+            .ranks
+            .gather(&bytes)?
+            .iter()
+            .map(|b| postcard::from_bytes(b).expect("a rank's own encoding"))
+            .collect();
+        let joined =
+            |f: &dyn Fn(&Slab) -> &[f64]| slabs.iter().flat_map(|s| f(s).iter().copied()).collect::<Vec<f64>>();
+        let pops = match &self.pops {
+            Store::F64(_) => StoredValues::F64(Cow::Owned(planes_joined::<f64>(
+                slabs.iter().map(|s| if let StoredValues::F64(v) = &s.pops { &v[..] } else { &[][..] }).collect(),
+                L::Q,
+            ))),
+            Store::F32(_) => StoredValues::F32(Cow::Owned(planes_joined::<f32>(
+                slabs.iter().map(|s| if let StoredValues::F32(v) = &s.pops { &v[..] } else { &[][..] }).collect(),
+                L::Q,
+            ))),
+        };
+        let whole = self.domain.whole().len();
+        let flags: Vec<bool> = slabs.iter().flat_map(|s| s.flags.iter().copied()).collect();
+        let forced_blocks = (0..whole.div_ceil(FORCE_BLOCK))
+            .map(|b| flags[b * FORCE_BLOCK..whole.min((b + 1) * FORCE_BLOCK)].contains(&true))
+            .collect();
+        Some(FluidState {
+            pops,
+            after_even: self.after_even,
+            force: [0, 1, 2].map(|a| Cow::Owned(joined(&|s: &Slab| &s.force[a]))),
+            forced_blocks: Cow::Owned(forced_blocks),
+            external_force: self.external_force.as_ref().map(|e| match e {
+                External::Uniform(g) => ExternalState::Uniform(*g),
+                External::Field(_) => ExternalState::Field(
+                    [0, 1, 2].map(|a| Cow::Owned(joined(&|s: &Slab| s.field.as_ref().map_or(&[][..], |f| &f[a])))),
+                ),
+            }),
+            walls: Cow::Owned(Walls::new(whole)),
+            steps: self.steps,
+        })
+    }
+
+    /// Restores the whole box's [`Fluid::state`] into this rank's planes and ghost planes (the
+    /// box's planes `z_lo - 1 ..= z_hi`, periodically), whatever the rank count that wrote it.
+    #[cfg(feature = "serde")]
+    fn set_shared_state(&mut self, state: FluidState<'_>) -> Result<()> {
+        let whole = self.domain.whole().len();
+        let (n, plane) = (self.n_nodes(), self.domain.grid().stride()[2]);
+        let fits = state.pops.len() == L::Q * whole && state.force.iter().all(|f| f.len() == whole);
+        if !fits {
+            return Err(Error::invalid(
+                "fluid state",
+                state.pops.len() / L::Q,
+                format!("{whole} nodes of {} values", L::Q),
+            ));
+        }
+        let planes = self.domain.grid().size()[2];
+        let rows = |k: usize| {
+            let z = self.domain.coords(k * plane)[2];
+            (k * plane..(k + 1) * plane, z * plane..(z + 1) * plane)
+        };
+        let copy = |to: &mut [f64], from: &[f64]| {
+            (0..planes).for_each(|k| {
+                let (mine, box_plane) = rows(k);
+                to[mine].copy_from_slice(&from[box_plane]);
+            })
+        };
+        match (&mut self.pops, &state.pops) {
+            (Store::F64(v), super::storage::StoredValues::F64(w)) => (0..L::Q).for_each(|q| {
+                (0..planes).for_each(|k| {
+                    let (mine, box_plane) = rows(k);
+                    v[q * n..][mine].copy_from_slice(&w[q * whole..][box_plane]);
+                })
+            }),
+            (Store::F32(v), super::storage::StoredValues::F32(w)) => (0..L::Q).for_each(|q| {
+                (0..planes).for_each(|k| {
+                    let (mine, box_plane) = rows(k);
+                    v[q * n..][mine].copy_from_slice(&w[q * whole..][box_plane]);
+                })
+            }),
+            _ => {
+                return Err(Error::invalid(
+                    "fluid state",
+                    "populations of another precision",
+                    self.params.precision.name(),
+                ));
+            }
+        }
+        for a in 0..3 {
+            copy(&mut self.force[a], &state.force[a]);
+        }
+        self.forced_blocks.fill(false);
+        for node in 0..n {
+            let id = self.domain.global_id(node) as usize;
+            self.forced_blocks[node / FORCE_BLOCK] |= state.forced_blocks[id / FORCE_BLOCK];
+        }
+        self.external_force = state.external_force.map(|e| match e {
+            ExternalState::Uniform(g) => External::Uniform(g),
+            ExternalState::Field(field) => External::Field(field.map(|f| {
+                let mut mine = vec![0.0; n];
+                copy(&mut mine, &f);
+                mine
+            })),
+        });
+        self.after_even = state.after_even;
+        self.steps = state.steps;
+        Ok(())
+    }
+
+    /// Restores [`Fluid::state`] into a fluid of the same parameters (on a shared box: the whole
+    /// box's state, [`Fluid::whole_state`]).
     #[cfg(feature = "serde")]
     pub(crate) fn set_state(&mut self, state: FluidState<'_>) -> Result<()> {
+        if self.domain.is_shared() {
+            return self.set_shared_state(state);
+        }
         let n = self.n_nodes();
         let sizes_fit = state.pops.len() == self.pops.len()
             && state.force.iter().all(|f| f.len() == n)
@@ -341,17 +505,40 @@ impl<L: Lattice> Fluid<L> {
     pub fn execution(&self) -> &Execution {
         &self.execution
     }
-    /// Steps with `execution` from now on (bit-identical results, other speed).
+    /// Steps with `execution`'s threads and kernel variant from now on (bit-identical results,
+    /// other speed). Its ranks are those the fluid was built for, whatever `execution` says.
     pub fn set_execution(&mut self, execution: Execution) {
-        self.execution = execution;
+        self.execution = execution.with_ranks(self.ranks.clone());
     }
     /// Nodes along x, y, z.
     pub fn size(&self) -> [usize; 3] {
         self.params.size
     }
-    /// Number of nodes.
+    /// Number of nodes in this process's arrays: the box's on one process, its slab's and
+    /// ghost planes' on a rank of several ([`Fluid::domain`]).
     pub fn n_nodes(&self) -> usize {
         self.domain.len()
+    }
+    /// Bytes this process sends per step to the ranks next to its slab (0 on one process):
+    /// the populations that cross its two faces, 5 per node of a plane and face.
+    pub fn halo_bytes(&self) -> usize {
+        if !self.domain.is_shared() {
+            return 0;
+        }
+        2 * match &self.pops {
+            Store::F64(_) => Halo::bytes_per_face::<L, f64>(&self.domain),
+            Store::F32(_) => Halo::bytes_per_face::<L, f32>(&self.domain),
+        }
+    }
+    /// Where this rank's steps have spent their time talking to the others so far (all zero on
+    /// one process).
+    pub fn comm_time(&self) -> CommTime {
+        self.comm
+    }
+    /// The nodes this process owns and steps, in index order (all of them on one process).
+    pub fn owned_nodes(&self) -> std::ops::Range<usize> {
+        let (planes, plane) = (self.domain.owned_planes(), self.domain.grid().stride()[2]);
+        planes.start * plane..planes.end * plane
     }
     /// Steps taken so far.
     pub fn steps(&self) -> u64 {
@@ -371,7 +558,11 @@ impl<L: Lattice> Fluid<L> {
     /// stencil that reaches across the box edge.
     #[inline]
     pub fn node_wrapped(&self, r: [i64; 3]) -> usize {
-        self.domain.grid().wrap(r)
+        if !self.domain.is_shared() {
+            return self.domain.grid().wrap(r);
+        }
+        let whole = crate::domain::Grid::new(self.size());
+        self.domain.node(whole.coords(whole.wrap(r)))
     }
     /// Coordinates of node `node`.
     pub fn coords(&self, node: usize) -> [usize; 3] {
@@ -417,6 +608,13 @@ impl<L: Lattice> Fluid<L> {
     /// [`Fluid::add_wall`] on the nodes `solid([x, y, z])` picks (the wall's shape is kept for
     /// the record, not used): a geometry given per node, read from an image for example.
     pub fn add_wall_nodes(&mut self, wall: Wall, solid: impl Fn([usize; 3]) -> bool) -> Result<usize> {
+        if self.domain.is_shared() {
+            return Err(Error::invalid(
+                "walls",
+                format!("on a fluid shared by {} ranks", self.ranks.count()),
+                "a fluid on one process: walls are not yet cut into slabs (docs/user-guide.md, \"Several processes\")",
+            ));
+        }
         let u = wall.velocity;
         let speed = u.iter().map(|v| v * v).sum::<f64>().sqrt();
         if !speed.is_finite() {
@@ -535,7 +733,7 @@ impl<L: Lattice> Fluid<L> {
         if top > 0.0 {
             check_flow::<L>(&self.params.collision, top, self.execution.limits())?;
         }
-        for node in 0..self.n_nodes() {
+        for node in self.owned_nodes() {
             let (rho, u) = match self.walls.solid_velocity(node) {
                 Some(u) => (self.params.density, u),
                 None => state(self.coords(node)),
@@ -551,47 +749,94 @@ impl<L: Lattice> Fluid<L> {
     /// zero. With walls only the mean density of the fluid nodes is set (walls do not conserve
     /// momentum), and solid nodes are at rest with their wall. Uses `seed` (a xoshiro256++
     /// stream).
+    ///
+    /// On ranks of a shared box every rank draws the whole box's stream (twice where the
+    /// staggered momentum is removed) and keeps its own nodes: the same state as one process.
     pub fn thermalize(&mut self, seed: u64) {
-        let n = self.n_nodes();
         let rho = self.params.density;
         let mu = self.params.kt / L::CS2;
-        let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
-        let mut modes = vec![[0.0f64; SLOTS]; n];
-        for m in &mut modes {
+        let whole = crate::domain::Grid::new(self.size());
+        let owned = self.owned_nodes();
+        // The owned nodes' ids are the contiguous run from `first` (whole planes).
+        let first = self.domain.global_id(owned.start) as usize;
+        let draw = |rng: &mut Xoshiro256PlusPlus| {
+            let mut m = [0.0f64; SLOTS];
             for mode in L::MODES {
-                let g: f64 = StandardNormal.sample(&mut rng);
+                let g: f64 = StandardNormal.sample(rng);
                 m[mode.slot] = (mu * rho * mode.norm).sqrt() * g;
             }
-        }
+            m
+        };
         // Remove what the step conserves, over the fluid nodes: the mean mass (slot 0), the mean
         // momentum (slots 1..=3) unless walls take it up, and, along an axis a that is even and
         // periodic or closed by walls, the staggered momentum sum_r (-1)^(r_a) j_a(r): the step
         // only flips its sign (docs/validation.md), so it never thermalises and starts at zero.
-        let coords: Vec<[usize; 3]> = (0..n).map(|c| self.coords(c)).collect();
-        let fluid: Vec<bool> = (0..n).map(|c| self.walls.kind(c) == NodeKind::Fluid).collect();
-        let project = |modes: &mut [[f64; SLOTS]], slot: usize, weight: &dyn Fn(&[usize; 3]) -> f64| {
-            let nodes = || modes.iter().zip(&coords).zip(&fluid).filter(|(_, f)| **f).map(|(mc, _)| mc);
-            let norm: f64 = nodes().map(|(_, c)| weight(c).powi(2)).sum();
-            let along = nodes().map(|(m, c)| weight(c) * m[slot]).sum::<f64>() / norm;
-            modes.iter_mut().zip(&coords).zip(&fluid).filter(|(_, f)| **f).for_each(|((m, c), _)| {
-                m[slot] -= weight(c) * along;
-            });
-        };
-        project(&mut modes, 0, &|_| 1.0);
+        // Each projection is taken after the earlier ones on its slot, in this order.
         let periodic = self.domain.periodic();
+        let mut projections: Vec<Projection> = vec![Projection::new(0, None)];
         for a in 0..3 {
             if !self.walls.any() {
-                project(&mut modes, a + 1, &|_| 1.0);
+                projections.push(Projection::new(a + 1, None));
             }
             if !periodic[a] || self.params.size[a].is_multiple_of(2) {
-                project(&mut modes, a + 1, &|c| if c[a].is_multiple_of(2) { 1.0 } else { -1.0 });
+                projections.push(Projection::new(a + 1, Some(a)));
             }
         }
-        for (node, m) in modes.iter().enumerate() {
+        let second = |k: usize| projections[..k].iter().any(|p| p.slot == projections[k].slot);
+        let later: Vec<bool> = (0..projections.len()).map(second).collect();
+        // Pass 1 over the whole box's stream: keep the owned modes, sum the first projection
+        // of each slot (the walls, on one process only, are indexed by the global id).
+        let fluid = |g: usize| !self.walls.any() || self.walls.kind(g) == NodeKind::Fluid;
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+        let mut kept = vec![[0.0f64; SLOTS]; owned.len()];
+        for g in 0..whole.len() {
+            let m = draw(&mut rng);
+            if (first..first + kept.len()).contains(&g) {
+                kept[g - first] = m;
+            }
+            if fluid(g) {
+                let c = whole.coords(g);
+                projections.iter_mut().zip(&later).filter(|(_, l)| !**l).for_each(|(p, _)| p.add(&c, &m));
+            }
+        }
+        projections.iter_mut().zip(&later).filter(|(_, l)| !**l).for_each(|(p, _)| p.finish());
+        // Pass 2, for a slot's second projection: over the first's result (the kept modes when
+        // this process has the whole box, the stream drawn again otherwise).
+        if later.contains(&true) {
+            let (firsts, seconds): (Vec<_>, Vec<_>) = projections.iter().cloned().zip(&later).partition(|(_, l)| !**l);
+            let firsts: Vec<Projection> = firsts.into_iter().map(|(p, _)| p).collect();
+            let mut seconds: Vec<Projection> = seconds.into_iter().map(|(p, _)| p).collect();
+            let mut second_pass = |c: [usize; 3], mut m: [f64; SLOTS]| {
+                firsts.iter().for_each(|p| p.apply(&c, &mut m));
+                seconds.iter_mut().for_each(|p| p.add(&c, &m));
+            };
+            if kept.len() == whole.len() {
+                (0..whole.len()).filter(|&g| fluid(g)).for_each(|g| second_pass(whole.coords(g), kept[g]));
+            } else {
+                let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+                for g in 0..whole.len() {
+                    let m = draw(&mut rng);
+                    if fluid(g) {
+                        second_pass(whole.coords(g), m);
+                    }
+                }
+            }
+            seconds.iter_mut().for_each(Projection::finish);
+            let mut seconds = seconds.into_iter();
+            projections
+                .iter_mut()
+                .zip(&later)
+                .filter(|(_, l)| **l)
+                .for_each(|(p, _)| *p = seconds.next().expect("one each"));
+        }
+        for (k, m) in kept.iter_mut().enumerate() {
+            let node = owned.start + k;
             if let Some(u) = self.walls.solid_velocity(node) {
                 self.set_populations(node, &equilibrium::<L>(rho, u));
                 continue;
             }
+            let c = whole.coords(first + k);
+            projections.iter().for_each(|p| p.apply(&c, m));
             let mut p = equilibrium::<L>(rho, [0.0; 3]);
             for (i, v) in p.as_mut().iter_mut().enumerate() {
                 let c = L::VELOCITIES[i];
@@ -646,6 +891,13 @@ impl<L: Lattice> Fluid<L> {
     /// `density_velocity`, from one pass that computes each population's storage index from the
     /// 4 coordinates `lo - 1 ..= lo + 2` per axis instead of from a node index.
     pub(crate) fn cell_nodes(&self, lo: [usize; 3]) -> [(f64, [f64; 3]); 8] {
+        if self.domain.is_shared() {
+            let whole = self.domain.whole();
+            return std::array::from_fn(|k| {
+                let at: [i64; 3] = std::array::from_fn(|a| (lo[a] + ((k >> a) & 1)) as i64);
+                self.probe.get(whole.wrap(at))
+            });
+        }
         // Precision and phase decided once per call, not per population.
         match (&self.pops, self.after_even) {
             (Store::F64(v), false) => self.cell_nodes_in::<f64, false>(v, lo),
@@ -659,6 +911,9 @@ impl<L: Lattice> Fluid<L> {
     /// corner is node `corner`: a hint, issued a few beads ahead so that their scattered loads
     /// overlap (the periodic wrap is ignored: at a box edge a few lines are fetched in vain).
     pub(crate) fn prefetch_cell(&self, corner: usize) {
+        if self.domain.is_shared() {
+            return;
+        }
         match &self.pops {
             Store::F64(v) => self.prefetch_cell_in(v, corner),
             Store::F32(v) => self.prefetch_cell_in(v, corner),
@@ -727,6 +982,56 @@ impl<L: Lattice> Fluid<L> {
         out
     }
 
+    /// On a shared box, gathers onto every rank the density and velocity of the nodes a bead
+    /// may read in this LB step ([`Fluid::cell_nodes`]): for each bead at `positions` (lattice
+    /// units), the nodes of every cell within half a spacing of it along each axis (3 x 3 x 3),
+    /// which it does not leave unless it moves half a spacing in one LB step, at Mach 0.87,
+    /// faster than any flow the lattice keeps stable. Each value is its owner's, bit for bit (a
+    /// collective call).
+    pub(crate) fn gather_probe(&mut self, positions: impl Iterator<Item = [f64; 3]>) {
+        let whole = self.domain.whole();
+        let mut ids = std::mem::take(&mut self.probe.ids);
+        ids.clear();
+        for r in positions {
+            let lo: [i64; 3] = r.map(|x| (x - PROBE_REACH).floor() as i64);
+            for d in 0..27 {
+                let at: [i64; 3] = std::array::from_fn(|a| lo[a] + (d / [1, 3, 9][a] % 3) as i64);
+                ids.push(whole.wrap(at));
+            }
+        }
+        ids.sort_unstable();
+        ids.dedup();
+        let mut values = std::mem::take(&mut self.probe.values);
+        values.clear();
+        values.resize(4 * ids.len(), 0.0);
+        for (k, &id) in ids.iter().enumerate() {
+            if let Some(node) = self.domain.owned_node(id) {
+                let (rho, u) = self.density_velocity(node);
+                values[4 * k..4 * k + 4].copy_from_slice(&[rho, u[0], u[1], u[2]]);
+            }
+        }
+        let clock = std::time::Instant::now();
+        self.ranks.merge(&mut values);
+        self.comm.collectives += clock.elapsed().as_secs_f64();
+        self.probe = Probe { ids, values };
+    }
+
+    /// Adds `f` to the force density of the node with global id `id` if this process owns
+    /// it ([`Fluid::add_force_density`]): a coupling's deposit, which every rank of a shared box
+    /// computes for every bead.
+    pub(crate) fn deposit_force(&mut self, id: usize, f: [f64; 3]) {
+        if let Some(node) = self.domain.owned_node(id) {
+            self.add_force_density(node, f);
+        }
+    }
+
+    /// [`Fluid::add_to_population`] at the node with global id `id` if this process owns it.
+    pub(crate) fn deposit_population(&mut self, id: usize, q: usize, dn: f64) {
+        if let Some(node) = self.domain.owned_node(id) {
+            self.add_to_population(node, q, dn);
+        }
+    }
+
     /// Momentum flux `Pi = sum_i n_i c_i c_i` of node `node` as `[xx, yy, zz, xy, xz, yz]`
     /// (pre-collision; the equilibrium part is `rho c_s^2 I + rho u u`).
     pub fn stress(&self, node: usize) -> [f64; 6] {
@@ -742,25 +1047,68 @@ impl<L: Lattice> Fluid<L> {
         s
     }
 
-    /// Total mass of the fluid nodes, `sum rho`, summed node by node in index order.
+    /// Total mass of the fluid nodes, `sum rho`: summed node by node in index order within each
+    /// z plane, and the planes in z order (the whole box's on every rank of a shared one).
     pub fn total_mass(&self) -> f64 {
-        self.fluid_node_indices().map(|c| self.density(c)).sum()
+        self.sum_by_plane(|c| [self.density(c)])[0]
     }
 
-    /// The fluid nodes, in index order.
+    /// The owned fluid nodes, in index order.
     fn fluid_node_indices(&self) -> impl Iterator<Item = usize> + '_ {
-        (0..self.n_nodes()).filter(|&c| self.walls.kind(c) == NodeKind::Fluid)
+        self.owned_nodes().filter(|&c| self.walls.kind(c) == NodeKind::Fluid)
     }
 
-    /// Total raw momentum of the fluid nodes, `sum j` (without the pending half force), in index
-    /// order.
+    /// Total raw momentum of the fluid nodes, `sum j` (without the pending half force), summed
+    /// as [`Fluid::total_mass`] is.
     pub fn total_momentum(&self) -> [f64; 3] {
-        let mut p = [0.0; 3];
-        for node in self.fluid_node_indices() {
-            let j = self.momentum_density(node);
-            (0..3).for_each(|a| p[a] += j[a]);
+        self.sum_by_plane(|c| self.momentum_density(c))
+    }
+
+    /// A fingerprint of the state: a 64-bit hash (FNV-1a) of every node's populations, bit for
+    /// bit, node by node within each z plane and the planes in z order, and of the step count.
+    /// Two runs with the same fingerprint are in the same state, however their box was shared
+    /// (on a shared box, a collective call that every rank returns the same value from).
+    pub fn fingerprint(&self) -> u64 {
+        let plane = self.domain.grid().stride()[2];
+        let mut hashes = vec![0.0f64; self.size()[2]];
+        for k in self.domain.owned_planes() {
+            let mut h = Fnv::default();
+            for node in k * plane..(k + 1) * plane {
+                self.populations(node).as_ref().iter().for_each(|v| h.add(v.to_bits()));
+            }
+            hashes[self.domain.coords(k * plane)[2]] = f64::from_bits(h.0);
         }
-        p
+        if self.domain.is_shared() {
+            self.ranks.merge(&mut hashes);
+        }
+        let mut h = Fnv::default();
+        hashes.iter().for_each(|p| h.add(p.to_bits()));
+        h.add(self.steps);
+        h.0
+    }
+
+    /// `sum f(node)` over the fluid nodes of the box: node by node in index order within each z
+    /// plane, then the planes in z order, so that the sum does not depend on how the box is
+    /// shared (the planes' sums meet on every rank bit for bit: [`Ranks::merge`]).
+    fn sum_by_plane<const K: usize>(&self, f: impl Fn(usize) -> [f64; K]) -> [f64; K] {
+        let plane = self.domain.grid().stride()[2];
+        let nz = self.size()[2];
+        let mut sums = vec![0.0f64; K * nz];
+        for k in self.domain.owned_planes() {
+            let z = self.domain.coords(k * plane)[2];
+            let mut s = [0.0; K];
+            for node in (k * plane..(k + 1) * plane).filter(|&c| self.walls.kind(c) == NodeKind::Fluid) {
+                let v = f(node);
+                (0..K).for_each(|a| s[a] += v[a]);
+            }
+            sums[z * K..(z + 1) * K].copy_from_slice(&s);
+        }
+        if self.domain.is_shared() {
+            self.ranks.merge(&mut sums);
+        }
+        let mut total = [0.0; K];
+        sums.chunks_exact(K).for_each(|s| (0..K).for_each(|a| total[a] += s[a]));
+        total
     }
 
     /// Adds `f` to the force density of node `node` for the next step (momentum per node per
@@ -859,7 +1207,13 @@ impl<L: Lattice> Fluid<L> {
         let even = !self.after_even;
         let noise = self.params.noise.effective(self.params.kt);
         let (pops, planes) = (&mut self.pops, &mut self.planes);
-        self.execution.install(|| L::step(pops, even, noise, &input, planes));
+        if self.domain.is_shared() {
+            let halo = (&mut self.halo, &self.ranks);
+            let comm = &mut self.comm;
+            self.execution.install(|| shared_step::<L>(pops, even, noise, &input, planes, halo, comm));
+        } else {
+            self.execution.install(|| L::step(pops, even, noise, &input, 0, planes));
+        }
         if self.walls.any() {
             self.walls.bounce::<L>(&mut self.pops, !even, self.params.density);
         }
@@ -880,6 +1234,25 @@ impl<L: Lattice> Fluid<L> {
                 }
             }
         }
+        let checked = self.check_step();
+        if self.domain.is_shared() {
+            let clock = std::time::Instant::now();
+            let failing = self.ranks.first_failing(checked.is_err());
+            self.comm.collectives += clock.elapsed().as_secs_f64();
+            if let Some(rank) = failing.filter(|&r| r != self.ranks.rank()) {
+                return Err(Error::OtherRank { rank, step: self.steps });
+            }
+        }
+        checked?;
+        // The mean flow is the whole box's (collective), checked once every rank's nodes passed.
+        if self.external_force.is_some() && self.steps.is_multiple_of(FLOW_CHECK_EVERY) {
+            return self.check_mean_flow();
+        }
+        Ok(())
+    }
+
+    /// The checks of [`Fluid::step`] on this process's planes.
+    fn check_step(&self) -> Result<()> {
         let mass = self.planes.iter().map(|p| p.mass).sum::<f64>();
         let min_density = self.planes.iter().map(|p| p.min_density).fold(f64::INFINITY, f64::min);
         if !mass.is_finite() {
@@ -893,8 +1266,6 @@ impl<L: Lattice> Fluid<L> {
                 density: min_density,
                 cause: String::new(),
             })
-        } else if self.external_force.is_some() && self.steps.is_multiple_of(FLOW_CHECK_EVERY) {
-            self.check_mean_flow()
         } else {
             Ok(())
         }
@@ -905,7 +1276,7 @@ impl<L: Lattice> Fluid<L> {
     /// flow. One pass over the populations every [`FLOW_CHECK_EVERY`] steps of a forced fluid;
     /// the limit is worked out (once, remembered) only for a flow faster than `0.05 a/tau`.
     fn check_mean_flow(&self) -> Result<()> {
-        let mass = if self.walls.any() { self.total_mass() } else { self.planes.iter().map(|p| p.mass).sum::<f64>() };
+        let mass = self.total_mass();
         let speed = self.total_momentum().iter().map(|p| p * p).sum::<f64>().sqrt() / mass;
         if speed <= 0.05 {
             return Ok(());
@@ -925,7 +1296,7 @@ impl<L: Lattice> Fluid<L> {
     fn find_in_plane(&self, flagged: impl Fn(&PlaneSummary) -> bool, key: impl Fn(f64) -> f64) -> usize {
         let grid = self.domain.grid();
         let plane = grid.stride()[2];
-        let z = self.planes.iter().position(flagged).unwrap_or(0);
+        let z = self.planes.iter().position(flagged).unwrap_or(0) + self.domain.owned_planes().start;
         let collided = |node: usize| -> f64 {
             (0..L::Q).map(|q| self.pops.get(layout::written::<L>(grid, node, q, self.after_even), self.rest(q))).sum()
         };
@@ -936,6 +1307,146 @@ impl<L: Lattice> Fluid<L> {
     pub fn run(&mut self, steps: u64) -> Result<()> {
         (0..steps).try_for_each(|_| self.step())
     }
+}
+
+/// How far (lattice spacings) a bead may move along an axis within one LB step on a shared box
+/// ([`Fluid::gather_probe`]).
+const PROBE_REACH: f64 = 0.5;
+
+/// The nodes a shared box's beads may read in one LB step ([`Fluid::gather_probe`]): global
+/// ids, sorted, and `[rho, u_x, u_y, u_z]` of each.
+#[derive(Debug, Clone, Default)]
+struct Probe {
+    ids: Vec<usize>,
+    values: Vec<f64>,
+}
+
+impl Probe {
+    /// The density and velocity of node `id`.
+    ///
+    /// # Panics
+    /// If the node was not gathered: a bead moved half a lattice spacing or more along an axis
+    /// in one LB step, faster than any flow the lattice keeps stable.
+    fn get(&self, id: usize) -> (f64, [f64; 3]) {
+        let Ok(k) = self.ids.binary_search(&id) else {
+            panic!(
+                "node {id} was not gathered for the beads of this LB step: a bead moved half a lattice spacing or \
+                 more along an axis within one LB step (Mach 0.87, faster than any flow the lattice keeps stable)"
+            );
+        };
+        let v = &self.values[4 * k..4 * k + 4];
+        (v[0], [v[1], v[2], v[3]])
+    }
+}
+
+/// The 64-bit FNV-1a hash, over 64-bit words taken byte by byte.
+struct Fnv(u64);
+
+impl Default for Fnv {
+    fn default() -> Self {
+        Fnv(0xcbf2_9ce4_8422_2325)
+    }
+}
+
+impl Fnv {
+    fn add(&mut self, word: u64) {
+        for b in word.to_le_bytes() {
+            self.0 = (self.0 ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    }
+}
+
+/// One projection of [`Fluid::thermalize`]: the part of mode `slot` along a weight over the
+/// nodes (uniform, or `(-1)^(r_a)` along axis `a`), summed over the stream, then removed.
+#[derive(Debug, Clone)]
+struct Projection {
+    slot: usize,
+    staggered: Option<usize>,
+    norm: f64,
+    along: f64,
+}
+
+impl Projection {
+    fn new(slot: usize, staggered: Option<usize>) -> Self {
+        Projection { slot, staggered, norm: 0.0, along: 0.0 }
+    }
+    fn weight(&self, c: &[usize; 3]) -> f64 {
+        match self.staggered {
+            Some(a) if !c[a].is_multiple_of(2) => -1.0,
+            _ => 1.0,
+        }
+    }
+    /// Adds node `c`'s modes `m` to the sums.
+    fn add(&mut self, c: &[usize; 3], m: &[f64; SLOTS]) {
+        let w = self.weight(c);
+        self.norm += w * w;
+        self.along += w * m[self.slot];
+    }
+    /// The sums taken: the part along the weight.
+    fn finish(&mut self) {
+        self.along /= self.norm;
+    }
+    /// Removes the part from node `c`'s modes.
+    fn apply(&self, c: &[usize; 3], m: &mut [f64; SLOTS]) {
+        m[self.slot] -= self.weight(c) * self.along;
+    }
+}
+
+/// One step of a rank's slab ([`super::halo`]): its boundary planes, then its interior planes
+/// while the ghost planes' populations travel, then what arrived into its arrays.
+fn shared_step<L: Lattice>(
+    pops: &mut Store,
+    even: bool,
+    noise: Noise,
+    input: &StepInput,
+    planes: &mut [PlaneSummary],
+    (halo, ranks): (&mut Halo, &Ranks),
+    comm: &mut CommTime,
+) {
+    let domain = input.domain;
+    let clock = std::time::Instant::now();
+    let mut interior = 0.0;
+    // The boundary planes first: what they produce travels while the interior steps.
+    let z0 = domain.owned_planes().start;
+    let last = planes.len() - 1;
+    L::step(pops, even, noise, input, z0, &mut planes[..1]);
+    if last > 0 {
+        L::step(pops, even, noise, input, z0 + last, &mut planes[last..]);
+    }
+    let boundary = clock.elapsed().as_secs_f64();
+    match pops {
+        Store::F64(v) => halo.pack::<L, f64>(v, domain, even),
+        Store::F32(v) => halo.pack::<L, f32>(v, domain, even),
+    }
+    let mut interior_done = clock;
+    halo.exchange(ranks, || {
+        let start = std::time::Instant::now();
+        if last > 1 {
+            L::step(pops, even, noise, input, z0 + 1, &mut planes[1..last]);
+        }
+        interior = start.elapsed().as_secs_f64();
+        interior_done = std::time::Instant::now();
+    });
+    comm.waiting += interior_done.elapsed().as_secs_f64();
+    match pops {
+        Store::F64(v) => halo.unpack::<L, f64>(v, domain, even),
+        Store::F32(v) => halo.unpack::<L, f32>(v, domain, even),
+    }
+    comm.halo += clock.elapsed().as_secs_f64() - boundary - interior;
+}
+
+/// Where a rank's steps spent their time talking to the others, in seconds
+/// ([`Fluid::comm_time`]): what the step measures on its way, not a model.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct CommTime {
+    /// The ghost planes' exchange outside the interior update: packing, waiting for the
+    /// messages once the interior planes are done, unpacking.
+    pub halo: f64,
+    /// Of `halo`, the waiting: the part of the exchange the interior update did not hide.
+    pub waiting: f64,
+    /// The small collectives: every step's check that no rank failed, and the gather of the
+    /// nodes the beads read.
+    pub collectives: f64,
 }
 
 /// A persistent external force density, restored into the force field after every step.
@@ -953,6 +1464,28 @@ enum External {
 enum ExternalState<'a> {
     Uniform([f64; 3]),
     Field([std::borrow::Cow<'a, [f64]>; 3]),
+}
+
+/// One rank's owned nodes of a shared box, on their way to rank 0 ([`Fluid::whole_state`]).
+#[cfg(feature = "serde")]
+#[derive(serde::Serialize, serde::Deserialize)]
+struct Slab {
+    /// Population plane by plane, the owned nodes of each.
+    pops: super::storage::StoredValues<'static>,
+    force: [Vec<f64>; 3],
+    /// Per owned node, whether its block carries a pending force.
+    flags: Vec<bool>,
+    field: Option<[Vec<f64>; 3]>,
+}
+
+/// The ranks' population planes joined: `parts[r]` holds `planes` planes of its own length,
+/// one after the other; the result holds plane `p` of every part, in order, then plane `p + 1`.
+#[cfg(feature = "serde")]
+fn planes_joined<T: Copy>(parts: Vec<&[T]>, planes: usize) -> Vec<T> {
+    let len: Vec<usize> = parts.iter().map(|v| v.len() / planes).collect();
+    (0..planes)
+        .flat_map(|p| parts.iter().zip(&len).flat_map(move |(v, &l)| v[p * l..(p + 1) * l].iter().copied()))
+        .collect()
 }
 
 /// The fluid's state in a checkpoint ([`Fluid::state`]): borrowed when written, owned when read.

@@ -14,10 +14,11 @@ mod equilibrium;
 mod flow_limit;
 mod fluid;
 pub mod forcing;
+mod halo;
 mod layout;
 mod modes;
 mod noise;
-mod storage;
+pub(crate) mod storage;
 mod stream_collide;
 mod velocities;
 mod walls;
@@ -29,7 +30,7 @@ pub use equilibrium::{EquilibriumCoefficients, coefficients, equilibrium};
 pub use flow_limit::flow_limit;
 #[cfg(feature = "serde")]
 pub(crate) use fluid::FluidState;
-pub use fluid::{Fluid, FluidParams, max_viscosity};
+pub use fluid::{CommTime, Fluid, FluidParams, max_viscosity};
 pub use modes::{Mode, ModeGroup, polynomial};
 pub use noise::{Noise, Variates};
 pub use storage::Precision;
@@ -55,7 +56,7 @@ pub(crate) mod sealed {
     /// program that steps a fluid: docs/architecture.md, "The step is compiled once").
     pub trait Kernel {
         /// One stream-and-collide step of `pops` ([`super::stream_collide`]).
-        fn step(pops: &mut Store, even: bool, noise: Noise, input: &StepInput, planes: &mut [PlaneSummary]);
+        fn step(pops: &mut Store, even: bool, noise: Noise, input: &StepInput, z0: usize, planes: &mut [PlaneSummary]);
         /// Populations (first `Q` entries) -> the mode slots.
         fn to_modes<R: Real>(f: &[R; SLOTS]) -> [R; SLOTS];
         /// Mode slots -> populations (first `Q` entries).

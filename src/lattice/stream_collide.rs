@@ -28,7 +28,7 @@ const PREFETCH_BYTES: usize = 512;
 /// Everything one step needs besides the populations (`pub` only to appear in the sealed
 /// kernel trait; this module is private).
 pub struct StepInput<'a> {
-    /// The nodes stepped: those this process owns.
+    /// The nodes: their arrays' grid and global ids.
     pub(crate) domain: &'a Domain,
     pub(crate) relax: &'a Relaxation,
     pub(crate) key: [u32; 2],
@@ -161,36 +161,45 @@ pub(crate) fn step_store<L: Lattice>(
     even: bool,
     noise: Noise,
     input: &StepInput,
+    z0: usize,
     planes: &mut [PlaneSummary],
 ) {
     match pops {
-        Store::F64(pops) => step::<L, f64>(pops, even, noise, input, planes),
-        Store::F32(pops) => step::<L, f32>(pops, even, noise, input, planes),
+        Store::F64(pops) => step::<L, f64>(pops, even, noise, input, z0, planes),
+        Store::F32(pops) => step::<L, f32>(pops, even, noise, input, z0, planes),
     }
 }
 
-/// One step over all planes; `planes[z]` receives the summary of plane `z`.
-fn step<L: Lattice, T: Real>(pops: &mut [T], even: bool, noise: Noise, input: &StepInput, planes: &mut [PlaneSummary]) {
+/// One step of the planes `z0 .. z0 + planes.len()` of the arrays; `planes[k]` receives the
+/// summary of plane `z0 + k`.
+fn step<L: Lattice, T: Real>(
+    pops: &mut [T],
+    even: bool,
+    noise: Noise,
+    input: &StepInput,
+    z0: usize,
+    planes: &mut [PlaneSummary],
+) {
     // The kernel's `NOISE` (a const generic, so an integer): 0 none, 1 stress, 2 all modes.
     match noise {
-        Noise::None => run::<L, T, 0>(pops, even, input, planes),
-        Noise::Stress => run::<L, T, 1>(pops, even, input, planes),
-        Noise::AllModes => run::<L, T, 2>(pops, even, input, planes),
+        Noise::None => run::<L, T, 0>(pops, even, input, z0, planes),
+        Noise::Stress => run::<L, T, 1>(pops, even, input, z0, planes),
+        Noise::AllModes => run::<L, T, 2>(pops, even, input, z0, planes),
     }
 }
 
-/// All planes, each with the forced kernel only if it carries a force, and that kernel takes its
-/// forced branch only for the chunks that do (one bead forces the few chunks around it, not the
-/// whole lattice).
+/// The planes `z0 ..`, each with the forced kernel only if it carries a force, and that kernel
+/// takes its forced branch only for the chunks that do (one bead forces the few chunks around
+/// it, not the whole lattice).
 fn run<L: Lattice, T: Real, const NOISE: u8>(
     pops: &mut [T],
     even: bool,
     input: &StepInput,
+    z0: usize,
     planes: &mut [PlaneSummary],
 ) {
-    let nz = input.domain.size()[2];
     assert_eq!(pops.len(), L::Q * input.domain.len());
-    assert_eq!(planes.len(), nz);
+    assert!(z0 + planes.len() <= input.domain.grid().size()[2]);
     let shared = Shared(pops.as_mut_ptr());
     let isa = input.simd;
     let plane = |z: usize| {
@@ -202,13 +211,13 @@ fn run<L: Lattice, T: Real, const NOISE: u8>(
         }
     };
     #[cfg(feature = "parallel")]
-    if crate::parallel::worth_it(input.domain.len(), MIN_PARALLEL_NODES) {
+    if crate::parallel::worth_it(planes.len() * input.domain.grid().stride()[2], MIN_PARALLEL_NODES) {
         use rayon::prelude::*;
-        planes.par_iter_mut().enumerate().for_each(|(z, m)| *m = plane(z));
+        planes.par_iter_mut().enumerate().for_each(|(k, m)| *m = plane(z0 + k));
         return;
     }
-    for (z, m) in planes.iter_mut().enumerate() {
-        *m = plane(z);
+    for (k, m) in planes.iter_mut().enumerate() {
+        *m = plane(z0 + k);
     }
 }
 

@@ -140,8 +140,8 @@ const Q18_MODES: [Mode; 18] = {
 
 impl sealed::Kernel for D3Q18 {
     #[inline(never)]
-    fn step(pops: &mut Store, even: bool, noise: Noise, input: &StepInput, planes: &mut [PlaneSummary]) {
-        stream_collide::step_store::<D3Q18>(pops, even, noise, input, planes)
+    fn step(pops: &mut Store, even: bool, noise: Noise, input: &StepInput, z0: usize, planes: &mut [PlaneSummary]) {
+        stream_collide::step_store::<D3Q18>(pops, even, noise, input, z0, planes)
     }
     #[inline(always)]
     fn to_modes<R: Real>(f: &[R; SLOTS]) -> [R; SLOTS] {
@@ -155,8 +155,8 @@ impl sealed::Kernel for D3Q18 {
 
 impl sealed::Kernel for D3Q19 {
     #[inline(never)]
-    fn step(pops: &mut Store, even: bool, noise: Noise, input: &StepInput, planes: &mut [PlaneSummary]) {
-        stream_collide::step_store::<D3Q19>(pops, even, noise, input, planes)
+    fn step(pops: &mut Store, even: bool, noise: Noise, input: &StepInput, z0: usize, planes: &mut [PlaneSummary]) {
+        stream_collide::step_store::<D3Q19>(pops, even, noise, input, z0, planes)
     }
     #[inline(always)]
     fn to_modes<R: Real>(f: &[R; SLOTS]) -> [R; SLOTS] {

@@ -117,8 +117,34 @@ impl<L: Lattice, P: PairPotential + Serialize, B: BondPotential + Serialize> Sys
 
     /// Writes the whole state to `path` (module documentation), atomically: into `path.tmp`,
     /// synced, then renamed over `path`. Logs the file, its size and the time it took.
+    ///
+    /// On a box shared over ranks it is a collective call: rank 0 gathers the fluid and writes
+    /// the file the one process would have written, bit for bit, which any rank count restores;
+    /// every rank returns rank 0's result.
     pub fn write_checkpoint(&self, path: impl AsRef<Path>) -> Result<()> {
-        let path = path.as_ref();
+        let Some(f) = self.fluid.as_ref().filter(|f| f.domain().is_shared()) else {
+            return self.write_checkpoint_with(path.as_ref(), self.fluid.as_ref().map(|f| f.state()));
+        };
+        let ranks = f.execution().ranks().clone();
+        let written = match f.whole_state() {
+            Some(state) => self.write_checkpoint_with(path.as_ref(), Some(state)),
+            None => Ok(()),
+        };
+        // Rank 0's error, as text, reaches every rank.
+        let mut message = written.as_ref().err().map_or(vec![], |e| e.to_string().into_bytes());
+        ranks.broadcast(&mut message);
+        match (written, message.is_empty()) {
+            (Err(e), _) => Err(e),
+            (Ok(()), true) => Ok(()),
+            (Ok(()), false) => Err(Error::Io {
+                path: path.as_ref().display().to_string(),
+                reason: format!("rank 0 could not write it: {}", String::from_utf8_lossy(&message)),
+            }),
+        }
+    }
+
+    /// [`System::write_checkpoint`] with the fluid's state given.
+    fn write_checkpoint_with(&self, path: &Path, fluid: Option<FluidState<'_>>) -> Result<()> {
         let start = std::time::Instant::now();
         let (neighbors, force_stats) = match &self.beads {
             Some(b) => b.force_field.carried(),
@@ -127,7 +153,7 @@ impl<L: Lattice, P: PairPotential + Serialize, B: BondPotential + Serialize> Sys
         let saved = Saved {
             crate_version: Cow::Borrowed(env!("CARGO_PKG_VERSION")),
             parameters: self.parameters(),
-            fluid: self.fluid.as_ref().map(|f| f.state()),
+            fluid,
             particles: self.beads.as_ref().map(|b| Cow::Borrowed(&b.particles)),
             neighbors: neighbors.map(Cow::Borrowed),
             force_stats,
@@ -168,8 +194,24 @@ impl<L: Lattice, P: PairPotential + Serialize, B: BondPotential + Serialize> Sys
     /// part of the state is replaced by the saved one, so that the run continues bit for bit as
     /// if it had not stopped, with any thread count. A damaged, truncated or other-version file is
     /// refused with its own error.
+    ///
+    /// On a box shared over ranks every rank reads the file (written on any rank count) and
+    /// keeps its own planes; if any rank fails, all do (a collective call).
     pub fn restore(&mut self, path: impl AsRef<Path>) -> Result<()> {
-        let path = path.as_ref();
+        let restored = self.restore_here(path.as_ref());
+        if let Some(f) = self.fluid.as_ref().filter(|f| f.domain().is_shared()) {
+            let ranks = f.execution().ranks();
+            if let Some(rank) = ranks.first_failing(restored.is_err())
+                && rank != ranks.rank()
+            {
+                return Err(Error::OtherRank { rank, step: self.lb_steps });
+            }
+        }
+        restored
+    }
+
+    /// [`System::restore`] on this process.
+    fn restore_here(&mut self, path: &Path) -> Result<()> {
         let name = || path.display().to_string();
         let corrupt = |reason: String| Error::CheckpointCorrupt { path: name(), reason };
         let bytes = std::fs::read(path).map_err(io_error(path))?;

@@ -218,9 +218,9 @@ impl<L: Lattice, P: PairPotential, B: BondPotential> SystemBuilder<L, P, B> {
             }
             p
         };
-        let mut fluid = self.fluid.map(walled).map(Fluid::<L>::new).transpose()?;
+        let execution = &self.execution;
+        let mut fluid = self.fluid.map(walled).map(|p| Fluid::<L>::with_execution(p, execution.clone())).transpose()?;
         if let Some(f) = fluid.as_mut() {
-            f.set_execution(self.execution.clone());
             for wall in &self.walls {
                 let velocity = wall.velocity.map(|v| units.velocity_to_lattice(v));
                 let added = f.add_wall(Wall { shape: wall.shape.scaled(1.0 / units.a), velocity });
@@ -556,6 +556,11 @@ impl<L: Lattice, P: PairPotential, B: BondPotential> System<L, P, B> {
     fn advance(&mut self) -> Result<()> {
         let dt = self.dt();
         if let Some(beads) = self.beads.as_mut().filter(|b| !b.particles.is_empty()) {
+            if let (Some(f), Some(_)) = (self.fluid.as_mut().filter(|f| f.domain().is_shared()), &self.coupling) {
+                // Every rank steps every bead; the fluid nodes they read come from their owners.
+                let units = self.units;
+                f.gather_probe(beads.particles.positions().iter().map(|r| units.position_to_lattice(*r).into()));
+            }
             for _ in 0..self.substeps {
                 let md = self.md_steps;
                 let (coupling, fluid, deposit) = (&mut self.coupling, &self.fluid, &mut self.deposit);

@@ -177,6 +177,21 @@ pub struct Solvent {
     pub kt: f64,
 }
 
+/// The lattice spacing and the two time steps of a scene in Lennard-Jones units: `--a`,
+/// `--tau`, `--dt`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct Spacing {
+    /// Lattice spacing
+    #[arg(long, value_name = "SIGMA", default_value_t = 1.0, value_parser = positive)]
+    pub a: f64,
+    /// LB time step
+    #[arg(long, value_name = "TAU_LJ", default_value_t = 0.01, value_parser = positive)]
+    pub tau: f64,
+    /// MD time step; tau / dt whole
+    #[arg(long, value_name = "TAU_LJ", default_value_t = 0.01, value_parser = positive)]
+    pub dt: f64,
+}
+
 /// The fluid's noise model.
 #[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
 pub enum NoiseKind {

@@ -32,6 +32,11 @@ impl Summary {
         self.entries.insert(key.to_string(), json!(value));
     }
 
+    /// Adds a headline text (a fingerprint, a name).
+    pub fn note(&mut self, key: &str, text: String) {
+        self.entries.insert(key.to_string(), json!(text));
+    }
+
     /// Writes `summary.json` into `out` and prints it.
     pub fn write(&self, out: &Path) {
         let text = serde_json::to_string_pretty(&self.entries).expect("plain numbers and strings");

@@ -15,7 +15,9 @@ pub mod output_speed;
 pub mod particle_temperature;
 pub mod polymer_chain;
 pub mod polymer_channel;
+pub mod polymer_solution;
 pub mod rouse_scaling;
+pub mod scaling_model;
 pub mod shear_wave;
 pub mod stability;
 pub mod thermal_fluid;
@@ -41,7 +43,9 @@ pub fn commands() -> Vec<(&'static str, clap::Command)> {
         ("particle_temperature", particle_temperature::Flags::command()),
         ("polymer_chain", polymer_chain::Flags::command()),
         ("polymer_channel", polymer_channel::Flags::command()),
+        ("polymer_solution", polymer_solution::Flags::command()),
         ("rouse_scaling", rouse_scaling::Flags::command()),
+        ("scaling_model", scaling_model::Flags::command()),
         ("shear_wave", shear_wave::Flags::command()),
         ("stability", stability::Flags::command()),
         ("thermal_fluid", thermal_fluid::Flags::command()),

@@ -444,15 +444,8 @@ pub struct Flags {
     /// Cubic box edge
     #[arg(long, value_name = "NODES", default_value_t = 16, value_parser = at_least::<usize, 6>)]
     grid: usize,
-    /// Lattice spacing
-    #[arg(long, value_name = "SIGMA", default_value_t = 1.0, value_parser = positive)]
-    a: f64,
-    /// LB time step
-    #[arg(long, value_name = "TAU_LJ", default_value_t = 0.01, value_parser = positive)]
-    tau: f64,
-    /// MD time step; tau / dt whole
-    #[arg(long, value_name = "TAU_LJ", default_value_t = 0.01, value_parser = positive)]
-    dt: f64,
+    #[command(flatten)]
+    spacing: flags::Spacing,
     #[command(flatten)]
     solvent_flags: flags::Solvent,
     /// Bare friction (AD99's 20.8)
@@ -508,7 +501,7 @@ pub struct Flags {
 pub fn main() {
     let (f, out, mut summary) = parse::<Flags>("polymer_chain", |f| f.run.output());
     let (lattice, n, grid, a, tau, dt, zeta, update, kind) =
-        (f.lattice, f.n, f.grid, f.a, f.tau, f.dt, f.zeta, f.update.into(), f.solvent);
+        (f.lattice, f.n, f.grid, f.spacing.a, f.spacing.tau, f.spacing.dt, f.zeta, f.update.into(), f.solvent);
     let flags::Solvent { rho, nu, kt } = f.solvent_flags;
     let (solvent_density, equilibration, measured, every, seed, precision) =
         (f.solvent_density, f.equilibration, f.tau_lj, f.every, f.seed, f.precision);

@@ -1,0 +1,30 @@
+//! A fluid shared over MPI ranks in which one rank's node goes bad: that rank stops with the
+//! error naming the node, every other rank with `Error::OtherRank` at the same step, and the
+//! job ends instead of hanging (`.ci/mpi` runs it on 3 ranks).
+//!
+//! `cargo build --release --features mpi --example ranks_stop_together` and
+//! `mpirun -np 3 target/release/examples/ranks_stop_together`
+
+use lbmd::execution::Execution;
+use lbmd::lattice::{CollisionParams, D3Q19, Fluid, FluidParams, Noise};
+use lbmd::ranks::Mpi;
+
+fn main() -> lbmd::Result<()> {
+    let mpi = Mpi::init()?;
+    let ranks = mpi.world();
+    let params = FluidParams::new([6, 5, 8], CollisionParams::new(-1.3)).with_temperature(1e-4, Noise::AllModes);
+    let mut fluid = Fluid::<D3Q19>::with_execution(params, Execution::default().with_ranks(ranks.clone()))?;
+    fluid.run(3)?;
+    if ranks.rank() == ranks.count() / 2 {
+        // A negative rest population at one owned node of the middle rank.
+        let node = fluid.owned_nodes().start + 7;
+        let mut populations = fluid.populations(node);
+        populations.as_mut()[0] = -5.0;
+        fluid.set_populations(node, &populations);
+    }
+    match fluid.run(5) {
+        Ok(()) => println!("rank {}: no error", ranks.rank()),
+        Err(e) => println!("rank {}: {e}", ranks.rank()),
+    }
+    Ok(())
+}

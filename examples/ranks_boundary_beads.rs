@@ -1,0 +1,55 @@
+//! Beads where a shared fluid's slabs meet: one exactly on the plane where two ranks' slabs
+//! meet, one that crosses a slab face and the periodic wrap of z in the same LB step, and a
+//! bond across both. Every rank couples each bead once, as one process does; the run prints
+//! the fluid's and the beads' fingerprints and the momentum drift (`.ci/mpi` compares 1 and 3
+//! ranks; the fingerprints must be equal).
+//!
+//! `cargo build --release --features mpi --example ranks_boundary_beads` and
+//! `mpirun -np 3 target/release/examples/ranks_boundary_beads`
+
+use lbmd::coupling::FdtFriction;
+use lbmd::execution::Execution;
+use lbmd::lattice::{CollisionParams, D3Q19, FluidParams, Noise};
+use lbmd::nalgebra::Vector3;
+use lbmd::particles::{Fene, ForceField, LennardJones, Particles, SimBox, Topology};
+use lbmd::ranks::Mpi;
+use lbmd::system::SystemBuilder;
+
+fn main() -> lbmd::Result<()> {
+    let mpi = Mpi::init()?;
+    let ranks = mpi.world();
+    // 9 planes: on 3 ranks the slabs are 0..3, 3..6, 6..9.
+    let mut beads = Particles::new(SimBox::new([6.0, 6.0, 9.0])?);
+    beads.add(Vector3::new(2.5, 3.0, 3.0), Vector3::zeros(), 1.0, 0)?; // on the plane z = 3
+    beads.add(Vector3::new(2.5, 3.0, 8.9), Vector3::new(0.0, 0.0, 0.3), 1.0, 0)?; // wraps to z = 0
+    beads.add(Vector3::new(2.5, 3.0, 0.8), Vector3::zeros(), 1.0, 0)?;
+    let mut bonds = Topology::new();
+    bonds.add_bond(1, 2)?;
+    let force_field = ForceField::new(1)
+        .with_pair(0, 0, LennardJones::wca(1e-4, 0.8)?)
+        .with_bonds(bonds, Fene::new(30.0 * 1e-4, 1.5)?);
+    let fluid = FluidParams::new([6, 6, 9], CollisionParams::new(-1.2)).with_temperature(1e-4, Noise::AllModes);
+    let mut system = SystemBuilder::<D3Q19, _, _>::new()
+        .fluid(fluid)
+        .beads(beads, force_field)
+        .coupling(FdtFriction::new(0.5, 3)?)
+        .substeps(2)
+        .execution(Execution::default().with_ranks(ranks.clone()))
+        .build()?;
+    let p0 = system.total_momentum();
+    system.run(40)?;
+    let drift = (system.total_momentum() - p0).norm();
+    let fluid = system.fluid().expect("a fluid").fingerprint();
+    let p = system.particles().expect("beads");
+    let mut beads_print: u64 = 0xcbf2_9ce4_8422_2325;
+    for v in p.positions().iter().chain(p.velocities()) {
+        for b in v.iter().flat_map(|x| x.to_bits().to_le_bytes()) {
+            beads_print = (beads_print ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    }
+    if ranks.is_root() {
+        println!("fingerprints {fluid:016x} {beads_print:016x}; wrapped bead at z = {:.3}", p.positions()[1].z);
+        println!("momentum drift {drift:.3e}");
+    }
+    Ok(())
+}

@@ -196,7 +196,8 @@ const FLOW_CHECK_EVERY: u64 = 256;
 /// # Panics
 ///
 /// The node accessors (`populations`, `density`, `velocity`, `force_density`, ...) take a node
-/// index as slices do, and panic for one past the grid, naming the grid.
+/// index as slices do, and panic for one past the grid, naming the grid (on a rank of a shared
+/// box, also for a node of its ghost planes where they read or change the state).
 #[derive(Debug, Clone)]
 pub struct Fluid<L: Lattice> {
     params: FluidParams,
@@ -570,6 +571,21 @@ impl<L: Lattice> Fluid<L> {
         self.domain.coords(node)
     }
 
+    /// [`Fluid::check_node`], and on a shared box a panic for a node of a ghost plane: its
+    /// populations there are partial copies for the stream, its state is its owner's.
+    #[inline]
+    fn check_owned(&self, node: usize) {
+        self.check_node(node);
+        if self.domain.is_shared() && !self.owned_nodes().contains(&node) {
+            let [x, y, z] = self.domain.coords(node);
+            panic!(
+                "node {node} ({x}, {y}, {z}) is in a ghost plane of this rank, which owns the planes {:?}: its state is \
+                 its owner's",
+                self.domain.owned()[2]
+            );
+        }
+    }
+
     /// Panics, like slice indexing, for a node index past the grid, naming the grid: the node
     /// accessors take an index, as `&[T]` does (an observable over a range returns a `Result`).
     #[inline]
@@ -683,7 +699,7 @@ impl<L: Lattice> Fluid<L> {
 
     /// The populations of node `node` at the start of the next step (streamed, pre-collision).
     pub fn populations(&self, node: usize) -> L::Populations {
-        self.check_node(node);
+        self.check_owned(node);
         let mut p = L::Populations::default();
         let at = layout::slots::<L>(self.domain.grid(), node, !self.after_even);
         for (q, v) in p.as_mut().iter_mut().enumerate() {
@@ -694,7 +710,7 @@ impl<L: Lattice> Fluid<L> {
 
     /// Overwrites the populations of node `node` (no check: a state is what the user makes it).
     pub fn set_populations(&mut self, node: usize, n: &L::Populations) {
-        self.check_node(node);
+        self.check_owned(node);
         let at = layout::slots::<L>(self.domain.grid(), node, !self.after_even);
         for (q, &v) in n.as_ref().iter().enumerate() {
             self.pops.set(at[q], v, self.rest(q));
@@ -707,7 +723,7 @@ impl<L: Lattice> Fluid<L> {
     /// the node's wall instead (the pair's other half still changes the fluid's mass: near a
     /// wall, spread by force density).
     pub fn add_to_population(&mut self, node: usize, q: usize, dn: f64) {
-        self.check_node(node);
+        self.check_owned(node);
         if self.walls.absorb(node, L::VELOCITIES[q].map(|c| c as f64 * dn)) {
             return;
         }
@@ -853,7 +869,7 @@ impl<L: Lattice> Fluid<L> {
     /// Density of node `node` (mass per node); the rest density at a solid node, which holds
     /// no fluid.
     pub fn density(&self, node: usize) -> f64 {
-        self.check_node(node);
+        self.check_owned(node);
         match self.walls.solid_velocity(node) {
             Some(_) => self.params.density,
             None => self.populations(node).as_ref().iter().sum(),
@@ -875,7 +891,7 @@ impl<L: Lattice> Fluid<L> {
     /// The density and the observed velocity of node `node` from one gather of its populations;
     /// at a solid node the rest density and its wall's velocity.
     pub fn density_velocity(&self, node: usize) -> (f64, [f64; 3]) {
-        self.check_node(node);
+        self.check_owned(node);
         if let Some(u) = self.walls.solid_velocity(node) {
             return (self.params.density, u);
         }
@@ -1115,7 +1131,7 @@ impl<L: Lattice> Fluid<L> {
     /// step). The step applies it with second-order accuracy and then clears it. At a solid
     /// node it goes to the node's wall instead ([`Fluid::wall_impulse`]).
     pub fn add_force_density(&mut self, node: usize, f: [f64; 3]) {
-        self.check_node(node);
+        self.check_owned(node);
         if self.walls.absorb(node, f) {
             return;
         }

@@ -668,8 +668,13 @@ impl<L: Lattice> Fluid<L> {
         self.walls.kind(node)
     }
 
-    /// Number of fluid nodes (all of them without walls).
+    /// Number of fluid nodes of the whole box (all of them without walls; on every rank of a
+    /// shared box, the box's, not the rank's arrays').
     pub fn n_fluid_nodes(&self) -> usize {
+        if self.domain.is_shared() {
+            // Walls are not yet cut into slabs: every node of the box is fluid.
+            return self.domain.whole().len();
+        }
         self.walls.fluid_nodes()
     }
 

@@ -41,12 +41,7 @@ fn main() -> lbmd::Result<()> {
     let drift = (system.total_momentum() - p0).norm();
     let fluid = system.fluid().expect("a fluid").fingerprint();
     let p = system.particles().expect("beads");
-    let mut beads_print: u64 = 0xcbf2_9ce4_8422_2325;
-    for v in p.positions().iter().chain(p.velocities()) {
-        for b in v.iter().flat_map(|x| x.to_bits().to_le_bytes()) {
-            beads_print = (beads_print ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3);
-        }
-    }
+    let beads_print = p.fingerprint();
     if ranks.is_root() {
         println!("fingerprints {fluid:016x} {beads_print:016x}; wrapped bead at z = {:.3}", p.positions()[1].z);
         println!("momentum drift {drift:.3e}");

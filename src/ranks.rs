@@ -95,11 +95,7 @@ impl Ranks {
     /// `nz r / P .. nz (r + 1) / P` (slabs differ by at most one plane). Refuses fewer planes
     /// than ranks: a slab must hold at least one plane, the stencil's reach.
     pub fn slab(&self, nz: usize) -> Result<Range<usize>> {
-        self.slab_of(self.rank(), nz)
-    }
-    /// [`Ranks::slab`] of rank `r`.
-    pub(crate) fn slab_of(&self, r: usize, nz: usize) -> Result<Range<usize>> {
-        let p = self.count();
+        let (r, p) = (self.rank(), self.count());
         if nz < p {
             return Err(Error::invalid(
                 "grid nz",

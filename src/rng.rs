@@ -6,6 +6,26 @@
 //! Noise is drawn as uniform variates with mean exactly zero and unit variance: for
 //! Langevin-type noise only the first two moments matter (Duenweg & Paul 1991).
 
+/// The 64-bit FNV-1a hash over 64-bit words taken byte by byte: the state fingerprints
+/// ([`crate::lattice::Fluid::fingerprint`], [`crate::particles::Particles::fingerprint`]), not a
+/// random stream.
+pub(crate) struct Fnv(pub(crate) u64);
+
+impl Default for Fnv {
+    fn default() -> Self {
+        Fnv(0xcbf2_9ce4_8422_2325)
+    }
+}
+
+impl Fnv {
+    /// Mixes in `word`.
+    pub(crate) fn add(&mut self, word: u64) {
+        for b in word.to_le_bytes() {
+            self.0 = (self.0 ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    }
+}
+
 /// Which consumer a random number belongs to; part of the counter, so streams never overlap.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Stream {

@@ -21,6 +21,7 @@ use crate::domain::Domain;
 use crate::error::{Error, Result, check_non_negative, check_positive, significant};
 use crate::execution::Execution;
 use crate::ranks::Ranks;
+use crate::rng::Fnv;
 use crate::units::Units;
 
 /// `sum_i n_i c_i` of one node's populations.
@@ -331,15 +332,11 @@ impl<L: Lattice> Fluid<L> {
     pub(crate) fn whole_state(&self) -> Option<FluidState<'static>> {
         use std::borrow::Cow;
         let (n, owned) = (self.n_nodes(), self.owned_nodes());
-        let part = |v: &[f64]| v[owned.clone()].to_vec();
+        let part = |v: &[f64]| fields_part(v, n, 1, &owned);
         use super::storage::StoredValues;
         let pops = match &self.pops {
-            Store::F64(v) => {
-                StoredValues::F64(Cow::Owned((0..L::Q).flat_map(|q| v[q * n..][owned.clone()].to_vec()).collect()))
-            }
-            Store::F32(v) => {
-                StoredValues::F32(Cow::Owned((0..L::Q).flat_map(|q| v[q * n..][owned.clone()].to_vec()).collect()))
-            }
+            Store::F64(v) => StoredValues::F64(Cow::Owned(fields_part(v, n, L::Q, &owned))),
+            Store::F32(v) => StoredValues::F32(Cow::Owned(fields_part(v, n, L::Q, &owned))),
         };
         let slab = Slab {
             pops,
@@ -405,29 +402,17 @@ impl<L: Lattice> Fluid<L> {
             ));
         }
         let planes = self.domain.grid().size()[2];
+        // Array plane k holds the box's plane z: its rows in both numberings.
         let rows = |k: usize| {
-            let z = self.domain.coords(k * plane)[2];
-            (k * plane..(k + 1) * plane, z * plane..(z + 1) * plane)
-        };
-        let copy = |to: &mut [f64], from: &[f64]| {
-            (0..planes).for_each(|k| {
-                let (mine, box_plane) = rows(k);
-                to[mine].copy_from_slice(&from[box_plane]);
+            (k < planes).then(|| {
+                let z = self.domain.coords(k * plane)[2];
+                (k * plane..(k + 1) * plane, z * plane..(z + 1) * plane)
             })
         };
+        let copy = |to: &mut [f64], from: &[f64]| copy_rows(to, from, (n, whole), 1, rows);
         match (&mut self.pops, &state.pops) {
-            (Store::F64(v), super::storage::StoredValues::F64(w)) => (0..L::Q).for_each(|q| {
-                (0..planes).for_each(|k| {
-                    let (mine, box_plane) = rows(k);
-                    v[q * n..][mine].copy_from_slice(&w[q * whole..][box_plane]);
-                })
-            }),
-            (Store::F32(v), super::storage::StoredValues::F32(w)) => (0..L::Q).for_each(|q| {
-                (0..planes).for_each(|k| {
-                    let (mine, box_plane) = rows(k);
-                    v[q * n..][mine].copy_from_slice(&w[q * whole..][box_plane]);
-                })
-            }),
+            (Store::F64(v), super::storage::StoredValues::F64(w)) => copy_rows(v, w, (n, whole), L::Q, rows),
+            (Store::F32(v), super::storage::StoredValues::F32(w)) => copy_rows(v, w, (n, whole), L::Q, rows),
             _ => {
                 return Err(Error::invalid(
                     "fluid state",
@@ -562,7 +547,7 @@ impl<L: Lattice> Fluid<L> {
         if !self.domain.is_shared() {
             return self.domain.grid().wrap(r);
         }
-        let whole = crate::domain::Grid::new(self.size());
+        let whole = self.domain.whole();
         self.domain.node(whole.coords(whole.wrap(r)))
     }
     /// Coordinates of node `node`.
@@ -824,12 +809,11 @@ impl<L: Lattice> Fluid<L> {
         // Pass 2, for a slot's second projection: over the first's result (the kept modes when
         // this process has the whole box, the stream drawn again otherwise).
         if later.contains(&true) {
-            let (firsts, seconds): (Vec<_>, Vec<_>) = projections.iter().cloned().zip(&later).partition(|(_, l)| !**l);
-            let firsts: Vec<Projection> = firsts.into_iter().map(|(p, _)| p).collect();
-            let mut seconds: Vec<Projection> = seconds.into_iter().map(|(p, _)| p).collect();
+            let firsts: Vec<Projection> =
+                projections.iter().zip(&later).filter(|(_, l)| !**l).map(|(p, _)| p.clone()).collect();
             let mut second_pass = |c: [usize; 3], mut m: [f64; SLOTS]| {
                 firsts.iter().for_each(|p| p.apply(&c, &mut m));
-                seconds.iter_mut().for_each(|p| p.add(&c, &m));
+                projections.iter_mut().zip(&later).filter(|(_, l)| **l).for_each(|(p, _)| p.add(&c, &m));
             };
             if kept.len() == whole.len() {
                 (0..whole.len()).filter(|&g| fluid(g)).for_each(|g| second_pass(whole.coords(g), kept[g]));
@@ -842,13 +826,7 @@ impl<L: Lattice> Fluid<L> {
                     }
                 }
             }
-            seconds.iter_mut().for_each(Projection::finish);
-            let mut seconds = seconds.into_iter();
-            projections
-                .iter_mut()
-                .zip(&later)
-                .filter(|(_, l)| **l)
-                .for_each(|(p, _)| *p = seconds.next().expect("one each"));
+            projections.iter_mut().zip(&later).filter(|(_, l)| **l).for_each(|(p, _)| p.finish());
         }
         for (k, m) in kept.iter_mut().enumerate() {
             let node = owned.start + k;
@@ -1228,6 +1206,7 @@ impl<L: Lattice> Fluid<L> {
         let even = !self.after_even;
         let noise = self.params.noise.effective(self.params.kt);
         let (pops, planes) = (&mut self.pops, &mut self.planes);
+        assert_eq!(planes.len(), self.domain.owned_planes().len(), "a summary per owned plane");
         if self.domain.is_shared() {
             let halo = (&mut self.halo, &self.ranks);
             let comm = &mut self.comm;
@@ -1360,23 +1339,6 @@ impl Probe {
     }
 }
 
-/// The 64-bit FNV-1a hash, over 64-bit words taken byte by byte.
-struct Fnv(u64);
-
-impl Default for Fnv {
-    fn default() -> Self {
-        Fnv(0xcbf2_9ce4_8422_2325)
-    }
-}
-
-impl Fnv {
-    fn add(&mut self, word: u64) {
-        for b in word.to_le_bytes() {
-            self.0 = (self.0 ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3);
-        }
-    }
-}
-
 /// One projection of [`Fluid::thermalize`]: the part of mode `slot` along a weight over the
 /// nodes (uniform, or `(-1)^(r_a)` along axis `a`), summed over the stream, then removed.
 #[derive(Debug, Clone)]
@@ -1497,6 +1459,29 @@ struct Slab {
     /// Per owned node, whether its block carries a pending force.
     flags: Vec<bool>,
     field: Option<[Vec<f64>; 3]>,
+}
+
+/// The values `part` of each of `fields` fields of `n` values, one field after the other.
+#[cfg(feature = "serde")]
+fn fields_part<T: Copy>(v: &[T], n: usize, fields: usize, part: &std::ops::Range<usize>) -> Vec<T> {
+    (0..fields).flat_map(|f| v[f * n..][part.clone()].iter().copied()).collect()
+}
+
+/// Copies, for each of `fields` fields of `len = (mine, box)` values each, the rows `rows(k)`
+/// gives (this rank's indices, the box's), `k = 0, 1, ...` until it gives none.
+#[cfg(feature = "serde")]
+fn copy_rows<T: Copy>(
+    to: &mut [T],
+    from: &[T],
+    (mine, whole): (usize, usize),
+    fields: usize,
+    rows: impl Fn(usize) -> Option<(std::ops::Range<usize>, std::ops::Range<usize>)>,
+) {
+    for f in 0..fields {
+        for (to_rows, from_rows) in (0..).map_while(&rows) {
+            to[f * mine..][to_rows].copy_from_slice(&from[f * whole..][from_rows]);
+        }
+    }
 }
 
 /// The ranks' population planes joined: `parts[r]` holds `planes` planes of its own length,

@@ -283,6 +283,17 @@ impl Particles {
         twice_kinetic / (3.0 * self.len() as f64)
     }
 
+    /// A fingerprint of the beads' state: a 64-bit hash (FNV-1a) of every position, velocity
+    /// and force, bit for bit, in bead order. Two runs with the same fingerprint (and the same
+    /// [`crate::lattice::Fluid::fingerprint`]) are in the same state.
+    pub fn fingerprint(&self) -> u64 {
+        let mut h = crate::rng::Fnv::default();
+        for v in self.pos.iter().chain(&self.vel).chain(&self.force) {
+            v.iter().for_each(|x| h.add(x.to_bits()));
+        }
+        h.0
+    }
+
     /// Total momentum `sum m v`.
     pub fn total_momentum(&self) -> Vector3<f64> {
         self.vel.iter().zip(&self.mass).map(|(v, m)| v * *m).sum()

@@ -167,7 +167,7 @@ fn run(ranks: Ranks) {
     let seconds = clock.elapsed().as_secs_f64();
     let fluid = system.fluid().expect("a fluid");
     let comm = fluid.comm_time();
-    let (fluid_print, beads_print) = (fluid.fingerprint(), beads_fingerprint(system.particles().expect("beads")));
+    let (fluid_print, beads_print) = (fluid.fingerprint(), system.particles().expect("beads").fingerprint());
     if let Some(path) = &f.checkpoint {
         system.write_checkpoint(path).unwrap_or_else(|e| fail(e));
     }
@@ -215,15 +215,4 @@ fn run(ranks: Ranks) {
     summary.note("fluid_fingerprint", format!("{fluid_print:016x}"));
     summary.note("beads_fingerprint", format!("{beads_print:016x}"));
     summary.write(&out);
-}
-
-/// A 64-bit FNV-1a hash of every bead's position, velocity and force, bit for bit.
-fn beads_fingerprint(p: &Particles) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for v in p.positions().iter().chain(p.velocities()).chain(p.forces()) {
-        for b in v.iter().flat_map(|x| x.to_bits().to_le_bytes()) {
-            h = (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3);
-        }
-    }
-    h
 }

@@ -98,7 +98,6 @@ pub fn main() {
     let (f, out, mut summary) = parse::<Flags>("scaling_model", |f| f.output.clone());
     let g = f.grid;
     let one = f.step([g; 3], 1).expect("one rank").seconds;
-    let weak_one = one;
     let mut ranks: Vec<usize> = (0..=30).map(|k| 2f64.powf(k as f64 / 3.0).round() as usize).collect();
     ranks.extend([1000, g, f.max_ranks]);
     ranks.retain(|&p| p <= f.max_ranks);
@@ -118,10 +117,10 @@ pub fn main() {
             strong.as_ref().map_or(nan, |s| s.seconds * 1e3),
             strong.as_ref().map_or(nan, |s| one / (p as f64 * s.seconds)),
             strong.as_ref().map_or(nan, |s| s.exposed * 1e3),
-            weak_one / channel.seconds,
+            one / channel.seconds,
             cube.as_ref().map_or(nan, |s| {
                 let nodes = (side as f64).powi(3) / p as f64;
-                weak_one * nodes / (g as f64).powi(3) / s.seconds
+                one * nodes / (g as f64).powi(3) / s.seconds
             }),
             brick,
             slab,

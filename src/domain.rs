@@ -247,6 +247,12 @@ impl Domain {
     pub(crate) fn owned_planes(&self) -> Range<usize> {
         self.ghost..self.ghost + self.owned[2].len()
     }
+    /// The nodes of this process's arrays that it owns and steps, in index order (all of them
+    /// on one process).
+    pub(crate) fn owned_nodes(&self) -> Range<usize> {
+        let (planes, plane) = (self.owned_planes(), self.grid.stride[2]);
+        planes.start * plane..planes.end * plane
+    }
     /// The box's z plane of array plane `k`.
     #[inline]
     fn box_plane(&self, k: usize) -> usize {

@@ -58,20 +58,44 @@ impl VtkSeries {
 
     /// Writes `fluid`'s density and velocity at simulated time `time` as the next frame and
     /// updates the index; returns the frame's path.
-    /// Refused on a fluid shared over ranks (each holds only its slab): not yet gathered.
+    ///
+    /// On a fluid shared over ranks, a collective call: rank 0 gathers every rank's planes (in
+    /// rank order, which is VTK's z order) and writes the one process's file; a rank whose
+    /// write failed makes every rank return an error.
     pub fn write<L: Lattice>(&mut self, fluid: &Fluid<L>, units: &Units, time: f64) -> Result<PathBuf> {
         check_time(time)?;
-        if fluid.domain().is_shared() {
-            return Err(crate::Error::invalid(
-                "VTK frame",
-                "of a fluid shared over ranks",
-                "a fluid on one process: each rank holds only its slab, and frames are not yet gathered \
-                 (docs/user-guide.md, \"Several processes\")",
-            ));
-        }
         let file_name = format!("{}_{:06}.vti", self.name, self.frames.len());
         let path = self.dir.join(&file_name);
-        write_vti(&path, fluid, units).map_err(io_error(&path))?;
+        let written = self.write_frame(&path, file_name, fluid, units, time);
+        fluid.agree(written).map(|_| path)
+    }
+
+    /// [`VtkSeries::write`] into `path`, frame `file_name`: the frame and the index (on rank 0
+    /// only where shared).
+    fn write_frame<L: Lattice>(
+        &mut self,
+        path: &Path,
+        file_name: String,
+        fluid: &Fluid<L>,
+        units: &Units,
+        time: f64,
+    ) -> Result<()> {
+        let mut blocks = vti_blocks(fluid, units);
+        if fluid.domain().is_shared() {
+            let Some(slabs) = fluid.execution().ranks().gather(&blocks.concat()) else {
+                self.frames.push((time, file_name));
+                return Ok(());
+            };
+            // Each rank's bytes: its density, velocity and kind blocks, 8 + 24 + 1 per node.
+            blocks = [Vec::new(), Vec::new(), Vec::new()];
+            for slab in &slabs {
+                let m = slab.len() / 33;
+                blocks[0].extend_from_slice(&slab[..8 * m]);
+                blocks[1].extend_from_slice(&slab[8 * m..32 * m]);
+                blocks[2].extend_from_slice(&slab[32 * m..]);
+            }
+        }
+        write_vti(path, fluid.size(), units, &blocks).map_err(io_error(path))?;
         self.frames.push((time, file_name));
         let index = self.dir.join(format!("{}.pvd", self.name));
         let mut pvd = String::from(
@@ -81,14 +105,42 @@ impl VtkSeries {
             pvd.push_str(&format!("<DataSet timestep=\"{t:e}\" part=\"0\" file=\"{f}\"/>\n"));
         }
         pvd.push_str("</Collection>\n</VTKFile>\n");
-        std::fs::write(&index, pvd).map_err(io_error(&index))?;
-        Ok(path)
+        std::fs::write(&index, pvd).map_err(io_error(&index))
     }
 }
 
-fn write_vti<L: Lattice>(path: &Path, fluid: &Fluid<L>, units: &Units) -> std::io::Result<()> {
-    let [nx, ny, nz] = fluid.size();
-    let n = fluid.n_nodes();
+/// The density, velocity and node-kind blocks of the nodes this process owns, in VTK's point
+/// order (x fastest, then y, then z, whatever the fluid's own numbering), in the scene's units.
+fn vti_blocks<L: Lattice>(fluid: &Fluid<L>, units: &Units) -> [Vec<u8>; 3] {
+    let [nx, ny, _] = fluid.size();
+    let domain = fluid.domain();
+    let zs = domain.owned()[2].clone();
+    let n = nx * ny * zs.len();
+    let (mut density, mut velocity) = (Vec::with_capacity(8 * n), Vec::with_capacity(24 * n));
+    let mut kind = Vec::with_capacity(n);
+    for z in zs {
+        for y in 0..ny {
+            for x in 0..nx {
+                let node = domain.node([x, y, z]);
+                kind.push(match fluid.node_kind(node) {
+                    NodeKind::Fluid => 0,
+                    NodeKind::Solid { wall } => wall as u8 + 1,
+                });
+                let (rho, u) = fluid.density_velocity(node);
+                density.extend_from_slice(&units.density_from_lattice(rho).to_le_bytes());
+                for c in units.velocity_vector_from_lattice(u.into()).iter() {
+                    velocity.extend_from_slice(&c.to_le_bytes());
+                }
+            }
+        }
+    }
+    [density, velocity, kind]
+}
+
+/// One frame of `size` nodes from its blocks ([`vti_blocks`] of the whole box).
+fn write_vti(path: &Path, size: [usize; 3], units: &Units, blocks: &[Vec<u8>; 3]) -> std::io::Result<()> {
+    let [nx, ny, nz] = size;
+    let n = nx * ny * nz;
     let mut out = BufWriter::new(File::create(path)?);
     let a = units.a;
     writeln!(out, "<?xml version=\"1.0\"?>")?;
@@ -111,29 +163,9 @@ fn write_vti<L: Lattice>(path: &Path, fluid: &Fluid<L>, units: &Units) -> std::i
     writeln!(out, "<DataArray type=\"UInt8\" Name=\"node_kind\" format=\"appended\" offset=\"{}\"/>", 16 + 32 * n)?;
     writeln!(out, "</PointData>\n</Piece>\n</ImageData>\n<AppendedData encoding=\"raw\">")?;
     out.write_all(b"_")?;
-    // VTK's point order, x fastest, then y, then z, whatever the fluid's own numbering.
-    let domain = fluid.domain();
-    let (mut density, mut velocity) = (Vec::with_capacity(8 * n), Vec::with_capacity(24 * n));
-    let mut kind = Vec::with_capacity(n);
-    for z in 0..nz {
-        for y in 0..ny {
-            for x in 0..nx {
-                let node = domain.node([x, y, z]);
-                kind.push(match fluid.node_kind(node) {
-                    NodeKind::Fluid => 0,
-                    NodeKind::Solid { wall } => wall as u8 + 1,
-                });
-                let (rho, u) = fluid.density_velocity(node);
-                density.extend_from_slice(&units.density_from_lattice(rho).to_le_bytes());
-                for c in units.velocity_vector_from_lattice(u.into()).iter() {
-                    velocity.extend_from_slice(&c.to_le_bytes());
-                }
-            }
-        }
-    }
-    for block in [density, velocity, kind] {
+    for block in blocks {
         out.write_all(&(block.len() as u64).to_le_bytes())?;
-        out.write_all(&block)?;
+        out.write_all(block)?;
     }
     writeln!(out, "\n</AppendedData>\n</VTKFile>")?;
     out.flush()

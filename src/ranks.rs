@@ -157,10 +157,10 @@ impl Ranks {
 
     /// Merges `values`, each of which is set on one rank only and zero (all bits clear) on the
     /// others, so that every rank holds every value bit for bit (a bitwise-or reduction: no
-    /// rounding, whatever the order).
+    /// rounding, whatever the order). Nothing to do for one rank.
     pub(crate) fn merge(&self, values: &mut [f64]) {
         #[cfg(feature = "mpi")]
-        if let Some(c) = &self.comm {
+        if let Some(c) = self.comm.as_ref().filter(|_| self.count() > 1) {
             use mpi::collective::{CommunicatorCollectives, SystemOperation};
             let mine: Vec<u64> = values.iter().map(|v| v.to_bits()).collect();
             let mut all = vec![0u64; values.len()];
@@ -168,6 +168,17 @@ impl Ranks {
             values.iter_mut().zip(all).for_each(|(v, b)| *v = f64::from_bits(b));
         }
         let _ = values;
+    }
+
+    /// Sums `counts` over the ranks, on every rank (exact: integers).
+    pub(crate) fn sum(&self, counts: &mut [u64]) {
+        #[cfg(feature = "mpi")]
+        if let Some(c) = self.comm.as_ref().filter(|_| self.count() > 1) {
+            use mpi::collective::{CommunicatorCollectives, SystemOperation};
+            let mine = counts.to_vec();
+            c.all_reduce_into(&mine[..], counts, SystemOperation::sum());
+        }
+        let _ = counts;
     }
 
     /// Every rank's `local` bytes, in rank order, on rank 0 (`None` on the others).

@@ -269,6 +269,7 @@ impl<L: Lattice> Fluid<L> {
         let domain = Domain::slab(params.size, ranks.slab(params.size[2])?)?;
         let n = domain.len();
         check_memory::<L>(&params, n)?;
+        let walls = Walls::new(&domain);
         let mut fluid = Fluid {
             relax: relaxation::<L>(&params.collision, params.kt, params.noise),
             params,
@@ -278,7 +279,7 @@ impl<L: Lattice> Fluid<L> {
             force: [vec![0.0; n], vec![0.0; n], vec![0.0; n]],
             forced_blocks: vec![false; n.div_ceil(FORCE_BLOCK)],
             external_force: None,
-            walls: Walls::new(n),
+            walls,
             planes: vec![PlaneSummary::default(); domain.owned()[2].len()],
             steps: 0,
             ranks,
@@ -338,7 +339,11 @@ impl<L: Lattice> Fluid<L> {
             Store::F64(v) => StoredValues::F64(Cow::Owned(fields_part(v, n, L::Q, &owned))),
             Store::F32(v) => StoredValues::F32(Cow::Owned(fields_part(v, n, L::Q, &owned))),
         };
+        let nz = self.size()[2];
+        let mut walls = self.walls.with_kinds(Vec::new(), 0..nz);
+        walls.merge_pending(&self.ranks);
         let slab = Slab {
+            kinds: self.walls.kinds()[owned.clone()].to_vec(),
             pops,
             force: self.force.each_ref().map(|f| part(f)),
             flags: owned.clone().map(|c| self.forced_blocks[c / FORCE_BLOCK]).collect(),
@@ -382,7 +387,7 @@ impl<L: Lattice> Fluid<L> {
                     [0, 1, 2].map(|a| Cow::Owned(joined(&|s: &Slab| s.field.as_ref().map_or(&[][..], |f| &f[a])))),
                 ),
             }),
-            walls: Cow::Owned(Walls::new(whole)),
+            walls: Cow::Owned(walls.with_kinds(slabs.iter().flat_map(|s| s.kinds.iter().copied()).collect(), 0..nz)),
             steps: self.steps,
         })
     }
@@ -393,7 +398,9 @@ impl<L: Lattice> Fluid<L> {
     fn set_shared_state(&mut self, state: FluidState<'_>) -> Result<()> {
         let whole = self.domain.whole().len();
         let (n, plane) = (self.n_nodes(), self.domain.grid().stride()[2]);
-        let fits = state.pops.len() == L::Q * whole && state.force.iter().all(|f| f.len() == whole);
+        let fits = state.pops.len() == L::Q * whole
+            && state.force.iter().all(|f| f.len() == whole)
+            && state.walls.kinds().len() == whole;
         if !fits {
             return Err(Error::invalid(
                 "fluid state",
@@ -437,6 +444,14 @@ impl<L: Lattice> Fluid<L> {
                 mine
             })),
         });
+        let mut kinds = vec![0; n];
+        copy_rows(&mut kinds, state.walls.kinds(), (n, whole), 1, rows);
+        // The periodic axes from the whole box's kinds (no message: a restore that fails on one
+        // rank must not leave the others waiting).
+        let periodic = state.walls.crossing::<L>(&Domain::new(self.size())?);
+        self.domain.set_periodic(periodic);
+        self.walls = state.walls.with_kinds(kinds, self.domain.owned()[2].clone());
+        self.walls.relink::<L>(&self.domain, self.params.density);
         self.after_even = state.after_even;
         self.steps = state.steps;
         Ok(())
@@ -453,6 +468,7 @@ impl<L: Lattice> Fluid<L> {
         let sizes_fit = state.pops.len() == self.pops.len()
             && state.force.iter().all(|f| f.len() == n)
             && state.forced_blocks.len() == self.forced_blocks.len()
+            && state.walls.kinds().len() == n
             && state.external_force.as_ref().is_none_or(|e| match e {
                 ExternalState::Uniform(_) => true,
                 ExternalState::Field(field) => field.iter().all(|f| f.len() == n),
@@ -475,6 +491,9 @@ impl<L: Lattice> Fluid<L> {
             ExternalState::Field(field) => External::Field(field.map(|f| f.into_owned())),
         });
         self.walls = state.walls.into_owned();
+        self.walls.relink::<L>(&self.domain, self.params.density);
+        let periodic = self.walls.crossing::<L>(&self.domain);
+        self.domain.set_periodic(periodic);
         self.steps = state.steps;
         Ok(())
     }
@@ -523,8 +542,7 @@ impl<L: Lattice> Fluid<L> {
     }
     /// The nodes this process owns and steps, in index order (all of them on one process).
     pub fn owned_nodes(&self) -> std::ops::Range<usize> {
-        let (planes, plane) = (self.domain.owned_planes(), self.domain.grid().stride()[2]);
-        planes.start * plane..planes.end * plane
+        self.domain.owned_nodes()
     }
     /// Steps taken so far.
     pub fn steps(&self) -> u64 {
@@ -597,7 +615,8 @@ impl<L: Lattice> Fluid<L> {
     /// already), one that leaves no fluid, a wall faster than the collision's stable flow
     /// speed ([`super::flow_limit`]), non-finite numbers, and more than
     /// [`super::MAX_WALLS`] walls; nothing is changed then. An axis across whose edge no
-    /// fluid node links to another becomes non-periodic in [`Fluid::domain`].
+    /// fluid node links to another becomes non-periodic in [`Fluid::domain`]. On a shared box,
+    /// a collective call: every rank adds the same wall.
     pub fn add_wall(&mut self, wall: Wall) -> Result<usize> {
         if !wall.shape.is_valid() {
             return Err(Error::invalid("wall shape", format!("{:?}", wall.shape), "finite numbers"));
@@ -608,14 +627,8 @@ impl<L: Lattice> Fluid<L> {
 
     /// [`Fluid::add_wall`] on the nodes `solid([x, y, z])` picks (the wall's shape is kept for
     /// the record, not used): a geometry given per node, read from an image for example.
+    /// On a shared box every rank adds the wall with the same arguments (a collective call).
     pub fn add_wall_nodes(&mut self, wall: Wall, solid: impl Fn([usize; 3]) -> bool) -> Result<usize> {
-        if self.domain.is_shared() {
-            return Err(Error::invalid(
-                "walls",
-                format!("on a fluid shared by {} ranks", self.ranks.count()),
-                "a fluid on one process: walls are not yet cut into slabs (docs/user-guide.md, \"Several processes\")",
-            ));
-        }
         let u = wall.velocity;
         let speed = u.iter().map(|v| v * v).sum::<f64>().sqrt();
         if !speed.is_finite() {
@@ -624,10 +637,10 @@ impl<L: Lattice> Fluid<L> {
         if speed > 0.0 {
             check_flow::<L>(&self.params.collision, speed, self.execution.limits())?;
         }
-        let taken = self.walls.add::<L>(&self.domain, wall, self.params.density, solid)?;
+        let taken = self.walls.add::<L>(&self.domain, &self.ranks, wall, self.params.density, solid)?;
         let rest = equilibrium::<L>(self.params.density, u);
         taken.iter().for_each(|&node| self.set_populations(node, &rest));
-        let periodic = self.walls.periodic::<L>(&self.domain);
+        let periodic = self.walls.periodic::<L>(&self.domain, &self.ranks);
         self.domain.set_periodic(periodic);
         Ok(self.walls.walls().len() - 1)
     }
@@ -639,7 +652,12 @@ impl<L: Lattice> Fluid<L> {
         if !self.walls.any() {
             return 0;
         }
-        (0..8).filter(|&k| self.walls.solid_velocity(cell.corner_node(k)).is_some()).fold(0, |m, k| m | 1 << k)
+        let solid = |k: usize| match self.domain.is_shared() {
+            // The cell's corners are global ids there, gathered with their kinds.
+            true => self.probe.is_solid(cell.corner_node(k)),
+            false => self.walls.solid_velocity(cell.corner_node(k)).is_some(),
+        };
+        (0..8).filter(|&k| solid(k)).fold(0, |m, k| m | 1 << k)
     }
 
     /// The walls, in the order added.
@@ -656,14 +674,11 @@ impl<L: Lattice> Fluid<L> {
     /// Number of fluid nodes of the whole box (all of them without walls; on every rank of a
     /// shared box, the box's, not the rank's arrays').
     pub fn n_fluid_nodes(&self) -> usize {
-        if self.domain.is_shared() {
-            // Walls are not yet cut into slabs: every node of the box is fluid.
-            return self.domain.whole().len();
-        }
         self.walls.fluid_nodes()
     }
 
-    /// Number of boundary links (fluid node to solid node), the work of a bounce-back pass.
+    /// Number of boundary links (fluid node to solid node), the work of a bounce-back pass: on
+    /// a rank of a shared box, those of its own fluid nodes.
     pub fn n_boundary_links(&self) -> usize {
         self.walls.n_links()
     }
@@ -714,7 +729,7 @@ impl<L: Lattice> Fluid<L> {
     /// wall, spread by force density).
     pub fn add_to_population(&mut self, node: usize, q: usize, dn: f64) {
         self.check_owned(node);
-        if self.walls.absorb(node, L::VELOCITIES[q].map(|c| c as f64 * dn)) {
+        if self.walls.absorb(&self.domain, node, L::VELOCITIES[q].map(|c| c as f64 * dn)) {
             return;
         }
         let i = layout::slot::<L>(self.domain.grid(), node, q, !self.after_even);
@@ -724,21 +739,27 @@ impl<L: Lattice> Fluid<L> {
     /// Sets every node to the equilibrium of eq. 2 at `(rho, u) = state([x, y, z])`.
     /// Refuses a non-positive or non-finite density, `|u| >= c_s`, and a top speed beyond which
     /// a uniform flow is linearly unstable with this collision ([`super::flow_limit`]; Mach 0.73
-    /// on D3Q19 at `lambda = -1.5`, 0.10 at -1.99); nothing is changed then.
+    /// on D3Q19 at `lambda = -1.5`, 0.10 at -1.99); nothing is changed then. On a shared box
+    /// every rank checks its own nodes, and all refuse together (a collective call).
     pub fn set_equilibrium(&mut self, state: impl Fn([usize; 3]) -> (f64, [f64; 3])) -> Result<()> {
-        let mut top: f64 = 0.0;
-        for node in self.fluid_node_indices() {
-            let (rho, u) = state(self.coords(node));
-            check_positive("density rho", rho)?;
-            let u2 = u.iter().map(|v| v * v).sum::<f64>();
-            if u2.is_nan() || u2 >= L::CS2 {
-                return Err(Error::invalid("velocity |u|", u2.sqrt(), format!("|u| < c_s = {:.4}", L::CS2.sqrt())));
+        let check = || -> Result<()> {
+            let mut top: f64 = 0.0;
+            for node in self.fluid_node_indices() {
+                let (rho, u) = state(self.coords(node));
+                check_positive("density rho", rho)?;
+                let u2 = u.iter().map(|v| v * v).sum::<f64>();
+                if u2.is_nan() || u2 >= L::CS2 {
+                    let valid = format!("|u| < c_s = {:.4}", L::CS2.sqrt());
+                    return Err(Error::invalid("velocity |u|", u2.sqrt(), valid));
+                }
+                top = top.max(u2.sqrt());
             }
-            top = top.max(u2.sqrt());
-        }
-        if top > 0.0 {
-            check_flow::<L>(&self.params.collision, top, self.execution.limits())?;
-        }
+            if top > 0.0 {
+                check_flow::<L>(&self.params.collision, top, self.execution.limits())?;
+            }
+            Ok(())
+        };
+        self.agree(check())?;
         for node in self.owned_nodes() {
             let (rho, u) = match self.walls.solid_velocity(node) {
                 Some(u) => (self.params.density, u),
@@ -756,8 +777,9 @@ impl<L: Lattice> Fluid<L> {
     /// momentum), and solid nodes are at rest with their wall. Uses `seed` (a xoshiro256++
     /// stream).
     ///
-    /// On ranks of a shared box every rank draws the whole box's stream (twice where the
-    /// staggered momentum is removed) and keeps its own nodes: the same state as one process.
+    /// On ranks of a shared box every rank draws the whole box's stream and keeps its own nodes;
+    /// the projections are sums plane by plane: the same state as one process (a collective
+    /// call).
     pub fn thermalize(&mut self, seed: u64) {
         let rho = self.params.density;
         let mu = self.params.kt / L::CS2;
@@ -790,9 +812,7 @@ impl<L: Lattice> Fluid<L> {
         }
         let second = |k: usize| projections[..k].iter().any(|p| p.slot == projections[k].slot);
         let later: Vec<bool> = (0..projections.len()).map(second).collect();
-        // Pass 1 over the whole box's stream: keep the owned modes, sum the first projection
-        // of each slot (the walls, on one process only, are indexed by the global id).
-        let fluid = |g: usize| !self.walls.any() || self.walls.kind(g) == NodeKind::Fluid;
+        // The whole box's stream, of which this process keeps its own nodes' modes.
         let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
         let mut kept = vec![[0.0f64; SLOTS]; owned.len()];
         for g in 0..whole.len() {
@@ -800,33 +820,29 @@ impl<L: Lattice> Fluid<L> {
             if (first..first + kept.len()).contains(&g) {
                 kept[g - first] = m;
             }
-            if fluid(g) {
-                let c = whole.coords(g);
-                projections.iter_mut().zip(&later).filter(|(_, l)| !**l).for_each(|(p, _)| p.add(&c, &m));
-            }
         }
-        projections.iter_mut().zip(&later).filter(|(_, l)| !**l).for_each(|(p, _)| p.finish());
-        // Pass 2, for a slot's second projection: over the first's result (the kept modes when
-        // this process has the whole box, the stream drawn again otherwise).
-        if later.contains(&true) {
-            let firsts: Vec<Projection> =
-                projections.iter().zip(&later).filter(|(_, l)| !**l).map(|(p, _)| p.clone()).collect();
-            let mut second_pass = |c: [usize; 3], mut m: [f64; SLOTS]| {
-                firsts.iter().for_each(|p| p.apply(&c, &mut m));
-                projections.iter_mut().zip(&later).filter(|(_, l)| **l).for_each(|(p, _)| p.add(&c, &m));
-            };
-            if kept.len() == whole.len() {
-                (0..whole.len()).filter(|&g| fluid(g)).for_each(|g| second_pass(whole.coords(g), kept[g]));
-            } else {
-                let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
-                for g in 0..whole.len() {
-                    let m = draw(&mut rng);
-                    if fluid(g) {
-                        second_pass(whole.coords(g), m);
-                    }
-                }
+        // The first projection of each slot, then the second over the first's result: each a
+        // sum over the fluid nodes plane by plane (the same on any rank count).
+        for round in [false, true] {
+            let chosen: Vec<usize> = (0..projections.len()).filter(|&k| later[k] == round).collect();
+            if chosen.is_empty() {
+                continue;
             }
-            projections.iter_mut().zip(&later).filter(|(_, l)| **l).for_each(|(p, _)| p.finish());
+            let sums = self.sums_by_plane(2 * chosen.len(), |node, acc| {
+                let c = self.coords(node);
+                let mut m = kept[node - owned.start];
+                if round {
+                    projections.iter().zip(&later).filter(|(_, l)| !**l).for_each(|(p, _)| p.apply(&c, &mut m));
+                }
+                for (i, &k) in chosen.iter().enumerate() {
+                    let (w, slot) = (projections[k].weight(&c), projections[k].slot);
+                    acc[2 * i] += w * w;
+                    acc[2 * i + 1] += w * m[slot];
+                }
+            });
+            for (i, &k) in chosen.iter().enumerate() {
+                projections[k].along = sums[2 * i + 1] / sums[2 * i];
+            }
         }
         for (k, m) in kept.iter_mut().enumerate() {
             let node = owned.start + k;
@@ -981,8 +997,8 @@ impl<L: Lattice> Fluid<L> {
         out
     }
 
-    /// On a shared box, gathers onto every rank the density and velocity of the nodes a bead
-    /// may read in this LB step ([`Fluid::cell_nodes`]): for each bead at `positions` (lattice
+    /// On a shared box, gathers onto every rank the density and velocity (and with walls
+    /// whether it is solid) of the nodes a bead may read in this LB step ([`Fluid::cell_nodes`]): for each bead at `positions` (lattice
     /// units), the nodes of every cell within half a spacing of it along each axis (3 x 3 x 3),
     /// which it does not leave unless it moves half a spacing in one LB step, at Mach 0.87,
     /// faster than any flow the lattice keeps stable. Each value is its owner's, bit for bit (a
@@ -1000,19 +1016,21 @@ impl<L: Lattice> Fluid<L> {
         }
         ids.sort_unstable();
         ids.dedup();
+        let stride = if self.walls.any() { 5 } else { 4 };
         let mut values = std::mem::take(&mut self.probe.values);
         values.clear();
-        values.resize(4 * ids.len(), 0.0);
+        values.resize(stride * ids.len(), 0.0);
         for (k, &id) in ids.iter().enumerate() {
             if let Some(node) = self.domain.owned_node(id) {
                 let (rho, u) = self.density_velocity(node);
-                values[4 * k..4 * k + 4].copy_from_slice(&[rho, u[0], u[1], u[2]]);
+                let solid = if self.walls.solid_velocity(node).is_some() { 1.0 } else { 0.0 };
+                values[stride * k..stride * (k + 1)].copy_from_slice(&[rho, u[0], u[1], u[2], solid][..stride]);
             }
         }
         let clock = std::time::Instant::now();
         self.ranks.merge(&mut values);
         self.comm.collectives += clock.elapsed().as_secs_f64();
-        self.probe = Probe { ids, values };
+        self.probe = Probe { ids, values, stride };
     }
 
     /// Adds `f` to the force density of the node with global id `id` if this process owns
@@ -1090,23 +1108,30 @@ impl<L: Lattice> Fluid<L> {
     /// plane, then the planes in z order, so that the sum does not depend on how the box is
     /// shared (the planes' sums meet on every rank bit for bit: [`Ranks::merge`]).
     fn sum_by_plane<const K: usize>(&self, f: impl Fn(usize) -> [f64; K]) -> [f64; K] {
+        let total = self.sums_by_plane(K, |node, acc| {
+            let v = f(node);
+            (0..K).for_each(|a| acc[a] += v[a]);
+        });
+        std::array::from_fn(|a| total[a])
+    }
+
+    /// [`Fluid::sum_by_plane`] of `k` sums, which `add(node, sums)` adds each node to.
+    fn sums_by_plane(&self, k: usize, add: impl Fn(usize, &mut [f64])) -> Vec<f64> {
         let plane = self.domain.grid().stride()[2];
         let nz = self.size()[2];
-        let mut sums = vec![0.0f64; K * nz];
-        for k in self.domain.owned_planes() {
-            let z = self.domain.coords(k * plane)[2];
-            let mut s = [0.0; K];
-            for node in (k * plane..(k + 1) * plane).filter(|&c| self.walls.kind(c) == NodeKind::Fluid) {
-                let v = f(node);
-                (0..K).for_each(|a| s[a] += v[a]);
-            }
-            sums[z * K..(z + 1) * K].copy_from_slice(&s);
+        let mut sums = vec![0.0f64; k * nz];
+        for p in self.domain.owned_planes() {
+            let z = self.domain.coords(p * plane)[2];
+            let s = &mut sums[z * k..(z + 1) * k];
+            (p * plane..(p + 1) * plane)
+                .filter(|&c| self.walls.kind(c) == NodeKind::Fluid)
+                .for_each(|node| add(node, s));
         }
         if self.domain.is_shared() {
             self.ranks.merge(&mut sums);
         }
-        let mut total = [0.0; K];
-        sums.chunks_exact(K).for_each(|s| (0..K).for_each(|a| total[a] += s[a]));
+        let mut total = vec![0.0; k];
+        sums.chunks_exact(k).for_each(|s| (0..k).for_each(|a| total[a] += s[a]));
         total
     }
 
@@ -1115,7 +1140,7 @@ impl<L: Lattice> Fluid<L> {
     /// node it goes to the node's wall instead ([`Fluid::wall_impulse`]).
     pub fn add_force_density(&mut self, node: usize, f: [f64; 3]) {
         self.check_owned(node);
-        if self.walls.absorb(node, f) {
+        if self.walls.absorb(&self.domain, node, f) {
             return;
         }
         for a in 0..3 {
@@ -1136,17 +1161,31 @@ impl<L: Lattice> Fluid<L> {
     pub fn set_external_force_density(&mut self, g: impl Fn([usize; 3]) -> [f64; 3]) -> Result<()> {
         let n = self.n_nodes();
         let mut ext = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
-        for node in 0..n {
+        let checked = (0..n).try_for_each(|node| {
             let v = g(self.coords(node));
             self.check_force_density(v)?;
             (0..3).for_each(|a| ext[a][node] = v[a]);
-        }
+            Ok(())
+        });
+        self.agree(checked)?;
         for a in 0..3 {
             self.force[a].iter_mut().zip(&ext[a]).for_each(|(f, e)| *f += e);
         }
         self.forced_blocks.fill(true);
         self.external_force = Some(External::Field(ext));
         Ok(())
+    }
+
+    /// `checked`, this rank's verdict on an input, made every rank's on a shared box (a
+    /// collective call): the failing rank returns its error, the others [`Error::OtherRank`].
+    pub(crate) fn agree(&self, checked: Result<()>) -> Result<()> {
+        if self.domain.is_shared() {
+            let failing = self.ranks.first_failing(checked.is_err());
+            if let Some(rank) = failing.filter(|&r| r != self.ranks.rank()) {
+                return Err(Error::OtherRank { rank, step: self.steps });
+            }
+        }
+        checked
     }
 
     /// Refuses an external force density that is not finite, or that alone changes a node's
@@ -1216,6 +1255,11 @@ impl<L: Lattice> Fluid<L> {
         }
         if self.walls.any() {
             self.walls.bounce::<L>(&mut self.pops, !even, self.params.density);
+            let clock = std::time::Instant::now();
+            self.walls.account(&self.ranks);
+            if self.domain.is_shared() {
+                self.comm.collectives += clock.elapsed().as_secs_f64();
+            }
         }
         self.after_even = even;
         self.steps += 1;
@@ -1234,14 +1278,10 @@ impl<L: Lattice> Fluid<L> {
                 }
             }
         }
-        let checked = self.check_step();
+        let clock = std::time::Instant::now();
+        let checked = self.agree(self.check_step());
         if self.domain.is_shared() {
-            let clock = std::time::Instant::now();
-            let failing = self.ranks.first_failing(checked.is_err());
             self.comm.collectives += clock.elapsed().as_secs_f64();
-            if let Some(rank) = failing.filter(|&r| r != self.ranks.rank()) {
-                return Err(Error::OtherRank { rank, step: self.steps });
-            }
         }
         checked?;
         // The mean flow is the whole box's (collective), checked once every rank's nodes passed.
@@ -1314,11 +1354,13 @@ impl<L: Lattice> Fluid<L> {
 const PROBE_REACH: f64 = 0.5;
 
 /// The nodes a shared box's beads may read in one LB step ([`Fluid::gather_probe`]): global
-/// ids, sorted, and `[rho, u_x, u_y, u_z]` of each.
+/// ids, sorted, and `[rho, u_x, u_y, u_z]` of each, followed with walls by whether it is solid.
 #[derive(Debug, Clone, Default)]
 struct Probe {
     ids: Vec<usize>,
     values: Vec<f64>,
+    /// Values per node: 4, or 5 with walls.
+    stride: usize,
 }
 
 impl Probe {
@@ -1328,46 +1370,45 @@ impl Probe {
     /// If the node was not gathered: a bead moved half a lattice spacing or more along an axis
     /// in one LB step, faster than any flow the lattice keeps stable.
     fn get(&self, id: usize) -> (f64, [f64; 3]) {
+        let v = self.of(id);
+        (v[0], [v[1], v[2], v[3]])
+    }
+
+    /// Whether node `id` is solid (panics as [`Probe::get`]).
+    fn is_solid(&self, id: usize) -> bool {
+        self.of(id).get(4).is_some_and(|&s| s != 0.0)
+    }
+
+    fn of(&self, id: usize) -> &[f64] {
         let Ok(k) = self.ids.binary_search(&id) else {
             panic!(
                 "node {id} was not gathered for the beads of this LB step: a bead moved half a lattice spacing or \
                  more along an axis within one LB step (Mach 0.87, faster than any flow the lattice keeps stable)"
             );
         };
-        let v = &self.values[4 * k..4 * k + 4];
-        (v[0], [v[1], v[2], v[3]])
+        &self.values[self.stride * k..self.stride * (k + 1)]
     }
 }
 
 /// One projection of [`Fluid::thermalize`]: the part of mode `slot` along a weight over the
-/// nodes (uniform, or `(-1)^(r_a)` along axis `a`), summed over the stream, then removed.
+/// fluid nodes (uniform, or `(-1)^(r_a)` along axis `a`), summed over the stream, then removed.
 #[derive(Debug, Clone)]
 struct Projection {
     slot: usize,
     staggered: Option<usize>,
-    norm: f64,
+    /// The part along the weight, `sum w m_slot / sum w^2`.
     along: f64,
 }
 
 impl Projection {
     fn new(slot: usize, staggered: Option<usize>) -> Self {
-        Projection { slot, staggered, norm: 0.0, along: 0.0 }
+        Projection { slot, staggered, along: 0.0 }
     }
     fn weight(&self, c: &[usize; 3]) -> f64 {
         match self.staggered {
             Some(a) if !c[a].is_multiple_of(2) => -1.0,
             _ => 1.0,
         }
-    }
-    /// Adds node `c`'s modes `m` to the sums.
-    fn add(&mut self, c: &[usize; 3], m: &[f64; SLOTS]) {
-        let w = self.weight(c);
-        self.norm += w * w;
-        self.along += w * m[self.slot];
-    }
-    /// The sums taken: the part along the weight.
-    fn finish(&mut self) {
-        self.along /= self.norm;
     }
     /// Removes the part from node `c`'s modes.
     fn apply(&self, c: &[usize; 3], m: &mut [f64; SLOTS]) {
@@ -1453,6 +1494,8 @@ enum ExternalState<'a> {
 #[cfg(feature = "serde")]
 #[derive(serde::Serialize, serde::Deserialize)]
 struct Slab {
+    /// Node kinds of the owned nodes.
+    kinds: Vec<u8>,
     /// Population plane by plane, the owned nodes of each.
     pops: super::storage::StoredValues<'static>,
     force: [Vec<f64>; 3],

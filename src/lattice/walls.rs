@@ -7,7 +7,9 @@ use super::storage::{Real, Store, load};
 use super::{Lattice, SLOTS, layout};
 use crate::domain::Domain;
 use crate::error::{Error, Result};
+use crate::ranks::Ranks;
 use crate::shapes::Shape;
+use std::ops::Range;
 
 /// A solid region of the fluid's box and the velocity of its surface (lattice units: node
 /// `(x, y, z)` at position `(x, y, z)`, velocities in `a / tau`). A node whose position is inside
@@ -33,6 +35,15 @@ use crate::shapes::Shape;
 ///
 /// The fluid's momentum changes at a boundary link by `-(2 f*_q + delta_q) c_q`; the wall
 /// receives that ([`super::Fluid::wall_impulse`]), so fluid + walls conserve momentum to round-off.
+/// The force is summed link by link within each z plane of fluid nodes, then the planes in z
+/// order, so that it does not depend on how the box is shared over ranks.
+///
+/// On a box shared over ranks ([`crate::ranks`]) each rank knows the kinds of its planes and of
+/// its two ghost planes (every rank applies every wall's shape to them). A link that crosses a
+/// slab face has its two values on both ranks once the ghost planes are exchanged (after an
+/// even step the outgoing populations are copied into the neighbour's ghost plane, after an odd
+/// step what was written into a ghost plane goes back to its owner): each rank swaps every link
+/// with an end it owns, and counts the wall force of the links whose fluid node it owns.
 ///
 /// ```
 /// use lbmd::lattice::{CollisionParams, D3Q19, Fluid, FluidParams, Wall};
@@ -81,8 +92,7 @@ pub const MAX_WALLS: usize = 255;
 
 /// One boundary link: where its two values sit before an even and before an odd step, and the
 /// moving-wall term.
-#[derive(Debug, Clone, Copy, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[derive(Debug, Clone, Copy)]
 struct Link {
     /// `at[next_even]`: (the fluid node's incoming `opp(q)`, the solid node's incoming `q`).
     at: [(usize, usize); 2],
@@ -90,44 +100,94 @@ struct Link {
     q: u8,
     /// The wall's index.
     wall: u8,
+    /// The box's z plane of the fluid node where this process owns it (the link's force is
+    /// counted there), `None` for a link that only reaches into this rank's planes from a ghost
+    /// plane (swapped here, counted by the fluid node's owner).
+    plane: Option<u32>,
     /// `2 w_q rho_0 (c_opp(q) . u_w) / c_s^2`.
     delta: f64,
 }
 
 /// The walls of a fluid: the kind of every node, the boundary links, and the momentum each wall
-/// has received.
-#[derive(Debug, Clone, PartialEq)]
+/// has received. The links are worked out from the kinds (not stored in a checkpoint).
+#[derive(Debug, Clone)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub(crate) struct Walls {
     walls: Vec<Wall>,
-    /// Per node: 0 fluid, `k` solid of wall `k - 1`.
+    /// Per node of this process's arrays (ghost planes included): 0 fluid, `k` solid of wall
+    /// `k - 1`.
     kinds: Vec<u8>,
+    #[cfg_attr(feature = "serde", serde(skip))]
     links: Vec<Link>,
+    /// Fluid nodes of the whole box.
     fluid_nodes: usize,
+    /// The box's z planes.
+    planes: usize,
     /// Momentum each wall received in the last step (its force, `mu a / tau^2`).
     force: Vec<[f64; 3]>,
-    /// Momentum deposited into each wall's solid nodes since the last step.
+    /// Momentum deposited into each wall's solid nodes since the last step, per wall and z
+    /// plane of the box (`planes * wall + z`).
     pending: Vec<[f64; 3]>,
     /// Momentum each wall received since it was added.
     impulse: Vec<[f64; 3]>,
-    /// Scratch of [`Walls::bounce`]: per wall and velocity, the population sent into it.
+    /// Scratch of [`Walls::bounce`]: per wall and velocity, the population a plane's links sent
+    /// into it.
     #[cfg_attr(feature = "serde", serde(skip))]
     sent: Vec<[f64; SLOTS]>,
+    /// Scratch of [`Walls::bounce`]: per wall and z plane, the momentum it received there.
+    #[cfg_attr(feature = "serde", serde(skip))]
+    by_plane: Vec<f64>,
 }
 
 impl Walls {
-    /// No walls on `nodes` nodes.
-    pub(crate) fn new(nodes: usize) -> Self {
+    /// No walls on the nodes of `domain`.
+    pub(crate) fn new(domain: &Domain) -> Self {
         Walls {
             walls: Vec::new(),
-            kinds: vec![0; nodes],
+            kinds: vec![0; domain.len()],
             links: Vec::new(),
-            fluid_nodes: nodes,
+            fluid_nodes: domain.whole().len(),
+            planes: domain.size()[2],
             force: Vec::new(),
             pending: Vec::new(),
             impulse: Vec::new(),
             sent: Vec::new(),
+            by_plane: Vec::new(),
         }
+    }
+
+    /// These walls over other arrays: the node kinds `kinds` (the whole box's on rank 0 for a
+    /// checkpoint, a rank's planes on a restore), the pending deposits of the box's z planes
+    /// `owned` (none elsewhere), and no links yet ([`Walls::relink`]).
+    pub(crate) fn with_kinds(&self, kinds: Vec<u8>, owned: Range<usize>) -> Self {
+        let mut pending = self.pending.clone();
+        let planes = self.planes;
+        pending.iter_mut().enumerate().filter(|(i, _)| !owned.contains(&(i % planes))).for_each(|(_, p)| *p = [0.0; 3]);
+        Walls {
+            walls: self.walls.clone(),
+            kinds,
+            links: Vec::new(),
+            fluid_nodes: self.fluid_nodes,
+            planes,
+            force: self.force.clone(),
+            pending,
+            impulse: self.impulse.clone(),
+            sent: Vec::new(),
+            by_plane: Vec::new(),
+        }
+    }
+
+    /// The node kinds, one byte per node of this process's arrays (0 fluid, `k` wall `k - 1`).
+    pub(crate) fn kinds(&self) -> &[u8] {
+        &self.kinds
+    }
+
+    /// Merges every plane's pending deposits over the ranks of a shared box (a collective call):
+    /// what rank 0 writes into a checkpoint.
+    pub(crate) fn merge_pending(&mut self, ranks: &Ranks) {
+        let mut flat: Vec<f64> = self.pending.iter().flatten().copied().collect();
+        ranks.merge(&mut flat);
+        self.pending.iter_mut().flatten().zip(flat).for_each(|(p, v)| *p = v);
     }
 
     /// Whether there is any wall.
@@ -146,9 +206,9 @@ impl Walls {
         self.fluid_nodes
     }
 
-    /// Number of boundary links.
+    /// Number of boundary links whose fluid node this process owns.
     pub(crate) fn n_links(&self) -> usize {
-        self.links.len()
+        self.links.iter().filter(|l| l.plane.is_some()).count()
     }
 
     /// The kind of node `node`.
@@ -182,10 +242,13 @@ impl Walls {
     /// Adds wall `wall` on the nodes `solid` picks among the fluid ones (a node already solid
     /// keeps its wall), and works out the boundary links again. Refuses a wall that takes no
     /// node, that leaves no fluid node, or beyond [`MAX_WALLS`]; nothing is changed then.
-    /// Returns the nodes it made solid.
+    /// Returns the nodes it made solid among those this process owns. On a shared box every
+    /// rank gives its planes and ghost planes their kinds, and the counts that decide a refusal
+    /// are the whole box's (a collective call).
     pub(crate) fn add<L: Lattice>(
         &mut self,
         domain: &Domain,
+        ranks: &Ranks,
         wall: Wall,
         rest_density: f64,
         solid: impl Fn([usize; 3]) -> bool,
@@ -194,7 +257,12 @@ impl Walls {
             return Err(Error::invalid("walls", self.walls.len() + 1, format!("at most {MAX_WALLS} walls per fluid")));
         }
         let taken: Vec<usize> = (0..domain.len()).filter(|&i| self.kinds[i] == 0 && solid(domain.coords(i))).collect();
-        if taken.is_empty() {
+        let owned = domain.owned_nodes();
+        let mine: Vec<usize> = taken.iter().copied().filter(|i| owned.contains(i)).collect();
+        let mut count = [mine.len() as u64];
+        ranks.sum(&mut count);
+        let count = count[0] as usize;
+        if count == 0 {
             let [nx, ny, nz] = domain.size();
             return Err(Error::invalid(
                 "wall shape",
@@ -205,7 +273,7 @@ impl Walls {
                 ),
             ));
         }
-        if taken.len() == self.fluid_nodes {
+        if count == self.fluid_nodes {
             return Err(Error::invalid(
                 "wall shape",
                 format!("{:?}", wall.shape),
@@ -214,24 +282,30 @@ impl Walls {
         }
         let k = self.walls.len() as u8 + 1;
         taken.iter().for_each(|&i| self.kinds[i] = k);
-        self.fluid_nodes -= taken.len();
+        self.fluid_nodes -= count;
         self.walls.push(wall);
         self.force.push([0.0; 3]);
-        self.pending.push([0.0; 3]);
+        self.pending.extend(std::iter::repeat_n([0.0; 3], self.planes));
         self.impulse.push([0.0; 3]);
-        self.find_links::<L>(domain, rest_density);
-        Ok(taken)
+        self.relink::<L>(domain, rest_density);
+        Ok(mine)
     }
 
-    /// The boundary links of the current node kinds, and the moving-wall term of each.
-    fn find_links<L: Lattice>(&mut self, domain: &Domain, rest_density: f64) {
+    /// Works out the boundary links of the current node kinds, and the moving-wall term of each:
+    /// every link with an end this process owns, in the order of their fluid nodes (so plane by
+    /// plane), those of its own fluid nodes counted.
+    pub(crate) fn relink<L: Lattice>(&mut self, domain: &Domain, rest_density: f64) {
         let grid = domain.grid();
+        let owned = domain.owned_nodes();
         self.links.clear();
         for x in (0..domain.len()).filter(|&x| self.kinds[x] == 0) {
+            let plane = owned.contains(&x).then(|| domain.coords(x)[2] as u32);
             for q in 1..L::Q {
                 let c = L::VELOCITIES[q];
                 let s = grid.neighbour(x, c);
-                if self.kinds[s] == 0 {
+                // From a ghost plane only a link into an owned node (the arrays' z wrap joins
+                // the two ghost planes, which are not neighbours in the box).
+                if self.kinds[s] == 0 || (plane.is_none() && !owned.contains(&s)) {
                     continue;
                 }
                 let wall = self.kinds[s] - 1;
@@ -241,39 +315,48 @@ impl Walls {
                     (layout::slot::<L>(grid, x, L::OPPOSITE[q], next_even), layout::slot::<L>(grid, s, q, next_even))
                 });
                 let delta = 2.0 * L::WEIGHTS[q] * rest_density * c_u / L::CS2;
-                self.links.push(Link { at, q: q as u8, wall, delta });
+                self.links.push(Link { at, q: q as u8, wall, plane, delta });
             }
         }
     }
 
     /// Whether the fluid connects across the box edge along each axis (some link between two
-    /// fluid nodes crosses it): an axis the walls close is not periodic for the fluid.
-    pub(crate) fn periodic<L: Lattice>(&self, domain: &Domain) -> [bool; 3] {
+    /// fluid nodes crosses it): an axis the walls close is not periodic for the fluid. On a
+    /// shared box, the whole box's answer on every rank (a collective call).
+    pub(crate) fn periodic<L: Lattice>(&self, domain: &Domain, ranks: &Ranks) -> [bool; 3] {
+        let mut across = self.crossing::<L>(domain).map(u64::from);
+        ranks.sum(&mut across);
+        across.map(|n| n > 0)
+    }
+
+    /// Per axis, whether a link between two fluid nodes this process owns, or from one of them
+    /// to a ghost plane, crosses the box edge (for the whole box: these kinds over `domain`).
+    pub(crate) fn crossing<L: Lattice>(&self, domain: &Domain) -> [bool; 3] {
         let grid = domain.grid();
         let size = domain.size();
-        let mut periodic = [false; 3];
-        for x in (0..domain.len()).filter(|&x| self.kinds[x] == 0) {
-            let p = grid.coords(x);
+        let mut mine = [false; 3];
+        for x in domain.owned_nodes().filter(|&x| self.kinds[x] == 0) {
+            let p = domain.coords(x);
             for &c in &L::VELOCITIES[1..] {
                 for a in 0..3 {
                     let crosses = (p[a] == 0 && c[a] < 0) || (p[a] + 1 == size[a] && c[a] > 0);
                     if crosses && self.kinds[grid.neighbour(x, c)] == 0 {
-                        periodic[a] = true;
+                        mine[a] = true;
                     }
                 }
             }
         }
-        periodic
+        mine
     }
 
-    /// Counts momentum `p` given to the solid node `node` (a coupling's deposit) to its wall.
-    /// Returns false for a fluid node.
+    /// Counts momentum `p` given to the solid node `node` (a coupling's deposit) to its wall, in
+    /// the node's z plane. Returns false for a fluid node.
     #[inline]
-    pub(crate) fn absorb(&mut self, node: usize, p: [f64; 3]) -> bool {
+    pub(crate) fn absorb(&mut self, domain: &Domain, node: usize, p: [f64; 3]) -> bool {
         match self.kinds[node] {
             0 => false,
             k => {
-                let w = &mut self.pending[k as usize - 1];
+                let w = &mut self.pending[self.planes * (k as usize - 1) + domain.coords(node)[2]];
                 (0..3).for_each(|a| w[a] += p[a]);
                 true
             }
@@ -281,9 +364,8 @@ impl Walls {
     }
 
     /// Half-way bounce-back after a step, before a step of parity `next_even`: the swap of
-    /// every boundary link's two values with the moving-wall term (module docs), and the
-    /// momentum each wall receives: its force in this step is what the links give it plus what
-    /// was deposited into its solid nodes since the last step.
+    /// every boundary link's two values with the moving-wall term (module docs), and per plane
+    /// what each wall receives there ([`Walls::account`] sums it).
     pub(crate) fn bounce<L: Lattice>(&mut self, pops: &mut Store, next_even: bool, rest_density: f64) {
         match pops {
             Store::F64(v) => self.bounce_in::<L, f64>(v, next_even, rest_density),
@@ -291,13 +373,46 @@ impl Walls {
         }
     }
 
+    /// The momentum each wall received in the step just bounced: its force is, plane by plane in
+    /// z order, what the links of the plane's fluid nodes gave it plus what was deposited into
+    /// its solid nodes of the plane since the last step (on a shared box the planes' sums meet
+    /// on every rank first: a collective call).
+    pub(crate) fn account(&mut self, ranks: &Ranks) {
+        ranks.merge(&mut self.by_plane);
+        let planes = self.planes;
+        for w in 0..self.walls.len() {
+            let f = &mut self.force[w];
+            *f = [0.0; 3];
+            for z in 0..planes {
+                let v = &self.by_plane[3 * (planes * w + z)..][..3];
+                (0..3).for_each(|a| f[a] += v[a]);
+            }
+            (0..3).for_each(|a| self.impulse[w][a] += f[a]);
+        }
+    }
+
     fn bounce_in<L: Lattice, T: Real>(&mut self, pops: &mut [T], next_even: bool, rest_density: f64) {
         let phase = next_even as usize;
-        // What each wall receives along each velocity, `sum (2 f*_q + delta)`, turned into a
-        // vector once per step.
-        // (Sized here: a restored checkpoint does not carry the scratch.)
+        let planes = self.planes;
+        // Per wall and plane, the deposits, then what the plane's links give (sized here: a
+        // restored checkpoint does not carry the scratch).
+        self.by_plane.clear();
+        self.by_plane.extend(self.pending.iter().flatten());
+        self.pending.iter_mut().for_each(|p| *p = [0.0; 3]);
         self.sent.resize(self.walls.len(), [0.0; SLOTS]);
-        self.sent.iter_mut().for_each(|s| *s = [0.0; SLOTS]);
+        // What each wall receives along each velocity from one plane's links, `sum (2 f*_q +
+        // delta)`, turned into a vector once per plane.
+        let flush = |sent: &mut [[f64; SLOTS]], by_plane: &mut [f64], z: usize| {
+            for (w, sent) in sent.iter_mut().enumerate() {
+                let v = &mut by_plane[3 * (planes * w + z)..][..3];
+                for (q, s) in sent[..L::Q].iter().enumerate() {
+                    let c = L::VELOCITIES[q];
+                    (0..3).for_each(|a| v[a] += s * c[a] as f64);
+                }
+                *sent = [0.0; SLOTS];
+            }
+        };
+        let mut current = None;
         for link in &self.links {
             let (fluid, solid) = link.at[phase];
             let q = link.q as usize;
@@ -307,16 +422,17 @@ impl Walls {
             let delta = T::of(link.delta);
             pops[fluid] = out + delta;
             pops[solid] = back - delta;
+            let Some(z) = link.plane else { continue };
+            if current != Some(z) {
+                if let Some(done) = current {
+                    flush(&mut self.sent, &mut self.by_plane, done as usize);
+                }
+                current = Some(z);
+            }
             self.sent[link.wall as usize][q] += 2.0 * load(out, L::WEIGHTS[q] * rest_density) + delta.to_f64();
         }
-        for w in 0..self.walls.len() {
-            let f = &mut self.force[w];
-            *f = std::mem::take(&mut self.pending[w]);
-            for (q, sent) in self.sent[w][..L::Q].iter().enumerate() {
-                let c = L::VELOCITIES[q];
-                (0..3).for_each(|a| f[a] += sent * c[a] as f64);
-            }
-            (0..3).for_each(|a| self.impulse[w][a] += f[a]);
+        if let Some(done) = current {
+            flush(&mut self.sent, &mut self.by_plane, done as usize);
         }
     }
 }

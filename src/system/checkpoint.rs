@@ -38,8 +38,10 @@ use crate::units::Units;
 const MAGIC: &[u8; 8] = b"LBMDCKPT";
 /// The format version this build writes and reads (5: beads carry their ids, issue 24; 6: the
 /// force field's parameters as JSON, so that a mismatch names its field; 7: the fluid's walls,
-/// node kinds, boundary links and wall impulses).
-pub const FORMAT_VERSION: u32 = 7;
+/// node kinds, boundary links and wall impulses; 8: the walls' pending deposits per z plane, and
+/// the boundary links worked out again on a restore instead of stored, so that a box shared over
+/// ranks writes the one process's file).
+pub const FORMAT_VERSION: u32 = 8;
 /// Magic and version.
 const PREFIX: usize = 12;
 /// Payload length and CRC-32.
@@ -199,15 +201,10 @@ impl<L: Lattice, P: PairPotential + Serialize, B: BondPotential + Serialize> Sys
     /// keeps its own planes; if any rank fails, all do (a collective call).
     pub fn restore(&mut self, path: impl AsRef<Path>) -> Result<()> {
         let restored = self.restore_here(path.as_ref());
-        if let Some(f) = self.fluid.as_ref().filter(|f| f.domain().is_shared()) {
-            let ranks = f.execution().ranks();
-            if let Some(rank) = ranks.first_failing(restored.is_err())
-                && rank != ranks.rank()
-            {
-                return Err(Error::OtherRank { rank, step: self.lb_steps });
-            }
+        match &self.fluid {
+            Some(f) => f.agree(restored),
+            None => restored,
         }
-        restored
     }
 
     /// [`System::restore`] on this process.

@@ -93,6 +93,18 @@ pub fn fail(msg: impl Display) -> ! {
     std::process::exit(2)
 }
 
+/// Runs `program` on the ranks of this MPI job (built with the `mpi` feature and started under
+/// `mpirun`; MPI is finalised when it returns), or on one process.
+pub fn on_ranks(program: impl FnOnce(lbmd::ranks::Ranks)) {
+    #[cfg(feature = "mpi")]
+    {
+        let mpi = lbmd::ranks::Mpi::init().unwrap_or_else(|e| fail(e));
+        program(mpi.world());
+    }
+    #[cfg(not(feature = "mpi"))]
+    program(lbmd::ranks::Ranks::single());
+}
+
 /// Writes a CSV file: a header naming columns and units, then one row per entry.
 pub fn write_csv(path: &Path, header: &str, rows: impl IntoIterator<Item = Vec<f64>>) {
     let mut s = String::from(header);

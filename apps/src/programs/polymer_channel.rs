@@ -20,7 +20,14 @@
 //! `com_distribution.png`, `extension.png`, `summary.json`; with `--vtk-every` the flow at the
 //! largest `g` in `OUT/vtk/fluid.pvd` (lb).
 //!
-//! `cargo run --release --bin polymer_channel -- --solvent lb --force-density-list 0.02,0.05`
+//! Built with `--features mpi` and started under `mpirun`, the LB runs share the fluid's z
+//! planes (across the slit: at most `width + 2` ranks) over the ranks, walls included, and
+//! give the one process's numbers bit for bit (`fluid_fingerprint` in the summary); rank 0
+//! writes the files.
+//!
+//! `cargo run --release --bin polymer_channel -- --solvent lb --force-density-list 0.02,0.05`, or
+//! `cargo build --release --features mpi --bin polymer_channel` and
+//! `mpirun -np 4 target/release/polymer_channel --solvent lb`
 
 use crate::common;
 
@@ -28,10 +35,12 @@ use common::flags::{Output, at_least, non_negative, parse, positive};
 use common::validation::walls::slit_walls;
 use common::{Curve, Scale, plot, write_csv};
 use lbmd::coupling::FdtFriction;
+use lbmd::execution::Execution;
 use lbmd::nalgebra::Vector3;
 use lbmd::output::VtkSeries;
 use lbmd::particles::{ImposedFlow, KremerGrest, Langevin, LennardJones, Particles, Topology, self_avoiding_chain};
 use lbmd::prelude::{Scene, System, SystemBuilder, Wall};
+use lbmd::ranks::Ranks;
 
 /// What moves the chains.
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
@@ -145,7 +154,7 @@ fn chains(
     Ok((p, ff))
 }
 
-fn system(f: &Flags, scene: &Scene, g: f64, eta: f64) -> lbmd::Result<System> {
+fn system(f: &Flags, scene: &Scene, g: f64, eta: f64, ranks: &Ranks) -> lbmd::Result<System> {
     let (lower, upper) = (0.5 * scene.a, (f.width as f64 + 0.5) * scene.a);
     let (beads, ff) = chains(f, scene, lower, upper)?;
     match f.solvent {
@@ -157,6 +166,7 @@ fn system(f: &Flags, scene: &Scene, g: f64, eta: f64) -> lbmd::Result<System> {
                 .wall(Wall::at_rest(top))
                 .beads(beads, ff)
                 .coupling(FdtFriction::new(f.zeta, f.seed + 1)?)
+                .execution(Execution::default().with_ranks(ranks.clone()))
                 .build()?;
             s.set_body_force(Vector3::new(g, 0.0, 0.0))?;
             Ok(s)
@@ -233,6 +243,10 @@ fn measure(f: &Flags, s: &mut System, vtk: Option<&mut VtkSeries>, steps: u64, w
 
 /// The program (`cargo run --release --bin polymer_channel -- --help`).
 pub fn main() {
+    common::on_ranks(run);
+}
+
+fn run(ranks: Ranks) {
     let (f, out, mut summary) = parse::<Flags>("polymer_channel", |f| f.output.clone());
     let scene = Scene { grid: [f.grid, f.grid, f.width + 2], tau: f.tau, dt: f.tau, seed: f.seed, ..Scene::default() };
     let eta = scene.density * scene.viscosity;
@@ -241,16 +255,22 @@ pub fn main() {
     let warm = (f.equilibration / f.tau).round() as u64;
     let forces: Vec<f64> = std::iter::once(0.0).chain(f.force_density_list.iter().copied()).collect();
     let largest = forces.iter().copied().fold(0.0, f64::max);
-    let bar = common::progress(forces.len() as u64, "runs");
+    let root = ranks.is_root();
+    let bar = if root { common::progress(forces.len() as u64, "runs") } else { indicatif::ProgressBar::hidden() };
     let mut runs = Vec::new();
+    let mut fingerprint = None;
     for &g in &forces {
-        let mut s = system(&f, &scene, g, eta).unwrap_or_else(|e| common::fail(e));
+        let mut s = system(&f, &scene, g, eta, &ranks).unwrap_or_else(|e| common::fail(e));
         let mut vtk = (f.vtk_every > 0 && f.solvent == Solvent::Lb && g == largest && g > 0.0)
             .then(|| VtkSeries::new(out.join("vtk"), "fluid").unwrap_or_else(|e| common::fail(e)));
         runs.push(measure(&f, &mut s, vtk.as_mut(), steps, warm).unwrap_or_else(|e| common::fail(e)));
+        fingerprint = s.fluid().map(|fluid| fluid.fingerprint());
         bar.inc(1);
     }
     bar.finish_and_clear();
+    if !root {
+        return;
+    }
     // tau_1 from the run at rest: where its end-to-end autocorrelation crosses 1/e.
     let dt_sample = f.every as f64 * f.tau;
     let acf = &runs[0].acf;
@@ -310,6 +330,10 @@ pub fn main() {
         Scale::Linear,
     );
     summary.report("tau_1", tau_1);
+    summary.report("ranks", ranks.count() as f64);
+    if let Some(print) = fingerprint {
+        summary.note("fluid_fingerprint", format!("{print:016x}"));
+    }
     for (g, r) in forces.iter().zip(&runs) {
         summary.report(&format!("wall_distance_g{g}"), r.wall_distance);
         summary.report(&format!("wi_g{g}"), wi(*g));

@@ -95,13 +95,7 @@ fn start(chains: usize, length: usize, edge: f64, seed: u64) -> lbmd::Result<(Pa
 
 /// The program (`cargo run --release --bin polymer_solution -- --help`).
 pub fn main() {
-    #[cfg(feature = "mpi")]
-    let mpi = lbmd::ranks::Mpi::init().unwrap_or_else(|e| common::fail(e));
-    #[cfg(feature = "mpi")]
-    let ranks = mpi.world();
-    #[cfg(not(feature = "mpi"))]
-    let ranks = Ranks::single();
-    run(ranks);
+    common::on_ranks(run);
 }
 
 fn run(ranks: Ranks) {

@@ -1,0 +1,574 @@
+//! `lbmd` from Python: the scene, the beads, the couplings and the system of the Rust crate behind
+//! a thin facade (pyo3), numpy arrays in and out, the crate's errors as Python exceptions.
+//!
+//! The facade picks the lattice by value (`lattice="D3Q19"` or `"D3Q18"`) and monomorphises the
+//! system behind an enum here, not in the crate; the beads interact by the Kremer-Grest force
+//! field (WCA pairs, FENE bonds: `lbmd::particles::KremerGrest`). Every call that runs the
+//! simulation releases the GIL. Arrays handed out are copies (the system rewrites its beads every
+//! step, and a view would alias memory a later `run` changes); arrays handed in are read once.
+//! Errors: a refused input raises `lbmd.SceneError` (a `ValueError`), a checkpoint or file
+//! error `lbmd.CheckpointError` (an `OSError`), a run that stops (a non-finite state, a broken
+//! bond) `lbmd.SimulationError` (a `RuntimeError`), each with the crate's message; a panic inside
+//! the crate raises `lbmd.InternalError` (a `RuntimeError`) instead of crossing into Python.
+
+use std::ffi::CStr;
+use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::sync::{Mutex, MutexGuard};
+
+use lbmd::coupling::{FdtFriction as RustFdt, PlainFriction as RustPlain};
+use lbmd::lattice::{D3Q18, D3Q19, Lattice, Noise, Precision};
+use lbmd::nalgebra::Vector3;
+use lbmd::particles::{Fene, ForceField, KremerGrest, LennardJones, Particles as RustParticles, SimBox, Topology};
+use lbmd::system::System as RustSystem;
+use numpy::ndarray::{Array2, Array3, Array4};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyArray4, PyReadonlyArray2};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::sync::PyOnceLock;
+use pyo3::types::PyType;
+
+/// The exception classes (several bases each, so defined in Python at import).
+const EXCEPTIONS: &CStr = c"
+class LbmdError(Exception):
+    'An error of the lbmd crate; its text is the crate message.'
+class SceneError(LbmdError, ValueError):
+    'A refused input: the parameter, its value and the valid range.'
+class CheckpointError(LbmdError, OSError):
+    'A checkpoint or output file that cannot be written, read or restored.'
+class SimulationError(LbmdError, RuntimeError):
+    'A run that stopped: a non-finite state, a broken bond, a bead in a wall.'
+class InternalError(LbmdError, RuntimeError):
+    'A panic inside lbmd (a bug: please report it); the system is no longer usable.'
+";
+
+static ERRORS: PyOnceLock<Py<PyModule>> = PyOnceLock::new();
+
+/// The exception class `name` of [`EXCEPTIONS`].
+fn class<'py>(py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyType>> {
+    let module = ERRORS
+        .get_or_try_init(py, || PyModule::from_code(py, EXCEPTIONS, c"lbmd_errors.py", c"lbmd").map(Bound::unbind))?;
+    Ok(module.bind(py).getattr(name)?.cast_into::<PyType>()?)
+}
+
+/// The crate's error as the Python exception of its kind.
+fn raise(py: Python<'_>, e: lbmd::Error) -> PyErr {
+    use lbmd::Error as E;
+    let name = match &e {
+        E::InvalidParameter { .. } | E::SceneMismatch { .. } => "SceneError",
+        E::Io { .. } | E::CheckpointCorrupt { .. } | E::CheckpointVersion { .. } | E::CheckpointMismatch { .. } => {
+            "CheckpointError"
+        }
+        _ => "SimulationError",
+    };
+    match class(py, name) {
+        Ok(c) => PyErr::from_type(c, e.to_string()),
+        Err(err) => err,
+    }
+}
+
+/// Runs `f` without the GIL, a panic turned into `lbmd.InternalError` and an error into its
+/// exception.
+fn detached<T: Send>(py: Python<'_>, f: impl FnOnce() -> lbmd::Result<T> + Send) -> PyResult<T> {
+    let outcome = py.detach(|| catch_unwind(AssertUnwindSafe(f)));
+    match outcome {
+        Ok(Ok(v)) => Ok(v),
+        Ok(Err(e)) => Err(raise(py, e)),
+        Err(panic) => {
+            let msg = panic
+                .downcast_ref::<String>()
+                .cloned()
+                .or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string()))
+                .unwrap_or_default();
+            Err(match class(py, "InternalError") {
+                Ok(c) => PyErr::from_type(c, format!("lbmd panicked (a bug, please report it): {msg}")),
+                Err(err) => err,
+            })
+        }
+    }
+}
+
+/// `(N, 3)` array of vectors (a copy).
+fn vectors<'py>(py: Python<'py>, v: &[Vector3<f64>]) -> Bound<'py, PyArray2<f64>> {
+    let flat: Vec<f64> = v.iter().flat_map(|x| [x.x, x.y, x.z]).collect();
+    Array2::from_shape_vec((v.len(), 3), flat).expect("3 per vector").into_pyarray(py)
+}
+
+/// The rows of an `(N, 3)` array as vectors.
+fn rows(name: &str, a: &PyReadonlyArray2<'_, f64>) -> PyResult<Vec<Vector3<f64>>> {
+    let a = a.as_array();
+    if a.ncols() != 3 {
+        return Err(PyValueError::new_err(format!("{name}: an (N, 3) array, not {:?}", a.shape())));
+    }
+    Ok(a.rows().into_iter().map(|r| Vector3::new(r[0], r[1], r[2])).collect())
+}
+
+/// A scene in its own units (`lbmd::scene::Scene`): the same names, units and defaults as the
+/// Rust struct (Lennard-Jones units: the solvent of Ahlrichs & Duenweg 1999 on 16^3 nodes).
+#[pyclass(module = "lbmd", from_py_object)]
+#[derive(Clone)]
+struct Scene {
+    /// Lattice nodes along x, y, z; the box is `grid * a`.
+    #[pyo3(get, set)]
+    grid: [usize; 3],
+    /// Lattice spacing (length).
+    #[pyo3(get, set)]
+    a: f64,
+    /// LB time step (time).
+    #[pyo3(get, set)]
+    tau: f64,
+    /// MD time step; `tau / dt` a whole number.
+    #[pyo3(get, set)]
+    dt: f64,
+    /// Solvent mass density (mass / length^3).
+    #[pyo3(get, set)]
+    density: f64,
+    /// Kinematic viscosity (length^2 / time).
+    #[pyo3(get, set)]
+    viscosity: f64,
+    /// `k_B T` (energy); 0: a deterministic fluid.
+    #[pyo3(get, set)]
+    kt: f64,
+    /// Thermalised modes at `kt > 0`: "all_modes", "stress" or "none".
+    #[pyo3(get, set)]
+    noise: String,
+    /// Seed of the fluid's noise.
+    #[pyo3(get, set)]
+    seed: u64,
+    /// Storage of the populations: "f64" or "f32".
+    #[pyo3(get, set)]
+    precision: String,
+}
+
+impl Scene {
+    fn rust(&self) -> lbmd::Result<lbmd::scene::Scene> {
+        let noise = match self.noise.as_str() {
+            "all_modes" => Noise::AllModes,
+            "stress" => Noise::Stress,
+            "none" => Noise::None,
+            other => return Err(lbmd::Error::invalid("noise", other, "\"all_modes\", \"stress\" or \"none\"")),
+        };
+        let precision: Precision = self.precision.parse()?;
+        Ok(lbmd::scene::Scene {
+            grid: self.grid,
+            a: self.a,
+            tau: self.tau,
+            dt: self.dt,
+            density: self.density,
+            viscosity: self.viscosity,
+            kt: self.kt,
+            noise,
+            seed: self.seed,
+            precision,
+        })
+    }
+}
+
+#[pymethods]
+impl Scene {
+    #[new]
+    #[pyo3(signature = (*, grid = None, a = None, tau = None, dt = None, density = None, viscosity = None,
+        kt = None, noise = None, seed = None, precision = None))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        grid: Option<[usize; 3]>,
+        a: Option<f64>,
+        tau: Option<f64>,
+        dt: Option<f64>,
+        density: Option<f64>,
+        viscosity: Option<f64>,
+        kt: Option<f64>,
+        noise: Option<String>,
+        seed: Option<u64>,
+        precision: Option<String>,
+    ) -> Self {
+        let d = lbmd::scene::Scene::default();
+        Scene {
+            grid: grid.unwrap_or(d.grid),
+            a: a.unwrap_or(d.a),
+            tau: tau.unwrap_or(d.tau),
+            dt: dt.unwrap_or(d.dt),
+            density: density.unwrap_or(d.density),
+            viscosity: viscosity.unwrap_or(d.viscosity),
+            kt: kt.unwrap_or(d.kt),
+            noise: noise.unwrap_or_else(|| {
+                match d.noise {
+                    Noise::AllModes => "all_modes",
+                    Noise::Stress => "stress",
+                    Noise::None => "none",
+                }
+                .to_string()
+            }),
+            seed: seed.unwrap_or(d.seed),
+            precision: precision.unwrap_or_else(|| d.precision.name().to_string()),
+        }
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Scene(grid={:?}, a={}, tau={}, dt={}, density={}, viscosity={}, kt={}, noise={:?}, seed={}, precision={:?})",
+            self.grid,
+            self.a,
+            self.tau,
+            self.dt,
+            self.density,
+            self.viscosity,
+            self.kt,
+            self.noise,
+            self.seed,
+            self.precision
+        )
+    }
+}
+
+/// Beads with the Kremer-Grest force field (WCA between all beads, FENE along the bonds).
+#[pyclass(module = "lbmd", from_py_object)]
+#[derive(Clone)]
+struct Beads {
+    particles: RustParticles,
+    force_field: ForceField<LennardJones, Fene>,
+}
+
+#[pymethods]
+impl Beads {
+    /// `positions` (N, 3) in a periodic box of edges `box` (the scene's units), optionally
+    /// `velocities` (N, 3), `masses` (N), and `bonds` (M, 2) of bead indices.
+    #[new]
+    #[pyo3(signature = (positions, r#box, *, velocities = None, masses = None, bonds = None))]
+    fn new(
+        py: Python<'_>,
+        positions: PyReadonlyArray2<'_, f64>,
+        r#box: [f64; 3],
+        velocities: Option<PyReadonlyArray2<'_, f64>>,
+        masses: Option<Vec<f64>>,
+        bonds: Option<Vec<[u64; 2]>>,
+    ) -> PyResult<Self> {
+        let x = rows("positions", &positions)?;
+        let v = match &velocities {
+            Some(v) => rows("velocities", v)?,
+            None => vec![Vector3::zeros(); x.len()],
+        };
+        let m = masses.unwrap_or_else(|| vec![1.0; x.len()]);
+        if v.len() != x.len() || m.len() != x.len() {
+            return Err(PyValueError::new_err(format!(
+                "velocities and masses: one per bead ({} positions; {} velocities, {} masses)",
+                x.len(),
+                v.len(),
+                m.len()
+            )));
+        }
+        let built = (|| {
+            let mut p = RustParticles::new(SimBox::new(r#box)?);
+            for ((x, v), m) in x.iter().zip(&v).zip(&m) {
+                p.add(*x, *v, *m, 0)?;
+            }
+            let mut topology = Topology::new();
+            for [i, j] in bonds.unwrap_or_default() {
+                topology.add_bond(i, j)?;
+            }
+            Ok(Beads { particles: p, force_field: KremerGrest::force_field(topology) })
+        })();
+        built.map_err(|e| raise(py, e))
+    }
+
+    /// A self-avoiding Kremer-Grest chain of `n` beads in a cubic box of edge `box_length`
+    /// (Lennard-Jones units), from `seed`.
+    #[staticmethod]
+    fn kremer_grest_chain(py: Python<'_>, n: usize, box_length: f64, seed: u64) -> PyResult<Self> {
+        let (particles, force_field) = KremerGrest::chain(n, box_length, seed).map_err(|e| raise(py, e))?;
+        Ok(Beads { particles, force_field })
+    }
+
+    fn __len__(&self) -> usize {
+        self.particles.len()
+    }
+
+    /// Positions, folded into the box (a copy, (N, 3)).
+    #[getter]
+    fn positions<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        vectors(py, self.particles.positions())
+    }
+}
+
+/// Friction with the fluctuation-dissipation-correct random force (AD98 eqs. 17, 20).
+#[pyclass(module = "lbmd", from_py_object)]
+#[derive(Clone)]
+struct FdtFriction(RustFdt);
+
+#[pymethods]
+impl FdtFriction {
+    #[new]
+    fn new(py: Python<'_>, zeta: f64, seed: u64) -> PyResult<Self> {
+        RustFdt::new(zeta, seed).map(FdtFriction).map_err(|e| raise(py, e))
+    }
+}
+
+/// The plain friction `F = -zeta (V - u(R))` (AD98 eqs. 9-10), without a random force.
+#[pyclass(module = "lbmd", from_py_object)]
+#[derive(Clone)]
+struct PlainFriction(RustPlain);
+
+#[pymethods]
+impl PlainFriction {
+    #[new]
+    fn new(py: Python<'_>, zeta: f64) -> PyResult<Self> {
+        RustPlain::new(zeta).map(PlainFriction).map_err(|e| raise(py, e))
+    }
+}
+
+/// A system on either lattice.
+enum Lattices {
+    D3Q19(RustSystem<D3Q19>),
+    D3Q18(RustSystem<D3Q18>),
+}
+
+/// `$body` with `$s` bound to the system of whichever lattice.
+macro_rules! on_lattice {
+    ($inner:expr, $s:ident => $body:expr) => {
+        match $inner {
+            Lattices::D3Q19($s) => $body,
+            Lattices::D3Q18($s) => $body,
+        }
+    };
+}
+
+/// A coupling chosen in Python.
+enum Choice {
+    Fdt(RustFdt),
+    Plain(RustPlain),
+}
+
+impl Choice {
+    fn of(c: &Bound<'_, PyAny>) -> PyResult<Self> {
+        if let Ok(f) = c.extract::<FdtFriction>() {
+            Ok(Choice::Fdt(f.0))
+        } else if let Ok(p) = c.extract::<PlainFriction>() {
+            Ok(Choice::Plain(p.0))
+        } else {
+            Err(PyValueError::new_err("coupling: an lbmd.FdtFriction or an lbmd.PlainFriction"))
+        }
+    }
+}
+
+/// The system of `scene` on lattice `L`, with the beads and the coupling given.
+fn build<L: Lattice>(
+    scene: &lbmd::scene::Scene,
+    beads: Option<Beads>,
+    coupling: Option<Choice>,
+) -> lbmd::Result<RustSystem<L>> {
+    let mut b = scene.system_on::<L, LennardJones, Fene>()?;
+    if let Some(Beads { particles, force_field }) = beads {
+        b = b.beads(particles, force_field);
+    }
+    match coupling {
+        Some(Choice::Fdt(f)) => b = b.coupling(f),
+        Some(Choice::Plain(p)) => b = b.coupling(p),
+        None => {}
+    }
+    b.build()
+}
+
+/// A scene's fluid, beads and coupling, stepped together (`lbmd::system::System`).
+#[pyclass(module = "lbmd")]
+struct System {
+    /// Behind a lock: a system is `Send` but not `Sync` (its coupling is a `Box<dyn Coupling +
+    /// Send>`), and Python may call it from any thread.
+    inner: Mutex<Lattices>,
+}
+
+#[pymethods]
+impl System {
+    /// The system of `scene` on `lattice` ("D3Q19" or "D3Q18"), with `beads` (an `lbmd.Beads`)
+    /// coupled by `coupling` (an `lbmd.FdtFriction` or `lbmd.PlainFriction`).
+    #[new]
+    #[pyo3(signature = (scene, *, beads = None, coupling = None, lattice = "D3Q19"))]
+    fn new(
+        py: Python<'_>,
+        scene: Scene,
+        beads: Option<Beads>,
+        coupling: Option<Bound<'_, PyAny>>,
+        lattice: &str,
+    ) -> PyResult<Self> {
+        let scene = scene.rust().map_err(|e| raise(py, e))?;
+        let coupling = coupling.as_ref().map(Choice::of).transpose()?;
+        let inner = match lattice {
+            "D3Q19" => build::<D3Q19>(&scene, beads, coupling).map(Lattices::D3Q19),
+            "D3Q18" => build::<D3Q18>(&scene, beads, coupling).map(Lattices::D3Q18),
+            other => Err(lbmd::Error::invalid("lattice", other, "\"D3Q19\" or \"D3Q18\"")),
+        };
+        Ok(System { inner: Mutex::new(inner.map_err(|e| raise(py, e))?) })
+    }
+
+    /// `steps` LB steps, without the GIL (other Python threads run meanwhile).
+    fn run(&mut self, py: Python<'_>, steps: u64) -> PyResult<()> {
+        let mut inner = self.lock();
+        let inner = &mut *inner;
+        detached(py, || on_lattice!(inner, s => s.run(steps)))
+    }
+
+    /// `steps` LB steps, calling `callback(system)` after every `every`-th (with the GIL; the
+    /// steps between run without it).
+    fn run_with(slf: &Bound<'_, Self>, steps: u64, every: u64, callback: Bound<'_, PyAny>) -> PyResult<()> {
+        let py = slf.py();
+        if every == 0 {
+            return Err(raise(py, lbmd::Error::invalid("steps between measurements", 0, ">= 1")));
+        }
+        let mut done = 0;
+        while done < steps {
+            let n = every.min(steps - done);
+            slf.borrow_mut().run(py, n)?;
+            done += n;
+            if n == every {
+                callback.call1((slf,))?;
+            }
+        }
+        Ok(())
+    }
+
+    /// LB steps taken.
+    #[getter]
+    fn steps(&self) -> u64 {
+        on_lattice!(&*self.lock(), s => s.steps())
+    }
+
+    /// Simulated time (scene units).
+    #[getter]
+    fn time(&self) -> f64 {
+        on_lattice!(&*self.lock(), s => s.time())
+    }
+
+    /// The MD time step (scene units).
+    #[getter]
+    fn dt(&self) -> f64 {
+        on_lattice!(&*self.lock(), s => s.dt())
+    }
+
+    /// Bead positions, folded into the box (a copy, (N, 3)); empty without beads.
+    #[getter]
+    fn positions<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        on_lattice!(&*self.lock(), s => vectors(py, s.particles().map_or(&[][..], |p| p.positions())))
+    }
+
+    /// Bead positions continued across the periodic boundaries (a copy, (N, 3)).
+    #[getter]
+    fn unwrapped_positions<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let unwrapped = on_lattice!(&*self.lock(), s => match s.particles() {
+            Some(p) => p.unwrapped_positions(0..p.len()),
+            None => Ok(vec![]),
+        });
+        Ok(vectors(py, &unwrapped.map_err(|e| raise(py, e))?))
+    }
+
+    /// Bead velocities (a copy, (N, 3)).
+    #[getter]
+    fn velocities<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        on_lattice!(&*self.lock(), s => vectors(py, s.particles().map_or(&[][..], |p| p.velocities())))
+    }
+
+    /// Forces on the beads at the last step (a copy, (N, 3)).
+    #[getter]
+    fn forces<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        on_lattice!(&*self.lock(), s => vectors(py, s.particles().map_or(&[][..], |p| p.forces())))
+    }
+
+    /// The beads' ids, in the order of the arrays (a copy).
+    #[getter]
+    fn ids<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<u64>> {
+        on_lattice!(&*self.lock(), s => s.particles().map_or(vec![], |p| p.ids().to_vec()).into_pyarray(py))
+    }
+
+    /// The beads' kinetic temperature (energy).
+    fn temperature(&self) -> f64 {
+        on_lattice!(&*self.lock(), s => s.particles().map_or(0.0, |p| p.temperature()))
+    }
+
+    /// The conserved momentum of fluid, beads and walls (scene units, 3 values).
+    fn total_momentum(&self) -> [f64; 3] {
+        on_lattice!(&*self.lock(), s => s.total_momentum().into())
+    }
+
+    /// The fluid's density at every node, `(nx, ny, nz)` (scene units; a copy).
+    fn fluid_density<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray3<f64>>> {
+        let (grid, values) = self.fields(py, 1)?;
+        Ok(Array3::from_shape_vec(grid, values).expect("one value per node").into_pyarray(py))
+    }
+
+    /// The fluid's velocity at every node, `(nx, ny, nz, 3)` (scene units; a copy).
+    fn fluid_velocity<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray4<f64>>> {
+        let ((nx, ny, nz), values) = self.fields(py, 3)?;
+        Ok(Array4::from_shape_vec((nx, ny, nz, 3), values).expect("three values per node").into_pyarray(py))
+    }
+
+    /// A 64-bit hash of the fluid's and the beads' state, bit for bit (equal hashes: the same
+    /// state; 0 for a part the scene does not have).
+    fn fingerprint(&self) -> (u64, u64) {
+        on_lattice!(&*self.lock(), s => (
+            s.fluid().map_or(0, |f| f.fingerprint()),
+            s.particles().map_or(0, |p| p.fingerprint()),
+        ))
+    }
+
+    /// Writes a checkpoint (atomically): a restore continues bit for bit.
+    fn write_checkpoint(&self, py: Python<'_>, path: std::path::PathBuf) -> PyResult<()> {
+        let mut inner = self.lock();
+        let inner = &mut *inner;
+        detached(py, || on_lattice!(inner, s => s.write_checkpoint(&path)))
+    }
+
+    /// Restores a checkpoint of a system built from the same scene (refused, naming the
+    /// difference, otherwise).
+    fn restore(&mut self, py: Python<'_>, path: std::path::PathBuf) -> PyResult<()> {
+        let mut inner = self.lock();
+        let inner = &mut *inner;
+        detached(py, || on_lattice!(inner, s => s.restore(&path)))
+    }
+}
+
+impl System {
+    /// The system (a poisoned lock is taken over: a panic inside a run is caught before the
+    /// lock is released, and raises `lbmd.InternalError`).
+    fn lock(&self) -> MutexGuard<'_, Lattices> {
+        self.inner.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
+    /// Per node in the order of an `(nx, ny, nz, k)` array, the density (`k = 1`) or the
+    /// velocity (`k = 3`), in scene units.
+    fn fields(&self, py: Python<'_>, k: usize) -> PyResult<((usize, usize, usize), Vec<f64>)> {
+        on_lattice!(&*self.lock(), s => {
+            let Some(fluid) = s.fluid() else {
+                return Err(raise(py, lbmd::Error::invalid("fluid field", "of a scene without a fluid", "a scene with a fluid")));
+            };
+            let units = s.units();
+            let [nx, ny, nz] = fluid.size();
+            let mut out = Vec::with_capacity(k * nx * ny * nz);
+            for x in 0..nx {
+                for y in 0..ny {
+                    for z in 0..nz {
+                        let (rho, u) = fluid.density_velocity(fluid.node(x, y, z));
+                        if k == 1 {
+                            out.push(units.density_from_lattice(rho));
+                        } else {
+                            out.extend(units.velocity_vector_from_lattice(u.into()).iter());
+                        }
+                    }
+                }
+            }
+            Ok(((nx, ny, nz), out))
+        })
+    }
+}
+
+/// The module: `import lbmd`.
+#[pymodule(name = "lbmd")]
+fn lbmd_python(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
+    m.add_class::<Scene>()?;
+    m.add_class::<Beads>()?;
+    m.add_class::<FdtFriction>()?;
+    m.add_class::<PlainFriction>()?;
+    m.add_class::<System>()?;
+    for name in ["LbmdError", "SceneError", "CheckpointError", "SimulationError", "InternalError"] {
+        m.add(name, class(py, name)?)?;
+    }
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}

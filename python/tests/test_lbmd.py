@@ -1,0 +1,138 @@
+"""The Python package against the crate: refusals, the polymer numbers, exact restarts, copies,
+the GIL released during a run (`pytest python/tests`, after `pip install ./python`)."""
+import os
+import pathlib
+import sys
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import lbmd
+
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "examples"))
+from polymer_in_solvent import polymer_in_solvent  # noqa: E402
+
+
+# The Rust example's numbers (examples/polymer_in_solvent.rs, 100 000 steps; the Python program
+# prints the same digits: docs/user-guide.md, "Python").
+RUST_RG2 = (7.170, 0.491)
+RUST_KT = (1.0231, 0.0067)
+
+
+def chain_system(seed=1, **scene):
+    return lbmd.System(lbmd.Scene(**scene), beads=lbmd.Beads.kremer_grest_chain(20, 16.0, seed=seed),
+                       coupling=lbmd.FdtFriction(20.0, seed=2))
+
+
+def test_scene_has_the_rust_defaults_and_names():
+    s = lbmd.Scene()
+    assert s.grid == [16, 16, 16] and s.density == 0.85 and s.viscosity == 2.4 and s.kt == 1.0
+    assert s.noise == "all_modes" and s.precision == "f64"
+    assert lbmd.Scene(grid=[8, 8, 8], kt=0.0).grid == [8, 8, 8]
+
+
+@pytest.mark.parametrize("scene, words", [
+    (dict(viscosity=-1.0), ["viscosity", "-1", "> 0"]),
+    (dict(dt=0.003), ["dt", "whole number"]),
+    (dict(precision="f16"), ["precision", "f16", "f64 or f32"]),
+    (dict(noise="loud"), ["noise", "loud", "all_modes"]),
+])
+def test_a_refused_scene_raises_scene_error_naming_both_sides(scene, words):
+    with pytest.raises(lbmd.SceneError) as e:
+        lbmd.System(lbmd.Scene(**scene))
+    assert isinstance(e.value, ValueError) and isinstance(e.value, lbmd.LbmdError)
+    for w in words:
+        assert w in str(e.value), (w, str(e.value))
+
+
+def test_other_refusals_and_errors():
+    with pytest.raises(lbmd.SceneError, match="lattice"):
+        lbmd.System(lbmd.Scene(), lattice="D2Q9")
+    with pytest.raises(lbmd.SceneError, match="zeta"):
+        lbmd.FdtFriction(-1.0, seed=1)
+    with pytest.raises(lbmd.CheckpointError) as e:
+        chain_system().restore("/nonexistent/run.ckpt")
+    assert isinstance(e.value, OSError)
+    # Two beads on top of each other: the first forces are not finite.
+    beads = lbmd.Beads(np.array([[1.0, 1.0, 1.0], [1.0, 1.0, 1.0]]), [16.0, 16.0, 16.0])
+    with pytest.raises(lbmd.SimulationError) as e:
+        lbmd.System(lbmd.Scene(), beads=beads, coupling=lbmd.FdtFriction(20.0, seed=2))
+    assert isinstance(e.value, RuntimeError)
+    with pytest.raises(ValueError, match=r"\(N, 3\)"):
+        lbmd.Beads(np.zeros((3, 2)), [16.0, 16.0, 16.0])
+
+
+def test_beads_from_arrays_with_bonds_run():
+    x = np.array([[4.0, 4.0, 4.0], [5.0, 4.0, 4.0], [6.0, 4.0, 4.0]])
+    beads = lbmd.Beads(x, [16.0, 16.0, 16.0], velocities=np.zeros((3, 3)), bonds=[[0, 1], [1, 2]])
+    assert len(beads) == 3 and np.array_equal(beads.positions, x)
+    s = lbmd.System(lbmd.Scene(), beads=beads, coupling=lbmd.PlainFriction(20.0), lattice="D3Q18")
+    s.run(20)
+    assert s.steps == 20 and np.isfinite(s.positions).all() and list(s.ids) == [0, 1, 2]
+
+
+def test_arrays_are_copies_with_the_shapes_of_the_docs():
+    s = chain_system()
+    s.run(10)
+    x = s.positions
+    assert x.shape == (20, 3) and s.velocities.shape == (20, 3) and s.forces.shape == (20, 3)
+    x[:] = 0.0  # a copy: the system keeps its beads
+    assert not np.array_equal(s.positions, x)
+    rho, u = s.fluid_density(), s.fluid_velocity()
+    assert rho.shape == (16, 16, 16) and u.shape == (16, 16, 16, 3)
+    # Mass is conserved: the mean density is the scene's.
+    assert abs(rho.mean() - 0.85) < 1e-12
+
+
+def test_checkpoint_round_trip_is_bit_identical(tmp_path):
+    path = tmp_path / "run.ckpt"
+    a = chain_system()
+    a.run(50)
+    a.write_checkpoint(path)
+    a.run(50)
+    b = chain_system()
+    b.restore(path)
+    assert b.steps == 50
+    b.run(50)
+    assert a.fingerprint() == b.fingerprint()
+    assert np.array_equal(a.positions, b.positions) and np.array_equal(a.fluid_velocity(), b.fluid_velocity())
+    with pytest.raises(lbmd.CheckpointError, match="fluid"):
+        chain_system(viscosity=2.0).restore(path)
+
+
+def test_run_with_calls_back_every_every_steps():
+    s = chain_system()
+    times = []
+    s.run_with(25, 10, lambda sys_: times.append(sys_.steps))
+    assert times == [10, 20] and s.steps == 25
+
+
+def test_run_releases_the_gil():
+    s = chain_system()
+    ticks = []
+    stop = threading.Event()
+
+    def count():
+        while not stop.is_set():
+            ticks.append(time.perf_counter())
+            time.sleep(0.001)
+
+    t = threading.Thread(target=count)
+    t.start()
+    time.sleep(0.01)
+    before = len(ticks)
+    s.run(1500)
+    during = len(ticks) - before
+    stop.set()
+    t.join()
+    assert during > 20, f"the other thread ran {during} times during run()"
+
+
+def test_the_polymer_program_gives_the_rust_numbers():
+    # The same system as the Rust example's, shortened to 20 000 steps: within errors of its
+    # 100 000-step numbers.
+    (rg2, rg2_err), (kt, kt_err) = polymer_in_solvent(20_000)
+    assert abs(rg2 - RUST_RG2[0]) < 3 * np.hypot(rg2_err, RUST_RG2[1]), (rg2, rg2_err)
+    assert abs(kt - RUST_KT[0]) < 3 * np.hypot(kt_err, RUST_KT[1]), (kt, kt_err)

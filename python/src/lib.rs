@@ -15,10 +15,12 @@ use std::ffi::CStr;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::sync::{Mutex, MutexGuard};
 
-use lbmd::coupling::{FdtFriction as RustFdt, PlainFriction as RustPlain};
-use lbmd::lattice::{D3Q18, D3Q19, Lattice, Noise, Precision};
+use lbmd::coupling::{FdtFriction as RustFdt, PlainFriction as RustPlain, Update};
+use lbmd::lattice::{D3Q18, D3Q19, Lattice, Noise, Precision, Wall as RustWall};
 use lbmd::nalgebra::Vector3;
+use lbmd::output::{Positions, VtkSeries as RustVtk, XyzWriter as RustXyz};
 use lbmd::particles::{Fene, ForceField, KremerGrest, LennardJones, Particles as RustParticles, SimBox, Topology};
+use lbmd::shapes::Shape as RustShape;
 use lbmd::system::System as RustSystem;
 use numpy::ndarray::{Array2, Array3, Array4};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyArray4, PyReadonlyArray2};
@@ -278,6 +280,13 @@ impl Beads {
         Ok(Beads { particles, force_field })
     }
 
+    /// These beads kept out of `shape` by a WCA potential of `epsilon` and `sigma` of their
+    /// distance from its surface (give the same shape as a fluid wall: `lbmd.Wall`).
+    fn with_wall(&self, py: Python<'_>, shape: Shape, epsilon: f64, sigma: f64) -> PyResult<Self> {
+        let wca = LennardJones::wca(epsilon, sigma).map_err(|e| raise(py, e))?;
+        Ok(Beads { particles: self.particles.clone(), force_field: self.force_field.clone().with_wall(shape.0, wca) })
+    }
+
     fn __len__(&self) -> usize {
         self.particles.len()
     }
@@ -296,9 +305,22 @@ struct FdtFriction(RustFdt);
 
 #[pymethods]
 impl FdtFriction {
+    /// Friction `zeta` (mass / time), the random force from `seed`; `update` "explicit" (AD98)
+    /// or "midpoint" (exact bead temperature at any friction).
     #[new]
-    fn new(py: Python<'_>, zeta: f64, seed: u64) -> PyResult<Self> {
-        RustFdt::new(zeta, seed).map(FdtFriction).map_err(|e| raise(py, e))
+    #[pyo3(signature = (zeta, seed, *, update = "explicit"))]
+    fn new(py: Python<'_>, zeta: f64, seed: u64, update: &str) -> PyResult<Self> {
+        let made = (|| Ok(RustFdt::new(zeta, seed)?.with_update(update_of(update)?)))();
+        made.map(FdtFriction).map_err(|e| raise(py, e))
+    }
+}
+
+/// The update named `name`.
+fn update_of(name: &str) -> lbmd::Result<Update> {
+    match name {
+        "explicit" => Ok(Update::Explicit),
+        "midpoint" => Ok(Update::Midpoint),
+        other => Err(lbmd::Error::invalid("update", other, "\"explicit\" or \"midpoint\"")),
     }
 }
 
@@ -309,9 +331,69 @@ struct PlainFriction(RustPlain);
 
 #[pymethods]
 impl PlainFriction {
+    /// Friction `zeta` (mass / time); `update` as for `FdtFriction`.
     #[new]
-    fn new(py: Python<'_>, zeta: f64) -> PyResult<Self> {
-        RustPlain::new(zeta).map(PlainFriction).map_err(|e| raise(py, e))
+    #[pyo3(signature = (zeta, *, update = "explicit"))]
+    fn new(py: Python<'_>, zeta: f64, update: &str) -> PyResult<Self> {
+        let made = (|| Ok(RustPlain::new(zeta)?.with_update(update_of(update)?)))();
+        made.map(PlainFriction).map_err(|e| raise(py, e))
+    }
+}
+
+/// A region of space in the scene's units (`lbmd::shapes::Shape`): where a wall is solid, or
+/// what a wall potential keeps beads out of.
+#[pyclass(module = "lbmd", from_py_object)]
+#[derive(Clone)]
+struct Shape(RustShape);
+
+#[pymethods]
+impl Shape {
+    /// The solid side `n . r < offset` of a plane (`normal` points into the fluid).
+    #[staticmethod]
+    fn half_space(normal: [f64; 3], offset: f64) -> Self {
+        Shape(RustShape::half_space(normal, offset))
+    }
+    /// The layer `lower < n . r < upper`.
+    #[staticmethod]
+    fn slab(normal: [f64; 3], lower: f64, upper: f64) -> Self {
+        Shape(RustShape::slab(normal, lower, upper))
+    }
+    /// The infinite cylinder of `radius` around the line through `centre` along `axis`.
+    #[staticmethod]
+    fn cylinder(centre: [f64; 3], axis: [f64; 3], radius: f64) -> Self {
+        Shape(RustShape::cylinder(centre, axis, radius))
+    }
+    /// The ball of `radius` around `centre`.
+    #[staticmethod]
+    fn sphere(centre: [f64; 3], radius: f64) -> Self {
+        Shape(RustShape::sphere(centre, radius))
+    }
+    /// The box between the corners `lower` and `upper`.
+    #[staticmethod]
+    fn cuboid(lower: [f64; 3], upper: [f64; 3]) -> Self {
+        Shape(RustShape::cuboid(lower, upper))
+    }
+    /// Everything outside this shape.
+    fn complement(&self) -> Self {
+        Shape(self.0.clone().complement())
+    }
+    fn __repr__(&self) -> String {
+        format!("{:?}", self.0)
+    }
+}
+
+/// A wall of the fluid: a solid `shape` whose surface moves with `velocity` (scene units; at
+/// rest by default), with half-way bounce-back (`lbmd::lattice::Wall`).
+#[pyclass(module = "lbmd", from_py_object)]
+#[derive(Clone)]
+struct Wall(RustWall);
+
+#[pymethods]
+impl Wall {
+    #[new]
+    #[pyo3(signature = (shape, velocity = [0.0; 3]))]
+    fn new(shape: Shape, velocity: [f64; 3]) -> Self {
+        Wall(RustWall::moving(shape.0, velocity))
     }
 }
 
@@ -354,8 +436,12 @@ fn build<L: Lattice>(
     scene: &lbmd::scene::Scene,
     beads: Option<Beads>,
     coupling: Option<Choice>,
+    walls: &[Wall],
 ) -> lbmd::Result<RustSystem<L>> {
     let mut b = scene.system_on::<L, LennardJones, Fene>()?;
+    for w in walls {
+        b = b.wall(w.0.clone());
+    }
     if let Some(Beads { particles, force_field }) = beads {
         b = b.beads(particles, force_field);
     }
@@ -378,21 +464,23 @@ struct System {
 #[pymethods]
 impl System {
     /// The system of `scene` on `lattice` ("D3Q19" or "D3Q18"), with `beads` (an `lbmd.Beads`)
-    /// coupled by `coupling` (an `lbmd.FdtFriction` or `lbmd.PlainFriction`).
+    /// coupled by `coupling` (an `lbmd.FdtFriction` or `lbmd.PlainFriction`), and the fluid's
+    /// `walls` (`lbmd.Wall`s).
     #[new]
-    #[pyo3(signature = (scene, *, beads = None, coupling = None, lattice = "D3Q19"))]
+    #[pyo3(signature = (scene, *, beads = None, coupling = None, walls = vec![], lattice = "D3Q19"))]
     fn new(
         py: Python<'_>,
         scene: Scene,
         beads: Option<Beads>,
         coupling: Option<Bound<'_, PyAny>>,
+        walls: Vec<Wall>,
         lattice: &str,
     ) -> PyResult<Self> {
         let scene = scene.rust().map_err(|e| raise(py, e))?;
         let coupling = coupling.as_ref().map(Choice::of).transpose()?;
         let inner = match lattice {
-            "D3Q19" => build::<D3Q19>(&scene, beads, coupling).map(Lattices::D3Q19),
-            "D3Q18" => build::<D3Q18>(&scene, beads, coupling).map(Lattices::D3Q18),
+            "D3Q19" => build::<D3Q19>(&scene, beads, coupling, &walls).map(Lattices::D3Q19),
+            "D3Q18" => build::<D3Q18>(&scene, beads, coupling, &walls).map(Lattices::D3Q18),
             other => Err(lbmd::Error::invalid("lattice", other, "\"D3Q19\" or \"D3Q18\"")),
         };
         Ok(System { inner: Mutex::new(inner.map_err(|e| raise(py, e))?) })
@@ -498,6 +586,23 @@ impl System {
         Ok(Array4::from_shape_vec((nx, ny, nz, 3), values).expect("three values per node").into_pyarray(py))
     }
 
+    /// Sets a uniform body force density on the fluid (scene units: force / length^3).
+    fn set_body_force(&self, py: Python<'_>, force_density: [f64; 3]) -> PyResult<()> {
+        on_lattice!(&mut *self.lock(), s => s.set_body_force(Vector3::from(force_density))).map_err(|e| raise(py, e))
+    }
+
+    /// The force on each wall in the last LB step (scene units), `(walls, 3)`.
+    fn wall_forces<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        on_lattice!(&*self.lock(), s => {
+            let f: Vec<Vector3<f64>> = s.fluid().map_or(vec![], |fl| {
+                (0..fl.walls().len()).map(|w| {
+                    Vector3::from(fl.wall_force(w)).map(|p| s.units().momentum_from_lattice(p) / s.units().tau)
+                }).collect()
+            });
+            vectors(py, &f)
+        })
+    }
+
     /// A 64-bit hash of the fluid's and the beads' state, bit for bit (equal hashes: the same
     /// state; 0 for a part the scene does not have).
     fn fingerprint(&self) -> (u64, u64) {
@@ -557,6 +662,53 @@ impl System {
     }
 }
 
+/// A series of VTK image-data frames of the fluid (density, velocity, node kind) and its `.pvd`
+/// index, for ParaView (`lbmd::output::VtkSeries`).
+#[pyclass(module = "lbmd")]
+struct VtkSeries(Mutex<RustVtk>);
+
+#[pymethods]
+impl VtkSeries {
+    /// Frames `directory/name_000000.vti`, ... and the index `directory/name.pvd`.
+    #[new]
+    fn new(py: Python<'_>, directory: std::path::PathBuf, name: &str) -> PyResult<Self> {
+        RustVtk::new(directory, name).map(|v| VtkSeries(Mutex::new(v))).map_err(|e| raise(py, e))
+    }
+    /// Writes `system`'s fluid as the next frame; returns its path.
+    fn write(&self, py: Python<'_>, system: &System) -> PyResult<std::path::PathBuf> {
+        let mut series = self.0.lock().unwrap_or_else(|e| e.into_inner());
+        on_lattice!(&*system.lock(), s => match s.fluid() {
+            Some(f) => series.write(f, &s.units(), s.time()),
+            None => Err(lbmd::Error::invalid("VTK frame", "of a scene without a fluid", "a scene with a fluid")),
+        })
+        .map_err(|e| raise(py, e))
+    }
+}
+
+/// An extended-XYZ trajectory of the beads, for OVITO, VMD and ASE (`lbmd::output::XyzWriter`).
+#[pyclass(module = "lbmd")]
+struct XyzWriter(Mutex<RustXyz>);
+
+#[pymethods]
+impl XyzWriter {
+    /// A trajectory in `path`; positions folded into the box, or `unwrapped` across it.
+    #[new]
+    #[pyo3(signature = (path, *, unwrapped = false))]
+    fn new(py: Python<'_>, path: std::path::PathBuf, unwrapped: bool) -> PyResult<Self> {
+        let positions = if unwrapped { Positions::Unwrapped } else { Positions::Wrapped };
+        RustXyz::create(path, positions).map(|w| XyzWriter(Mutex::new(w))).map_err(|e| raise(py, e))
+    }
+    /// Writes `system`'s beads as the next frame.
+    fn write(&self, py: Python<'_>, system: &System) -> PyResult<()> {
+        let mut xyz = self.0.lock().unwrap_or_else(|e| e.into_inner());
+        on_lattice!(&*system.lock(), s => match s.particles() {
+            Some(p) => xyz.write(p, s.time()),
+            None => Err(lbmd::Error::invalid("XYZ frame", "of a scene without beads", "a scene with beads")),
+        })
+        .map_err(|e| raise(py, e))
+    }
+}
+
 /// The module: `import lbmd`.
 #[pymodule(name = "lbmd")]
 fn lbmd_python(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -566,6 +718,10 @@ fn lbmd_python(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<FdtFriction>()?;
     m.add_class::<PlainFriction>()?;
     m.add_class::<System>()?;
+    m.add_class::<Shape>()?;
+    m.add_class::<Wall>()?;
+    m.add_class::<VtkSeries>()?;
+    m.add_class::<XyzWriter>()?;
     for name in ["LbmdError", "SceneError", "CheckpointError", "SimulationError", "InternalError"] {
         m.add(name, class(py, name)?)?;
     }

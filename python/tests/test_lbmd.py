@@ -136,3 +136,37 @@ def test_the_polymer_program_gives_the_rust_numbers():
     (rg2, rg2_err), (kt, kt_err) = polymer_in_solvent(20_000)
     assert abs(rg2 - RUST_RG2[0]) < 3 * np.hypot(rg2_err, RUST_RG2[1]), (rg2, rg2_err)
     assert abs(kt - RUST_KT[0]) < 3 * np.hypot(kt_err, RUST_KT[1]), (kt, kt_err)
+
+
+def test_a_slit_with_a_body_force_balances_it_on_its_walls():
+    # Lattice units, deterministic fluid: plates at z = 0.5 and 8.5, 8 fluid layers.
+    scene = lbmd.Scene(grid=[4, 4, 10], a=1.0, tau=1.0, dt=1.0, density=1.0, viscosity=1 / 6, kt=0.0)
+    walls = [lbmd.Wall(lbmd.Shape.half_space([0, 0, 1], 0.5)), lbmd.Wall(lbmd.Shape.half_space([0, 0, -1], -8.5))]
+    s = lbmd.System(scene, walls=walls)
+    g = 1e-6
+    s.set_body_force([g, 0.0, 0.0])
+    s.run(3000)
+    f = s.wall_forces()
+    assert f.shape == (2, 3)
+    # In the steady state the walls take the force on the 4 x 4 x 8 fluid nodes.
+    assert abs(f[:, 0].sum() - g * 128) < 1e-3 * g * 128, f
+    u = s.fluid_velocity()[0, 0, :, 0]
+    assert u[0] == 0.0 and u[-1] == 0.0 and u[5] > u[2] > 0.0  # at rest in the walls, the parabola between
+    with pytest.raises(lbmd.SceneError, match="wall shape"):
+        lbmd.System(scene, walls=[lbmd.Wall(lbmd.Shape.sphere([50.0, 50.0, 50.0], 1.0))])
+
+
+def test_updates_and_writers(tmp_path):
+    s = lbmd.System(lbmd.Scene(), beads=lbmd.Beads.kremer_grest_chain(20, 16.0, seed=1),
+                    coupling=lbmd.FdtFriction(20.0, seed=2, update="midpoint"))
+    with pytest.raises(lbmd.SceneError, match="update"):
+        lbmd.PlainFriction(20.0, update="implicit")
+    vtk = lbmd.VtkSeries(tmp_path / "vtk", "fluid")
+    xyz = lbmd.XyzWriter(tmp_path / "chain.xyz", unwrapped=True)
+    for _ in range(2):
+        s.run(10)
+        vtk.write(s)
+        xyz.write(s)
+    assert (tmp_path / "vtk" / "fluid.pvd").exists() and (tmp_path / "vtk" / "fluid_000001.vti").exists()
+    lines = (tmp_path / "chain.xyz").read_text().splitlines()
+    assert lines[0] == "20" and len(lines) == 2 * 22

@@ -1,6 +1,5 @@
 """The Python package against the crate: refusals, the polymer numbers, exact restarts, copies,
 the GIL released during a run (`pytest python/tests`, after `pip install ./python`)."""
-import os
 import pathlib
 import sys
 import threading
@@ -100,6 +99,15 @@ def test_checkpoint_round_trip_is_bit_identical(tmp_path):
     assert np.array_equal(a.positions, b.positions) and np.array_equal(a.fluid_velocity(), b.fluid_velocity())
     with pytest.raises(lbmd.CheckpointError, match="fluid"):
         chain_system(viscosity=2.0).restore(path)
+
+
+def test_the_readme_system_is_the_rust_one_bit_for_bit():
+    # The Rust test polymer_solution::the_readme_system_has_the_fingerprints_python_checks
+    # asserts the same file for the same system.
+    want = (pathlib.Path(__file__).parent / "readme_fingerprints.txt").read_text().strip()
+    s = chain_system()
+    s.run(200)
+    assert "%016x %016x" % s.fingerprint() == want
 
 
 def test_run_with_calls_back_every_every_steps():

@@ -233,3 +233,24 @@ fn chain_in_a_fluid_has_zimm_dynamics() {
         d.error, fluid_ratio.mean, fluid_ratio.error, rouse_ratio.mean, rouse_ratio.error
     );
 }
+
+/// The README's system after 200 LB steps has the fingerprints that `python/tests/` checks the
+/// Python package against (`python/tests/readme_fingerprints.txt`): Rust and Python run it bit
+/// for bit alike. A change that moves the state's last bits updates that file, once, for both.
+#[test]
+fn the_readme_system_has_the_fingerprints_python_checks() {
+    let (chain, force_field) = KremerGrest::chain(20, 16.0, 1).unwrap();
+    let mut system = Scene::default()
+        .system()
+        .unwrap()
+        .beads(chain, force_field)
+        .coupling(FdtFriction::new(20.0, 2).unwrap())
+        .build()
+        .unwrap();
+    system.run(200).unwrap();
+    let got =
+        format!("{:016x} {:016x}", system.fluid().unwrap().fingerprint(), system.particles().unwrap().fingerprint());
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/python/tests/readme_fingerprints.txt");
+    let want = std::fs::read_to_string(path).unwrap();
+    assert_eq!(got, want.trim(), "the README system's fingerprints after 200 steps (fluid, beads)");
+}

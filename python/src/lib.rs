@@ -233,15 +233,18 @@ struct Beads {
 #[pymethods]
 impl Beads {
     /// `positions` (N, 3) in a periodic box of edges `box` (the scene's units), optionally
-    /// `velocities` (N, 3), `masses` (N), and `bonds` (M, 2) of bead indices.
+    /// `velocities` (N, 3), `masses` (N), `types` (N; labels, `T0`, `T1`, ... in XYZ frames:
+    /// every pair of types interacts by the same WCA), and `bonds` (M, 2) of bead indices.
     #[new]
-    #[pyo3(signature = (positions, r#box, *, velocities = None, masses = None, bonds = None))]
+    #[pyo3(signature = (positions, r#box, *, velocities = None, masses = None, types = None, bonds = None))]
+    #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
         positions: PyReadonlyArray2<'_, f64>,
         r#box: [f64; 3],
         velocities: Option<PyReadonlyArray2<'_, f64>>,
         masses: Option<Vec<f64>>,
+        types: Option<Vec<u32>>,
         bonds: Option<Vec<[u64; 2]>>,
     ) -> PyResult<Self> {
         let x = rows("positions", &positions)?;
@@ -250,24 +253,39 @@ impl Beads {
             None => vec![Vector3::zeros(); x.len()],
         };
         let m = masses.unwrap_or_else(|| vec![1.0; x.len()]);
-        if v.len() != x.len() || m.len() != x.len() {
+        let t = types.unwrap_or_else(|| vec![0; x.len()]);
+        if v.len() != x.len() || m.len() != x.len() || t.len() != x.len() {
             return Err(PyValueError::new_err(format!(
-                "velocities and masses: one per bead ({} positions; {} velocities, {} masses)",
+                "velocities, masses and types: one per bead ({} positions; {} velocities, {} masses, {} types)",
                 x.len(),
                 v.len(),
-                m.len()
+                m.len(),
+                t.len()
             )));
         }
         let built = (|| {
             let mut p = RustParticles::new(SimBox::new(r#box)?);
-            for ((x, v), m) in x.iter().zip(&v).zip(&m) {
-                p.add(*x, *v, *m, 0)?;
+            for (((x, v), m), t) in x.iter().zip(&v).zip(&m).zip(&t) {
+                p.add(*x, *v, *m, *t)?;
             }
             let mut topology = Topology::new();
             for [i, j] in bonds.unwrap_or_default() {
                 topology.add_bond(i, j)?;
             }
-            Ok(Beads { particles: p, force_field: KremerGrest::force_field(topology) })
+            let n_types = t.iter().max().map_or(1, |&k| k as usize + 1);
+            let force_field = match n_types {
+                1 => KremerGrest::force_field(topology),
+                n => {
+                    let mut ff = ForceField::new(n);
+                    for a in 0..n {
+                        for b in a..n {
+                            ff = ff.with_pair(a, b, LennardJones::wca(1.0, 1.0)?);
+                        }
+                    }
+                    ff.with_bonds(topology, Fene::kremer_grest())
+                }
+            };
+            Ok(Beads { particles: p, force_field })
         })();
         built.map_err(|e| raise(py, e))
     }

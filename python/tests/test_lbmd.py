@@ -70,6 +70,10 @@ def test_beads_from_arrays_with_bonds_run():
     s = lbmd.System(lbmd.Scene(), beads=beads, coupling=lbmd.PlainFriction(20.0), lattice="D3Q18")
     s.run(20)
     assert s.steps == 20 and np.isfinite(s.positions).all() and list(s.ids) == [0, 1, 2]
+    typed = lbmd.Beads(x, [16.0, 16.0, 16.0], types=[0, 1, 1], bonds=[[0, 1], [1, 2]])
+    t = lbmd.System(lbmd.Scene(), beads=typed, coupling=lbmd.PlainFriction(20.0), lattice="D3Q18")
+    t.run(20)
+    assert np.array_equal(t.positions, s.positions)  # types are labels: the same WCA for every pair
 
 
 def test_arrays_are_copies_with_the_shapes_of_the_docs():

@@ -1,9 +1,9 @@
 //! `lbmd` from Python: the scene, the beads, the couplings and the system of the Rust crate behind
 //! a thin facade (pyo3), numpy arrays in and out, the crate's errors as Python exceptions.
 //!
-//! The facade picks the lattice by value (`lattice="D3Q19"` or `"D3Q18"`) and monomorphises the
-//! system behind an enum here, not in the crate; the beads interact by the Kremer-Grest force
-//! field (WCA pairs, FENE bonds: `lbmd::particles::KremerGrest`). Every call that runs the
+//! The facade picks the lattice (`lattice="D3Q19"` or `"D3Q18"`) and the bond potential (FENE or
+//! harmonic) by value and monomorphises the system behind an enum here, not in the crate; the
+//! pair potential is a truncated Lennard-Jones (WCA by default: the Kremer-Grest model). Every call that runs the
 //! simulation releases the GIL. Arrays handed out are copies (the system rewrites its beads every
 //! step, and a view would alias memory a later `run` changes); arrays handed in are read once.
 //! Errors: a refused input raises `lbmd.SceneError` (a `ValueError`), a checkpoint or file
@@ -19,7 +19,10 @@ use lbmd::coupling::{FdtFriction as RustFdt, PlainFriction as RustPlain, Update}
 use lbmd::lattice::{D3Q18, D3Q19, Lattice, Noise, Precision, Wall as RustWall};
 use lbmd::nalgebra::Vector3;
 use lbmd::output::{Positions, VtkSeries as RustVtk, XyzWriter as RustXyz};
-use lbmd::particles::{Fene, ForceField, KremerGrest, LennardJones, Particles as RustParticles, SimBox, Topology};
+use lbmd::particles::{
+    Fene as RustFene, ForceField, Harmonic as RustHarmonic, KremerGrest, LennardJones as RustLj,
+    Particles as RustParticles, SimBox, Topology,
+};
 use lbmd::shapes::Shape as RustShape;
 use lbmd::system::System as RustSystem;
 use numpy::ndarray::{Array2, Array3, Array4};
@@ -222,21 +225,104 @@ impl Scene {
     }
 }
 
-/// Beads with the Kremer-Grest force field (WCA between all beads, FENE along the bonds).
+/// A Lennard-Jones pair potential, truncated and shifted (`lbmd::particles::LennardJones`).
+#[pyclass(module = "lbmd", from_py_object)]
+#[derive(Clone)]
+struct LennardJones(RustLj);
+
+#[pymethods]
+impl LennardJones {
+    /// `4 epsilon ((sigma / r)^12 - (sigma / r)^6)`, cut and shifted at `cutoff`.
+    #[new]
+    fn new(py: Python<'_>, epsilon: f64, sigma: f64, cutoff: f64) -> PyResult<Self> {
+        RustLj::new(epsilon, sigma, cutoff).map(LennardJones).map_err(|e| raise(py, e))
+    }
+    /// The purely repulsive WCA potential (cut at `2^(1/6) sigma`).
+    #[staticmethod]
+    fn wca(py: Python<'_>, epsilon: f64, sigma: f64) -> PyResult<Self> {
+        RustLj::wca(epsilon, sigma).map(LennardJones).map_err(|e| raise(py, e))
+    }
+}
+
+/// The FENE bond `-k r0^2 / 2 ln(1 - (r / r0)^2)` (`lbmd::particles::Fene`).
+#[pyclass(module = "lbmd", from_py_object)]
+#[derive(Clone)]
+struct Fene(RustFene);
+
+#[pymethods]
+impl Fene {
+    #[new]
+    fn new(py: Python<'_>, k: f64, r0: f64) -> PyResult<Self> {
+        RustFene::new(k, r0).map(Fene).map_err(|e| raise(py, e))
+    }
+    /// Kremer & Grest's `k = 30 epsilon / sigma^2`, `r0 = 1.5 sigma`.
+    #[staticmethod]
+    fn kremer_grest() -> Self {
+        Fene(RustFene::kremer_grest())
+    }
+}
+
+/// The harmonic bond `k (r - r0)^2 / 2` (`lbmd::particles::Harmonic`).
+#[pyclass(module = "lbmd", from_py_object)]
+#[derive(Clone)]
+struct Harmonic(RustHarmonic);
+
+#[pymethods]
+impl Harmonic {
+    #[new]
+    fn new(py: Python<'_>, k: f64, r0: f64) -> PyResult<Self> {
+        RustHarmonic::new(k, r0).map(Harmonic).map_err(|e| raise(py, e))
+    }
+}
+
+/// A bond potential chosen in Python.
+#[derive(Clone)]
+enum Bond {
+    Fene(RustFene),
+    Harmonic(RustHarmonic),
+}
+
+/// Beads and their force field: one pair potential between every pair of types, one bond
+/// potential along the bonds, and wall potentials (by default the Kremer-Grest model: WCA of
+/// `epsilon = sigma = 1`, FENE of `k = 30`, `r0 = 1.5`).
 #[pyclass(module = "lbmd", from_py_object)]
 #[derive(Clone)]
 struct Beads {
     particles: RustParticles,
-    force_field: ForceField<LennardJones, Fene>,
+    topology: Topology,
+    pair: RustLj,
+    bond: Bond,
+    walls: Vec<(RustShape, RustLj)>,
+}
+
+impl Beads {
+    /// The force field with bond potential `bond`.
+    fn force_field<B: lbmd::particles::BondPotential>(&self, bond: B) -> ForceField<RustLj, B> {
+        let n = self.particles.kinds().iter().max().map_or(1, |&k| k as usize + 1);
+        let mut ff = ForceField::new(n);
+        for a in 0..n {
+            for b in a..n {
+                ff = ff.with_pair(a, b, self.pair);
+            }
+        }
+        let mut ff = ff.with_bonds(self.topology.clone(), bond);
+        for (shape, potential) in &self.walls {
+            ff = ff.with_wall(shape.clone(), *potential);
+        }
+        ff
+    }
 }
 
 #[pymethods]
 impl Beads {
     /// `positions` (N, 3) in a periodic box of edges `box` (the scene's units), optionally
-    /// `velocities` (N, 3), `masses` (N), `types` (N; labels, `T0`, `T1`, ... in XYZ frames:
-    /// every pair of types interacts by the same WCA), and `bonds` (M, 2) of bead indices.
+    /// `velocities` (N, 3), `masses` (N), `types` (N; `T0`, `T1`, ... in XYZ frames; the pair
+    /// potential acts between every pair of types), `bonds` (M, 2) of bead indices, the `pair`
+    /// potential (an `lbmd.LennardJones`; WCA by default) and the `bond` potential (an
+    /// `lbmd.Fene` or `lbmd.Harmonic`; Kremer-Grest's FENE by default).
     #[new]
-    #[pyo3(signature = (positions, r#box, *, velocities = None, masses = None, types = None, bonds = None))]
+    #[pyo3(signature = (positions, r#box, *, velocities = None, masses = None, types = None, bonds = None,
+        pair = None, bond = None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -246,6 +332,8 @@ impl Beads {
         masses: Option<Vec<f64>>,
         types: Option<Vec<u32>>,
         bonds: Option<Vec<[u64; 2]>>,
+        pair: Option<LennardJones>,
+        bond: Option<Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let x = rows("positions", &positions)?;
         let v = match &velocities {
@@ -263,6 +351,14 @@ impl Beads {
                 t.len()
             )));
         }
+        let bond = match &bond {
+            None => Bond::Fene(RustFene::kremer_grest()),
+            Some(b) => match (b.extract::<Fene>(), b.extract::<Harmonic>()) {
+                (Ok(f), _) => Bond::Fene(f.0),
+                (_, Ok(h)) => Bond::Harmonic(h.0),
+                _ => return Err(PyValueError::new_err("bond: an lbmd.Fene or an lbmd.Harmonic")),
+            },
+        };
         let built = (|| {
             let mut p = RustParticles::new(SimBox::new(r#box)?);
             for (((x, v), m), t) in x.iter().zip(&v).zip(&m).zip(&t) {
@@ -272,20 +368,11 @@ impl Beads {
             for [i, j] in bonds.unwrap_or_default() {
                 topology.add_bond(i, j)?;
             }
-            let n_types = t.iter().max().map_or(1, |&k| k as usize + 1);
-            let force_field = match n_types {
-                1 => KremerGrest::force_field(topology),
-                n => {
-                    let mut ff = ForceField::new(n);
-                    for a in 0..n {
-                        for b in a..n {
-                            ff = ff.with_pair(a, b, LennardJones::wca(1.0, 1.0)?);
-                        }
-                    }
-                    ff.with_bonds(topology, Fene::kremer_grest())
-                }
+            let pair = match pair {
+                Some(p) => p.0,
+                None => RustLj::wca(1.0, 1.0)?,
             };
-            Ok(Beads { particles: p, force_field })
+            Ok(Beads { particles: p, topology, pair, bond, walls: vec![] })
         })();
         built.map_err(|e| raise(py, e))
     }
@@ -295,14 +382,18 @@ impl Beads {
     #[staticmethod]
     fn kremer_grest_chain(py: Python<'_>, n: usize, box_length: f64, seed: u64) -> PyResult<Self> {
         let (particles, force_field) = KremerGrest::chain(n, box_length, seed).map_err(|e| raise(py, e))?;
-        Ok(Beads { particles, force_field })
+        let pair = RustLj::wca(1.0, 1.0).map_err(|e| raise(py, e))?;
+        let topology = force_field.topology().clone();
+        Ok(Beads { particles, topology, pair, bond: Bond::Fene(RustFene::kremer_grest()), walls: vec![] })
     }
 
     /// These beads kept out of `shape` by a WCA potential of `epsilon` and `sigma` of their
     /// distance from its surface (give the same shape as a fluid wall: `lbmd.Wall`).
     fn with_wall(&self, py: Python<'_>, shape: Shape, epsilon: f64, sigma: f64) -> PyResult<Self> {
-        let wca = LennardJones::wca(epsilon, sigma).map_err(|e| raise(py, e))?;
-        Ok(Beads { particles: self.particles.clone(), force_field: self.force_field.clone().with_wall(shape.0, wca) })
+        let wca = RustLj::wca(epsilon, sigma).map_err(|e| raise(py, e))?;
+        let mut beads = self.clone();
+        beads.walls.push((shape.0, wca));
+        Ok(beads)
     }
 
     fn __len__(&self) -> usize {
@@ -415,18 +506,22 @@ impl Wall {
     }
 }
 
-/// A system on either lattice.
+/// A system on either lattice with either bond potential.
 enum Lattices {
-    D3Q19(RustSystem<D3Q19>),
-    D3Q18(RustSystem<D3Q18>),
+    D3Q19Fene(RustSystem<D3Q19, RustLj, RustFene>),
+    D3Q19Harmonic(RustSystem<D3Q19, RustLj, RustHarmonic>),
+    D3Q18Fene(RustSystem<D3Q18, RustLj, RustFene>),
+    D3Q18Harmonic(RustSystem<D3Q18, RustLj, RustHarmonic>),
 }
 
-/// `$body` with `$s` bound to the system of whichever lattice.
+/// `$body` with `$s` bound to the system of whichever lattice and bond.
 macro_rules! on_lattice {
     ($inner:expr, $s:ident => $body:expr) => {
         match $inner {
-            Lattices::D3Q19($s) => $body,
-            Lattices::D3Q18($s) => $body,
+            Lattices::D3Q19Fene($s) => $body,
+            Lattices::D3Q19Harmonic($s) => $body,
+            Lattices::D3Q18Fene($s) => $body,
+            Lattices::D3Q18Harmonic($s) => $body,
         }
     };
 }
@@ -449,19 +544,20 @@ impl Choice {
     }
 }
 
-/// The system of `scene` on lattice `L`, with the beads and the coupling given.
-fn build<L: Lattice>(
+/// The system of `scene` on lattice `L` with bond potential `B`, with the beads (and their
+/// force field's bond potential `bond`), the coupling and the walls given.
+fn build<L: Lattice, B: lbmd::particles::BondPotential>(
     scene: &lbmd::scene::Scene,
-    beads: Option<Beads>,
+    beads: Option<(&Beads, B)>,
     coupling: Option<Choice>,
     walls: &[Wall],
-) -> lbmd::Result<RustSystem<L>> {
-    let mut b = scene.system_on::<L, LennardJones, Fene>()?;
+) -> lbmd::Result<RustSystem<L, RustLj, B>> {
+    let mut b = scene.system_on::<L, RustLj, B>()?;
     for w in walls {
         b = b.wall(w.0.clone());
     }
-    if let Some(Beads { particles, force_field }) = beads {
-        b = b.beads(particles, force_field);
+    if let Some((beads, bond)) = beads {
+        b = b.beads(beads.particles.clone(), beads.force_field(bond));
     }
     match coupling {
         Some(Choice::Fdt(f)) => b = b.coupling(f),
@@ -496,10 +592,26 @@ impl System {
     ) -> PyResult<Self> {
         let scene = scene.rust().map_err(|e| raise(py, e))?;
         let coupling = coupling.as_ref().map(Choice::of).transpose()?;
-        let inner = match lattice {
-            "D3Q19" => build::<D3Q19>(&scene, beads, coupling, &walls).map(Lattices::D3Q19),
-            "D3Q18" => build::<D3Q18>(&scene, beads, coupling, &walls).map(Lattices::D3Q18),
-            other => Err(lbmd::Error::invalid("lattice", other, "\"D3Q19\" or \"D3Q18\"")),
+        let beads = beads.as_ref();
+        // A system type per lattice and bond potential; FENE also where there are no bonds.
+        let fene = |b: &Beads| match b.bond {
+            Bond::Fene(f) => f,
+            Bond::Harmonic(_) => RustFene::kremer_grest(),
+        };
+        let inner = match (lattice, beads.map(|b| b.bond.clone())) {
+            ("D3Q19", Some(Bond::Harmonic(h))) => {
+                build::<D3Q19, _>(&scene, beads.map(|b| (b, h)), coupling, &walls).map(Lattices::D3Q19Harmonic)
+            }
+            ("D3Q19", _) => {
+                build::<D3Q19, _>(&scene, beads.map(|b| (b, fene(b))), coupling, &walls).map(Lattices::D3Q19Fene)
+            }
+            ("D3Q18", Some(Bond::Harmonic(h))) => {
+                build::<D3Q18, _>(&scene, beads.map(|b| (b, h)), coupling, &walls).map(Lattices::D3Q18Harmonic)
+            }
+            ("D3Q18", _) => {
+                build::<D3Q18, _>(&scene, beads.map(|b| (b, fene(b))), coupling, &walls).map(Lattices::D3Q18Fene)
+            }
+            (other, _) => Err(lbmd::Error::invalid("lattice", other, "\"D3Q19\" or \"D3Q18\"")),
         };
         Ok(System { inner: Mutex::new(inner.map_err(|e| raise(py, e))?) })
     }
@@ -733,6 +845,9 @@ fn lbmd_python(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
     m.add_class::<Scene>()?;
     m.add_class::<Beads>()?;
+    m.add_class::<LennardJones>()?;
+    m.add_class::<Fene>()?;
+    m.add_class::<Harmonic>()?;
     m.add_class::<FdtFriction>()?;
     m.add_class::<PlainFriction>()?;
     m.add_class::<System>()?;

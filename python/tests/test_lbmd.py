@@ -74,6 +74,17 @@ def test_beads_from_arrays_with_bonds_run():
     t = lbmd.System(lbmd.Scene(), beads=typed, coupling=lbmd.PlainFriction(20.0), lattice="D3Q18")
     t.run(20)
     assert np.array_equal(t.positions, s.positions)  # types are labels: the same WCA for every pair
+    # The potentials chosen by value: a harmonic chain with a cut Lennard-Jones pair.
+    springs = lbmd.Beads(x, [16.0, 16.0, 16.0], bonds=[[0, 1], [1, 2]], pair=lbmd.LennardJones(1.0, 1.0, 2.5),
+                         bond=lbmd.Harmonic(100.0, 1.0))
+    h = lbmd.System(lbmd.Scene(), beads=springs, coupling=lbmd.FdtFriction(20.0, seed=2))
+    h.run(50)
+    r = np.linalg.norm(h.unwrapped_positions[1:] - h.unwrapped_positions[:-1], axis=1)
+    assert np.all(abs(r - 1.0) < 0.5), r
+    with pytest.raises(ValueError, match="lbmd.Fene or an lbmd.Harmonic"):
+        lbmd.Beads(x, [16.0, 16.0, 16.0], bond=lbmd.LennardJones.wca(1.0, 1.0))
+    with pytest.raises(lbmd.SceneError, match="FENE R0"):
+        lbmd.Fene(30.0, -1.0)
 
 
 def test_arrays_are_copies_with_the_shapes_of_the_docs():

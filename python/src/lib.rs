@@ -839,6 +839,13 @@ impl XyzWriter {
     }
 }
 
+/// Panics inside the guard every call into the crate runs in: the test suite's check that a panic
+/// becomes `lbmd.InternalError` (no input of the bound API is known to reach one).
+#[pyfunction]
+fn _panic_inside(py: Python<'_>, message: String) -> PyResult<()> {
+    detached(py, move || -> lbmd::Result<()> { panic!("{message}") })
+}
+
 /// The module: `import lbmd`.
 #[pymodule(name = "lbmd")]
 fn lbmd_python(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -851,6 +858,7 @@ fn lbmd_python(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<FdtFriction>()?;
     m.add_class::<PlainFriction>()?;
     m.add_class::<System>()?;
+    m.add_function(wrap_pyfunction!(_panic_inside, m)?)?;
     m.add_class::<Shape>()?;
     m.add_class::<Wall>()?;
     m.add_class::<VtkSeries>()?;

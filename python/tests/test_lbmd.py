@@ -193,3 +193,9 @@ def test_updates_and_writers(tmp_path):
     assert (tmp_path / "vtk" / "fluid.pvd").exists() and (tmp_path / "vtk" / "fluid_000001.vti").exists()
     lines = (tmp_path / "chain.xyz").read_text().splitlines()
     assert lines[0] == "20" and len(lines) == 2 * 22
+
+
+def test_a_panic_inside_the_crate_raises_internal_error():
+    with pytest.raises(lbmd.InternalError, match="lbmd panicked.*on purpose") as e:
+        lbmd._panic_inside("on purpose")
+    assert isinstance(e.value, RuntimeError) and isinstance(e.value, lbmd.LbmdError)

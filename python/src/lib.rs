@@ -18,7 +18,7 @@ use std::sync::{Mutex, MutexGuard};
 use lbmd::coupling::{FdtFriction as RustFdt, PlainFriction as RustPlain, Update};
 use lbmd::lattice::{D3Q18, D3Q19, Lattice, Noise, Precision, Wall as RustWall};
 use lbmd::nalgebra::Vector3;
-use lbmd::output::{Positions, VtkSeries as RustVtk, XyzWriter as RustXyz};
+use lbmd::output::{CsvWriter as RustCsv, Positions, VtkSeries as RustVtk, XyzWriter as RustXyz};
 use lbmd::particles::{
     Fene as RustFene, ForceField, Harmonic as RustHarmonic, KremerGrest, LennardJones as RustLj,
     Particles as RustParticles, SimBox, Topology,
@@ -839,6 +839,24 @@ impl XyzWriter {
     }
 }
 
+/// Observables as CSV, a header naming each column and its unit (`lbmd::output::CsvWriter`).
+#[pyclass(module = "lbmd")]
+struct CsvWriter(Mutex<RustCsv>);
+
+#[pymethods]
+impl CsvWriter {
+    /// A new file at `path` with `columns`, a list of `(name, unit)` pairs.
+    #[new]
+    fn new(py: Python<'_>, path: std::path::PathBuf, columns: Vec<(String, String)>) -> PyResult<Self> {
+        let columns: Vec<(&str, &str)> = columns.iter().map(|(n, u)| (n.as_str(), u.as_str())).collect();
+        RustCsv::create(path, &columns).map(|w| CsvWriter(Mutex::new(w))).map_err(|e| raise(py, e))
+    }
+    /// Appends one row (as many values as columns), flushed at once.
+    fn row(&self, py: Python<'_>, values: Vec<f64>) -> PyResult<()> {
+        self.0.lock().unwrap_or_else(|e| e.into_inner()).row(&values).map_err(|e| raise(py, e))
+    }
+}
+
 /// Panics inside the guard every call into the crate runs in: the test suite's check that a panic
 /// becomes `lbmd.InternalError` (no input of the bound API is known to reach one).
 #[pyfunction]
@@ -863,6 +881,7 @@ fn lbmd_python(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Wall>()?;
     m.add_class::<VtkSeries>()?;
     m.add_class::<XyzWriter>()?;
+    m.add_class::<CsvWriter>()?;
     for name in ["LbmdError", "SceneError", "CheckpointError", "SimulationError", "InternalError"] {
         m.add(name, class(py, name)?)?;
     }

@@ -193,6 +193,11 @@ def test_updates_and_writers(tmp_path):
     assert (tmp_path / "vtk" / "fluid.pvd").exists() and (tmp_path / "vtk" / "fluid_000001.vti").exists()
     lines = (tmp_path / "chain.xyz").read_text().splitlines()
     assert lines[0] == "20" and len(lines) == 2 * 22
+    csv = lbmd.CsvWriter(tmp_path / "t.csv", [("time", "tau_LJ"), ("kT", "epsilon")])
+    csv.row([s.time, s.temperature()])
+    with pytest.raises(lbmd.SceneError, match="CSV row length"):
+        csv.row([1.0])
+    assert (tmp_path / "t.csv").read_text().splitlines()[0] == "time (tau_LJ),kT (epsilon)"
 
 
 def test_a_panic_inside_the_crate_raises_internal_error():

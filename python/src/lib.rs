@@ -20,8 +20,8 @@ use lbmd::lattice::{D3Q18, D3Q19, Lattice, Noise, Precision, Wall as RustWall};
 use lbmd::nalgebra::Vector3;
 use lbmd::output::{CsvWriter as RustCsv, Positions, VtkSeries as RustVtk, XyzWriter as RustXyz};
 use lbmd::particles::{
-    Fene as RustFene, ForceField, Harmonic as RustHarmonic, KremerGrest, LennardJones as RustLj,
-    Particles as RustParticles, SimBox, Topology,
+    Fene as RustFene, ForceField, Harmonic as RustHarmonic, KremerGrest, Langevin as RustLangevin,
+    LennardJones as RustLj, Particles as RustParticles, SimBox, Topology,
 };
 use lbmd::shapes::Shape as RustShape;
 use lbmd::system::System as RustSystem;
@@ -449,6 +449,25 @@ impl PlainFriction {
     }
 }
 
+/// A Langevin thermostat of friction `zeta` at the scene's `kt` (`lbmd::particles::Langevin`):
+/// beads in an implicit solvent, without a fluid (no hydrodynamic interactions; the control of
+/// a run in the LB fluid).
+#[pyclass(module = "lbmd", from_py_object)]
+#[derive(Clone)]
+struct Langevin {
+    zeta: f64,
+    seed: u64,
+}
+
+#[pymethods]
+impl Langevin {
+    #[new]
+    fn new(py: Python<'_>, zeta: f64, seed: u64) -> PyResult<Self> {
+        RustLangevin::new(0.0, zeta, seed).map_err(|e| raise(py, e))?;
+        Ok(Langevin { zeta, seed })
+    }
+}
+
 /// A region of space in the scene's units (`lbmd::shapes::Shape`): where a wall is solid, or
 /// what a wall potential keeps beads out of.
 #[pyclass(module = "lbmd", from_py_object)]
@@ -544,15 +563,28 @@ impl Choice {
     }
 }
 
+/// What a system is built from besides its scene.
+struct Parts<'a> {
+    coupling: Option<Choice>,
+    walls: &'a [Wall],
+    thermostat: Option<Langevin>,
+}
+
 /// The system of `scene` on lattice `L` with bond potential `B`, with the beads (and their
-/// force field's bond potential `bond`), the coupling and the walls given.
+/// force field's bond potential `bond`) and the other parts given: with a thermostat, the beads
+/// alone in the scene's units (no fluid).
 fn build<L: Lattice, B: lbmd::particles::BondPotential>(
     scene: &lbmd::scene::Scene,
     beads: Option<(&Beads, B)>,
-    coupling: Option<Choice>,
-    walls: &[Wall],
+    Parts { coupling, walls, thermostat }: Parts<'_>,
 ) -> lbmd::Result<RustSystem<L, RustLj, B>> {
-    let mut b = scene.system_on::<L, RustLj, B>()?;
+    let mut b = match thermostat {
+        Some(t) => lbmd::system::SystemBuilder::<L, RustLj, B>::new()
+            .units(scene.units()?)
+            .substeps(scene.substeps()?)
+            .thermostat(RustLangevin::new(scene.kt, t.zeta, t.seed)?),
+        None => scene.system_on::<L, RustLj, B>()?,
+    };
     for w in walls {
         b = b.wall(w.0.clone());
     }
@@ -579,20 +611,24 @@ struct System {
 impl System {
     /// The system of `scene` on `lattice` ("D3Q19" or "D3Q18"), with `beads` (an `lbmd.Beads`)
     /// coupled by `coupling` (an `lbmd.FdtFriction` or `lbmd.PlainFriction`), and the fluid's
-    /// `walls` (`lbmd.Wall`s).
+    /// `walls` (`lbmd.Wall`s); or, with a `thermostat` (an `lbmd.Langevin`), the beads alone in
+    /// an implicit solvent at the scene's `kt` (no fluid, so no coupling and no walls).
     #[new]
-    #[pyo3(signature = (scene, *, beads = None, coupling = None, walls = vec![], lattice = "D3Q19"))]
+    #[pyo3(signature = (scene, *, beads = None, coupling = None, walls = vec![], thermostat = None, lattice = "D3Q19"))]
+    #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
         scene: Scene,
         beads: Option<Beads>,
         coupling: Option<Bound<'_, PyAny>>,
         walls: Vec<Wall>,
+        thermostat: Option<Langevin>,
         lattice: &str,
     ) -> PyResult<Self> {
         let scene = scene.rust().map_err(|e| raise(py, e))?;
         let coupling = coupling.as_ref().map(Choice::of).transpose()?;
         let beads = beads.as_ref();
+        let parts = Parts { coupling, walls: &walls, thermostat };
         // A system type per lattice and bond potential; FENE also where there are no bonds.
         let fene = |b: &Beads| match b.bond {
             Bond::Fene(f) => f,
@@ -600,17 +636,13 @@ impl System {
         };
         let inner = match (lattice, beads.map(|b| b.bond.clone())) {
             ("D3Q19", Some(Bond::Harmonic(h))) => {
-                build::<D3Q19, _>(&scene, beads.map(|b| (b, h)), coupling, &walls).map(Lattices::D3Q19Harmonic)
+                build::<D3Q19, _>(&scene, beads.map(|b| (b, h)), parts).map(Lattices::D3Q19Harmonic)
             }
-            ("D3Q19", _) => {
-                build::<D3Q19, _>(&scene, beads.map(|b| (b, fene(b))), coupling, &walls).map(Lattices::D3Q19Fene)
-            }
+            ("D3Q19", _) => build::<D3Q19, _>(&scene, beads.map(|b| (b, fene(b))), parts).map(Lattices::D3Q19Fene),
             ("D3Q18", Some(Bond::Harmonic(h))) => {
-                build::<D3Q18, _>(&scene, beads.map(|b| (b, h)), coupling, &walls).map(Lattices::D3Q18Harmonic)
+                build::<D3Q18, _>(&scene, beads.map(|b| (b, h)), parts).map(Lattices::D3Q18Harmonic)
             }
-            ("D3Q18", _) => {
-                build::<D3Q18, _>(&scene, beads.map(|b| (b, fene(b))), coupling, &walls).map(Lattices::D3Q18Fene)
-            }
+            ("D3Q18", _) => build::<D3Q18, _>(&scene, beads.map(|b| (b, fene(b))), parts).map(Lattices::D3Q18Fene),
             (other, _) => Err(lbmd::Error::invalid("lattice", other, "\"D3Q19\" or \"D3Q18\"")),
         };
         Ok(System { inner: Mutex::new(inner.map_err(|e| raise(py, e))?) })
@@ -875,6 +907,7 @@ fn lbmd_python(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Harmonic>()?;
     m.add_class::<FdtFriction>()?;
     m.add_class::<PlainFriction>()?;
+    m.add_class::<Langevin>()?;
     m.add_class::<System>()?;
     m.add_function(wrap_pyfunction!(_panic_inside, m)?)?;
     m.add_class::<Shape>()?;

@@ -204,3 +204,21 @@ def test_a_panic_inside_the_crate_raises_internal_error():
     with pytest.raises(lbmd.InternalError, match="lbmd panicked.*on purpose") as e:
         lbmd._panic_inside("on purpose")
     assert isinstance(e.value, RuntimeError) and isinstance(e.value, lbmd.LbmdError)
+
+
+def test_a_langevin_chain_without_fluid_has_the_scene_temperature():
+    s = lbmd.System(lbmd.Scene(), beads=lbmd.Beads.kremer_grest_chain(20, 16.0, seed=1),
+                    thermostat=lbmd.Langevin(1.0, seed=3))
+    with pytest.raises(lbmd.SceneError, match="fluid"):
+        s.fluid_density()
+    s.run(2_000)
+    kt = []
+    s.run_with(20_000, 10, lambda sys_: kt.append(sys_.temperature()))
+    blocks = np.mean(np.array_split(np.array(kt), 10), axis=1)
+    mean, err = blocks.mean(), blocks.std(ddof=1) / np.sqrt(10)
+    assert abs(mean - 1.0) < 4 * err, (mean, err)
+    with pytest.raises(lbmd.SceneError):
+        lbmd.System(lbmd.Scene(), beads=lbmd.Beads.kremer_grest_chain(20, 16.0, seed=1),
+                    coupling=lbmd.FdtFriction(20.0, seed=2), thermostat=lbmd.Langevin(1.0, seed=3))
+    with pytest.raises(lbmd.SceneError, match="zeta"):
+        lbmd.Langevin(-1.0, seed=3)

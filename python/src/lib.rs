@@ -144,13 +144,13 @@ struct Scene {
     precision: String,
 }
 
+/// The noise models by their Python names.
+const NOISES: [(&str, Noise); 3] = [("all_modes", Noise::AllModes), ("stress", Noise::Stress), ("none", Noise::None)];
+
 impl Scene {
     fn rust(&self) -> lbmd::Result<lbmd::scene::Scene> {
-        let noise = match self.noise.as_str() {
-            "all_modes" => Noise::AllModes,
-            "stress" => Noise::Stress,
-            "none" => Noise::None,
-            other => return Err(lbmd::Error::invalid("noise", other, "\"all_modes\", \"stress\" or \"none\"")),
+        let Some(&(_, noise)) = NOISES.iter().find(|(name, _)| *name == self.noise) else {
+            return Err(lbmd::Error::invalid("noise", &self.noise, "\"all_modes\", \"stress\" or \"none\""));
         };
         let precision: Precision = self.precision.parse()?;
         Ok(lbmd::scene::Scene {
@@ -196,12 +196,7 @@ impl Scene {
             viscosity: viscosity.unwrap_or(d.viscosity),
             kt: kt.unwrap_or(d.kt),
             noise: noise.unwrap_or_else(|| {
-                match d.noise {
-                    Noise::AllModes => "all_modes",
-                    Noise::Stress => "stress",
-                    Noise::None => "none",
-                }
-                .to_string()
+                NOISES.iter().find(|(_, n)| *n == d.noise).map_or("all_modes", |(name, _)| name).to_string()
             }),
             seed: seed.unwrap_or(d.seed),
             precision: precision.unwrap_or_else(|| d.precision.name().to_string()),

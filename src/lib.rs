@@ -42,6 +42,7 @@ pub mod domain;
 pub mod error;
 pub mod execution;
 pub mod lattice;
+pub mod lees_edwards;
 pub mod mapping;
 pub mod observables;
 pub mod output;

@@ -14,12 +14,14 @@ use super::flow_limit::{check_flow, flow_limit_in};
 use super::halo::Halo;
 use super::layout;
 use super::noise::{Noise, Variates, relaxation};
+use super::sheared_faces::ShearedFaces;
 use super::storage::{Precision, Real, Store, load};
 use super::stream_collide::{self, FORCE_BLOCK, PlaneSummary, StepInput};
 use super::walls::{NodeKind, Wall, Walls};
 use crate::domain::Domain;
 use crate::error::{Error, Result, check_non_negative, check_positive, significant};
 use crate::execution::Execution;
+use crate::lees_edwards::LeesEdwards;
 use crate::ranks::Ranks;
 use crate::rng::Fnv;
 use crate::units::Units;
@@ -72,6 +74,9 @@ pub struct FluidParams {
     pub precision: Precision,
     /// Seed of the noise (and of [`Fluid::thermalize`] when asked for).
     pub seed: u64,
+    /// Lees-Edwards faces that shear the box without walls (none: a periodic box at rest).
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub lees_edwards: Option<LeesEdwards>,
 }
 
 impl FluidParams {
@@ -86,6 +91,7 @@ impl FluidParams {
             variates: Variates::Uniform,
             precision: Precision::F64,
             seed: 0,
+            lees_edwards: None,
         }
     }
 
@@ -133,6 +139,27 @@ impl FluidParams {
         FluidParams { seed, ..self }
     }
 
+    /// The same sheared by Lees-Edwards faces ([`crate::lees_edwards`]; lattice units: the
+    /// offset in `a`, its time in LB steps). The fluid then refuses walls, a velocity jump
+    /// whose half (the flow speed at the faces) passes the collision's stable flow speed, and,
+    /// on a box shared over ranks, a shear axis along z (the axis the ranks cut).
+    ///
+    /// ```
+    /// use lbmd::lattice::{CollisionParams, D3Q19, Fluid, FluidParams};
+    /// use lbmd::lees_edwards::LeesEdwards;
+    /// let p = FluidParams::new([4, 16, 2], CollisionParams::new(-1.0))
+    ///     .with_lees_edwards(LeesEdwards::steady(1, 0, 0.02));
+    /// let mut fluid = Fluid::<D3Q19>::new(p).unwrap();
+    /// fluid.run(2000).unwrap();
+    /// // The steady linear profile, shear rate 0.02 / 16, around the box's centre.
+    /// let u = |y| fluid.velocity(fluid.node(0, y, 0))[0];
+    /// assert!((u(15) - u(0) - 0.02 * 15.0 / 16.0).abs() < 1e-4);
+    /// ```
+    #[must_use = "builder methods return the changed value"]
+    pub fn with_lees_edwards(self, lees_edwards: LeesEdwards) -> Self {
+        FluidParams { lees_edwards: Some(lees_edwards), ..self }
+    }
+
     /// Refuses anything outside its valid range: see each field, and
     /// [`max_viscosity`].
     pub fn validate<L: Lattice>(&self) -> Result<()> {
@@ -140,6 +167,9 @@ impl FluidParams {
         check_positive("density rho", self.density)?;
         check_non_negative("temperature kT", self.kt)?;
         self.collision.validate()?;
+        if let Some(le) = &self.lees_edwards {
+            le.validate()?;
+        }
         let nu = self.collision.shear_viscosity();
         let nu_max = max_viscosity(self.size);
         if nu >= nu_max {
@@ -219,6 +249,8 @@ pub struct Fluid<L: Lattice> {
     external_force: Option<External>,
     /// Solid nodes, boundary links and the walls' forces (none: a periodic box).
     walls: Walls,
+    /// The Lees-Edwards faces, if the box is sheared.
+    sheared: Option<ShearedFaces>,
     planes: Vec<PlaneSummary>,
     steps: u64,
     /// The processes sharing the box (fixed at construction: the domain is cut for them).
@@ -270,6 +302,18 @@ impl<L: Lattice> Fluid<L> {
         let n = domain.len();
         check_memory::<L>(&params, n)?;
         let walls = Walls::new(&domain);
+        if let Some(le) = &params.lees_edwards {
+            if le.max_velocity() > 0.0 {
+                check_flow::<L>(&params.collision, 0.5 * le.max_velocity(), execution.limits())?;
+            }
+            if domain.is_shared() && le.shear == 2 {
+                return Err(Error::invalid(
+                    "Lees-Edwards shear axis",
+                    "2 (z) on a box shared over ranks",
+                    "x (0) or y (1): the ranks cut the box along z (the normal may be z)",
+                ));
+            }
+        }
         let mut fluid = Fluid {
             relax: relaxation::<L>(&params.collision, params.kt, params.noise),
             params,
@@ -280,6 +324,7 @@ impl<L: Lattice> Fluid<L> {
             forced_blocks: vec![false; n.div_ceil(FORCE_BLOCK)],
             external_force: None,
             walls,
+            sheared: params.lees_edwards.map(ShearedFaces::new::<L>),
             planes: vec![PlaneSummary::default(); domain.owned()[2].len()],
             steps: 0,
             ranks,
@@ -629,6 +674,13 @@ impl<L: Lattice> Fluid<L> {
     /// the record, not used): a geometry given per node, read from an image for example.
     /// On a shared box every rank adds the wall with the same arguments (a collective call).
     pub fn add_wall_nodes(&mut self, wall: Wall, solid: impl Fn([usize; 3]) -> bool) -> Result<usize> {
+        if self.sheared.is_some() {
+            return Err(Error::invalid(
+                "wall",
+                format!("{:?} in a box sheared by Lees-Edwards faces", wall.shape),
+                "no walls with Lees-Edwards faces (the sheared faces replace the walls of a Couette cell)",
+            ));
+        }
         let u = wall.velocity;
         let speed = u.iter().map(|v| v * v).sum::<f64>().sqrt();
         if !speed.is_finite() {
@@ -1246,12 +1298,20 @@ impl<L: Lattice> Fluid<L> {
         let noise = self.params.noise.effective(self.params.kt);
         let (pops, planes) = (&mut self.pops, &mut self.planes);
         assert_eq!(planes.len(), self.domain.owned_planes().len(), "a summary per owned plane");
+        // The sheared faces' pass over some planes, once they are stepped (nothing in a box at rest).
+        let (t, domain, rho) = (self.steps as f64, &self.domain, self.params.density);
+        let mut sheared = self.sheared.as_mut();
+        let mut shear = |pops: &mut Store, planes: std::ops::Range<usize>| {
+            if let Some(faces) = sheared.as_mut() {
+                faces.apply::<L>(pops, domain, even, t, rho, planes);
+            }
+        };
         if self.domain.is_shared() {
-            let halo = (&mut self.halo, &self.ranks);
-            let comm = &mut self.comm;
-            self.execution.install(|| shared_step::<L>(pops, even, noise, &input, planes, halo, comm));
+            let messages = (&mut self.halo, &self.ranks, &mut self.comm);
+            self.execution.install(|| shared_step::<L>(pops, even, noise, &input, planes, messages, &mut shear));
         } else {
             self.execution.install(|| L::step(pops, even, noise, &input, 0, planes));
+            shear(pops, 0..self.domain.grid().size()[2]);
         }
         if self.walls.any() {
             self.walls.bounce::<L>(&mut self.pops, !even, self.params.density);
@@ -1417,15 +1477,17 @@ impl Projection {
 }
 
 /// One step of a rank's slab ([`super::halo`]): its boundary planes, then its interior planes
-/// while the ghost planes' populations travel, then what arrived into its arrays.
+/// while the ghost planes' populations travel, then what arrived into its arrays. `shear`
+/// resamples the sheared faces' rows of the planes it is given ([`super::sheared_faces`]) once
+/// they are stepped, the boundary planes' before their values travel.
 fn shared_step<L: Lattice>(
     pops: &mut Store,
     even: bool,
     noise: Noise,
     input: &StepInput,
     planes: &mut [PlaneSummary],
-    (halo, ranks): (&mut Halo, &Ranks),
-    comm: &mut CommTime,
+    (halo, ranks, comm): (&mut Halo, &Ranks, &mut CommTime),
+    shear: &mut impl FnMut(&mut Store, std::ops::Range<usize>),
 ) {
     let domain = input.domain;
     let clock = std::time::Instant::now();
@@ -1437,6 +1499,11 @@ fn shared_step<L: Lattice>(
     if last > 0 {
         L::step(pops, even, noise, input, z0 + last, &mut planes[last..]);
     }
+    // The sheared faces' rows of the boundary planes before their values travel.
+    shear(pops, z0..z0 + 1);
+    if last > 0 {
+        shear(pops, z0 + last..z0 + last + 1);
+    }
     let boundary = clock.elapsed().as_secs_f64();
     match pops {
         Store::F64(v) => halo.pack::<L, f64>(v, domain, even),
@@ -1447,6 +1514,7 @@ fn shared_step<L: Lattice>(
         let start = std::time::Instant::now();
         if last > 1 {
             L::step(pops, even, noise, input, z0 + 1, &mut planes[1..last]);
+            shear(pops, z0 + 1..z0 + last);
         }
         interior = start.elapsed().as_secs_f64();
         interior_done = std::time::Instant::now();

@@ -7,7 +7,8 @@
 //! - thermal noise ([`Noise`]: none, the stress noise of eqs. 4-7, or all modes);
 //! - populations stored in f64 or, as deviations from the rest state, in f32 ([`Precision`]);
 //! - [`Fluid`]: a box stepped by one fused stream-and-collide kernel, periodic or closed by
-//!   [`Wall`]s (half-way link bounce-back, moving walls, the force on each wall).
+//!   [`Wall`]s (half-way link bounce-back, moving walls, the force on each wall), or sheared
+//!   without walls by Lees-Edwards faces ([`FluidParams::with_lees_edwards`]).
 
 mod collision;
 mod equilibrium;
@@ -18,6 +19,7 @@ mod halo;
 mod layout;
 mod modes;
 mod noise;
+mod sheared_faces;
 pub(crate) mod storage;
 mod stream_collide;
 mod velocities;

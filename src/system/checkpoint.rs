@@ -40,8 +40,9 @@ const MAGIC: &[u8; 8] = b"LBMDCKPT";
 /// force field's parameters as JSON, so that a mismatch names its field; 7: the fluid's walls,
 /// node kinds, boundary links and wall impulses; 8: the walls' pending deposits per z plane, and
 /// the boundary links worked out again on a restore instead of stored, so that a box shared over
-/// ranks writes the one process's file).
-pub const FORMAT_VERSION: u32 = 8;
+/// ranks writes the one process's file; 9: the fluid's Lees-Edwards faces among its parameters, so
+/// that the offset, a function of the protocol and the step counter, carries over).
+pub const FORMAT_VERSION: u32 = 9;
 /// Magic and version.
 const PREFIX: usize = 12;
 /// Payload length and CRC-32.

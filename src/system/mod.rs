@@ -230,6 +230,16 @@ impl<L: Lattice, P: PairPotential, B: BondPotential> SystemBuilder<L, P, B> {
             return Err(Error::invalid("walls", self.walls.len(), "walls in a scene with a fluid"));
         }
         let has_beads = self.beads.as_ref().is_some_and(|b| !b.0.is_empty());
+        if let (Some(f), true) = (&fluid, has_beads)
+            && f.params().lees_edwards.is_some()
+        {
+            return Err(Error::mismatch(
+                "beads",
+                "beads in the scene",
+                "a fluid sheared by Lees-Edwards faces",
+                "a sheared fluid without beads for now: the beads' Lees-Edwards images are not built yet",
+            ));
+        }
         if self.coupling.is_some() && (fluid.is_none() || !has_beads) {
             return Err(Error::invalid("coupling", "set", "a scene with both a fluid and beads"));
         }

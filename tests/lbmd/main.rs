@@ -18,6 +18,7 @@ mod lattice_basics;
 mod lattice_hydro;
 mod lattice_precision;
 mod lattice_thermal;
+mod lees_edwards;
 mod mapping;
 mod output;
 mod particles_basics;

@@ -5,12 +5,15 @@
 //! - [`beads`]: the kicked bead's long-time tail (AD98 Fig. 1), the bead temperature and the
 //!   velocity autocorrelation in a thermal fluid (Figs. 2 and 3);
 //! - [`walls`]: Poiseuille between plates and in a pipe, Couette (steady and start-up) with the
-//!   wall force, the thermal fluid's equipartition per layer of a slit.
+//!   wall force, the thermal fluid's equipartition per layer of a slit;
+//! - [`sheared`]: Lees-Edwards faces: the Couette start-up, the shear stress, the sheared
+//!   thermal fluid's temperature per layer.
 
 #![allow(unused_imports)] // each example uses the part it needs
 
 pub mod beads;
 pub mod fluid;
+pub mod sheared;
 pub mod walls;
 
 pub use beads::{

@@ -1,0 +1,161 @@
+//! Lees-Edwards faces: a fluid sheared without walls (src/lees_edwards.rs,
+//! src/lattice/sheared_faces.rs): the Couette start-up against its Fourier series on every
+//! pair of axes, the steady profile and its shear stress, mass and cross momentum kept, the
+//! sheared thermal fluid's temperature at every distance from the face, restarts, refusals.
+
+use lbmd::lattice::{CollisionParams, D3Q19, Fluid, FluidParams, Lattice, Noise, Precision, Wall};
+use lbmd::lees_edwards::{LeesEdwards, ShearInterpolation};
+use lbmd::shapes::Shape;
+
+use crate::both_lattices;
+use crate::validation::sheared::{sheared_start_up, sheared_temperature};
+
+/// A box whose normal axis has `n` nodes and the others 3 and 2.
+fn sheared_box(le: &LeesEdwards, n: usize) -> [usize; 3] {
+    let mut size = [0; 3];
+    (size[le.normal], size[le.shear], size[le.third_axis()]) = (n, 3, 2);
+    size
+}
+
+/// ESPResSo's Lees-Edwards test (64 nodes across, nu = 1/6, v = 0.05) on every pair of axes:
+/// the start-up follows its Fourier series within ESPResSo's 1e-4 (a/tau) from step 50 on
+/// (the sawtooth's jump at the face is not resolved before: 1.6e-4 at step 10), and mass (an
+/// epsilon per step) and the momentum across and along the third axis are kept to round-off.
+/// Then 16 nodes across run to their steady state (`5 n^2 / nu` steps): the profile is linear
+/// to 1e-6 of v and the shear stress gives the input viscosity to 1e-6 in every layer.
+fn couette_start_up_on_every_axis<L: Lattice>() {
+    let v = 0.05;
+    for (normal, shear) in [(1, 0), (2, 0), (0, 1), (2, 1), (0, 2), (1, 2)] {
+        let le = LeesEdwards::steady(normal, shear, v);
+        let params = FluidParams::new(sheared_box(&le, 64), CollisionParams::new(-1.0));
+        let r = sheared_start_up::<L>(params, le, &[50, 200, 1000], 0).unwrap();
+        for &(t, error) in &r.start_up {
+            assert!(error * v < 1e-4, "{} normal {normal} shear {shear}: step {t}: {:.3e} a/tau", L::NAME, error * v);
+        }
+        let bound = r.steps as f64 * f64::EPSILON;
+        assert!(r.mass_change.abs() < bound, "{}: mass {:.3e} (bound {bound:.1e})", L::NAME, r.mass_change);
+        assert!(r.cross_momentum_change.iter().all(|p| p.abs() < bound), "{:?}", r.cross_momentum_change);
+    }
+    let le = LeesEdwards::steady(1, 0, v);
+    let params = FluidParams::new(sheared_box(&le, 16), CollisionParams::new(-1.0));
+    let settle = (5.0 * 256.0 / params.collision.shear_viscosity()) as u64;
+    let r = sheared_start_up::<L>(params, le, &[50], settle).unwrap();
+    assert!(r.steady_error < 1e-6, "{}: steady error {:.3e} of v", L::NAME, r.steady_error);
+    let (nu, spread) = r.nu_measured;
+    assert!((nu / r.nu_input - 1.0).abs() < 1e-6 && spread < 1e-6 * nu, "{}: nu {nu} ± {spread}", L::NAME);
+}
+both_lattices!(couette_start_up, couette_start_up_on_every_axis);
+
+/// With no offset and no velocity jump the sheared faces change nothing: a thermal fluid in
+/// either precision steps bit for bit as the periodic box.
+fn zero_shear_is_the_periodic_box<L: Lattice>() {
+    for precision in [Precision::F64, Precision::F32] {
+        let params = FluidParams::new([5, 6, 4], CollisionParams::new(-1.2))
+            .with_temperature(1e-4, Noise::AllModes)
+            .with_precision(precision)
+            .with_seed(5);
+        for le in [LeesEdwards::steady(1, 0, 0.0), LeesEdwards::oscillatory(2, 1, 0.0, 0.1)] {
+            let mut sheared = Fluid::<L>::new(params.with_lees_edwards(le)).unwrap();
+            let mut periodic = Fluid::<L>::new(params).unwrap();
+            periodic.run(21).unwrap();
+            sheared.run(21).unwrap();
+            assert_eq!(sheared.fingerprint(), periodic.fingerprint(), "{} {precision:?} {le:?}", L::NAME);
+        }
+    }
+}
+both_lattices!(zero_shear, zero_shear_is_the_periodic_box);
+
+/// A thermal fluid under oscillatory shear, with offsets of every fraction of a spacing and
+/// variations along the shear axis: mass and the momentum along the normal and the third axis
+/// are kept to round-off.
+fn sheared_thermal_fluid_keeps_mass_and_cross_momentum<L: Lattice>() {
+    for interpolation in
+        [ShearInterpolation::Linear, ShearInterpolation::VariancePreserving, ShearInterpolation::Spectral]
+    {
+        let le = LeesEdwards::oscillatory(2, 0, 2.7, 0.013).with_interpolation(interpolation);
+        let params = FluidParams::new([7, 4, 6], CollisionParams::new(-1.6))
+            .with_temperature(1e-4, Noise::AllModes)
+            .with_seed(11)
+            .with_lees_edwards(le);
+        let mut fluid = Fluid::<L>::new(params).unwrap();
+        fluid.thermalize(3);
+        let (m0, p0) = (fluid.total_mass(), fluid.total_momentum());
+        fluid.run(300).unwrap();
+        let (m, p) = (fluid.total_mass(), fluid.total_momentum());
+        assert!((m - m0).abs() < 1e-12 * m0, "{} {interpolation:?}: mass {m0} -> {m}", L::NAME);
+        for a in [1, 2] {
+            assert!((p[a] - p0[a]).abs() < 1e-14 * m0, "{} {interpolation:?}: momentum {p0:?} -> {p:?}", L::NAME);
+        }
+    }
+}
+both_lattices!(sheared_thermal_mass, sheared_thermal_fluid_keeps_mass_and_cross_momentum);
+
+/// The sheared thermal fluid's temperature in the sheared frame, layer by layer (8 x 16 x 8,
+/// normal y, v = 0.05, kT = 1e-4): with the default spectral sampling every layer and component
+/// is at `kT` within 4 standard errors (block averages); the linear sampling of Wagner &
+/// Pagonabarraga cools the velocity across the face in the two layers beside it (measured 0.83
+/// kT), more than 10 standard errors below. (docs/validation.md, "Lees-Edwards": the full run.)
+#[test]
+fn sheared_thermal_fluid_has_its_temperature_at_every_layer() {
+    let (n, kt) = (16, 1e-4);
+    let params =
+        FluidParams::new([8, n, 8], CollisionParams::new(-1.0)).with_temperature(kt, Noise::AllModes).with_seed(3);
+    let run = |interpolation| {
+        let le = LeesEdwards::steady(1, 0, 0.05).with_interpolation(interpolation);
+        sheared_temperature::<D3Q19>(params, le, (300, 1500, 4, 15)).unwrap()
+    };
+    let spectral = run(ShearInterpolation::default());
+    for (y, layer) in &spectral.layers {
+        for (k, b) in layer.iter().enumerate() {
+            assert!((b.mean - 1.0).abs() < 4.0 * b.error, "layer {y} component {k}: {} ± {}", b.mean, b.error);
+        }
+    }
+    let linear = run(ShearInterpolation::Linear);
+    for face in [0, n - 1] {
+        let b = &linear.layers[face].1[1];
+        assert!(1.0 - b.mean > 10.0 * b.error, "linear, layer {face}: {} ± {}", b.mean, b.error);
+    }
+}
+
+/// A sheared fluid's checkpoint carries the offset's time: the restored run continues bit for
+/// bit, and one restored into a box sheared otherwise is refused.
+#[cfg(feature = "serde")]
+#[test]
+fn sheared_restart_continues_bit_for_bit() {
+    use lbmd::system::SystemBuilder;
+    let le = LeesEdwards::oscillatory(1, 2, 1.3, 0.02);
+    let params = FluidParams::new([4, 8, 5], CollisionParams::new(-1.4))
+        .with_temperature(1e-4, Noise::AllModes)
+        .with_seed(9)
+        .with_lees_edwards(le);
+    let build = |p: FluidParams| SystemBuilder::<D3Q19>::new().fluid(p).build().unwrap();
+    let mut straight = build(params);
+    straight.run(40).unwrap();
+    let mut first = build(params);
+    first.run(17).unwrap();
+    let file = std::env::temp_dir().join("lbmd-lees-edwards-restart.ckpt");
+    first.write_checkpoint(&file).unwrap();
+    let mut resumed = build(params);
+    resumed.restore(&file).unwrap();
+    resumed.run(23).unwrap();
+    assert_eq!(resumed.fluid().unwrap().fingerprint(), straight.fluid().unwrap().fingerprint());
+    let other = params.with_lees_edwards(LeesEdwards::oscillatory(1, 2, 1.3, 0.03));
+    let err = build(other).restore(&file).unwrap_err();
+    assert!(err.to_string().contains("0.03") || err.to_string().contains("omega"), "{err}");
+    std::fs::remove_file(&file).ok();
+}
+
+/// What a sheared box cannot do is refused up front, saying why.
+#[test]
+fn sheared_box_refusals() {
+    let params = FluidParams::new([6, 8, 4], CollisionParams::new(-1.0));
+    let refused = |le: LeesEdwards| Fluid::<D3Q19>::new(params.with_lees_edwards(le)).unwrap_err().to_string();
+    assert!(refused(LeesEdwards::steady(1, 1, 0.01)).contains("other than the normal axis"));
+    assert!(refused(LeesEdwards::steady(3, 0, 0.01)).contains("0 (x), 1 (y) or 2 (z)"));
+    assert!(refused(LeesEdwards::steady(1, 0, f64::NAN)).contains("finite"));
+    // Half the jump is the flow speed at the faces: Mach 1 there is refused.
+    assert!(refused(LeesEdwards::steady(1, 0, 1.2)).contains("stable"), "{}", refused(LeesEdwards::steady(1, 0, 1.2)));
+    let mut fluid = Fluid::<D3Q19>::new(params.with_lees_edwards(LeesEdwards::steady(1, 0, 0.01))).unwrap();
+    let wall = fluid.add_wall(Wall::at_rest(Shape::half_space([0.0, 0.0, 1.0], 0.5))).unwrap_err();
+    assert!(wall.to_string().contains("Lees-Edwards"), "{wall}");
+}

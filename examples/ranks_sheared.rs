@@ -27,18 +27,15 @@ fn main() -> lbmd::Result<()> {
     let file = |flag: &str| args.windows(2).find(|w| w[0] == flag).map(|w| w[1].clone());
     let execution = Execution::default().with_ranks(ranks.clone());
     // 12 planes: slabs of 6, 4 or 3 planes on 2, 3 or 4 ranks; odd and even rows.
-    let fluid = FluidParams::new([7, 8, 12], CollisionParams::new(-1.3))
-        .with_temperature(1e-4, Noise::AllModes)
-        .with_seed(21);
+    let fluid =
+        FluidParams::new([7, 8, 12], CollisionParams::new(-1.3)).with_temperature(1e-4, Noise::AllModes).with_seed(21);
     let mut line = Vec::new();
     for (name, le, g) in [
         ("z", LeesEdwards::oscillatory(2, 0, 2.3, 0.05), [0.0, 1e-5, 0.0]),
         ("y", LeesEdwards::oscillatory(1, 0, 1.7, 0.07), [0.0, 0.0, 1e-5]),
     ] {
-        let mut system = SystemBuilder::<D3Q19>::new()
-            .fluid(fluid.with_lees_edwards(le))
-            .execution(execution.clone())
-            .build()?;
+        let mut system =
+            SystemBuilder::<D3Q19>::new().fluid(fluid.with_lees_edwards(le)).execution(execution.clone()).build()?;
         system.set_body_force(Vector3::from(g))?;
         match file("--resume") {
             Some(prefix) => system.restore(format!("{prefix}.{name}.ckpt"))?,
@@ -63,4 +60,3 @@ fn main() -> lbmd::Result<()> {
     }
     Ok(())
 }
-

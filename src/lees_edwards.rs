@@ -51,7 +51,7 @@ pub enum ShearInterpolation {
     /// Four nodes, the linear weights plus `gamma (1, -1, -1, 1)` with
     /// `gamma = (1 - sqrt(1 + 8 w (1 - w))) / 4`: the squares of the weights sum to one, so a
     /// sampled value keeps the variance of node-uncorrelated fluctuations, but neighbouring
-    /// samples share nodes (about 1.005 kT beside the face, measured). Exact for linear fields.
+    /// samples share nodes (1.006 kT beside the face, measured). Exact for linear fields.
     VariancePreserving,
     /// The band-limited (Fourier) shift of the whole row: each Fourier mode along the shear axis
     /// turned by its phase `e^(i k offset)` (an even row's shortest mode moved by whole nodes

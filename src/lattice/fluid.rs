@@ -1310,8 +1310,11 @@ impl<L: Lattice> Fluid<L> {
             let messages = (&mut self.halo, &self.ranks, &mut self.comm);
             self.execution.install(|| shared_step::<L>(pops, even, noise, &input, planes, messages, &mut shear));
         } else {
-            self.execution.install(|| L::step(pops, even, noise, &input, 0, planes));
-            shear(pops, 0..self.domain.grid().size()[2]);
+            let all = 0..self.domain.grid().size()[2];
+            self.execution.install(|| {
+                L::step(pops, even, noise, &input, 0, planes);
+                shear(pops, all);
+            });
         }
         if self.walls.any() {
             self.walls.bounce::<L>(&mut self.pops, !even, self.params.density);

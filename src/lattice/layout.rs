@@ -58,6 +58,17 @@ pub(crate) fn slots<L: Lattice>(grid: &Grid, node: usize, even: bool) -> [usize;
     out
 }
 
+/// [`written`] of all `Q` populations of the node at array coordinates `p`.
+#[inline]
+pub(crate) fn written_all<L: Lattice>(grid: &Grid, p: [usize; 3], even: bool) -> [usize; SLOTS] {
+    let mut out = [0; SLOTS];
+    for q in 0..L::Q {
+        let (plane, d) = write::<L>(q, even);
+        out[q] = plane * grid.len() + grid.index(std::array::from_fn(|a| grid.step_axis(a, p[a], d[a] as isize)));
+    }
+    out
+}
+
 /// The storage index of the post-collision population `q` of `node` that the last step (of
 /// parity `even`) wrote.
 #[inline]
@@ -88,6 +99,10 @@ mod tests {
                         seen[s] = true;
                         let downstream = grid.neighbour(node, L::VELOCITIES[q]);
                         assert_eq!(written::<L>(&grid, node, q, even), slot::<L>(&grid, downstream, q, !even));
+                        assert_eq!(
+                            written_all::<L>(&grid, grid.coords(node), even)[q],
+                            written::<L>(&grid, node, q, even)
+                        );
                         if even {
                             assert_eq!(read::<L>(q, even).1, [0; 3]);
                             assert_eq!(write::<L>(q, even), (L::OPPOSITE[q], [0; 3]));

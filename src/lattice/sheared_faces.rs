@@ -4,15 +4,14 @@
 //!
 //! A population crossing the top face (normal component `+1`) from source node `x` arrives at
 //! the bottom layer from the image below, whose node at `x` is the box's point `x + offset`,
-//! moving at `-velocity`. So the post-collision values of the crossing populations of the top
-//! layer are resampled along the shear axis at `x + offset`
-//! ([`crate::lees_edwards::ShearInterpolation`]), and each
-//! gets the Galilean change of its equilibrium, `n_eq(rho, u - v) - n_eq(rho, u)`, with `rho`
-//! and `u` of the sampled point (resampled from the source nodes' post-collision moments). The
-//! bottom layer's crossing populations are resampled at `x - offset` with `+v`.
+//! moving at `-velocity`. So each crossing population of the top layer first gets the Galilean
+//! change of its node's equilibrium, `n_eq(rho, u - v) - n_eq(rho, u)` with the node's
+//! post-collision `rho` and `u` (the image's row), and the row is then sampled along the shear
+//! axis at `x + offset` ([`crate::lees_edwards::ShearInterpolation`]). The bottom layer's
+//! crossing populations move by `+v` and are sampled at `x - offset`.
 //!
 //! Bookkeeping: the weights sum to one over a periodic row, so each row's mass and momentum
-//! are kept to round-off by the resampling. The Galilean term sums to zero over the crossing
+//! are kept to round-off by the sampling. The Galilean term sums to zero over the crossing
 //! populations of a node (mass exact to round-off, tested) and carries momentum only along the
 //! shear axis: `-+ v` times the node's equilibrium share of crossing mass, which is the momentum
 //! the sliding image gives the fluid.
@@ -24,15 +23,13 @@ use std::ops::Range;
 
 use super::Lattice;
 use super::equilibrium::coefficients;
-use super::layout::written;
+use super::layout::written_all;
 use super::storage::Store;
 use crate::domain::Domain;
 use crate::lees_edwards::LeesEdwards;
 
-/// Values kept per source node of a row: the crossing populations (5 of D3Q19 and D3Q18), then
-/// density and momentum.
+/// The populations that cross a face (5 of D3Q19 and D3Q18).
 const CROSSING: usize = 5;
-const PER_NODE: usize = CROSSING + 4;
 
 /// The sheared faces of a fluid, with the scratch row they resample in.
 #[derive(Debug, Clone)]
@@ -40,10 +37,16 @@ pub(crate) struct ShearedFaces {
     le: LeesEdwards,
     /// The crossing populations of the top (`[0]`, normal component +1) and bottom (`[1]`) faces.
     crossing: [[usize; CROSSING]; 2],
-    /// One row's source values, [`PER_NODE`] per node.
-    row: Vec<f64>,
-    /// The sampling weights of this step ([`ShearInterpolation`]).
+    /// Every row's sampled crossing values (`CROSSING` runs of the row's nodes per row).
+    values: Vec<f64>,
+    /// Where they are stored.
+    at: Vec<usize>,
+    /// The rows of one face in this rank's planes: array coordinates of their first node.
+    rows: Vec<[usize; 3]>,
+    /// The sampling weights of this step ([`crate::lees_edwards::ShearInterpolation`]).
     weights: Vec<f64>,
+    /// The equilibria of the crossing populations, per face.
+    equilibrium: [[Equilibrium; CROSSING]; 2],
 }
 
 impl ShearedFaces {
@@ -52,7 +55,16 @@ impl ShearedFaces {
             let qs: Vec<usize> = (0..L::Q).filter(|&q| L::VELOCITIES[q][le.normal] == sign).collect();
             <[usize; CROSSING]>::try_from(qs).expect("5 populations cross a face of D3Q18 and D3Q19")
         };
-        ShearedFaces { le, crossing: [of(1), of(-1)], row: Vec::new(), weights: Vec::new() }
+        let crossing = [of(1), of(-1)];
+        ShearedFaces {
+            le,
+            crossing,
+            values: Vec::new(),
+            at: Vec::new(),
+            rows: Vec::new(),
+            weights: Vec::new(),
+            equilibrium: crossing.map(|qs| qs.map(Equilibrium::of::<L>)),
+        }
     }
 
     /// Resamples the crossing populations of the source rows in the array planes `planes`
@@ -73,15 +85,11 @@ impl ShearedFaces {
         let (ns, offset, velocity) = (size[s], self.le.offset(t), self.le.velocity(t));
         let grid = domain.grid();
         let plane_of = |p: [usize; 3]| domain.node(p) / grid.stride()[2];
-        self.row.resize(ns * PER_NODE, 0.0);
         for (side, (layer, sign)) in [(size[n] - 1, 1.0), (0, -1.0)].into_iter().enumerate() {
-            let crossing = self.crossing[side];
-            let first = self.le.interpolation.stencil(sign * offset, ns, &mut self.weights);
-            let jump = {
-                let mut v = [0.0; 3];
-                v[s] = -sign * velocity;
-                v
-            };
+            // The rows of this rank's planes, by their array coordinates at the row's first
+            // node (the z plane is fixed unless the row runs along z: one process only, where
+            // array and box coordinates agree).
+            self.rows.clear();
             for row in 0..size[r] {
                 let mut p = [0; 3];
                 (p[n], p[r]) = (layer, row);
@@ -89,58 +97,158 @@ impl ShearedFaces {
                     (2, _) | (_, 2) => domain.owned()[2].contains(&p[2]) && planes.contains(&plane_of(p)),
                     _ => planes.len() == grid.size()[2],
                 };
-                if !in_planes {
-                    continue;
-                }
-                // The source nodes' post-collision crossing values and moments.
-                for i in 0..ns {
-                    p[s] = i;
-                    let node = domain.node(p);
-                    let v = &mut self.row[i * PER_NODE..(i + 1) * PER_NODE];
-                    v[CROSSING..].fill(0.0);
-                    for q in 0..L::Q {
-                        let x = pops.get(written::<L>(grid, node, q, even), L::WEIGHTS[q] * rest_density);
-                        let c = L::VELOCITIES[q];
-                        v[CROSSING] += x;
-                        (0..3).for_each(|a| v[CROSSING + 1 + a] += c[a] as f64 * x);
-                        if let Some(k) = crossing.iter().position(|&cq| cq == q) {
-                            v[k] = x;
-                        }
+                if in_planes {
+                    if s != 2 {
+                        p[2] = plane_of(p);
                     }
+                    self.rows.push(p);
                 }
-                for i in 0..ns {
-                    let mut sampled = [0.0; PER_NODE];
-                    for (k, a) in self.weights.iter().enumerate().filter(|(_, a)| **a != 0.0) {
-                        let from = (i + first + k) % ns;
-                        let v = &self.row[from * PER_NODE..(from + 1) * PER_NODE];
-                        sampled.iter_mut().zip(v).for_each(|(x, v)| *x += a * v);
-                    }
-                    let rho = sampled[CROSSING];
-                    let u: [f64; 3] = std::array::from_fn(|a| sampled[CROSSING + 1 + a] / rho);
-                    let moved: [f64; 3] = std::array::from_fn(|a| u[a] + jump[a]);
-                    p[s] = i;
-                    let node = domain.node(p);
-                    for (k, &q) in crossing.iter().enumerate() {
-                        let value = sampled[k] + galilean::<L>(q, rho, u, moved);
-                        pops.set(written::<L>(grid, node, q, even), value, L::WEIGHTS[q] * rest_density);
-                    }
-                }
+            }
+            let mut jump = [0.0; 3];
+            jump[s] = -sign * velocity;
+            let first = self.le.interpolation.stencil(sign * offset, ns, &mut self.weights);
+            let face = Face {
+                grid,
+                even,
+                rest_density,
+                shear: s,
+                crossing: self.crossing[side],
+                equilibrium: &self.equilibrium[side],
+                jump,
+                first,
+                weights: &self.weights,
+            };
+            let len = self.rows.len() * CROSSING * ns;
+            self.values.resize(len, 0.0);
+            self.at.resize(len, 0);
+            let (rows, pops_read) = (&self.rows, &*pops);
+            let work = |scratch: &mut Vec<f64>, (k, (values, at)): (usize, (&mut [f64], &mut [usize]))| {
+                face.sample_row::<L>(pops_read, rows[k], rows.get(k + 1), scratch, values, at);
+            };
+            let serial = |values: &mut Vec<f64>, at: &mut Vec<usize>| {
+                let mut scratch = Vec::new();
+                let chunks = values.chunks_mut(CROSSING * ns).zip(at.chunks_mut(CROSSING * ns));
+                chunks.enumerate().for_each(|c| work(&mut scratch, c));
+            };
+            #[cfg(feature = "parallel")]
+            if crate::parallel::worth_it(len, MIN_PARALLEL_VALUES) {
+                use rayon::prelude::*;
+                let chunks = self.values.par_chunks_mut(CROSSING * ns).zip(self.at.par_chunks_mut(CROSSING * ns));
+                chunks.enumerate().for_each_init(Vec::new, work);
+            } else {
+                serial(&mut self.values, &mut self.at);
+            }
+            #[cfg(not(feature = "parallel"))]
+            serial(&mut self.values, &mut self.at);
+            let rest = face.crossing.map(|q| L::WEIGHTS[q] * rest_density);
+            for (c, (values, at)) in self.values.chunks(ns).zip(self.at.chunks(ns)).enumerate() {
+                let rest = rest[c % CROSSING];
+                values.iter().zip(at).for_each(|(&v, &i)| pops.set(i, v, rest));
             }
         }
     }
 }
 
-/// `n_eq_q(rho, moved) - n_eq_q(rho, u)` (AD98 eq. 2): zero when `moved == u`, bit for bit.
-#[inline]
-fn galilean<L: Lattice>(q: usize, rho: f64, u: [f64; 3], moved: [f64; 3]) -> f64 {
-    let k = coefficients::<L>(q);
-    let c = L::VELOCITIES[q].map(f64::from);
-    let eq = |u: [f64; 3]| {
-        let cu = c[0] * u[0] + c[1] * u[1] + c[2] * u[2];
-        let u2 = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
-        rho * (k.b * cu + k.c * u2 + k.d * cu * cu)
-    };
-    eq(moved) - eq(u)
+/// Rows of crossing values below which the sheared faces' pass stays on the calling thread.
+#[cfg(feature = "parallel")]
+const MIN_PARALLEL_VALUES: usize = 2048;
+
+/// One face's pass in one step: what every row of it needs.
+struct Face<'a> {
+    grid: &'a crate::domain::Grid,
+    even: bool,
+    rest_density: f64,
+    shear: usize,
+    crossing: [usize; CROSSING],
+    equilibrium: &'a [Equilibrium; CROSSING],
+    jump: [f64; 3],
+    /// The sampling stencil's first node and weights.
+    first: usize,
+    weights: &'a [f64],
+}
+
+impl Face<'_> {
+    /// The sampled crossing values of the row starting at array coordinates `array` into
+    /// `values`, with their storage indices into `at` (both `CROSSING` runs of the row's `ns`
+    /// nodes); asks the cache for the row `next` meanwhile.
+    fn sample_row<L: Lattice>(
+        &self,
+        pops: &Store,
+        mut array: [usize; 3],
+        next: Option<&[usize; 3]>,
+        scratch: &mut Vec<f64>,
+        values: &mut [f64],
+        at_out: &mut [usize],
+    ) {
+        let (grid, s, ns) = (self.grid, self.shear, values.len() / CROSSING);
+        // The next row's values are fetched while this one is worked on (the step has just
+        // streamed the whole lattice through the cache).
+        if let Some(&next) = next {
+            let mut next = next;
+            for i in 0..ns {
+                next[s] = i;
+                written_all::<L>(grid, next, self.even)[..L::Q].iter().for_each(|&at| pops.prefetch(at));
+            }
+        }
+        // Each source node's crossing values moved by the Galilean change of its own
+        // equilibrium (the sliding image's row), twice over so that the sampling's window
+        // needs no wrap.
+        scratch.resize(CROSSING * 2 * ns, 0.0);
+        let rest = self.crossing.map(|q| L::WEIGHTS[q] * self.rest_density);
+        for i in 0..ns {
+            array[s] = i;
+            let at = written_all::<L>(grid, array, self.even);
+            let (mut rho, mut j) = (0.0, [0.0; 3]);
+            for q in 0..L::Q {
+                let x = pops.get(at[q], L::WEIGHTS[q] * self.rest_density);
+                rho += x;
+                (0..3).for_each(|a| j[a] += L::VELOCITIES[q][a] as f64 * x);
+            }
+            let u = j.map(|j| j / rho);
+            let moved: [f64; 3] = std::array::from_fn(|a| u[a] + self.jump[a]);
+            for (k, &q) in self.crossing.iter().enumerate() {
+                at_out[k * ns + i] = at[q];
+                let x = pops.get(at[q], rest[k]) + self.equilibrium[k].change(rho, u, moved);
+                (scratch[k * 2 * ns + i], scratch[k * 2 * ns + ns + i]) = (x, x);
+            }
+        }
+        // The image's row sampled at the offset: one window per weight.
+        values.fill(0.0);
+        for (from, to) in scratch.chunks(2 * ns).zip(values.chunks_mut(ns)) {
+            for (d, &a) in self.weights.iter().enumerate().filter(|(_, a)| **a != 0.0) {
+                let window = &from[(self.first + d) % ns..][..ns];
+                to.iter_mut().zip(window).for_each(|(x, v)| *x += a * v);
+            }
+        }
+    }
+}
+
+/// The equilibrium of one population per unit density, `A + B c.u + C u^2 + D (c.u)^2` (AD98
+/// eq. 2), for the Galilean change of a crossing population.
+#[derive(Debug, Clone, Copy)]
+struct Equilibrium {
+    c: [f64; 3],
+    b: f64,
+    c2: f64,
+    d: f64,
+}
+
+impl Equilibrium {
+    fn of<L: Lattice>(q: usize) -> Self {
+        let k = coefficients::<L>(q);
+        Equilibrium { c: L::VELOCITIES[q].map(f64::from), b: k.b, c2: k.c, d: k.d }
+    }
+    /// `n_eq(rho, moved) - n_eq(rho, u)`: zero when `moved == u`, bit for bit.
+    #[inline]
+    fn change(&self, rho: f64, u: [f64; 3], moved: [f64; 3]) -> f64 {
+        let c = self.c;
+        let eq = |u: [f64; 3]| {
+            let cu = c[0] * u[0] + c[1] * u[1] + c[2] * u[2];
+            let u2 = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
+            rho * (self.b * cu + self.c2 * u2 + self.d * cu * cu)
+        };
+        eq(moved) - eq(u)
+    }
 }
 
 #[cfg(test)]
@@ -158,7 +266,7 @@ mod tests {
             for crossing in faces.crossing {
                 let mut moved = u;
                 moved[shear] += 0.07;
-                let d: Vec<f64> = crossing.iter().map(|&q| galilean::<L>(q, rho, u, moved)).collect();
+                let d: Vec<f64> = crossing.iter().map(|&q| Equilibrium::of::<L>(q).change(rho, u, moved)).collect();
                 let mass: f64 = d.iter().sum();
                 let j: [f64; 3] = std::array::from_fn(|a| {
                     crossing.iter().zip(&d).map(|(&q, d)| L::VELOCITIES[q][a] as f64 * d).sum()

@@ -175,6 +175,14 @@ impl Store {
             Store::F32(v) => v[i] = store(x, rest),
         }
     }
+    /// Asks the cache for the line holding value `i` (a hint: never faults, any `i`).
+    #[inline(always)]
+    pub(crate) fn prefetch(&self, i: usize) {
+        match self {
+            Store::F64(v) => super::stream_collide::prefetch(v.as_ptr(), i),
+            Store::F32(v) => super::stream_collide::prefetch(v.as_ptr(), i),
+        }
+    }
     /// Copies `other`, of the same precision and length.
     pub(crate) fn copy_from(&mut self, other: &Store) {
         match (self, other) {

@@ -20,10 +20,10 @@
 
 use crate::common;
 
-use common::flags::{LatticeKind, Output, at_least, eigenvalue, parse, positive};
+use common::flags::{LatticeKind, OnLattice, Output, at_least, eigenvalue, positive};
 use common::validation::walls::{couette, poiseuille_pipe, poiseuille_plates, thermal_slit};
 use common::{Curve, Scale, plot, write_csv};
-use lbmd::lattice::{CollisionParams, D3Q18, D3Q19, FluidParams, Lattice, Noise, POISEUILLE_EXACT, Precision};
+use lbmd::lattice::{CollisionParams, FluidParams, Lattice, Noise, POISEUILLE_EXACT, Precision};
 
 /// Flows between walls: Poiseuille (plates, pipe) and Couette against their exact solutions.
 #[derive(clap::Parser, Debug)]
@@ -227,13 +227,19 @@ fn run<L: Lattice>(f: &Flags, out: &std::path::Path, summary: &mut common::Summa
     }
 }
 
+impl OnLattice for Flags {
+    fn lattice(&self) -> LatticeKind {
+        self.lattice
+    }
+    fn output(&self) -> Output {
+        self.output.clone()
+    }
+    fn run<L: Lattice>(&self, out: &std::path::Path, summary: &mut common::Summary) {
+        run::<L>(self, out, summary);
+    }
+}
+
 /// The program (`cargo run --release --bin channel_flow -- --help`).
 pub fn main() {
-    let (f, out, mut summary) = parse::<Flags>("channel_flow", |f| f.output.clone());
-    if f.lattice == LatticeKind::D3q18 {
-        run::<D3Q18>(&f, &out, &mut summary);
-    } else {
-        run::<D3Q19>(&f, &out, &mut summary);
-    }
-    summary.write(&out);
+    common::flags::main_on_lattice::<Flags>("channel_flow");
 }

@@ -19,6 +19,7 @@ pub mod polymer_solution;
 pub mod rouse_scaling;
 pub mod scaling_model;
 pub mod shear_wave;
+pub mod sheared_fluid;
 pub mod stability;
 pub mod thermal_fluid;
 pub mod vacf;
@@ -47,6 +48,7 @@ pub fn commands() -> Vec<(&'static str, clap::Command)> {
         ("rouse_scaling", rouse_scaling::Flags::command()),
         ("scaling_model", scaling_model::Flags::command()),
         ("shear_wave", shear_wave::Flags::command()),
+        ("sheared_fluid", sheared_fluid::Flags::command()),
         ("stability", stability::Flags::command()),
         ("thermal_fluid", thermal_fluid::Flags::command()),
         ("vacf", vacf::Flags::command()),

@@ -113,27 +113,6 @@ pub enum LatticeKind {
     D3q19,
 }
 
-/// A program whose body is generic over the velocity set its `--lattice` flag picks.
-pub trait OnLattice: clap::Parser {
-    /// The `--lattice` flag's value.
-    fn lattice(&self) -> LatticeKind;
-    /// Output options (`--out`, `--threads`).
-    fn output(&self) -> Output;
-    /// The body, on lattice `L`, writing into `out` and reporting into `summary`.
-    fn run<L: lbmd::lattice::Lattice>(&self, out: &std::path::Path, summary: &mut Summary);
-}
-
-/// The `main` of an [`OnLattice`] program: parses its flags, runs its body on the chosen
-/// lattice, and writes `summary.json`.
-pub fn main_on_lattice<F: OnLattice>(program: &str) {
-    let (f, out, mut summary) = parse::<F>(program, F::output);
-    match f.lattice() {
-        LatticeKind::D3q18 => f.run::<lbmd::lattice::D3Q18>(&out, &mut summary),
-        LatticeKind::D3q19 => f.run::<lbmd::lattice::D3Q19>(&out, &mut summary),
-    }
-    summary.write(&out);
-}
-
 impl Display for LatticeKind {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str(match self {

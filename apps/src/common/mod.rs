@@ -239,3 +239,21 @@ fn tick(v: f64) -> String {
     }
     if a == 0.0 || (1e-2..1e4).contains(&a) { format!("{}", (v * 1e3).round() / 1e3) } else { format!("{v:.1e}") }
 }
+
+/// The `main` of a program whose flags `Flags` have `lattice` and `output` and whose body is
+/// `run::<L>(&Flags, out, &mut Summary)`, generic over the velocity set: parses the flags, runs
+/// the body on the chosen lattice, and writes `summary.json`.
+macro_rules! main_on_lattice {
+    ($program:literal) => {
+        #[doc = concat!("The program (`cargo run --release --bin ", $program, " -- --help`).")]
+        pub fn main() {
+            let (f, out, mut summary) = common::flags::parse::<Flags>($program, |f| f.output.clone());
+            match f.lattice {
+                common::flags::LatticeKind::D3q18 => run::<lbmd::lattice::D3Q18>(&f, &out, &mut summary),
+                common::flags::LatticeKind::D3q19 => run::<lbmd::lattice::D3Q19>(&f, &out, &mut summary),
+            }
+            summary.write(&out);
+        }
+    };
+}
+pub(crate) use main_on_lattice;

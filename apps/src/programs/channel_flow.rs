@@ -20,7 +20,7 @@
 
 use crate::common;
 
-use common::flags::{LatticeKind, OnLattice, Output, at_least, eigenvalue, positive};
+use common::flags::{LatticeKind, Output, at_least, eigenvalue, positive};
 use common::validation::walls::{couette, poiseuille_pipe, poiseuille_plates, thermal_slit};
 use common::{Curve, Scale, plot, write_csv};
 use lbmd::lattice::{CollisionParams, FluidParams, Lattice, Noise, POISEUILLE_EXACT, Precision};
@@ -227,19 +227,4 @@ fn run<L: Lattice>(f: &Flags, out: &std::path::Path, summary: &mut common::Summa
     }
 }
 
-impl OnLattice for Flags {
-    fn lattice(&self) -> LatticeKind {
-        self.lattice
-    }
-    fn output(&self) -> Output {
-        self.output.clone()
-    }
-    fn run<L: Lattice>(&self, out: &std::path::Path, summary: &mut common::Summary) {
-        run::<L>(self, out, summary);
-    }
-}
-
-/// The program (`cargo run --release --bin channel_flow -- --help`).
-pub fn main() {
-    common::flags::main_on_lattice::<Flags>("channel_flow");
-}
+common::main_on_lattice!("channel_flow");

@@ -23,7 +23,7 @@
 
 use crate::common;
 
-use common::flags::{LatticeKind, OnLattice, Output, at_least, eigenvalue, positive};
+use common::flags::{LatticeKind, Output, at_least, eigenvalue, positive};
 use common::validation::sheared::{sheared_start_up, sheared_temperature};
 use common::{Curve, Scale, plot, timed, write_csv};
 use lbmd::lattice::{CollisionParams, Fluid, FluidParams, Lattice, Noise};
@@ -188,19 +188,4 @@ fn run<L: Lattice>(f: &Flags, out: &std::path::Path, summary: &mut common::Summa
     );
 }
 
-impl OnLattice for Flags {
-    fn lattice(&self) -> LatticeKind {
-        self.lattice
-    }
-    fn output(&self) -> Output {
-        self.output.clone()
-    }
-    fn run<L: Lattice>(&self, out: &std::path::Path, summary: &mut common::Summary) {
-        run::<L>(self, out, summary);
-    }
-}
-
-/// The program (`cargo run --release --bin sheared_fluid -- --help`).
-pub fn main() {
-    common::flags::main_on_lattice::<Flags>("sheared_fluid");
-}
+common::main_on_lattice!("sheared_fluid");

@@ -27,7 +27,8 @@ pub fn step<P: PairPotential, B: BondPotential>(
     step_with(p, ff, dt, thermostat, step, |_| Ok(()))
 }
 
-/// One MD step `step` of length `dt`: optional Langevin half step, half kick, drift, the
+/// One MD step `step` of length `dt`: optional Langevin half step, half kick, drift (a sheared
+/// box's images moved to the step's end, `(step + 1) dt`, first), the
 /// conservative forces at the new positions, then `extra` (which adds its own forces, a
 /// coupling's), half kick, Langevin half step (exact in the velocities for a free bead).
 /// Returns the potential energy at the new positions.
@@ -43,6 +44,9 @@ pub fn step_with<P: PairPotential, B: BondPotential>(
         t.half_step(p, dt, 2 * step);
     }
     half_kick(p, dt);
+    if p.simbox().lees_edwards().is_some() {
+        p.set_time((step + 1) as f64 * dt);
+    }
     p.drift(dt);
     let energy = ff.compute(p, step + 1)?;
     extra(p)?;

@@ -59,11 +59,31 @@ impl BinList {
         let mut all = vec![vec![]; bins];
         for me in 0..bins {
             let mut list = vec![];
+            let c = grid.coords(me);
             for d in 0..27 {
                 let off = STENCIL.coords(d).map(|o| o as i32 - 1);
                 let j = grid.neighbour(me, off);
-                if !list.contains(&j) {
-                    list.push(j);
+                // Across a sheared face the images slide: every bin of the row along the shear
+                // axis may hold a neighbour (any offset, no rebuild of the stencil).
+                let across = simbox
+                    .shear_state()
+                    .filter(|&(n, ..)| (c[n] == 0 && off[n] == -1) || (c[n] + 1 == grid.size()[n] && off[n] == 1));
+                let row: Vec<usize> = match across {
+                    Some((_, s, ..)) => {
+                        let mut p = grid.coords(j);
+                        (0..grid.size()[s])
+                            .map(|k| {
+                                p[s] = k;
+                                grid.index(p)
+                            })
+                            .collect()
+                    }
+                    None => vec![j],
+                };
+                for j in row {
+                    if !list.contains(&j) {
+                        list.push(j);
+                    }
                 }
             }
             upper[me] = list.iter().copied().filter(|&j| j >= me).collect();
@@ -213,6 +233,9 @@ pub struct VerletList {
     capacity: usize,
     /// Positions at the last build.
     reference: Vec<Vector3<f64>>,
+    /// A sheared box's offset at the last build (0 for a plain box).
+    #[cfg_attr(feature = "serde", serde(default))]
+    reference_offset: f64,
     builds: u64,
 }
 
@@ -247,6 +270,7 @@ impl VerletList {
             count: vec![],
             capacity: 16,
             reference: vec![],
+            reference_offset: 0.0,
             builds: 0,
         })
     }
@@ -266,9 +290,19 @@ impl VerletList {
     }
 
     /// Rebuilds the list if a bead moved by more than half the skin since the last build (or
-    /// the number of beads changed). Returns whether it rebuilt.
+    /// the number of beads changed; in a sheared box, less the skin the offset's change used
+    /// up). Returns whether it rebuilt.
     pub fn update(&mut self, pos: &[Vector3<f64>], simbox: &SimBox) -> bool {
-        let limit = 0.25 * self.skin * self.skin;
+        // A sheared box's pairs across the face slide by the offset's change: it uses up skin,
+        // three times over (once for the pair, twice in the displacements of beads that crossed
+        // the face since, which are measured with today's offset).
+        let offset = simbox.shear_state().map_or(0.0, |(_, s, offset, _)| {
+            let l = simbox.length()[s];
+            let d = (offset - self.reference_offset).rem_euclid(l);
+            d.min(l - d)
+        });
+        let spare = (self.skin - 3.0 * offset).max(0.0);
+        let limit = 0.25 * spare * spare;
         let fresh = self.reference.len() == pos.len()
             && self.builds > 0
             && pos.iter().zip(&self.reference).all(|(x, r)| simbox.minimum_image_in_box(x, r).norm_squared() <= limit);
@@ -324,6 +358,7 @@ impl VerletList {
         self.transpose();
         self.reference.clear();
         self.reference.extend_from_slice(pos);
+        self.reference_offset = simbox.shear_state().map_or(0.0, |(_, _, offset, _)| offset);
         self.builds += 1;
         log::trace!(
             "neighbour list rebuilt ({} beads, {} pairs within cut-off + skin, build {})",

@@ -1,10 +1,13 @@
-//! The periodic simulation box.
+//! The periodic simulation box, plain or sheared by Lees-Edwards images.
 
 use nalgebra::Vector3;
 
 use crate::error::{Result, check_positive};
+use crate::lees_edwards::LeesEdwards;
 
-/// A rectangular periodic box `[0, L_x) x [0, L_y) x [0, L_z)`.
+/// A rectangular periodic box `[0, L_x) x [0, L_y) x [0, L_z)`, optionally sheared by
+/// Lees-Edwards images ([`SimBox::with_lees_edwards`]: the image one edge up along the normal
+/// axis displaced by the offset along the shear axis and moving with its velocity).
 ///
 /// ```
 /// use lbmd::particles::SimBox;
@@ -18,6 +21,22 @@ use crate::error::{Result, check_positive};
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct SimBox {
     length: [f64; 3],
+    /// The Lees-Edwards images and where their time law stands.
+    #[cfg_attr(feature = "serde", serde(default))]
+    sheared: Option<Sheared>,
+}
+
+/// The images of a sheared box at the box's time (scene units).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+struct Sheared {
+    le: LeesEdwards,
+    time: f64,
+    /// The offset at `time`, folded into `[0, L_shear)`.
+    offset: f64,
+    /// The whole shear edges in the offset at `time`: `le.offset(time) = offset + edges L_shear`.
+    edges: i32,
+    velocity: f64,
 }
 
 impl SimBox {
@@ -26,7 +45,51 @@ impl SimBox {
         for l in length {
             check_positive("box length", l)?;
         }
-        Ok(SimBox { length })
+        Ok(SimBox { length, sheared: None })
+    }
+
+    /// The same box sheared by Lees-Edwards images (scene units: the offset a length, its time
+    /// law in the scene's time; [`crate::lees_edwards`]), at time 0. A bead leaving through the
+    /// top face along the normal re-enters at the bottom shifted by `-offset` along the shear
+    /// axis and slower by `velocity`; the minimum image of a pair across the face includes the
+    /// shift; [`crate::particles::Particles::unwrapped`] stays continuous (the images' offset is
+    /// added per image crossed). Refused as [`LeesEdwards::validate`] refuses.
+    pub fn with_lees_edwards(self, le: LeesEdwards) -> Result<Self> {
+        le.validate()?;
+        let mut b = SimBox { sheared: Some(Sheared { le, time: 0.0, offset: 0.0, edges: 0, velocity: 0.0 }), ..self };
+        b.set_time(0.0);
+        Ok(b)
+    }
+
+    /// Its Lees-Edwards images, if sheared.
+    pub fn lees_edwards(&self) -> Option<&LeesEdwards> {
+        self.sheared.as_ref().map(|s| &s.le)
+    }
+
+    /// Moves a sheared box's images to time `t` (the integrator does it before each drift); no
+    /// effect on a plain box.
+    pub fn set_time(&mut self, t: f64) {
+        let length = self.length;
+        if let Some(s) = self.sheared.as_mut() {
+            let (whole, l) = (s.le.offset(t), length[s.le.shear]);
+            s.time = t;
+            s.offset = whole.rem_euclid(l);
+            s.edges = ((whole - s.offset) / l).round() as i32;
+            s.velocity = s.le.velocity(t);
+        }
+    }
+
+    /// The whole offset of the image above at the box's time (not folded), if sheared: what
+    /// [`crate::particles::Particles::unwrapped`] adds per image crossed along the normal.
+    pub fn whole_offset(&self) -> Option<f64> {
+        self.sheared.as_ref().map(|s| s.offset + s.edges as f64 * self.length[s.le.shear])
+    }
+
+    /// The images' `(normal axis, shear axis, offset, velocity)` at the box's time, if sheared
+    /// (the offset folded into the shear edge).
+    #[inline]
+    pub fn shear_state(&self) -> Option<(usize, usize, f64, f64)> {
+        self.sheared.as_ref().map(|s| (s.le.normal, s.le.shear, s.offset, s.velocity))
     }
 
     /// A cube of edge `l`.
@@ -44,32 +107,56 @@ impl SimBox {
         self.length.iter().product()
     }
 
-    /// `x` folded into the box, and the image counts `n` with `x = folded + n L`. The folded
-    /// coordinates are strictly inside `[0, L)` even when `x` rounds onto an edge (`-1e-17`).
+    /// `x` folded into the box, and the image counts `n` with `x = folded + n L` (sheared: plus
+    /// `n_normal` times the whole offset along the shear axis, [`SimBox::whole_offset`]). The folded coordinates are strictly inside
+    /// `[0, L)` even when `x` rounds onto an edge (`-1e-17`).
     pub fn wrap(&self, x: Vector3<f64>) -> (Vector3<f64>, [i32; 3]) {
         let mut out = x;
         let mut image = [0; 3];
-        for a in 0..3 {
-            let l = self.length[a];
-            let mut n = (x[a] / l).floor();
-            let mut y = x[a] - n * l;
-            if y >= l {
-                y -= l;
-                n += 1.0;
-            }
-            if y < 0.0 {
-                y = 0.0;
-            }
-            out[a] = y;
-            image[a] = n as i32;
+        let mut shear_edges = (0, 0);
+        if let Some(sh) = &self.sheared {
+            // The normal first: each image crossed along it shifts the point along the shear
+            // axis by the offset (its folded part here, its whole edges in the image count).
+            let (n, s) = (sh.le.normal, sh.le.shear);
+            let (y, k) = self.fold(n, x[n]);
+            (out[n], image[n]) = (y, k);
+            out[s] -= k as f64 * sh.offset;
+            shear_edges = (s, -k * sh.edges);
         }
+        for a in 0..3 {
+            if image[a] == 0 {
+                (out[a], image[a]) = self.fold(a, out[a]);
+            }
+        }
+        image[shear_edges.0] += shear_edges.1;
         (out, image)
     }
 
-    /// The minimum-image separation `a - b`.
+    /// Coordinate `x` along axis `a` folded into `[0, L_a)`, and the edges crossed.
+    fn fold(&self, a: usize, x: f64) -> (f64, i32) {
+        let l = self.length[a];
+        let mut n = (x / l).floor();
+        let mut y = x - n * l;
+        if y >= l {
+            y -= l;
+            n += 1.0;
+        }
+        if y < 0.0 {
+            y = 0.0;
+        }
+        (y, n as i32)
+    }
+
+    /// The minimum-image separation `a - b` (sheared: the image across the normal shifted by the
+    /// offset along the shear axis).
     #[inline]
     pub fn minimum_image(&self, a: &Vector3<f64>, b: &Vector3<f64>) -> Vector3<f64> {
         let mut d = a - b;
+        if let Some((n, s, offset, _)) = self.shear_state() {
+            let k = (d[n] / self.length[n]).round();
+            d[n] -= k * self.length[n];
+            d[s] -= k * offset;
+        }
         for k in 0..3 {
             let l = self.length[k];
             d[k] -= l * (d[k] / l).round();
@@ -84,6 +171,9 @@ impl SimBox {
     #[inline(always)]
     pub(crate) fn minimum_image_in_box(&self, a: &Vector3<f64>, b: &Vector3<f64>) -> Vector3<f64> {
         let mut d = a - b;
+        if let Some((n, s, offset, _)) = self.shear_state() {
+            return self.sheared_image(d, n, s, offset);
+        }
         for k in 0..3 {
             let l = self.length[k];
             debug_assert!(d[k].abs() < l, "minimum_image_in_box of positions outside the box");
@@ -92,6 +182,24 @@ impl SimBox {
             } else if d[k] <= -0.5 * l {
                 d[k] += l;
             }
+        }
+        d
+    }
+
+    /// The minimum image of the difference `d` of two folded positions in a sheared box: across
+    /// the normal first, with the offset, then the other axes.
+    #[inline]
+    fn sheared_image(&self, mut d: Vector3<f64>, n: usize, s: usize, offset: f64) -> Vector3<f64> {
+        let l = self.length;
+        if d[n] >= 0.5 * l[n] {
+            d[n] -= l[n];
+            d[s] -= offset;
+        } else if d[n] <= -0.5 * l[n] {
+            d[n] += l[n];
+            d[s] += offset;
+        }
+        for k in (0..3).filter(|&k| k != n) {
+            d[k] -= l[k] * (d[k] / l[k]).round();
         }
         d
     }

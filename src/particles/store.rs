@@ -101,7 +101,7 @@ impl Particles {
         let (folded, image) = self.simbox.wrap(x);
         self.pos.push(folded);
         self.image.push(image);
-        self.vel.push(v);
+        self.vel.push(v - self.image_velocity(image));
         self.force.push(Vector3::zeros());
         self.mass.push(m);
         self.kind.push(kind);
@@ -159,19 +159,25 @@ impl Particles {
     pub fn positions(&self) -> &[Vector3<f64>] {
         &self.pos
     }
-    /// Image counters: unwrapped = folded + image * L.
+    /// Image counters: unwrapped = folded + image * L (sheared: plus `image_normal` times the
+    /// whole offset along the shear axis).
     pub fn images(&self) -> &[[i32; 3]] {
         &self.image
     }
     /// The unwrapped position of bead `i`.
     pub fn unwrapped(&self, i: usize) -> Vector3<f64> {
         let l = self.simbox.length();
-        self.pos[i]
+        let mut x = self.pos[i]
             + Vector3::new(
                 self.image[i][0] as f64 * l[0],
                 self.image[i][1] as f64 * l[1],
                 self.image[i][2] as f64 * l[2],
-            )
+            );
+        // In a sheared box each image along the normal is displaced by the offset.
+        if let (Some((n, s, ..)), Some(offset)) = (self.simbox.shear_state(), self.simbox.whole_offset()) {
+            x[s] += self.image[i][n] as f64 * offset;
+        }
+        x
     }
     /// The unwrapped positions of beads `range` (a chain in bond order, for
     /// [`crate::observables::polymer`]); refused for a range that is empty or runs past the
@@ -249,7 +255,26 @@ impl Particles {
             for a in 0..3 {
                 self.image[i][a] += shift[a];
             }
+            // Through a sheared face: into the frame of the box (the image moved).
+            let jump = self.image_velocity(shift);
+            self.vel[i] -= jump;
         }
+    }
+
+    /// Moves a sheared box's images to time `t` ([`SimBox::set_time`]; the integrator does it
+    /// before each drift).
+    pub fn set_time(&mut self, t: f64) {
+        self.simbox.set_time(t);
+    }
+
+    /// The velocity of the image `image` edges away relative to the box: `n_normal velocity`
+    /// along the shear axis of a sheared box, zero otherwise.
+    fn image_velocity(&self, image: [i32; 3]) -> Vector3<f64> {
+        let mut v = Vector3::zeros();
+        if let Some((n, s, _, velocity)) = self.simbox.shear_state() {
+            v[s] = image[n] as f64 * velocity;
+        }
+        v
     }
 
     /// Kinetic energy `sum m v^2 / 2`.

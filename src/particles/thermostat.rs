@@ -4,6 +4,7 @@ use nalgebra::Vector3;
 
 use super::Particles;
 use crate::error::{Result, check_non_negative, check_positive};
+use crate::lees_edwards::{LeesEdwards, ShearProtocol};
 use crate::rng::{self, Stream};
 
 /// Friction `zeta` and random force at temperature `kT`, applied as the exact
@@ -50,6 +51,19 @@ pub enum ImposedFlow {
         /// The speed on the centre line.
         peak: f64,
     },
+    /// Simple shear along axis `along` with gradient along `across`: `u = rate (r_across -
+    /// centre)` (the flow of a Lees-Edwards box at rest in its sheared frame:
+    /// [`ImposedFlow::lees_edwards`]).
+    Shear {
+        /// The flow's axis (0, 1, 2).
+        along: usize,
+        /// The gradient's axis.
+        across: usize,
+        /// The shear rate (1 / time).
+        rate: f64,
+        /// Where the flow is at rest along `across`.
+        centre: f64,
+    },
 }
 
 impl ImposedFlow {
@@ -65,6 +79,37 @@ impl ImposedFlow {
                 }
                 u
             }
+            ImposedFlow::Shear { along, across, rate, centre } => {
+                let mut u = Vector3::zeros();
+                u[along] = rate * (r[across] - centre);
+                u
+            }
+        }
+    }
+
+    /// The steady linear profile of a box sheared by a steady Lees-Edwards shear (velocity `v`
+    /// over the normal's edge `L`): `rate = v / L`, at rest at the box's centre `L / 2`; its jump
+    /// across the sheared face is the images' velocity. Refused for a plain box and an
+    /// oscillatory shear (this flow does not change in time).
+    ///
+    /// ```
+    /// use lbmd::lees_edwards::LeesEdwards;
+    /// use lbmd::particles::{ImposedFlow, SimBox};
+    /// let b = SimBox::cubic(10.0).unwrap().with_lees_edwards(LeesEdwards::steady(1, 0, 0.5)).unwrap();
+    /// let flow = ImposedFlow::lees_edwards(&b).unwrap();
+    /// assert_eq!(flow, ImposedFlow::Shear { along: 0, across: 1, rate: 0.05, centre: 5.0 });
+    /// ```
+    pub fn lees_edwards(simbox: &super::SimBox) -> Result<Self> {
+        match simbox.lees_edwards() {
+            Some(&LeesEdwards { normal, shear, protocol: ShearProtocol::Steady { velocity }, .. }) => {
+                let l = simbox.length()[normal];
+                Ok(ImposedFlow::Shear { along: shear, across: normal, rate: velocity / l, centre: 0.5 * l })
+            }
+            other => Err(crate::error::Error::invalid(
+                "Lees-Edwards shear of the box",
+                format!("{other:?}"),
+                "a steady Lees-Edwards shear (SimBox::with_lees_edwards with LeesEdwards::steady)",
+            )),
         }
     }
 }
@@ -92,6 +137,15 @@ impl Langevin {
                     "axes 0..3 with along != across, finite lower < upper and a finite peak",
                 ));
             }
+        }
+        if let ImposedFlow::Shear { along, across, rate, centre } = flow
+            && !(along < 3 && across < 3 && along != across && rate.is_finite() && centre.is_finite())
+        {
+            return Err(crate::error::Error::invalid(
+                "shear flow",
+                format!("{flow:?}"),
+                "axes 0..3 with along != across, a finite rate and centre",
+            ));
         }
         Ok(Langevin { flow, ..self })
     }

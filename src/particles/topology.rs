@@ -117,8 +117,13 @@ impl KremerGrest {
     /// One chain of `n` beads (bond 0.97 sigma, self-avoiding) at rest in a cubic box of edge
     /// `box_length`.
     pub fn chain(n: usize, box_length: f64, seed: u64) -> Result<(Particles, ForceField<LennardJones, Fene>)> {
-        let simbox = SimBox::cubic(box_length)?;
-        let centre = Vector3::repeat(box_length / 2.0);
+        Self::chain_in(n, &SimBox::cubic(box_length)?, seed)
+    }
+
+    /// [`KremerGrest::chain`] in `simbox` (a sheared one too), from its centre.
+    pub fn chain_in(n: usize, simbox: &SimBox, seed: u64) -> Result<(Particles, ForceField<LennardJones, Fene>)> {
+        let simbox = *simbox;
+        let centre = Vector3::from(simbox.length()) / 2.0;
         let r = self_avoiding_chain(n, 0.97, 1.0, &simbox, centre, seed)?;
         let mut p = Particles::new(simbox);
         for x in r {

@@ -230,14 +230,16 @@ impl<L: Lattice, P: PairPotential, B: BondPotential> SystemBuilder<L, P, B> {
             return Err(Error::invalid("walls", self.walls.len(), "walls in a scene with a fluid"));
         }
         let has_beads = self.beads.as_ref().is_some_and(|b| !b.0.is_empty());
+        let beads_sheared = self.beads.as_ref().is_some_and(|b| b.0.simbox().lees_edwards().is_some());
         if let (Some(f), true) = (&fluid, has_beads)
-            && f.params().lees_edwards.is_some()
+            && (f.params().lees_edwards.is_some() || beads_sheared)
         {
             return Err(Error::mismatch(
                 "beads",
-                "beads in the scene",
-                "a fluid sheared by Lees-Edwards faces",
-                "a sheared fluid without beads for now: the beads' Lees-Edwards images are not built yet",
+                "beads coupled to a fluid",
+                "Lees-Edwards faces (the fluid's or the beads' box's)",
+                "for now, a sheared fluid without beads, or sheared beads without a fluid (a Langevin solvent \
+                 with ImposedFlow::lees_edwards): the coupling's stencil across a sheared face is not built yet",
             ));
         }
         if self.coupling.is_some() && (fluid.is_none() || !has_beads) {

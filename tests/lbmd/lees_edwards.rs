@@ -159,3 +159,149 @@ fn sheared_box_refusals() {
     let wall = fluid.add_wall(Wall::at_rest(Shape::half_space([0.0, 0.0, 1.0], 0.5))).unwrap_err();
     assert!(wall.to_string().contains("Lees-Edwards"), "{wall}");
 }
+
+mod beads {
+    use lbmd::lees_edwards::LeesEdwards;
+    use lbmd::nalgebra::Vector3;
+    use lbmd::particles::{
+        Fene, ForceField, ImposedFlow, Langevin, LennardJones, PairPotential, Particles, SimBox, integrator,
+    };
+    use lbmd::system::SystemBuilder;
+
+    /// A 10^3 box with faces normal to y sliding along x at 0.5, its images at time 3 (offset 1.5).
+    fn sheared_box() -> SimBox {
+        let mut b = SimBox::cubic(10.0).unwrap().with_lees_edwards(LeesEdwards::steady(1, 0, 0.5)).unwrap();
+        b.set_time(3.0);
+        b
+    }
+
+    /// The minimum image across the sheared face is the image below shifted by the offset, in
+    /// both versions; folding shifts a point that crossed the face by the offset.
+    #[test]
+    fn minimum_image_and_wrap_across_the_face() {
+        let b = sheared_box();
+        let (a, c) = (Vector3::new(2.0, 9.5, 5.0), Vector3::new(3.2, 0.3, 5.0));
+        // a's image below: a - (offset, L, 0) = (0.5, -0.5, 5).
+        let expected = Vector3::new(0.5 - 3.2, -0.5 - 0.3, 0.0);
+        assert!((b.minimum_image(&a, &c) - expected).norm() < 1e-14);
+        assert!((b.minimum_image(&c, &a) + expected).norm() < 1e-14);
+        let (folded, image) = b.wrap(Vector3::new(2.0, 10.5, 5.0));
+        assert!((folded - Vector3::new(0.5, 0.5, 5.0)).norm() < 1e-14 && image == [0, 1, 0], "{folded:?} {image:?}");
+        let (folded, image) = b.wrap(Vector3::new(0.2, 10.5, 5.0));
+        assert!((folded - Vector3::new(8.7, 0.5, 5.0)).norm() < 1e-14 && image == [-1, 1, 0], "{folded:?} {image:?}");
+    }
+
+    /// A free bead advected across the sheared faces (several times, both ways along the normal
+    /// in two runs): its unwrapped position is the straight line `x0 + v t` to round-off, and
+    /// its velocity in the box changes by the images' velocity at each crossing.
+    #[test]
+    fn a_bead_advected_across_the_face_stays_on_its_line() {
+        for vy in [0.37, -0.29] {
+            let b = SimBox::cubic(10.0).unwrap().with_lees_edwards(LeesEdwards::steady(1, 0, 0.5)).unwrap();
+            let mut p = Particles::new(b);
+            let (x0, v) = (Vector3::new(2.0, 5.0, 5.0), Vector3::new(0.1, vy, 0.05));
+            p.add(x0, v, 1.0, 0).unwrap();
+            let mut ff = ForceField::<LennardJones, Fene>::new(1);
+            let dt = 0.05;
+            for step in 0..4000 {
+                integrator::step(&mut p, &mut ff, dt, None, step).unwrap();
+            }
+            let t = 4000.0 * dt;
+            assert!((p.unwrapped(0) - (x0 + v * t)).norm() < 1e-9, "{:?} vs {:?}", p.unwrapped(0), x0 + v * t);
+            let crossed = p.images()[0][1];
+            assert_eq!(crossed, ((5.0 + vy * t) / 10.0).floor() as i32);
+            assert!((p.velocities()[0].x - (0.1 - crossed as f64 * 0.5)).abs() < 1e-12);
+        }
+    }
+
+    /// Beads in a sheared box with WCA pairs under a steady shear: at every step the force
+    /// field's potential energy (bins across the sliding face, the Verlet list rebuilt as the
+    /// offset moves) is the brute-force sum over every minimum-image pair.
+    #[test]
+    fn pairs_across_the_sliding_face_are_all_found() {
+        let le = LeesEdwards::steady(1, 0, 0.8);
+        let simbox = SimBox::new([9.0, 8.0, 7.0]).unwrap().with_lees_edwards(le).unwrap();
+        let mut beads = Particles::new(simbox);
+        let mut rng = 12345u64;
+        let mut next = || {
+            rng = rng.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (rng >> 11) as f64 / (1u64 << 53) as f64
+        };
+        while beads.len() < 200 {
+            let x = Vector3::new(9.0 * next(), 8.0 * next(), 7.0 * next());
+            if beads.positions().iter().all(|y| beads.simbox().minimum_image(&x, y).norm() > 0.9) {
+                beads.add(x, Vector3::zeros(), 1.0, 0).unwrap();
+            }
+        }
+        let wca = LennardJones::wca(1.0, 1.0).unwrap();
+        let ff = ForceField::<LennardJones, Fene>::new(1).with_pair(0, 0, wca).with_skin(0.3);
+        let flow = ImposedFlow::lees_edwards(&simbox).unwrap();
+        let thermostat = Langevin::new(1.0, 1.0, 5).unwrap().with_flow(flow).unwrap();
+        let mut system = SystemBuilder::<lbmd::lattice::D3Q19, _, _>::new()
+            .beads(beads, ff)
+            .thermostat(thermostat)
+            .units(lbmd::units::Units::new(1.0, 0.005, 1.0).unwrap())
+            .build()
+            .unwrap();
+        for step in 0..600 {
+            system.run(1).unwrap();
+            let p = system.particles().unwrap();
+            let pos = p.positions();
+            let mut brute = 0.0;
+            for i in 0..pos.len() {
+                for j in i + 1..pos.len() {
+                    let r2 = p.simbox().minimum_image(&pos[i], &pos[j]).norm_squared();
+                    if r2 < wca.cutoff() * wca.cutoff() {
+                        brute += wca.energy_force(r2).0;
+                    }
+                }
+            }
+            let e = system.potential_energy();
+            assert!((e - brute).abs() < 1e-9 * brute.abs().max(1.0), "step {step}: {e} vs brute force {brute}");
+        }
+    }
+
+    /// Free beads in a Lees-Edwards box, thermostatted against the box's linear flow
+    /// (`ImposedFlow::lees_edwards`), crossing the faces many times: their peculiar velocity's
+    /// `m <du_a^2> / kT` is 1 across the flow and `1 + (rate m / zeta)^2 / 2` along it (the
+    /// Langevin equation's own shear heating: the lag of a bead's velocity behind the flow it
+    /// moves through), each within 4 standard errors (block averages).
+    #[test]
+    fn free_beads_in_a_sheared_box_keep_their_temperature() {
+        let (l, v, kt, zeta) = (6.0, 3.0, 0.5, 0.5);
+        let simbox = SimBox::cubic(l).unwrap().with_lees_edwards(LeesEdwards::steady(2, 1, v)).unwrap();
+        let mut beads = Particles::new(simbox);
+        for i in 0..64 {
+            let x = Vector3::new((i % 4) as f64 * 1.5, (i / 4 % 4) as f64 * 1.5, (i / 16) as f64 * 1.5);
+            beads.add(x, Vector3::zeros(), 1.0, 0).unwrap();
+        }
+        let flow = ImposedFlow::lees_edwards(&simbox).unwrap();
+        let thermostat = Langevin::new(kt, zeta, 9).unwrap().with_flow(flow).unwrap();
+        let mut system = SystemBuilder::<lbmd::lattice::D3Q19, _, _>::new()
+            .beads(beads, ForceField::<LennardJones, Fene>::new(1))
+            .thermostat(thermostat)
+            .units(lbmd::units::Units::new(1.0, 0.02, 1.0).unwrap())
+            .build()
+            .unwrap();
+        system.run(200).unwrap();
+        let mut series = [const { Vec::new() }; 3];
+        let mut crossings = 0;
+        for _ in 0..4000 {
+            system.run(1).unwrap();
+            let p = system.particles().unwrap();
+            let mut e = [0.0; 3];
+            for (x, u) in p.positions().iter().zip(p.velocities()) {
+                let du = u - flow.velocity(x);
+                (0..3).for_each(|a| e[a] += du[a] * du[a] / (64.0 * kt));
+            }
+            (0..3).for_each(|a| series[a].push(e[a]));
+            crossings = p.images().iter().map(|i| i[2].abs()).sum::<i32>();
+        }
+        assert!(crossings > 50, "{crossings} net crossings (a lower bound of the crossings)");
+        let rate_tau = v / l / zeta;
+        for (a, expected) in [(0, 1.0), (1, 1.0 + 0.5 * rate_tau * rate_tau), (2, 1.0)] {
+            let b = lbmd::observables::block_average(&series[a], 20).unwrap();
+            assert!((b.mean - expected).abs() < 4.0 * b.error, "axis {a}: {} ± {} against {expected}", b.mean, b.error);
+        }
+    }
+}

@@ -18,6 +18,23 @@ pub(crate) struct Cell {
     /// The corners' weights where some are solid ([`Cell::near_walls`]); the trilinear ones
     /// otherwise.
     walled: Option<[f64; 8]>,
+    /// Where the cell's upper side along a sheared face's normal lies in the sliding image
+    /// ([`Cell::across_sheared_face`]).
+    sheared: Option<ShearedSide>,
+}
+
+/// The upper side of a cell across a sheared face: the image above is the box's lower layer
+/// displaced by the offset along the shear axis and moving with the images' velocity, so that
+/// side's corners sit at other nodes along the shear axis, at another fraction.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct ShearedSide {
+    normal: usize,
+    shear: usize,
+    lo: usize,
+    hi: usize,
+    frac: f64,
+    /// The images' velocity along the shear axis (lattice units).
+    velocity: f64,
 }
 
 impl Cell {
@@ -33,7 +50,43 @@ impl Cell {
             frac[a] = (r[a] - f).clamp(0.0, 1.0);
         }
         let hi = std::array::from_fn(|a| grid.step_axis(a, lo[a], 1));
-        Cell { grid, lo, hi, frac, walled: None }
+        Cell { grid, lo, hi, frac, walled: None, sheared: None }
+    }
+
+    /// The same cell where its upper side along the normal of a sheared box lies across the
+    /// sheared face (`shear`: normal axis, shear axis, offset and velocity of the image above,
+    /// lattice units; `r` the point): that side's 4 corners are the nodes of the box's lower
+    /// layer around `r_shear - offset` along the shear axis, weighted by the point's distance
+    /// to them (trilinear interpolation on the sheared lattice), and move with the image.
+    #[inline]
+    pub(crate) fn across_sheared_face(mut self, r: [f64; 3], shear: Option<(usize, usize, f64, f64)>) -> Self {
+        let Some((normal, axis, offset, velocity)) = shear else { return self };
+        if self.lo[normal] + 1 != self.grid.size()[normal] {
+            return self;
+        }
+        let at = r[axis] - offset;
+        let f = at.floor();
+        let lo = self.grid.wrap_axis(axis, f as isize);
+        let hi = self.grid.step_axis(axis, lo, 1);
+        self.sheared = Some(ShearedSide { normal, shear: axis, lo, hi, frac: (at - f).clamp(0.0, 1.0), velocity });
+        self
+    }
+
+    /// Whether its upper side lies across a sheared face.
+    #[inline]
+    pub(crate) fn is_sheared(&self) -> bool {
+        self.sheared.is_some()
+    }
+
+    /// The velocity corner `k` moves with beyond the fluid's own: the images' along the shear
+    /// axis for an upper corner across a sheared face, zero otherwise.
+    #[inline]
+    pub(crate) fn corner_drift(&self, k: usize) -> [f64; 3] {
+        let mut d = [0.0; 3];
+        if let Some(side) = self.sheared.filter(|side| (k >> side.normal) & 1 == 1) {
+            d[side.shear] = side.velocity;
+        }
+        d
     }
 
     /// The weights of a cell some of whose corners are solid (bit `k` of `solid`: corner `k`),
@@ -72,7 +125,11 @@ impl Cell {
     /// Index of the corner `pick` (0 = lower, 1 = upper along each axis).
     #[inline]
     pub(crate) fn node(&self, pick: [usize; 3]) -> usize {
-        self.grid.index(std::array::from_fn(|a| if pick[a] == 1 { self.hi[a] } else { self.lo[a] }))
+        let mut c: [usize; 3] = std::array::from_fn(|a| if pick[a] == 1 { self.hi[a] } else { self.lo[a] });
+        if let Some(side) = self.sheared.filter(|side| pick[side.normal] == 1) {
+            c[side.shear] = if pick[side.shear] == 1 { side.hi } else { side.lo };
+        }
+        self.grid.index(c)
     }
 
     /// Index of corner `k` (numbered as in [`Cell::corner`]).
@@ -94,15 +151,27 @@ impl Cell {
     pub(crate) fn corner_weight(&self, k: usize) -> f64 {
         match &self.walled {
             Some(w) => w[k],
-            None => (0..3).map(|a| self.weight(a, (k >> a) & 1)).product(),
+            None => (0..3)
+                .map(|a| match self.sheared.filter(|side| side.shear == a && (k >> side.normal) & 1 == 1) {
+                    Some(side) => linear(side.frac, (k >> a) & 1),
+                    None => self.weight(a, (k >> a) & 1),
+                })
+                .product(),
         }
     }
 
-    /// The linear weight of corner side `pick_a` along axis `a`.
+    /// The linear weight of corner side `pick_a` along axis `a` (of the cell's lower side along
+    /// a sheared face's normal, where the sides differ).
     #[inline]
     pub(crate) fn weight(&self, a: usize, pick_a: usize) -> f64 {
-        if pick_a == 1 { self.frac[a] } else { 1.0 - self.frac[a] }
+        linear(self.frac[a], pick_a)
     }
+}
+
+/// The linear weight of side `pick` (0 lower, 1 upper) of a point at fraction `frac`.
+#[inline(always)]
+fn linear(frac: f64, pick: usize) -> f64 {
+    if pick == 1 { frac } else { 1.0 - frac }
 }
 
 /// The 8 nodes around `r` (lattice units: nodes at integer coordinates of a periodic grid of
@@ -124,7 +193,8 @@ pub fn trilinear(size: [usize; 3], r: [f64; 3]) -> [(usize, f64); 8] {
 /// The fluid velocity at `r` (lattice units, node coordinates; folded periodically), trilinearly
 /// interpolated from the 8 nodes around it: `u(r) = sum_n w_n u_n` (AD98 eq. 9's `u(R)`), with
 /// the velocity convention of the module documentation; next to a wall with the wall's velocity
-/// taken half-way along the links, where the wall is (the weights of `Cell::near_walls`).
+/// taken half-way along the links, where the wall is (the weights of `Cell::near_walls`); across
+/// a sheared face from the sliding image's nodes, with its velocity.
 ///
 /// ```
 /// use lbmd::coupling::interpolate;
@@ -135,11 +205,11 @@ pub fn trilinear(size: [usize; 3], r: [f64; 3]) -> [(usize, f64); 8] {
 /// assert!((interpolate(&fluid, Vector3::new(1.25, 0.5, 3.0)).y - 1.25e-3).abs() < 1e-15);
 /// ```
 pub fn interpolate<L: Lattice>(fluid: &Fluid<L>, r: Vector3<f64>) -> Vector3<f64> {
-    let mut cell = Cell::of(fluid.domain().whole(), r.into());
+    let mut cell = Cell::of(fluid.domain().whole(), r.into()).across_sheared_face(r.into(), fluid.shear_state());
     let solid = fluid.solid_corners(&cell);
     if solid != 0 {
         cell.near_walls(solid);
     }
-    let nodes = fluid.cell_nodes(cell.lo());
+    let nodes = if cell.is_sheared() { fluid.sheared_cell_nodes(&cell) } else { fluid.cell_nodes(cell.lo()) };
     (0..8).map(|k| Vector3::from(nodes[k].1) * cell.corner_weight(k)).sum()
 }

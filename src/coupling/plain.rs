@@ -200,10 +200,16 @@ fn drag<L: Lattice>(
     bead: &mut BeadScratch,
 ) -> (Vector3<f64>, Cell, f64) {
     let units = step.units;
-    let mut cell = Cell::of(fluid.domain().whole(), units.position_to_lattice(p.positions()[i]).into());
-    // The fluid does not change within an LB step: gather the 8 nodes once per cell visited.
+    let r: [f64; 3] = units.position_to_lattice(p.positions()[i]).into();
+    let mut cell = Cell::of(fluid.domain().whole(), r).across_sheared_face(r, fluid.shear_state());
+    // The fluid does not change within an LB step: gather the 8 nodes once per cell visited (a
+    // cell across a sheared face every time: its upper side moves with the bead along the face).
     let corner = cell.node([0; 3]);
-    if bead.corner != corner {
+    if cell.is_sheared() {
+        bead.nodes = fluid.sheared_cell_nodes(&cell);
+        bead.solid = 0;
+        bead.corner = usize::MAX;
+    } else if bead.corner != corner {
         bead.nodes = fluid.cell_nodes(cell.lo());
         bead.solid = fluid.solid_corners(&cell);
         bead.corner = corner;

@@ -974,6 +974,27 @@ impl<L: Lattice> Fluid<L> {
         }
     }
 
+    /// [`Fluid::cell_nodes`] of a cell across a sheared face (its upper side in the sliding
+    /// image: those corners' velocities with the image's), from each corner's
+    /// [`Fluid::density_velocity`] (bit for bit what `cell_nodes` gives a plain cell; one process).
+    pub(crate) fn sheared_cell_nodes(&self, cell: &crate::coupling::interpolation::Cell) -> [(f64, [f64; 3]); 8] {
+        std::array::from_fn(|k| {
+            let (rho, u) = self.density_velocity(cell.corner_node(k));
+            let drift = cell.corner_drift(k);
+            (rho, std::array::from_fn(|a| u[a] + drift[a]))
+        })
+    }
+
+    /// The image above's `(normal axis, shear axis, offset, velocity)` at this LB step (lattice
+    /// units), if the box is sheared: what a bead's cell across the face reads.
+    pub(crate) fn shear_state(&self) -> Option<(usize, usize, f64, f64)> {
+        self.sheared.as_ref().map(|_| {
+            let le = self.params.lees_edwards.expect("sheared faces come from the parameters");
+            let t = self.steps as f64;
+            (le.normal, le.shear, le.offset(t).rem_euclid(self.size()[le.shear] as f64), le.velocity(t))
+        })
+    }
+
     /// Asks the cache for the populations [`Fluid::cell_nodes`] reads for the cell whose lower
     /// corner is node `corner`: a hint, issued a few beads ahead so that their scattered loads
     /// overlap (the periodic wrap is ignored: at a box edge a few lines are fetched in vain).

@@ -27,6 +27,7 @@ use crate::coupling::{Coupling, CouplingContext, Deposit, SubStep};
 use crate::error::{Error, Result, significant};
 use crate::execution::Execution;
 use crate::lattice::{D3Q19, Fluid, FluidParams, Lattice, POISEUILLE_EXACT, Wall};
+use crate::lees_edwards::{LeesEdwards, ShearProtocol};
 use crate::particles::{BondPotential, Fene, ForceField, Langevin, LennardJones, PairPotential, Particles, integrator};
 use crate::units::Units;
 #[cfg(feature = "serde")]
@@ -219,7 +220,15 @@ impl<L: Lattice, P: PairPotential, B: BondPotential> SystemBuilder<L, P, B> {
             p
         };
         let execution = &self.execution;
-        let mut fluid = self.fluid.map(walled).map(|p| Fluid::<L>::with_execution(p, execution.clone())).transpose()?;
+        let beads_shear = self.beads.as_ref().and_then(|b| b.0.simbox().lees_edwards().copied());
+        let sheared = |p: FluidParams| sheared_like_the_beads(p, beads_shear, &units, execution);
+        let mut fluid = self
+            .fluid
+            .map(walled)
+            .map(sheared)
+            .transpose()?
+            .map(|p| Fluid::<L>::with_execution(p, execution.clone()))
+            .transpose()?;
         if let Some(f) = fluid.as_mut() {
             for wall in &self.walls {
                 let velocity = wall.velocity.map(|v| units.velocity_to_lattice(v));
@@ -230,16 +239,16 @@ impl<L: Lattice, P: PairPotential, B: BondPotential> SystemBuilder<L, P, B> {
             return Err(Error::invalid("walls", self.walls.len(), "walls in a scene with a fluid"));
         }
         let has_beads = self.beads.as_ref().is_some_and(|b| !b.0.is_empty());
-        let beads_sheared = self.beads.as_ref().is_some_and(|b| b.0.simbox().lees_edwards().is_some());
         if let (Some(f), true) = (&fluid, has_beads)
-            && (f.params().lees_edwards.is_some() || beads_sheared)
+            && f.params().lees_edwards.is_some()
+            && beads_shear.is_none()
         {
             return Err(Error::mismatch(
-                "beads",
-                "beads coupled to a fluid",
-                "Lees-Edwards faces (the fluid's or the beads' box's)",
-                "for now, a sheared fluid without beads, or sheared beads without a fluid (a Langevin solvent \
-                 with ImposedFlow::lees_edwards): the coupling's stencil across a sheared face is not built yet",
+                "beads' box",
+                "a plain box",
+                "a fluid sheared by Lees-Edwards faces",
+                "shear the beads' box too: SimBox::with_lees_edwards with the same shear in scene units (the fluid then \
+                 takes it from the beads)",
             ));
         }
         if self.coupling.is_some() && (fluid.is_none() || !has_beads) {
@@ -692,4 +701,57 @@ impl<L: Lattice, P: PairPotential, B: BondPotential> System<L, P, B> {
         }
         total
     }
+}
+
+/// The fluid's parameters sheared as the beads' box is (`beads`, scene units, converted with
+/// `units`): set where the fluid has no Lees-Edwards faces, compared where it has; refused on
+/// ranks (the beads' probe of nodes does not reach across a sheared face yet).
+fn sheared_like_the_beads(
+    mut p: FluidParams,
+    beads: Option<LeesEdwards>,
+    units: &Units,
+    execution: &Execution,
+) -> Result<FluidParams> {
+    let Some(le) = beads else { return Ok(p) };
+    if execution.ranks().count() > 1 {
+        return Err(Error::invalid(
+            "Lees-Edwards beads",
+            format!("beads in a sheared box on {} ranks", execution.ranks().count()),
+            "one process for beads coupled across a sheared face (a sheared fluid alone runs on ranks)",
+        ));
+    }
+    let protocol = match le.protocol {
+        ShearProtocol::Steady { velocity } => ShearProtocol::Steady { velocity: units.velocity_to_lattice(velocity) },
+        ShearProtocol::Oscillatory { amplitude, omega } => ShearProtocol::Oscillatory {
+            amplitude: units.length_to_lattice(amplitude),
+            omega: omega / units.time_to_lattice(1.0),
+        },
+    };
+    let lattice = LeesEdwards { protocol, ..le };
+    match p.lees_edwards {
+        None => p.lees_edwards = Some(lattice),
+        Some(given) => {
+            let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * a.abs().max(b.abs());
+            let same = given.normal == lattice.normal
+                && given.shear == lattice.shear
+                && given.interpolation == lattice.interpolation
+                && match (given.protocol, lattice.protocol) {
+                    (ShearProtocol::Steady { velocity: a }, ShearProtocol::Steady { velocity: b }) => close(a, b),
+                    (
+                        ShearProtocol::Oscillatory { amplitude: a, omega: w },
+                        ShearProtocol::Oscillatory { amplitude: b, omega: x },
+                    ) => close(a, b) && close(w, x),
+                    _ => false,
+                };
+            if !same {
+                return Err(Error::mismatch(
+                    "Lees-Edwards faces",
+                    format!("the fluid's {given:?} (lattice units)"),
+                    format!("the beads' box's {le:?} (scene units; {lattice:?} in lattice units)"),
+                    "the same shear: leave the fluid's unset, it takes the beads' box's",
+                ));
+            }
+        }
+    }
+    Ok(p)
 }

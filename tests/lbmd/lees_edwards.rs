@@ -304,4 +304,103 @@ mod beads {
             assert!((b.mean - expected).abs() < 4.0 * b.error, "axis {a}: {} ± {} against {expected}", b.mean, b.error);
         }
     }
+
+    /// A bead coupled to a fluid in steady Lees-Edwards shear (the fluid on its linear profile,
+    /// kT = 0), started with the local flow at every height of the layer beside the face and
+    /// across it: the coupling reads the sliding image across the face (trilinear on the sheared
+    /// lattice, with the image's velocity), so the bead feels no drag and keeps the linear
+    /// profile's velocity, also where its cell straddles the face (a cell that read the box's
+    /// lower layer as if at rest would drag it by up to v/2). The fluid takes the shear from the
+    /// beads' box.
+    #[test]
+    fn a_coupled_bead_reads_the_sliding_image_across_the_face() {
+        use lbmd::coupling::PlainFriction;
+        use lbmd::lattice::{CollisionParams, FluidParams};
+        let (n, v) = (16.0, 0.04);
+        let le = LeesEdwards::steady(1, 0, v);
+        let profile = |y: f64| v * (y - (n - 1.0) / 2.0) / n;
+        for y0 in [15.0, 15.5, 15.9, 0.2] {
+            let simbox = SimBox::new([8.0, n, 6.0]).unwrap().with_lees_edwards(le).unwrap();
+            let mut beads = Particles::new(simbox);
+            // The linear profile continued through the face: the image above moves at +v.
+            let lab = if y0 < 1.0 { profile(y0 + n) - v } else { profile(y0) };
+            beads.add(Vector3::new(3.3, y0, 2.2), Vector3::new(lab, 0.0, 0.0), 1.0, 0).unwrap();
+            let mut system = SystemBuilder::<lbmd::lattice::D3Q19, _, _>::new()
+                .fluid(FluidParams::new([8, 16, 6], CollisionParams::new(-1.0)))
+                .beads(beads, ForceField::<LennardJones, Fene>::new(1))
+                .coupling(PlainFriction::new(1.0).unwrap())
+                .build()
+                .unwrap();
+            assert_eq!(system.fluid().unwrap().params().lees_edwards, Some(le));
+            system.fluid_mut().unwrap().set_equilibrium(|r| (1.0, [profile(r[1] as f64), 0.0, 0.0])).unwrap();
+            for _ in 0..20 {
+                system.run(1).unwrap();
+                let p = system.particles().unwrap();
+                let (x, u) = (p.positions()[0], p.velocities()[0]);
+                let expected = if x.y > n - 0.5 || x.y >= 0.5 { profile(x.y) } else { profile(x.y + n) - v };
+                assert!((u.x - expected).abs() < 1e-3 * v, "y0 {y0}: at y {} u_x {} against {expected}", x.y, u.x);
+            }
+        }
+    }
+
+    /// Free beads coupled by the FDT friction to a thermal fluid in steady Lees-Edwards shear,
+    /// started beside the face and crossing it: their peculiar velocity (against the linear
+    /// profile continued through the face) has the temperature the same beads have in the box
+    /// at rest, within 4 combined standard errors (block averages).
+    #[test]
+    fn coupled_beads_across_the_face_keep_their_temperature() {
+        use lbmd::coupling::FdtFriction;
+        use lbmd::lattice::{CollisionParams, FluidParams, Noise};
+        let (n, kt) = (16.0, 1e-4);
+        let run = |v: f64| {
+            let mut simbox = SimBox::new([8.0, n, 8.0]).unwrap();
+            if v != 0.0 {
+                simbox = simbox.with_lees_edwards(LeesEdwards::steady(1, 0, v)).unwrap();
+            }
+            let profile = |y: f64| v * (y - (n - 1.0) / 2.0) / n;
+            let mut beads = Particles::new(simbox);
+            for i in 0..16 {
+                let y = 15.0 + 0.125 * (i % 8) as f64;
+                beads
+                    .add(
+                        Vector3::new(0.5 * i as f64, y, (i % 4) as f64 * 2.0),
+                        Vector3::new(profile(y), 0.0, 0.0),
+                        1.0,
+                        0,
+                    )
+                    .unwrap();
+            }
+            let fluid = FluidParams::new([8, 16, 8], CollisionParams::new(-1.0))
+                .with_temperature(kt, Noise::AllModes)
+                .with_seed(4);
+            let mut system = SystemBuilder::<lbmd::lattice::D3Q19, _, _>::new()
+                .fluid(fluid)
+                .beads(beads, ForceField::<LennardJones, Fene>::new(1))
+                .coupling(FdtFriction::new(0.5, 6).unwrap())
+                .build()
+                .unwrap();
+            system.fluid_mut().unwrap().set_equilibrium(|r| (1.0, [profile(r[1] as f64), 0.0, 0.0])).unwrap();
+            system.fluid_mut().unwrap().thermalize(8);
+            system.run(100).unwrap();
+            let mut series = Vec::new();
+            for _ in 0..3000 {
+                system.run(2).unwrap();
+                let p = system.particles().unwrap();
+                let e: f64 = p
+                    .positions()
+                    .iter()
+                    .zip(p.velocities())
+                    .map(|(x, u)| {
+                        let du = u - Vector3::new(profile(x.y), 0.0, 0.0);
+                        du.norm_squared()
+                    })
+                    .sum();
+                series.push(e / (3.0 * 16.0 * kt));
+            }
+            lbmd::observables::block_average(&series, 20).unwrap()
+        };
+        let (rest, sheared) = (run(0.0), run(0.04));
+        let error = (rest.error.powi(2) + sheared.error.powi(2)).sqrt();
+        assert!((sheared.mean - rest.mean).abs() < 4.0 * error, "sheared {sheared:?}, at rest {rest:?}");
+    }
 }

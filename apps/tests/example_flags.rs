@@ -222,3 +222,26 @@ fn polymer_channel_runs_both_solvents() {
         assert!(dir.join("summary.json").exists() && dir.join("com_distribution.png").exists());
     }
 }
+
+/// `chain_in_shear` runs with both solvents (a short chain in a small Lees-Edwards box): the
+/// run at rest gives `tau_1`, the sheared run its gyration tensor and flips, all finite.
+#[test]
+fn chain_in_shear_runs_both_solvents() {
+    let Some(exe) = example("chain_in_shear") else {
+        eprintln!("skipped: example chain_in_shear not built next to the tests");
+        return;
+    };
+    for solvent in ["lb", "langevin"] {
+        let dir = std::env::temp_dir().join(format!("lbmd-example-shear-{solvent}"));
+        let args = ["--solvent", solvent, "--beads", "4", "--grid", "8", "--wi-list", "10"];
+        let short = ["--tau-lj", "200", "--equilibration", "1", "--every", "5"];
+        let out = Command::new(&exe).args(args).args(short).arg("--out").arg(&dir).output().expect("runs");
+        assert!(out.status.success(), "{solvent}: {}", String::from_utf8_lossy(&out.stderr));
+        let csv = std::fs::read_to_string(dir.join("shear.csv")).unwrap();
+        assert_eq!(csv.lines().count(), 3, "{csv}");
+        for line in csv.lines().skip(1) {
+            assert!(line.split(',').all(|v| v.parse::<f64>().is_ok_and(f64::is_finite)), "{solvent}: {line}");
+        }
+        assert!(dir.join("summary.json").exists() && dir.join("gyration.png").exists());
+    }
+}

@@ -104,6 +104,16 @@ pub struct Output {
     threads: Option<usize>,
 }
 
+/// What moves the beads of a flow program: the fluid, or a Langevin friction towards the
+/// imposed flow (the control without hydrodynamic interactions).
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SolventKind {
+    /// The thermal lattice-Boltzmann fluid (hydrodynamic interactions)
+    Lb,
+    /// A Langevin friction towards the imposed flow (no hydrodynamic interactions)
+    Langevin,
+}
+
 /// The velocity set.
 #[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
 pub enum LatticeKind {

@@ -240,6 +240,32 @@ fn tick(v: f64) -> String {
     if a == 0.0 || (1e-2..1e4).contains(&a) { format!("{}", (v * 1e3).round() / 1e3) } else { format!("{v:.1e}") }
 }
 
+/// A chain's longest relaxation time: where the autocorrelation of its end-to-end vector,
+/// `<R(t) . R(t + lag)> / <R^2>` averaged over the chains' series `ends` (samples `dt` apart),
+/// falls to 1/e (linear between samples); NaN if it does not within half the series.
+pub fn end_to_end_relaxation(ends: &[Vec<lbmd::nalgebra::Vector3<f64>>], dt: f64) -> f64 {
+    let total = ends.iter().map(Vec::len).sum::<usize>();
+    let norm: f64 = ends.iter().flatten().map(|e| e.norm_squared()).sum::<f64>() / total as f64;
+    let lags = ends.iter().map(Vec::len).min().unwrap_or(0) / 2;
+    let acf: Vec<f64> = (0..lags)
+        .map(|lag| {
+            let (mut sum, mut n) = (0.0, 0.0);
+            for e in ends {
+                for t in 0..e.len() - lag {
+                    sum += e[t].dot(&e[t + lag]);
+                    n += 1.0;
+                }
+            }
+            sum / n / norm
+        })
+        .collect();
+    let target = (-1f64).exp();
+    acf.windows(2)
+        .position(|w| w[1] < target)
+        .map(|i| dt * (i as f64 + (acf[i] - target) / (acf[i] - acf[i + 1])))
+        .unwrap_or(f64::NAN)
+}
+
 /// The `main` of a program whose flags `Flags` have `lattice` and `output` and whose body is
 /// `run::<L>(&Flags, out, &mut Summary)`, generic over the velocity set: parses the flags, runs
 /// the body on the chosen lattice, and writes `summary.json`.

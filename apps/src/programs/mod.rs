@@ -5,6 +5,7 @@
 pub mod accuracy_cost;
 pub mod bead_diffusion;
 pub mod chain_diffusion;
+pub mod chain_in_shear;
 pub mod channel_flow;
 pub mod custom_coupling;
 pub mod friction_mapping;
@@ -33,6 +34,7 @@ pub fn commands() -> Vec<(&'static str, clap::Command)> {
     vec![
         ("accuracy_cost", accuracy_cost::Flags::command()),
         ("bead_diffusion", bead_diffusion::Flags::command()),
+        ("chain_in_shear", chain_in_shear::Flags::command()),
         ("chain_diffusion", chain_diffusion::Flags::command()),
         ("channel_flow", channel_flow::Flags::command()),
         ("custom_coupling", custom_coupling::Flags::command()),

@@ -31,7 +31,7 @@
 
 use crate::common;
 
-use common::flags::{Output, at_least, non_negative, parse, positive};
+use common::flags::{Output, SolventKind as Solvent, at_least, non_negative, parse, positive};
 use common::validation::walls::slit_walls;
 use common::{Curve, Scale, plot, write_csv};
 use lbmd::coupling::FdtFriction;
@@ -41,15 +41,6 @@ use lbmd::output::VtkSeries;
 use lbmd::particles::{ImposedFlow, KremerGrest, Langevin, LennardJones, Particles, Topology, self_avoiding_chain};
 use lbmd::prelude::{Scene, System, SystemBuilder, Wall};
 use lbmd::ranks::Ranks;
-
-/// What moves the chains.
-#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
-enum Solvent {
-    /// The thermal lattice-Boltzmann fluid (hydrodynamic interactions)
-    Lb,
-    /// A Langevin friction towards the imposed Poiseuille flow (none)
-    Langevin,
-}
 
 /// Chains in a pressure-driven slit: migration across the channel against the Weissenberg number.
 #[derive(clap::Parser, Debug)]
@@ -114,8 +105,8 @@ struct Measured {
     rg2_across: f64,
     /// Mean distance of a chain's centre of mass from the nearer wall.
     wall_distance: f64,
-    /// The end-to-end autocorrelation `<R(t) . R(t + lag)> / <R^2>`, per lag in samples.
-    acf: Vec<f64>,
+    /// Each chain's end-to-end vectors, one per sample.
+    ends: Vec<Vec<Vector3<f64>>>,
 }
 
 /// The chains between the walls, at rest, and their force field.
@@ -216,28 +207,13 @@ fn measure(f: &Flags, s: &mut System, vtk: Option<&mut VtkSeries>, steps: u64, w
         }
     }
     let mean = samples / f.bins as f64;
-    let lags = ends[0].len() / 2;
-    let norm: f64 =
-        ends.iter().flatten().map(|e| e.norm_squared()).sum::<f64>() / ends.iter().map(Vec::len).sum::<usize>() as f64;
-    let acf = (0..lags)
-        .map(|lag| {
-            let (mut sum, mut n) = (0.0, 0.0);
-            for e in &ends {
-                for t in 0..e.len() - lag {
-                    sum += e[t].dot(&e[t + lag]);
-                    n += 1.0;
-                }
-            }
-            sum / n / norm
-        })
-        .collect();
     Ok(Measured {
         distribution: counts.iter().map(|c| c / mean).collect(),
         extent: extent / samples,
         rg2_along: along / samples,
         rg2_across: across / samples,
         wall_distance: distance / samples,
-        acf,
+        ends,
     })
 }
 
@@ -273,12 +249,7 @@ fn run(ranks: Ranks) {
     }
     // tau_1 from the run at rest: where its end-to-end autocorrelation crosses 1/e.
     let dt_sample = f.every as f64 * f.tau;
-    let acf = &runs[0].acf;
-    let tau_1 = acf
-        .windows(2)
-        .position(|w| w[1] < (-1f64).exp())
-        .map(|i| dt_sample * (i as f64 + (acf[i] - (-1f64).exp()) / (acf[i] - acf[i + 1])))
-        .unwrap_or(f64::NAN);
+    let tau_1 = common::end_to_end_relaxation(&runs[0].ends, dt_sample);
     let wi = |g: f64| g * h / (2.0 * eta) * tau_1;
     let centres: Vec<f64> = (0..f.bins).map(|b| (b as f64 + 0.5) * h / f.bins as f64).collect();
     let header =

@@ -403,4 +403,48 @@ mod beads {
         let error = (rest.error.powi(2) + sheared.error.powi(2)).sqrt();
         assert!((sheared.mean - rest.mean).abs() < 4.0 * error, "sheared {sheared:?}, at rest {rest:?}");
     }
+
+    /// Beads coupled across the sheared face, restarted from a checkpoint: the beads' box
+    /// carries its images' time, the fluid its faces, and the run continues bit for bit.
+    #[cfg(feature = "serde")]
+    #[test]
+    fn a_sheared_coupled_restart_continues_bit_for_bit() {
+        use lbmd::coupling::FdtFriction;
+        use lbmd::lattice::{CollisionParams, FluidParams, Noise};
+        let build = || {
+            let simbox = SimBox::new([6.0, 8.0, 5.0])
+                .unwrap()
+                .with_lees_edwards(LeesEdwards::oscillatory(1, 0, 1.5, 0.05))
+                .unwrap();
+            let mut beads = Particles::new(simbox);
+            for i in 0..6 {
+                beads
+                    .add(Vector3::new(i as f64, 7.6 + 0.1 * i as f64, 2.5), Vector3::new(0.0, 0.01, 0.0), 1.0, 0)
+                    .unwrap();
+            }
+            let fluid = FluidParams::new([6, 8, 5], CollisionParams::new(-1.2))
+                .with_temperature(1e-4, Noise::AllModes)
+                .with_seed(2);
+            SystemBuilder::<lbmd::lattice::D3Q19, _, _>::new()
+                .fluid(fluid)
+                .beads(beads, ForceField::<LennardJones, Fene>::new(1))
+                .coupling(FdtFriction::new(0.5, 3).unwrap())
+                .substeps(2)
+                .build()
+                .unwrap()
+        };
+        let prints =
+            |s: &lbmd::system::System| (s.fluid().unwrap().fingerprint(), s.particles().unwrap().fingerprint());
+        let mut straight = build();
+        straight.run(40).unwrap();
+        let mut first = build();
+        first.run(17).unwrap();
+        let file = std::env::temp_dir().join("lbmd-lees-edwards-coupled.ckpt");
+        first.write_checkpoint(&file).unwrap();
+        let mut resumed = build();
+        resumed.restore(&file).unwrap();
+        resumed.run(23).unwrap();
+        assert_eq!(prints(&resumed), prints(&straight));
+        std::fs::remove_file(&file).ok();
+    }
 }

@@ -463,6 +463,50 @@ impl Langevin {
     }
 }
 
+/// Lees-Edwards faces in the scene's units (`lbmd::lees_edwards::LeesEdwards`): the box's image
+/// one edge up along axis `normal` (0, 1, 2) slides along axis `shear`, steadily at `velocity`,
+/// or by `amplitude sin(omega t)`; `sampling` "spectral" (default), "variance-preserving" or
+/// "linear" (the crossing populations' sampling).
+#[pyclass(module = "lbmd", from_py_object)]
+#[derive(Clone)]
+struct LeesEdwards(lbmd::lees_edwards::LeesEdwards);
+
+#[pymethods]
+impl LeesEdwards {
+    #[new]
+    #[pyo3(signature = (normal, shear, *, velocity = None, amplitude = None, omega = None, sampling = "spectral"))]
+    fn new(
+        py: Python<'_>,
+        normal: usize,
+        shear: usize,
+        velocity: Option<f64>,
+        amplitude: Option<f64>,
+        omega: Option<f64>,
+        sampling: &str,
+    ) -> PyResult<Self> {
+        use lbmd::lees_edwards::{LeesEdwards as Le, ShearInterpolation as Si};
+        let le = match (velocity, amplitude, omega) {
+            (Some(v), None, None) => Le::steady(normal, shear, v),
+            (None, Some(a), Some(w)) => Le::oscillatory(normal, shear, a, w),
+            _ => return Err(PyValueError::new_err("LeesEdwards: velocity= (steady), or amplitude= and omega=")),
+        };
+        let sampling = match sampling {
+            "spectral" => Si::Spectral,
+            "variance-preserving" => Si::VariancePreserving,
+            "linear" => Si::Linear,
+            other => {
+                return Err(raise(
+                    py,
+                    lbmd::Error::invalid("sampling", other, "\"spectral\", \"variance-preserving\" or \"linear\""),
+                ));
+            }
+        };
+        let le = le.with_interpolation(sampling);
+        le.validate().map_err(|e| raise(py, e))?;
+        Ok(LeesEdwards(le))
+    }
+}
+
 /// A region of space in the scene's units (`lbmd::shapes::Shape`): where a wall is solid, or
 /// what a wall potential keeps beads out of.
 #[pyclass(module = "lbmd", from_py_object)]
@@ -563,6 +607,7 @@ struct Parts<'a> {
     coupling: Option<Choice>,
     walls: &'a [Wall],
     thermostat: Option<Langevin>,
+    lees_edwards: Option<LeesEdwards>,
 }
 
 /// The system of `scene` on lattice `L` with bond potential `B`, with the beads (and their
@@ -571,13 +616,22 @@ struct Parts<'a> {
 fn build<L: Lattice, B: lbmd::particles::BondPotential>(
     scene: &lbmd::scene::Scene,
     beads: Option<(&Beads, B)>,
-    Parts { coupling, walls, thermostat }: Parts<'_>,
+    Parts { coupling, walls, thermostat, lees_edwards }: Parts<'_>,
 ) -> lbmd::Result<RustSystem<L, RustLj, B>> {
     let mut b = match thermostat {
-        Some(t) => lbmd::system::SystemBuilder::<L, RustLj, B>::new()
-            .units(scene.units()?)
-            .substeps(scene.substeps()?)
-            .thermostat(RustLangevin::new(scene.kt, t.zeta, t.seed)?),
+        Some(t) => {
+            let mut langevin = RustLangevin::new(scene.kt, t.zeta, t.seed)?;
+            // In a sheared box the implicit solvent flows with the box's linear profile.
+            if let Some(le) = &lees_edwards {
+                let simbox = beads.as_ref().map_or(scene.simbox(), |(b, _)| Ok(*b.particles.simbox()))?;
+                let flow = lbmd::particles::ImposedFlow::lees_edwards(&simbox.with_lees_edwards(le.0)?)?;
+                langevin = langevin.with_flow(flow)?;
+            }
+            lbmd::system::SystemBuilder::<L, RustLj, B>::new()
+                .units(scene.units()?)
+                .substeps(scene.substeps()?)
+                .thermostat(langevin)
+        }
         None => scene.system_on::<L, RustLj, B>()?,
     };
     for w in walls {
@@ -585,6 +639,9 @@ fn build<L: Lattice, B: lbmd::particles::BondPotential>(
     }
     if let Some((beads, bond)) = beads {
         b = b.beads(beads.particles.clone(), beads.force_field(bond));
+    }
+    if let Some(le) = lees_edwards {
+        b = b.lees_edwards(le.0);
     }
     match coupling {
         Some(Choice::Fdt(f)) => b = b.coupling(f),
@@ -607,9 +664,12 @@ impl System {
     /// The system of `scene` on `lattice` ("D3Q19" or "D3Q18"), with `beads` (an `lbmd.Beads`)
     /// coupled by `coupling` (an `lbmd.FdtFriction` or `lbmd.PlainFriction`), and the fluid's
     /// `walls` (`lbmd.Wall`s); or, with a `thermostat` (an `lbmd.Langevin`), the beads alone in
-    /// an implicit solvent at the scene's `kt` (no fluid, so no coupling and no walls).
+    /// an implicit solvent at the scene's `kt` (no fluid, so no coupling and no walls). With
+    /// `lees_edwards` (an `lbmd.LeesEdwards`) the box is sheared: the fluid, the beads' box, and
+    /// a Langevin solvent's flow (the box's linear profile).
     #[new]
-    #[pyo3(signature = (scene, *, beads = None, coupling = None, walls = vec![], thermostat = None, lattice = "D3Q19"))]
+    #[pyo3(signature = (scene, *, beads = None, coupling = None, walls = vec![], thermostat = None, lattice = "D3Q19",
+        lees_edwards = None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -619,11 +679,12 @@ impl System {
         walls: Vec<Wall>,
         thermostat: Option<Langevin>,
         lattice: &str,
+        lees_edwards: Option<LeesEdwards>,
     ) -> PyResult<Self> {
         let scene = scene.rust().map_err(|e| raise(py, e))?;
         let coupling = coupling.as_ref().map(Choice::of).transpose()?;
         let beads = beads.as_ref();
-        let parts = Parts { coupling, walls: &walls, thermostat };
+        let parts = Parts { coupling, walls: &walls, thermostat, lees_edwards };
         // A system type per lattice and bond potential; FENE also where there are no bonds.
         let fene = |b: &Beads| match b.bond {
             Bond::Fene(f) => f,
@@ -903,6 +964,7 @@ fn lbmd_python(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<FdtFriction>()?;
     m.add_class::<PlainFriction>()?;
     m.add_class::<Langevin>()?;
+    m.add_class::<LeesEdwards>()?;
     m.add_class::<System>()?;
     m.add_function(wrap_pyfunction!(_panic_inside, m)?)?;
     m.add_class::<Shape>()?;

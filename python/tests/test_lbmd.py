@@ -222,3 +222,28 @@ def test_a_langevin_chain_without_fluid_has_the_scene_temperature():
                     coupling=lbmd.FdtFriction(20.0, seed=2), thermostat=lbmd.Langevin(1.0, seed=3))
     with pytest.raises(lbmd.SceneError, match="zeta"):
         lbmd.Langevin(-1.0, seed=3)
+
+
+def test_a_sheared_box_from_python():
+    # A fluid alone in steady Lees-Edwards shear (scene units, 0.001 a/tau across each node):
+    # it develops the linear profile across y.
+    scene = lbmd.Scene(grid=[4, 16, 2], kt=0.0)
+    s = lbmd.System(scene, lees_edwards=lbmd.LeesEdwards(1, 0, velocity=scene.grid[1] * 0.001 / scene.tau))
+    s.run(3_000)
+    u = s.fluid_velocity()[0, :, 0, 0]
+    slope = np.polyfit(np.arange(16), u, 1)[0]
+    assert slope > 0 and abs(u[15] - u[0] - 15 * slope) < 1e-3 * abs(u[15] - u[0])
+    # A Langevin chain in the box's linear flow: its unwrapped positions stay a chain (no jump
+    # across the sheared face).
+    chain = lbmd.Beads.kremer_grest_chain(10, 16.0, seed=1)
+    rest = lbmd.System(lbmd.Scene(), beads=chain, thermostat=lbmd.Langevin(1.0, seed=3))
+    sheared = lbmd.System(lbmd.Scene(), beads=chain, thermostat=lbmd.Langevin(1.0, seed=3),
+                          lees_edwards=lbmd.LeesEdwards(1, 0, velocity=16.0))
+    for system in (rest, sheared):
+        system.run(20_000)
+        r = system.unwrapped_positions
+        assert np.all(np.linalg.norm(np.diff(r, axis=0), axis=1) < 1.5)
+    with pytest.raises(lbmd.SceneError, match="sampling"):
+        lbmd.LeesEdwards(1, 0, velocity=0.1, sampling="cubic")
+    with pytest.raises(lbmd.SceneError, match="other than the normal"):
+        lbmd.LeesEdwards(1, 1, velocity=0.1)

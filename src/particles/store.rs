@@ -261,6 +261,13 @@ impl Particles {
         }
     }
 
+    /// Shears their box by Lees-Edwards images `le` at time 0 ([`SimBox::with_lees_edwards`]:
+    /// the folded positions stay, and with a zero offset so do the unwrapped ones).
+    pub fn shear_box(&mut self, le: crate::lees_edwards::LeesEdwards) -> Result<()> {
+        self.simbox = self.simbox.with_lees_edwards(le)?;
+        Ok(())
+    }
+
     /// Moves a sheared box's images to time `t` ([`SimBox::set_time`]; the integrator does it
     /// before each drift).
     pub fn set_time(&mut self, t: f64) {

@@ -77,6 +77,8 @@ pub struct SystemBuilder<L: Lattice = D3Q19, P = LennardJones, B = Fene> {
     execution: Execution,
     /// Walls of the fluid, scene units.
     walls: Vec<Wall>,
+    /// Lees-Edwards faces of the scene, scene units ([`SystemBuilder::lees_edwards`]).
+    lees_edwards: Option<LeesEdwards>,
 }
 
 impl<L: Lattice, P: PairPotential, B: BondPotential> Default for SystemBuilder<L, P, B> {
@@ -92,6 +94,7 @@ impl<L: Lattice, P: PairPotential, B: BondPotential> Default for SystemBuilder<L
             thermostat_with_coupling: false,
             execution: Execution::default(),
             walls: vec![],
+            lees_edwards: None,
         }
     }
 }
@@ -159,6 +162,16 @@ impl<L: Lattice, P: PairPotential, B: BondPotential> SystemBuilder<L, P, B> {
         self.coupling = Some(Box::new(coupling));
         self
     }
+    /// Shears the scene by Lees-Edwards faces (scene units: the offset a length, its time law in
+    /// the scene's time; [`crate::lees_edwards`]): the beads' box
+    /// ([`SimBox::with_lees_edwards`](crate::particles::SimBox::with_lees_edwards)) and the
+    /// fluid (converted to lattice units). Beads whose box is sheared already shear the scene
+    /// the same way without it; a different shear is refused.
+    #[must_use = "builder methods return the changed value"]
+    pub fn lees_edwards(mut self, lees_edwards: LeesEdwards) -> Self {
+        self.lees_edwards = Some(lees_edwards);
+        self
+    }
     /// A Langevin thermostat on the beads (for scenes without a fluid coupling).
     #[must_use = "builder methods return the changed value"]
     pub fn thermostat(mut self, thermostat: Langevin) -> Self {
@@ -220,8 +233,28 @@ impl<L: Lattice, P: PairPotential, B: BondPotential> SystemBuilder<L, P, B> {
             p
         };
         let execution = &self.execution;
-        let beads_shear = self.beads.as_ref().and_then(|b| b.0.simbox().lees_edwards().copied());
-        let sheared = |p: FluidParams| sheared_like_the_beads(p, beads_shear, &units, execution);
+        let mut beads = self.beads;
+        let beads_shear = match (&mut beads, self.lees_edwards) {
+            (Some((p, _)), Some(le)) => match p.simbox().lees_edwards() {
+                None => {
+                    p.shear_box(le)?;
+                    Some(le)
+                }
+                Some(own) if *own == le => Some(le),
+                Some(own) => {
+                    return Err(Error::mismatch(
+                        "Lees-Edwards faces",
+                        format!("the beads' box's {own:?}"),
+                        format!("the scene's {le:?}"),
+                        "one shear: SystemBuilder::lees_edwards, or the beads' box's",
+                    ));
+                }
+            },
+            (Some((p, _)), None) => p.simbox().lees_edwards().copied(),
+            (None, le) => le,
+        };
+        let coupled = beads.as_ref().is_some_and(|b| !b.0.is_empty());
+        let sheared = |p: FluidParams| sheared_like_the_beads(p, beads_shear, &units, execution, coupled);
         let mut fluid = self
             .fluid
             .map(walled)
@@ -238,7 +271,7 @@ impl<L: Lattice, P: PairPotential, B: BondPotential> SystemBuilder<L, P, B> {
         } else if !self.walls.is_empty() {
             return Err(Error::invalid("walls", self.walls.len(), "walls in a scene with a fluid"));
         }
-        let has_beads = self.beads.as_ref().is_some_and(|b| !b.0.is_empty());
+        let has_beads = beads.as_ref().is_some_and(|b| !b.0.is_empty());
         if let (Some(f), true) = (&fluid, has_beads)
             && f.params().lees_edwards.is_some()
             && beads_shear.is_none()
@@ -275,7 +308,6 @@ impl<L: Lattice, P: PairPotential, B: BondPotential> SystemBuilder<L, P, B> {
             );
         }
         let dt = units.tau / self.substeps as f64;
-        let mut beads = self.beads;
         if let (Some(f), Some((particles, _))) = (&fluid, &beads) {
             let grid = f.size().map(|n| n as f64 * units.a);
             if particles.simbox().length() != grid {
@@ -703,17 +735,19 @@ impl<L: Lattice, P: PairPotential, B: BondPotential> System<L, P, B> {
     }
 }
 
-/// The fluid's parameters sheared as the beads' box is (`beads`, scene units, converted with
-/// `units`): set where the fluid has no Lees-Edwards faces, compared where it has; refused on
-/// ranks (the beads' probe of nodes does not reach across a sheared face yet).
+/// The fluid's parameters sheared as the scene is (`beads`: the beads' box's or the scene's
+/// shear, scene units, converted with `units`): set where the fluid has no Lees-Edwards faces,
+/// compared where it has; refused on ranks with beads (`coupled`: the beads' probe of nodes does
+/// not reach across a sheared face yet).
 fn sheared_like_the_beads(
     mut p: FluidParams,
     beads: Option<LeesEdwards>,
     units: &Units,
     execution: &Execution,
+    coupled: bool,
 ) -> Result<FluidParams> {
     let Some(le) = beads else { return Ok(p) };
-    if execution.ranks().count() > 1 {
+    if coupled && execution.ranks().count() > 1 {
         return Err(Error::invalid(
             "Lees-Edwards beads",
             format!("beads in a sheared box on {} ranks", execution.ranks().count()),

@@ -20,6 +20,16 @@ pub struct EquilibriumCoefficients {
     pub d: f64,
 }
 
+impl EquilibriumCoefficients {
+    /// `n_i^eq / rho` (eq. 2) of a velocity `c` of this shell at flow velocity `u`.
+    #[inline]
+    pub(crate) fn per_density(&self, c: [f64; 3], u: [f64; 3]) -> f64 {
+        let u2 = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
+        let cu = c[0] * u[0] + c[1] * u[1] + c[2] * u[2];
+        self.a + self.b * cu + self.c * u2 + self.d * cu * cu
+    }
+}
+
 /// The coefficients of velocity `i`.
 pub fn coefficients<L: Lattice>(i: usize) -> EquilibriumCoefficients {
     let c = L::VELOCITIES[i];
@@ -38,12 +48,8 @@ pub fn coefficients<L: Lattice>(i: usize) -> EquilibriumCoefficients {
 /// ```
 pub fn equilibrium<L: Lattice>(rho: f64, u: [f64; 3]) -> L::Populations {
     let mut n = L::Populations::default();
-    let u2 = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
     for (i, ni) in n.as_mut().iter_mut().enumerate() {
-        let c = L::VELOCITIES[i].map(f64::from);
-        let cu = c[0] * u[0] + c[1] * u[1] + c[2] * u[2];
-        let k = coefficients::<L>(i);
-        *ni = rho * (k.a + k.b * cu + k.c * u2 + k.d * cu * cu);
+        *ni = rho * coefficients::<L>(i).per_density(L::VELOCITIES[i].map(f64::from), u);
     }
     n
 }

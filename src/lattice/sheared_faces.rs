@@ -21,10 +21,10 @@
 
 use std::ops::Range;
 
-use super::Lattice;
-use super::equilibrium::coefficients;
+use super::equilibrium::{EquilibriumCoefficients, coefficients};
 use super::layout::written_all;
 use super::storage::Store;
+use super::{Lattice, SLOTS};
 use crate::domain::Domain;
 use crate::lees_edwards::LeesEdwards;
 
@@ -194,21 +194,20 @@ impl Face<'_> {
         // equilibrium (the sliding image's row), twice over so that the sampling's window
         // needs no wrap.
         scratch.resize(CROSSING * 2 * ns, 0.0);
-        let rest = self.crossing.map(|q| L::WEIGHTS[q] * self.rest_density);
         for i in 0..ns {
             array[s] = i;
             let at = written_all::<L>(grid, array, self.even);
-            let (mut rho, mut j) = (0.0, [0.0; 3]);
+            let (mut rho, mut j, mut n) = (0.0, [0.0; 3], [0.0; SLOTS]);
             for q in 0..L::Q {
-                let x = pops.get(at[q], L::WEIGHTS[q] * self.rest_density);
-                rho += x;
-                (0..3).for_each(|a| j[a] += L::VELOCITIES[q][a] as f64 * x);
+                n[q] = pops.get(at[q], L::WEIGHTS[q] * self.rest_density);
+                rho += n[q];
+                (0..3).for_each(|a| j[a] += L::VELOCITIES[q][a] as f64 * n[q]);
             }
             let u = j.map(|j| j / rho);
             let moved: [f64; 3] = std::array::from_fn(|a| u[a] + self.jump[a]);
             for (k, &q) in self.crossing.iter().enumerate() {
                 at_out[k * ns + i] = at[q];
-                let x = pops.get(at[q], rest[k]) + self.equilibrium[k].change(rho, u, moved);
+                let x = n[q] + self.equilibrium[k].change(rho, u, moved);
                 (scratch[k * 2 * ns + i], scratch[k * 2 * ns + ns + i]) = (x, x);
             }
         }
@@ -223,31 +222,22 @@ impl Face<'_> {
     }
 }
 
-/// The equilibrium of one population per unit density, `A + B c.u + C u^2 + D (c.u)^2` (AD98
-/// eq. 2), for the Galilean change of a crossing population.
+/// One crossing population's velocity and equilibrium coefficients (AD98 eq. 2), for its
+/// Galilean change.
 #[derive(Debug, Clone, Copy)]
 struct Equilibrium {
     c: [f64; 3],
-    b: f64,
-    c2: f64,
-    d: f64,
+    k: EquilibriumCoefficients,
 }
 
 impl Equilibrium {
     fn of<L: Lattice>(q: usize) -> Self {
-        let k = coefficients::<L>(q);
-        Equilibrium { c: L::VELOCITIES[q].map(f64::from), b: k.b, c2: k.c, d: k.d }
+        Equilibrium { c: L::VELOCITIES[q].map(f64::from), k: coefficients::<L>(q) }
     }
     /// `n_eq(rho, moved) - n_eq(rho, u)`: zero when `moved == u`, bit for bit.
     #[inline]
     fn change(&self, rho: f64, u: [f64; 3], moved: [f64; 3]) -> f64 {
-        let c = self.c;
-        let eq = |u: [f64; 3]| {
-            let cu = c[0] * u[0] + c[1] * u[1] + c[2] * u[2];
-            let u2 = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
-            rho * (self.b * cu + self.c2 * u2 + self.d * cu * cu)
-        };
-        eq(moved) - eq(u)
+        rho * self.k.per_density(self.c, moved) - rho * self.k.per_density(self.c, u)
     }
 }
 

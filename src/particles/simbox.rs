@@ -26,15 +26,14 @@ pub struct SimBox {
     sheared: Option<Sheared>,
 }
 
-/// The images of a sheared box at the box's time (scene units).
+/// The images of a sheared box at the time of the last [`SimBox::set_time`] (scene units).
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 struct Sheared {
     le: LeesEdwards,
-    time: f64,
-    /// The offset at `time`, folded into `[0, L_shear)`.
+    /// The offset, folded into `[0, L_shear)`.
     offset: f64,
-    /// The whole shear edges in the offset at `time`: `le.offset(time) = offset + edges L_shear`.
+    /// The whole shear edges in the offset: `le.offset(t) = offset + edges L_shear`.
     edges: i32,
     velocity: f64,
 }
@@ -56,7 +55,7 @@ impl SimBox {
     /// added per image crossed). Refused as [`LeesEdwards::validate`] refuses.
     pub fn with_lees_edwards(self, le: LeesEdwards) -> Result<Self> {
         le.validate()?;
-        let mut b = SimBox { sheared: Some(Sheared { le, time: 0.0, offset: 0.0, edges: 0, velocity: 0.0 }), ..self };
+        let mut b = SimBox { sheared: Some(Sheared { le, offset: 0.0, edges: 0, velocity: 0.0 }), ..self };
         b.set_time(0.0);
         Ok(b)
     }
@@ -72,7 +71,6 @@ impl SimBox {
         let length = self.length;
         if let Some(s) = self.sheared.as_mut() {
             let (whole, l) = (s.le.offset(t), length[s.le.shear]);
-            s.time = t;
             s.offset = whole.rem_euclid(l);
             s.edges = ((whole - s.offset) / l).round() as i32;
             s.velocity = s.le.velocity(t);
@@ -113,22 +111,20 @@ impl SimBox {
     pub fn wrap(&self, x: Vector3<f64>) -> (Vector3<f64>, [i32; 3]) {
         let mut out = x;
         let mut image = [0; 3];
-        let mut shear_edges = (0, 0);
-        if let Some(sh) = &self.sheared {
+        let sheared = self.sheared.as_ref().map(|sh| (sh.le.normal, sh.le.shear, sh.offset, sh.edges));
+        if let Some((n, s, offset, _)) = sheared {
             // The normal first: each image crossed along it shifts the point along the shear
             // axis by the offset (its folded part here, its whole edges in the image count).
-            let (n, s) = (sh.le.normal, sh.le.shear);
             let (y, k) = self.fold(n, x[n]);
             (out[n], image[n]) = (y, k);
-            out[s] -= k as f64 * sh.offset;
-            shear_edges = (s, -k * sh.edges);
+            out[s] -= k as f64 * offset;
         }
-        for a in 0..3 {
-            if image[a] == 0 {
-                (out[a], image[a]) = self.fold(a, out[a]);
-            }
+        for a in (0..3).filter(|&a| sheared.is_none_or(|(n, ..)| a != n)) {
+            (out[a], image[a]) = self.fold(a, out[a]);
         }
-        image[shear_edges.0] += shear_edges.1;
+        if let Some((n, s, _, edges)) = sheared {
+            image[s] -= image[n] * edges;
+        }
         (out, image)
     }
 

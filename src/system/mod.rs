@@ -234,7 +234,7 @@ impl<L: Lattice, P: PairPotential, B: BondPotential> SystemBuilder<L, P, B> {
         };
         let execution = &self.execution;
         let mut beads = self.beads;
-        let beads_shear = match (&mut beads, self.lees_edwards) {
+        let shear = match (&mut beads, self.lees_edwards) {
             (Some((p, _)), Some(le)) => match p.simbox().lees_edwards() {
                 None => {
                     p.shear_box(le)?;
@@ -254,7 +254,7 @@ impl<L: Lattice, P: PairPotential, B: BondPotential> SystemBuilder<L, P, B> {
             (None, le) => le,
         };
         let coupled = beads.as_ref().is_some_and(|b| !b.0.is_empty());
-        let sheared = |p: FluidParams| sheared_like_the_beads(p, beads_shear, &units, execution, coupled);
+        let sheared = |p: FluidParams| sheared_like_the_beads(p, shear, &units, execution, coupled);
         let mut fluid = self
             .fluid
             .map(walled)
@@ -274,7 +274,7 @@ impl<L: Lattice, P: PairPotential, B: BondPotential> SystemBuilder<L, P, B> {
         let has_beads = beads.as_ref().is_some_and(|b| !b.0.is_empty());
         if let (Some(f), true) = (&fluid, has_beads)
             && f.params().lees_edwards.is_some()
-            && beads_shear.is_none()
+            && shear.is_none()
         {
             return Err(Error::mismatch(
                 "beads' box",

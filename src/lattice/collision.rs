@@ -33,7 +33,10 @@ pub struct CollisionParams {
 }
 
 impl CollisionParams {
-    /// Shear eigenvalue `shear`; bulk and ghosts at -1.
+    /// Shear eigenvalue `shear`; bulk and ghosts at -1. Ghosts at -1 are also the cheapest:
+    /// with f64 populations and no noise on them (`Noise::None` or `Noise::Stress`) the kernel
+    /// leaves them out of the collision, a third fewer floating-point operations per node
+    /// (docs/performance.md, "The second speed pass").
     pub fn new(shear: f64) -> Self {
         CollisionParams { shear, bulk: -1.0, odd_ghost: -1.0, even_ghost: -1.0 }
     }
@@ -145,10 +148,22 @@ pub(crate) struct Relaxation {
     pub amplitude: [f64; SLOTS],
 }
 
+impl Relaxation {
+    /// Whether every ghost's post-collision value is zero for populations stored whole
+    /// (not [`Real::CENTRED`]): both ghost eigenvalues at -1 and no noise drawn for them
+    /// (`NOISE < 2`). The kernel then skips them ([`collide`]'s `GHOSTS`).
+    pub fn ghosts_vanish<R: Real, const NOISE: u8>(&self) -> bool {
+        !R::CENTRED && NOISE < 2 && self.odd == 0.0 && self.even == 0.0
+    }
+}
+
 /// One collision in mode space of the (pre-collision) populations `f`, in place, with the force
 /// density `force` of this step and unit random variates `rnd`. Returns the density.
 ///
 /// `NOISE`: 0 none, 1 the five shear modes (AD98 eqs. 4-7), 2 every non-conserved slot 4..=18.
+/// `GHOSTS = false` is the same collision for ghosts that it projects out (`lambda = -1`, no
+/// noise on them, populations stored whole): their post-collision values are zero, so they are
+/// neither relaxed nor transformed back ([`Relaxation::ghosts_vanish`]).
 ///
 /// With centred storage ([`Real::CENTRED`]) `f` holds deviations from the rest state of density
 /// `rest_density`, and the collision adds to them the *change* of every mode: the mass mode and
@@ -156,7 +171,7 @@ pub(crate) struct Relaxation {
 /// cannot scale the momentum a little every step, and the populations keep f32's relative
 /// precision in the deviation.
 #[inline(always)]
-pub(crate) fn collide<L: Lattice, R: Real, const NOISE: u8, const FORCE: bool>(
+pub(crate) fn collide<L: Lattice, R: Real, const NOISE: u8, const FORCE: bool, const GHOSTS: bool>(
     f: &mut [R; SLOTS],
     force: [R; 3],
     rnd: &[R; VARIATES],
@@ -193,12 +208,15 @@ pub(crate) fn collide<L: Lattice, R: Real, const NOISE: u8, const FORCE: bool>(
     if FORCE {
         add_stress_source(&mut m, [ux, uy, uz], force, r.shear, r.bulk);
     }
-    let (go, ge) = (factor(r.odd), factor(r.even));
-    for mk in &mut m[10..16] {
-        *mk *= go;
-    }
-    for mk in &mut m[16..19] {
-        *mk *= ge;
+    debug_assert!(GHOSTS || (!R::CENTRED && NOISE < 2 && r.odd == 0.0 && r.even == 0.0), "ghosts that vanish");
+    if GHOSTS {
+        let (go, ge) = (factor(r.odd), factor(r.even));
+        for mk in &mut m[10..16] {
+            *mk *= go;
+        }
+        for mk in &mut m[16..19] {
+            *mk *= ge;
+        }
     }
     if NOISE > 0 {
         let s = rho.sqrt();
@@ -210,12 +228,65 @@ pub(crate) fn collide<L: Lattice, R: Real, const NOISE: u8, const FORCE: bool>(
     }
     if R::CENTRED {
         let mut change = [R::default(); SLOTS];
-        L::from_modes(&m, &mut change);
+        L::from_modes::<R, GHOSTS>(&m, &mut change);
         for (fi, d) in f.iter_mut().zip(change) {
             *fi += d;
         }
     } else {
-        L::from_modes(&m, f);
+        L::from_modes::<R, GHOSTS>(&m, f);
     }
     rho
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::lattice::noise::relaxation;
+    use crate::lattice::{D3Q18, D3Q19, Noise};
+
+    /// Without ghosts (`GHOSTS = false`) the collision is the full one bit for bit, with and
+    /// without a force and with the stress noise, on both lattices: the ghosts it leaves out are
+    /// zero after the full collision, and every other operation is the same.
+    fn ghosts_left_out_change_nothing<L: Lattice>() {
+        let c = CollisionParams::new(-1.3).with_bulk(-0.8);
+        for noise in [Noise::None, Noise::Stress] {
+            let r = relaxation::<L>(&c, 1e-4, noise);
+            assert!(r.ghosts_vanish::<f64, 0>() && r.ghosts_vanish::<f64, 1>());
+            for seed in 0..50u32 {
+                let v = |k: usize| ((seed as usize * 31 + k * 17) % 97) as f64 / 97.0 - 0.5;
+                let mut f = [0.0; SLOTS];
+                for (q, fq) in f.iter_mut().enumerate().take(L::Q) {
+                    *fq = L::WEIGHTS[q] * (1.0 + 0.2 * v(q));
+                }
+                let rnd: [f64; VARIATES] = std::array::from_fn(|k| v(k + 40));
+                let force = [1e-3 * v(1), -2e-3 * v(2), 5e-4 * v(3)];
+                let (mut full, mut short) = (f, f);
+                macro_rules! both {
+                    ($noise:literal, $force:literal) => {{
+                        let a = collide::<L, f64, $noise, $force, true>(&mut full, force, &rnd, &r, 1.0);
+                        let b = collide::<L, f64, $noise, $force, false>(&mut short, force, &rnd, &r, 1.0);
+                        assert_eq!(a.to_bits(), b.to_bits());
+                    }};
+                }
+                match noise {
+                    Noise::None => both!(0, false),
+                    _ => both!(1, true),
+                }
+                assert_eq!(full.map(f64::to_bits), short.map(f64::to_bits), "seed {seed}, {noise:?}");
+            }
+        }
+        assert!(!relaxation::<L>(&c, 1e-4, Noise::AllModes).ghosts_vanish::<f64, 2>());
+        assert!(!relaxation::<L>(&c.with_magic(POISEUILLE_EXACT), 0.0, Noise::None).ghosts_vanish::<f64, 0>());
+        assert!(!relaxation::<L>(&c, 0.0, Noise::None).ghosts_vanish::<f32, 0>());
+    }
+
+    #[test]
+    fn ghosts_left_out_change_nothing_d3q19() {
+        ghosts_left_out_change_nothing::<D3Q19>();
+    }
+
+    #[test]
+    fn ghosts_left_out_change_nothing_d3q18() {
+        ghosts_left_out_change_nothing::<D3Q18>();
+    }
 }

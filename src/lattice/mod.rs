@@ -61,8 +61,9 @@ pub(crate) mod sealed {
         fn step(pops: &mut Store, even: bool, noise: Noise, input: &StepInput, z0: usize, planes: &mut [PlaneSummary]);
         /// Populations (first `Q` entries) -> the mode slots.
         fn to_modes<R: Real>(f: &[R; SLOTS]) -> [R; SLOTS];
-        /// Mode slots -> populations (first `Q` entries).
-        fn from_modes<R: Real>(m: &[R; SLOTS], f: &mut [R; SLOTS]);
+        /// Mode slots -> populations (first `Q` entries); the ghost slots taken as zero
+        /// without `GHOSTS`.
+        fn from_modes<R: Real, const GHOSTS: bool>(m: &[R; SLOTS], f: &mut [R; SLOTS]);
     }
 }
 

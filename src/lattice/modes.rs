@@ -128,8 +128,12 @@ pub(crate) fn to_modes<R: Real, const REST: bool>(f: &[R; SLOTS], e4q1: f64, e4q
 
 /// Modes -> populations, `n_i = w_i sum_k e_k(c_i) m_k / b_k`, factorised like [`to_modes`].
 /// `inv_norm[k] = 1 / b_k` (zero for an absent slot), `w = [rest, shell 1, shell 2]`.
+///
+/// `GHOSTS = false` takes the ghost slots 10..=18 as zero (a collision that projects them out
+/// and draws no noise for them): their 9 scalings and 38 adds are skipped. Every ghost term
+/// comes last in its sum, so with ghosts the sums are the same operations in the same order.
 #[inline(always)]
-pub(crate) fn from_modes<R: Real, const REST: bool>(
+pub(crate) fn from_modes<R: Real, const REST: bool, const GHOSTS: bool>(
     m: &[R; SLOTS],
     f: &mut [R; SLOTS],
     inv_norm: &[f64; SLOTS],
@@ -137,30 +141,37 @@ pub(crate) fn from_modes<R: Real, const REST: bool>(
     e4q2: f64,
     w: &[f64; 3],
 ) {
-    let mm: [R; SLOTS] = std::array::from_fn(|k| m[k] * R::of(inv_norm[k]));
+    let kept = if GHOSTS { SLOTS } else { 10 };
+    let mut mm = [R::default(); SLOTS];
+    for k in 0..kept {
+        mm[k] = m[k] * R::of(inv_norm[k]);
+    }
+    // `a + b` and `a - b` for a ghost term `b`: `a` alone when the ghosts are zero.
+    let gadd = |a: R, b: R| if GHOSTS { a + b } else { a };
+    let gsub = |a: R, b: R| if GHOSTS { a - b } else { a };
     let two = R::of(2.0);
-    let base1 = mm[0] + R::of(e4q1) * mm[4] - two * mm[16];
-    let base2 = mm[0] + R::of(e4q2) * mm[4] + mm[16];
-    let ex = base1 + mm[5] + mm[6] - mm[17] - mm[18];
-    let ey = base1 - mm[5] + mm[6] + mm[17] - mm[18];
-    let ez = base1 - two * mm[6] + two * mm[18];
-    let eab = base2 + two * mm[6] + two * mm[18];
-    let ecd = base2 + mm[5] - mm[6] + mm[17] - mm[18];
-    let eef = base2 - mm[5] - mm[6] - mm[17] - mm[18];
-    let ox = mm[1] - two * mm[10];
-    let oy = mm[2] - two * mm[11];
-    let oz = mm[3] - two * mm[12];
+    let base1 = gsub(mm[0] + R::of(e4q1) * mm[4], two * mm[16]);
+    let base2 = gadd(mm[0] + R::of(e4q2) * mm[4], mm[16]);
+    let ex = gsub(gsub(base1 + mm[5] + mm[6], mm[17]), mm[18]);
+    let ey = gsub(gadd(base1 - mm[5] + mm[6], mm[17]), mm[18]);
+    let ez = gadd(base1 - two * mm[6], two * mm[18]);
+    let eab = gadd(base2 + two * mm[6], two * mm[18]);
+    let ecd = gsub(gadd(base2 + mm[5] - mm[6], mm[17]), mm[18]);
+    let eef = gsub(gsub(base2 - mm[5] - mm[6], mm[17]), mm[18]);
+    let ox = gsub(mm[1], two * mm[10]);
+    let oy = gsub(mm[2], two * mm[11]);
+    let oz = gsub(mm[3], two * mm[12]);
     let xy = mm[10] + mm[11];
     let xyd = mm[10] - mm[11];
-    let oa = mm[1] + mm[2] + xy + mm[13] + mm[14];
-    let ob = mm[1] - mm[2] + xyd + mm[13] - mm[14];
-    let oc = mm[1] + mm[3] + mm[10] + mm[12] - mm[13] + mm[15];
-    let od = mm[1] - mm[3] + mm[10] - mm[12] - mm[13] - mm[15];
-    let oe = mm[2] + mm[3] + mm[11] + mm[12] - mm[14] - mm[15];
-    let of = mm[2] - mm[3] + mm[11] - mm[12] - mm[14] + mm[15];
+    let oa = gadd(gadd(gadd(mm[1] + mm[2], xy), mm[13]), mm[14]);
+    let ob = gsub(gadd(gadd(mm[1] - mm[2], xyd), mm[13]), mm[14]);
+    let oc = gadd(gsub(gadd(gadd(mm[1] + mm[3], mm[10]), mm[12]), mm[13]), mm[15]);
+    let od = gsub(gsub(gsub(gadd(mm[1] - mm[3], mm[10]), mm[12]), mm[13]), mm[15]);
+    let oe = gsub(gsub(gadd(gadd(mm[2] + mm[3], mm[11]), mm[12]), mm[14]), mm[15]);
+    let of = gadd(gsub(gsub(gadd(mm[2] - mm[3], mm[11]), mm[12]), mm[14]), mm[15]);
     let s = REST as usize;
     if REST {
-        f[0] = R::of(w[0]) * (mm[0] - mm[4] + mm[16]);
+        f[0] = R::of(w[0]) * gadd(mm[0] - mm[4], mm[16]);
     }
     let (w1, w2) = (R::of(w[1]), R::of(w[2]));
     let mut put = |p: usize, w: R, e: R, o: R| {

@@ -406,17 +406,18 @@ fn collide_chunk<L: Lattice, R: Real, const NOISE: u8, const FORCE: bool, const 
     cell0: usize,
     input: &StepInput,
 ) -> [R; LANES] {
-    if FORCE && input.forced(cell0, LANES) {
-        collide_cells::<L, R, NOISE, true, LANES>(f, cell0, input)
-    } else {
-        collide_cells::<L, R, NOISE, false, LANES>(f, cell0, input)
+    match (FORCE && input.forced(cell0, LANES), input.relax.ghosts_vanish::<R, NOISE>()) {
+        (true, false) => collide_cells::<L, R, NOISE, true, true, LANES>(f, cell0, input),
+        (true, true) => collide_cells::<L, R, NOISE, true, false, LANES>(f, cell0, input),
+        (false, false) => collide_cells::<L, R, NOISE, false, true, LANES>(f, cell0, input),
+        (false, true) => collide_cells::<L, R, NOISE, false, false, LANES>(f, cell0, input),
     }
 }
 
-/// [`collide_chunk`] with the force (`FORCE`) or without: one flat loop over the cells,
-/// vectorised by the compiler.
+/// [`collide_chunk`] with the force (`FORCE`) or without, with the ghosts or without them
+/// (`GHOSTS`, [`collide`]): one flat loop over the cells, vectorised by the compiler.
 #[inline(always)]
-fn collide_cells<L: Lattice, R: Real, const NOISE: u8, const FORCE: bool, const LANES: usize>(
+fn collide_cells<L: Lattice, R: Real, const NOISE: u8, const FORCE: bool, const GHOSTS: bool, const LANES: usize>(
     f: &mut [[R; W]; SLOTS],
     cell0: usize,
     input: &StepInput,
@@ -441,7 +442,7 @@ fn collide_cells<L: Lattice, R: Real, const NOISE: u8, const FORCE: bool, const 
             p[q] = f[q][l];
         }
         let rnd: [R; VARIATES] = std::array::from_fn(|k| u[k][l]);
-        rho[l] = collide::<L, R, NOISE, FORCE>(&mut p, [fx[l], fy[l], fz[l]], &rnd, input.relax, rest_density);
+        rho[l] = collide::<L, R, NOISE, FORCE, GHOSTS>(&mut p, [fx[l], fy[l], fz[l]], &rnd, input.relax, rest_density);
         for q in 0..L::Q {
             f[q][l] = p[q];
         }

@@ -148,8 +148,8 @@ impl sealed::Kernel for D3Q18 {
         to_modes::<R, false>(f, -0.5, 0.5)
     }
     #[inline(always)]
-    fn from_modes<R: Real>(m: &[R; SLOTS], f: &mut [R; SLOTS]) {
-        from_modes::<R, false>(m, f, &Q18_INV_NORMS, -0.5, 0.5, &[0.0, 1.0 / 12.0, 1.0 / 24.0])
+    fn from_modes<R: Real, const GHOSTS: bool>(m: &[R; SLOTS], f: &mut [R; SLOTS]) {
+        from_modes::<R, false, GHOSTS>(m, f, &Q18_INV_NORMS, -0.5, 0.5, &[0.0, 1.0 / 12.0, 1.0 / 24.0])
     }
 }
 
@@ -163,8 +163,8 @@ impl sealed::Kernel for D3Q19 {
         to_modes::<R, true>(f, 0.0, 1.0)
     }
     #[inline(always)]
-    fn from_modes<R: Real>(m: &[R; SLOTS], f: &mut [R; SLOTS]) {
-        from_modes::<R, true>(m, f, &Q19_INV_NORMS, 0.0, 1.0, &[1.0 / 3.0, 1.0 / 18.0, 1.0 / 36.0])
+    fn from_modes<R: Real, const GHOSTS: bool>(m: &[R; SLOTS], f: &mut [R; SLOTS]) {
+        from_modes::<R, true, GHOSTS>(m, f, &Q19_INV_NORMS, 0.0, 1.0, &[1.0 / 3.0, 1.0 / 18.0, 1.0 / 36.0])
     }
 }
 

@@ -208,7 +208,7 @@ pub(crate) fn collide<L: Lattice, R: Real, const NOISE: u8, const FORCE: bool, c
     if FORCE {
         add_stress_source(&mut m, [ux, uy, uz], force, r.shear, r.bulk);
     }
-    debug_assert!(GHOSTS || (!R::CENTRED && NOISE < 2 && r.odd == 0.0 && r.even == 0.0), "ghosts that vanish");
+    debug_assert!(GHOSTS || r.ghosts_vanish::<R, NOISE>(), "ghosts left out only where they vanish");
     if GHOSTS {
         let (go, ge) = (factor(r.odd), factor(r.even));
         for mk in &mut m[10..16] {

@@ -1,8 +1,12 @@
-//! Beads where a shared fluid's slabs meet: one exactly on the plane where two ranks' slabs
+//! Beads where a shared fluid's bricks meet: one exactly on the plane where two ranks' slabs
 //! meet, one that crosses a slab face and the periodic wrap of z in the same LB step, and a
-//! bond across both. Every rank couples each bead once, as one process does; the run prints
-//! the fluid's and the beads' fingerprints and the momentum drift (`.ci/mpi` compares 1 and 3
-//! ranks; the fingerprints must be equal).
+//! bond across both; one exactly on the row where bricks cut along y meet (on 2 and 3 ranks
+//! along y), one that crosses the periodic wrap of y, and a bond across that wrap. Every rank
+//! couples each bead once, as one process does; the run prints the fluid's and the beads'
+//! fingerprints and the momentum drift (`.ci/mpi` compares 1 rank with 3 ranks as slabs and
+//! 1 x 3 x 1, and 4 ranks as 1 x 2 x 2; the fingerprints must be equal).
+//!
+//! `ranks_boundary_beads [--rank-grid 1xPyxPz]`
 //!
 //! `cargo build --release --features mpi --example ranks_boundary_beads` and
 //! `mpirun -np 3 target/release/examples/ranks_boundary_beads`
@@ -17,14 +21,23 @@ use lbmd::system::SystemBuilder;
 
 fn main() -> lbmd::Result<()> {
     let mpi = Mpi::init()?;
-    let ranks = mpi.world();
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let ranks = match args.windows(2).find(|w| w[0] == "--rank-grid") {
+        Some(w) => mpi.world().with_grid(lbmd::ranks::parse_grid(&w[1])?)?,
+        None => mpi.world(),
+    };
     // 9 planes: on 3 ranks the slabs are 0..3, 3..6, 6..9.
     let mut beads = Particles::new(SimBox::new([6.0, 6.0, 9.0])?);
     beads.add(Vector3::new(2.5, 3.0, 3.0), Vector3::zeros(), 1.0, 0)?; // on the plane z = 3
     beads.add(Vector3::new(2.5, 3.0, 8.9), Vector3::new(0.0, 0.0, 0.3), 1.0, 0)?; // wraps to z = 0
     beads.add(Vector3::new(2.5, 3.0, 0.8), Vector3::zeros(), 1.0, 0)?;
+    // 6 rows: bricks of rows 0..3, 3..6 along y on 2 ranks, 0..2, 2..4, 4..6 on 3.
+    beads.add(Vector3::new(4.5, 4.0, 5.5), Vector3::zeros(), 1.0, 0)?; // on the row y = 4
+    beads.add(Vector3::new(4.5, 5.9, 4.6), Vector3::new(0.0, 0.3, 0.0), 1.0, 0)?; // wraps to y = 0
+    beads.add(Vector3::new(4.5, 0.6, 4.6), Vector3::zeros(), 1.0, 0)?;
     let mut bonds = Topology::new();
     bonds.add_bond(1, 2)?;
+    bonds.add_bond(4, 5)?;
     let force_field = ForceField::new(1)
         .with_pair(0, 0, LennardJones::wca(1e-4, 0.8)?)
         .with_bonds(bonds, Fene::new(30.0 * 1e-4, 1.5)?);
@@ -43,7 +56,11 @@ fn main() -> lbmd::Result<()> {
     let p = system.particles().expect("beads");
     let beads_print = p.fingerprint();
     if ranks.is_root() {
-        println!("fingerprints {fluid:016x} {beads_print:016x}; wrapped bead at z = {:.3}", p.positions()[1].z);
+        let wrapped = (p.positions()[1].z, p.positions()[4].y);
+        println!(
+            "fingerprints {fluid:016x} {beads_print:016x}; wrapped beads at z = {:.3}, y = {:.3}",
+            wrapped.0, wrapped.1
+        );
         println!("momentum drift {drift:.3e}");
     }
     Ok(())

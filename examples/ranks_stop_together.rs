@@ -24,7 +24,7 @@ fn main() -> lbmd::Result<()> {
     }
     if ranks.rank() == ranks.count() / 2 {
         // A negative rest population at one owned node of the middle rank.
-        let node = fluid.owned_nodes().start + 7;
+        let node = fluid.owned_nodes().nth(7).expect("a rank owns more than 7 nodes");
         let mut populations = fluid.populations(node);
         populations.as_mut()[0] = -5.0;
         fluid.set_populations(node, &populations);

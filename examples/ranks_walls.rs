@@ -1,12 +1,14 @@
-//! Walls cut with a shared fluid's slabs: a plane wall that closes x and cuts every slab, a
+//! Walls cut with a shared fluid's bricks: a plane wall that closes x and cuts every slab, a
 //! cylinder across the periodic wrap of z, a moving sphere across slab faces, a thermal fluid
 //! driven by a body force, and beads with a bond next to the solid nodes. The run prints the
 //! fluid's and the beads' fingerprints, every wall's impulse and the total momentum, bit for bit
 //! (`.ci/mpi` compares 1 to 4 ranks, and a checkpoint written on 3 ranks and resumed on 2 and
 //! on 1; the lines must be equal).
 //!
-//! `ranks_walls [STEPS] [--checkpoint FILE | --resume FILE]`: `STEPS` LB steps (default 40) from
-//! a thermalised start, writing a checkpoint at the end; or resuming one and running to `STEPS`.
+//! `ranks_walls [STEPS] [--checkpoint FILE | --resume FILE] [--rank-grid 1xPyxPz]`: `STEPS` LB
+//! steps (default 40) from a thermalised start, writing a checkpoint at the end; or resuming one
+//! and running to `STEPS`; on the grid of ranks given (bricks cut along y and z), or the one
+//! lbmd picks (slabs of z planes here).
 //!
 //! `cargo build --release --features mpi --example ranks_walls` and
 //! `mpirun -np 3 target/release/examples/ranks_walls`
@@ -22,10 +24,13 @@ use lbmd::system::SystemBuilder;
 
 fn main() -> lbmd::Result<()> {
     let mpi = Mpi::init()?;
-    let ranks = mpi.world();
     let args: Vec<String> = std::env::args().skip(1).collect();
     let steps: u64 = args.first().and_then(|s| s.parse().ok()).unwrap_or(40);
     let file = |flag: &str| args.windows(2).find(|w| w[0] == flag).map(|w| w[1].clone());
+    let ranks = match file("--rank-grid") {
+        Some(grid) => mpi.world().with_grid(lbmd::ranks::parse_grid(&grid)?)?,
+        None => mpi.world(),
+    };
     // 12 planes: slabs of 6, 4 or 3 planes on 2, 3 or 4 ranks.
     let size = [8, 7, 12];
     let mut beads = Particles::new(SimBox::new(size.map(|n| n as f64))?);

@@ -7,8 +7,8 @@
 //! - [`Domain`]: the fluid's nodes: the box, the periodicity of each axis, the part of the box
 //!   this process owns with the [`Grid`] of its arrays, and the global id of each node (the key
 //!   of its noise, eq. 7). Walls make an axis non-periodic here; a rank of several
-//!   ([`crate::ranks`]) owns a slab of z planes between two ghost planes, its nodes keeping their
-//!   global ids.
+//!   ([`crate::ranks`]) owns a brick of whole x rows inside one ghost layer along each axis it
+//!   shares, its nodes keeping their global ids.
 
 use std::ops::Range;
 
@@ -128,10 +128,11 @@ fn fold(v: isize, n: isize) -> usize {
 /// process owns, and the [`Grid`] of this process's arrays (AD98's periodic box: every axis
 /// periodic, one process owning all, its arrays the box itself).
 ///
-/// Shared over ranks ([`crate::ranks::Ranks`]), a process owns a slab of whole z planes,
-/// `owned()[2]`, and its arrays hold that slab between two ghost planes (the planes just below
-/// and above it, periodically): the arrays' plane `0` is the box's plane `z_lo - 1`, plane `k`
-/// its plane `z_lo + k - 1`. A node's index is its place in this process's arrays; its
+/// Shared over ranks ([`crate::ranks::Ranks`]), a process owns a brick, `owned()`: whole x rows,
+/// and a range of y rows and of z planes. Along each axis it shares (y, z), its arrays hold the
+/// brick between two ghost layers (the rows or planes just below and above it, periodically):
+/// along such an axis the arrays' coordinate `0` is the box's `lo - 1`, coordinate `k` the box's
+/// `lo + k - 1`. A node's index is its place in this process's arrays; its
 /// [`Domain::global_id`] names it in the whole box and keys its random numbers, so that a result
 /// does not depend on how the box is shared out.
 ///
@@ -145,15 +146,16 @@ fn fold(v: isize, n: isize) -> usize {
 /// ```
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Domain {
-    /// The arrays' points: the box, or the owned slab with its two ghost planes.
+    /// The arrays' points: the box, or the owned brick with its ghost layers.
     grid: Grid,
     /// The whole box.
     size: [usize; 3],
     periodic: [bool; 3],
     /// The nodes this process owns, per axis (all of them on one process).
     owned: [Range<usize>; 3],
-    /// Ghost planes on each side of the owned slab: 0 on one process, 1 on a slab.
-    ghost: usize,
+    /// Ghost layers on each side of the owned nodes along each axis: 0 where this process owns
+    /// the whole axis, 1 where it shares it.
+    ghost: [usize; 3],
 }
 
 impl Domain {
@@ -169,28 +171,30 @@ impl Domain {
         if nodes.is_none_or(|c| c > MAX_NODES) {
             return Err(Error::invalid("nx*ny*nz", format!("{size:?}"), "at most 2^40 nodes"));
         }
-        Ok(Domain { grid: Grid::new(size), size, periodic: [true; 3], owned: size.map(|n| 0..n), ghost: 0 })
+        Ok(Domain { grid: Grid::new(size), size, periodic: [true; 3], owned: size.map(|n| 0..n), ghost: [0; 3] })
     }
-    /// The box of `size` nodes of which this process owns the z planes `planes` (at least one),
-    /// held between two ghost planes; the whole box when `planes` is all of it.
-    pub(crate) fn slab(size: [usize; 3], planes: Range<usize>) -> Result<Self> {
+    /// The box of `size` nodes of which this process owns the brick `owned` (whole x rows, at
+    /// least one node along y and z), held inside a ghost layer along each axis it does not own
+    /// whole; the whole box when `owned` is all of it.
+    pub(crate) fn brick(size: [usize; 3], owned: [Range<usize>; 3]) -> Result<Self> {
         let mut d = Domain::new(size)?;
-        if planes.start >= planes.end || planes.end > size[2] {
-            return Err(Error::invalid(
-                "owned z planes",
-                format!("{planes:?}"),
-                format!("a range inside 0..{}", size[2]),
-            ));
+        for (a, r) in owned.iter().enumerate() {
+            let whole_x = a > 0 || r.len() == size[0];
+            if r.start >= r.end || r.end > size[a] || !whole_x {
+                return Err(Error::invalid(
+                    ["owned x rows", "owned y rows", "owned z planes"][a],
+                    format!("{r:?}"),
+                    format!("a range inside 0..{} (all of it along x)", size[a]),
+                ));
+            }
         }
-        if planes.len() < size[2] {
-            d.grid = Grid::new([size[0], size[1], planes.len() + 2]);
-            d.ghost = 1;
-        }
-        d.owned[2] = planes;
+        d.ghost = std::array::from_fn(|a| usize::from(owned[a].len() < size[a]));
+        d.grid = Grid::new(std::array::from_fn(|a| owned[a].len() + 2 * d.ghost[a]));
+        d.owned = owned;
         Ok(d)
     }
     /// The points of this process's arrays (numbering, wrap, neighbours): the box on one
-    /// process, the owned slab with its ghost planes on a rank of several.
+    /// process, the owned brick with its ghost layers on a rank of several.
     #[inline(always)]
     pub fn grid(&self) -> &Grid {
         &self.grid
@@ -205,12 +209,13 @@ impl Domain {
     /// the nodes this process owns.
     #[inline]
     pub fn owned_node(&self, id: usize) -> Option<usize> {
-        if self.ghost == 0 {
+        if !self.is_shared() {
             return Some(id);
         }
-        let plane = self.grid.stride[2];
-        let z = id / plane;
-        self.owned[2].contains(&z).then(|| (z - self.owned[2].start + self.ghost) * plane + id % plane)
+        let p = self.whole().coords(id);
+        (0..3)
+            .all(|a| self.owned[a].contains(&p[a]))
+            .then(|| self.grid.index(std::array::from_fn(|a| p[a] - self.owned[a].start + self.ghost[a])))
     }
     /// Nodes of the whole box along x, y, z.
     #[inline(always)]
@@ -239,96 +244,169 @@ impl Domain {
     pub fn owned(&self) -> &[Range<usize>; 3] {
         &self.owned
     }
-    /// Whether this process holds only part of the box (a slab between ghost planes).
+    /// Whether this process holds only part of the box (a brick inside ghost layers).
     pub fn is_shared(&self) -> bool {
-        self.ghost > 0
+        self.ghost != [0; 3]
+    }
+    /// Whether this process shares each axis with other ranks (holds ghost layers along it).
+    pub(crate) fn shared_axes(&self) -> [bool; 3] {
+        self.ghost.map(|g| g > 0)
+    }
+    /// The coordinates along `axis` of this process's arrays that it owns and steps.
+    #[inline]
+    pub(crate) fn owned_range(&self, axis: usize) -> Range<usize> {
+        self.ghost[axis]..self.ghost[axis] + self.owned[axis].len()
     }
     /// The planes of this process's arrays that it owns and steps.
     pub(crate) fn owned_planes(&self) -> Range<usize> {
-        self.ghost..self.ghost + self.owned[2].len()
+        self.owned_range(2)
+    }
+    /// The y rows of each of this process's planes that it owns and steps.
+    pub(crate) fn owned_rows(&self) -> Range<usize> {
+        self.owned_range(1)
+    }
+    /// The owned nodes of array plane `k`, in index order: one run of whole x rows.
+    #[inline]
+    pub(crate) fn owned_in_plane(&self, k: usize) -> Range<usize> {
+        let (rows, [_, row, plane]) = (self.owned_rows(), self.grid.stride);
+        k * plane + rows.start * row..k * plane + rows.end * row
     }
     /// The nodes of this process's arrays that it owns and steps, in index order (all of them
-    /// on one process).
-    pub(crate) fn owned_nodes(&self) -> Range<usize> {
-        let (planes, plane) = (self.owned_planes(), self.grid.stride[2]);
-        planes.start * plane..planes.end * plane
+    /// on one process): plane by plane, the owned rows of each.
+    pub(crate) fn owned_nodes(&self) -> impl Iterator<Item = usize> + Clone + '_ {
+        self.owned_planes().flat_map(|k| self.owned_in_plane(k))
     }
-    /// The box's z plane of array plane `k`.
+    /// Whether node `i` of this process's arrays is one it owns (not a ghost).
     #[inline]
-    fn box_plane(&self, k: usize) -> usize {
-        (self.owned[2].start + self.size[2] + k - self.ghost) % self.size[2]
+    pub(crate) fn is_owned(&self, i: usize) -> bool {
+        let p = self.grid.coords(i);
+        (1..3).all(|a| self.owned_range(a).contains(&p[a]))
+    }
+    /// The box's coordinate along `axis` of the arrays' coordinate `k`.
+    #[inline]
+    fn box_coord(&self, axis: usize, k: usize) -> usize {
+        let n = self.size[axis];
+        (self.owned[axis].start + n + k - self.ghost[axis]) % n
     }
     /// Index of node `(x, y, z)` (the box's coordinates) in this process's arrays.
     ///
     /// # Panics
     /// If a coordinate is outside the box (like an index out of bounds: `(8, 0, 0)` in an 8^3
-    /// box would otherwise alias node `(0, 1, 0)`), or, on a rank, outside its slab and ghost
-    /// planes. For stencils that reach across the box edge use [`Grid::wrap`].
+    /// box would otherwise alias node `(0, 1, 0)`), or, on a rank, outside its brick and ghost
+    /// layers. For stencils that reach across the box edge use [`Grid::wrap`].
     #[inline]
     pub fn node(&self, p: [usize; 3]) -> usize {
         let [nx, ny, nz] = self.size;
         let [x, y, z] = p;
         assert!(x < nx && y < ny && z < nz, "node ({x}, {y}, {z}) is outside the {nx}x{ny}x{nz} grid");
-        if self.ghost == 0 {
+        if !self.is_shared() {
             return self.grid.index(p);
         }
-        let k = (z + nz + self.ghost - self.owned[2].start) % nz;
+        let k: [usize; 3] = std::array::from_fn(|a| {
+            let n = self.size[a];
+            (p[a] + n + self.ghost[a] - self.owned[a].start) % n
+        });
         assert!(
-            k < self.grid.size[2],
-            "node ({x}, {y}, {z}) is outside this rank's planes {:?} and their ghost planes",
-            self.owned[2]
+            (0..3).all(|a| k[a] < self.grid.size[a]),
+            "node ({x}, {y}, {z}) is outside this rank's nodes {:?} and their ghost layers",
+            self.owned
         );
-        self.grid.index([x, y, k])
+        self.grid.index(k)
     }
     /// Coordinates of node `i` in the box.
     #[inline]
     pub fn coords(&self, i: usize) -> [usize; 3] {
-        let [x, y, k] = self.grid.coords(i);
-        [x, y, if self.ghost == 0 { k } else { self.box_plane(k) }]
+        let k = self.grid.coords(i);
+        if !self.is_shared() {
+            return k;
+        }
+        std::array::from_fn(|a| self.box_coord(a, k[a]))
     }
     /// The id of node `i` in the whole box (below 2^40): the key of its random numbers.
     #[inline(always)]
     pub fn global_id(&self, i: usize) -> u64 {
-        if self.ghost == 0 {
+        if !self.is_shared() {
             return i as u64;
         }
-        let plane = self.grid.stride[2];
-        (i % plane + self.box_plane(i / plane) * plane) as u64
+        self.whole().index(self.coords(i)) as u64
     }
+}
+
+/// The whole box's `fields` fields from the ranks' parts: `parts[r]` holds each field's values
+/// at the nodes of the brick `bricks[r]` (`Fluid::owned_nodes` order: plane by plane, row by
+/// row), one field after the other; the result holds each field in the box's node order.
+pub(crate) fn join_bricks<'a, T: Copy + Default + 'a>(
+    size: [usize; 3],
+    bricks: &[[Range<usize>; 3]],
+    parts: impl IntoIterator<Item = &'a [T]>,
+    fields: usize,
+) -> Vec<T> {
+    let whole = Grid::new(size);
+    let mut out = vec![T::default(); fields * whole.len()];
+    for (part, b) in parts.into_iter().zip(bricks) {
+        let m = b.iter().map(|r| r.len()).product::<usize>();
+        let ids = b[2].clone().flat_map(|z| b[1].clone().map(move |y| (y, z))).flat_map(|(y, z)| {
+            let at = whole.index([0, y, z]);
+            at..at + size[0]
+        });
+        for f in 0..fields {
+            for (k, id) in ids.clone().enumerate() {
+                out[f * whole.len() + id] = part[f * m + k];
+            }
+        }
+    }
+    out
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    /// A slab's arrays: node, coordinates, global id and owned node agree, the ghost planes
-    /// are the box's planes just below and above the slab (periodically), and the owned nodes'
-    /// global ids are the whole planes of the slab, for slabs at either box edge and inside.
+    /// A brick's arrays: node, coordinates, global id and owned node agree, the ghost layers
+    /// are the box's rows and planes just below and above the brick (periodically), and the
+    /// owned nodes are the brick's, for slabs of z planes and for bricks split along y and z, at
+    /// either box edge and inside.
     #[test]
-    fn a_slab_maps_its_nodes_to_the_box() {
-        let size = [3, 2, 7];
-        let plane = 6;
-        for planes in [0..2, 2..5, 5..7, 3..4] {
-            let d = Domain::slab(size, planes.clone()).unwrap();
+    fn a_brick_maps_its_nodes_to_the_box() {
+        let size = [3, 5, 7];
+        for (ys, zs) in
+            [(0..5, 0..2), (0..5, 2..5), (0..5, 5..7), (0..5, 3..4), (0..2, 0..7), (1..3, 5..7), (4..5, 2..5)]
+        {
+            let d = Domain::brick(size, [0..3, ys.clone(), zs.clone()]).unwrap();
             assert!(d.is_shared());
-            assert_eq!(d.len(), plane * (planes.len() + 2));
-            assert_eq!(d.owned_planes(), 1..planes.len() + 1);
+            let gy = usize::from(ys.len() < 5);
+            let gz = usize::from(zs.len() < 7);
+            assert_eq!(d.len(), 3 * (ys.len() + 2 * gy) * (zs.len() + 2 * gz));
+            assert_eq!(d.owned_planes(), gz..zs.len() + gz);
+            assert_eq!(d.owned_rows(), gy..ys.len() + gy);
+            let owned: Vec<usize> = d.owned_nodes().collect();
+            assert_eq!(owned.len(), 3 * ys.len() * zs.len());
             for i in 0..d.len() {
                 let c = d.coords(i);
                 assert_eq!(d.global_id(i), d.whole().index(c) as u64);
-                assert_eq!(d.node(c), i, "{planes:?} node {i} at {c:?}");
-                let owned = d.owned_planes().contains(&(i / plane));
-                assert_eq!(d.owned_node(d.global_id(i) as usize), owned.then_some(i));
+                assert_eq!(d.node(c), i, "{ys:?} {zs:?} node {i} at {c:?}");
+                let mine = ys.contains(&c[1]) && zs.contains(&c[2]) && d.grid().coords(i)[1] >= gy;
+                let mine = mine && d.owned_rows().contains(&d.grid().coords(i)[1]);
+                let mine = mine && d.owned_planes().contains(&d.grid().coords(i)[2]);
+                assert_eq!(d.is_owned(i), mine);
+                assert_eq!(owned.binary_search(&i).is_ok(), mine);
+                assert_eq!(d.owned_node(d.global_id(i) as usize), mine.then_some(i));
             }
-            let below = (planes.start + 6) % 7;
-            assert_eq!(d.coords(0)[2], below);
-            assert_eq!(d.coords(d.len() - 1)[2], planes.end % 7);
+            if gz == 1 {
+                assert_eq!(d.coords(0)[2], (zs.start + 6) % 7);
+                assert_eq!(d.coords(d.len() - 1)[2], zs.end % 7);
+            }
+            if gy == 1 {
+                assert_eq!(d.coords(0)[1], (ys.start + 4) % 5);
+                assert_eq!(d.coords(d.len() - 1)[1], ys.end % 5);
+            }
         }
-        let whole = Domain::slab(size, 0..7).unwrap();
+        let whole = Domain::brick(size, [0..3, 0..5, 0..7]).unwrap();
         assert!(!whole.is_shared());
         assert_eq!(whole, Domain::new(size).unwrap());
-        assert!(Domain::slab(size, 3..3).is_err());
-        assert!(Domain::slab(size, 5..8).is_err());
+        assert!(Domain::brick(size, [0..3, 0..5, 3..3]).is_err());
+        assert!(Domain::brick(size, [0..3, 0..5, 5..8]).is_err());
+        assert!(Domain::brick(size, [0..2, 0..5, 0..7]).is_err());
     }
 
     /// The wrap is `rem_euclid` for any integer, and the neighbour of a point is the wrap of its

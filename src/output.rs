@@ -82,18 +82,30 @@ impl VtkSeries {
     ) -> Result<()> {
         let mut blocks = vti_blocks(fluid, units);
         if fluid.domain().is_shared() {
-            let Some(slabs) = fluid.execution().ranks().gather(&blocks.concat()) else {
+            let ranks = fluid.execution().ranks();
+            let Some(bricks) = ranks.gather(&blocks.concat()) else {
                 self.frames.push((time, file_name));
                 return Ok(());
             };
-            // Each rank's bytes: its density, velocity and kind blocks, 8 + 24 + 1 per node.
-            blocks = [Vec::new(), Vec::new(), Vec::new()];
-            for slab in &slabs {
-                let m = slab.len() / 33;
-                blocks[0].extend_from_slice(&slab[..8 * m]);
-                blocks[1].extend_from_slice(&slab[8 * m..32 * m]);
-                blocks[2].extend_from_slice(&slab[32 * m..]);
-            }
+            // Each rank's bytes: its density, velocity and kind blocks, 8 + 24 + 1 per node, put
+            // in their places in VTK's point order (the box's node order).
+            let owned: Vec<_> = (0..bricks.len())
+                .map(|r| ranks.brick_of(r, fluid.size()).expect("the grid the fluid was built on"))
+                .collect();
+            let split = |b: &Vec<u8>| {
+                let m = b.len() / 33;
+                (
+                    b[..8 * m].chunks_exact(8).map(|c| c.try_into().unwrap()).collect::<Vec<[u8; 8]>>(),
+                    b[8 * m..32 * m].chunks_exact(24).map(|c| c.try_into().unwrap()).collect::<Vec<[u8; 24]>>(),
+                    b[32 * m..].to_vec(),
+                )
+            };
+            let parts: Vec<_> = bricks.iter().map(split).collect();
+            let size = fluid.size();
+            let density = crate::domain::join_bricks(size, &owned, parts.iter().map(|p| &p.0[..]), 1);
+            let velocity = crate::domain::join_bricks(size, &owned, parts.iter().map(|p| &p.1[..]), 1);
+            let kind = crate::domain::join_bricks(size, &owned, parts.iter().map(|p| &p.2[..]), 1);
+            blocks = [density.concat(), velocity.concat(), kind];
         }
         write_vti(path, fluid.size(), units, &blocks).map_err(io_error(path))?;
         self.frames.push((time, file_name));
@@ -112,15 +124,14 @@ impl VtkSeries {
 /// The density, velocity and node-kind blocks of the nodes this process owns, in VTK's point
 /// order (x fastest, then y, then z, whatever the fluid's own numbering), in the scene's units.
 fn vti_blocks<L: Lattice>(fluid: &Fluid<L>, units: &Units) -> [Vec<u8>; 3] {
-    let [nx, ny, _] = fluid.size();
     let domain = fluid.domain();
-    let zs = domain.owned()[2].clone();
-    let n = nx * ny * zs.len();
+    let [xs, ys, zs] = domain.owned().clone();
+    let n = xs.len() * ys.len() * zs.len();
     let (mut density, mut velocity) = (Vec::with_capacity(8 * n), Vec::with_capacity(24 * n));
     let mut kind = Vec::with_capacity(n);
     for z in zs {
-        for y in 0..ny {
-            for x in 0..nx {
+        for y in ys.clone() {
+            for x in xs.clone() {
                 let node = domain.node([x, y, z]);
                 kind.push(match fluid.node_kind(node) {
                     NodeKind::Fluid => 0,

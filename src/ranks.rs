@@ -1,13 +1,15 @@
-//! Who shares the box: the processes of an MPI job (with the `mpi` feature), each owning a slab
-//! of whole z planes of the fluid ([`crate::domain::Domain`]).
+//! Who shares the box: the processes of an MPI job (with the `mpi` feature), each owning a brick
+//! of the fluid ([`crate::domain::Domain`]): whole x rows, a range of y rows and a range of z
+//! planes, on a `1 x P_y x P_z` Cartesian grid of ranks ([`Ranks::grid`]).
 //!
 //! A [`Ranks`] is part of a run's [`crate::execution::Execution`], as its threads are: a fluid
-//! built on several ranks keeps on each only its slab between two ghost planes, and exchanges per
-//! step only the populations that cross each slab face (5 of the 19 per node and face, in the AA
-//! pattern's two phases: `src/lattice/halo.rs`). Every result is bit-identical to one process's
-//! (docs/user-guide.md, "Several processes"): the noise is keyed by global node ids and the step,
-//! each node's arithmetic is the same, and every sum over nodes is taken plane by plane in the
-//! box's z order.
+//! built on several ranks keeps on each only its brick inside one ghost layer, and exchanges per
+//! step only the populations that cross each face and edge of the brick (5 of the 19 per node of
+//! a face, 1 per node of an edge, in the AA pattern's two phases: `src/lattice/halo.rs`). Every
+//! result is bit-identical to one process's (docs/user-guide.md, "Several processes"): the noise
+//! is keyed by global node ids and the step, each node's arithmetic is the same, and every sum
+//! over nodes is taken node by node in the box's order within a z plane (carried from rank to
+//! rank along y), then plane by plane in z order.
 //!
 //! Without the `mpi` feature there is one rank, and nothing here costs anything.
 //!
@@ -15,7 +17,8 @@
 //! use lbmd::ranks::Ranks;
 //! let one = Ranks::single();
 //! assert_eq!((one.rank(), one.count()), (0, 1));
-//! assert_eq!(one.slab(10).unwrap(), 0..10);
+//! assert_eq!(one.grid([10, 10, 10]).unwrap(), [1, 1, 1]);
+//! assert_eq!(one.brick([10, 8, 6]).unwrap(), [0..10, 0..8, 0..6]);
 //! ```
 
 use std::ops::Range;
@@ -28,6 +31,8 @@ use crate::error::{Error, Result};
 pub struct Ranks {
     #[cfg(feature = "mpi")]
     comm: Option<std::sync::Arc<Comm>>,
+    /// The grid of ranks asked for ([`Ranks::with_grid`]); chosen per box otherwise.
+    grid: Option<[usize; 3]>,
 }
 
 /// An MPI communicator that may move between threads: a step runs on whichever thread its
@@ -91,54 +96,174 @@ impl Ranks {
     pub fn is_root(&self) -> bool {
         self.rank() == 0
     }
-    /// The z planes of a box of `nz` planes that this rank owns: rank `r` of `P` has
-    /// `nz r / P .. nz (r + 1) / P` (slabs differ by at most one plane). Refuses fewer planes
-    /// than ranks: a slab must hold at least one plane, the stencil's reach.
-    pub fn slab(&self, nz: usize) -> Result<Range<usize>> {
-        let (r, p) = (self.rank(), self.count());
-        if nz < p {
+    /// The same processes on the grid of ranks `grid = [1, P_y, P_z]` (`P_y P_z` of them)
+    /// instead of the one [`Ranks::grid`] picks. Refuses a grid that splits x (the kernel's
+    /// vectorised rows run along whole x rows) or whose product is not the rank count.
+    pub fn with_grid(mut self, grid: [usize; 3]) -> Result<Self> {
+        let p = self.count();
+        if grid[0] != 1 || grid[1] * grid[2] != p || grid.contains(&0) {
             return Err(Error::invalid(
-                "grid nz",
-                format!("{nz} planes for {p} ranks"),
-                format!(
-                    "at least one z plane per rank, nz >= {p}: each rank owns a slab of whole z planes, at least one \
-                     thick (the populations stream one plane per step); a larger box or fewer ranks"
-                ),
+                "grid of ranks",
+                format!("{}x{}x{}", grid[0], grid[1], grid[2]),
+                format!("1 x P_y x P_z with P_y P_z = {p} ranks (x is never split: the kernel steps whole x rows)"),
             ));
         }
-        Ok(nz * r / p..nz * (r + 1) / p)
-    }
-    /// The ranks owning the slabs below and above this one (periodically).
-    fn neighbours(&self) -> [usize; 2] {
-        let (r, p) = (self.rank(), self.count());
-        [(r + p - 1) % p, (r + 1) % p]
+        self.grid = Some(grid);
+        Ok(self)
     }
 
-    /// Sends `send[0]` to the rank below and `send[1]` to the rank above, receives what they send
-    /// into `recv[0]` (from below) and `recv[1]` (from above), and runs `during` while the
+    /// The grid of ranks `[1, P_y, P_z]` a box of `size` nodes is cut into: the one asked for
+    /// ([`Ranks::with_grid`]), or the one of least halo per rank ([`least_halo_grid`]: slabs of
+    /// z planes on a tie). Refuses a grid with fewer nodes than ranks along an axis: a brick
+    /// must hold at least one row and one plane, the stencil's reach.
+    pub fn grid(&self, size: [usize; 3]) -> Result<[usize; 3]> {
+        let p = self.count();
+        let [nx, ny, nz] = size;
+        let fits = |g: &[usize; 3]| g[1] <= ny && g[2] <= nz;
+        if let Some(g) = self.grid {
+            return match fits(&g) {
+                true => Ok(g),
+                false => Err(Error::invalid(
+                    "grid",
+                    format!("{nx}x{ny}x{nz} nodes for a {}x{}x{} grid of ranks", g[0], g[1], g[2]),
+                    format!(
+                        "at least one y row and one z plane per rank: n_y >= {} and n_z >= {} (each rank owns a brick \
+                         at least one node thick, the populations stream one node per step); a larger box or another \
+                         grid of ranks",
+                        g[1], g[2]
+                    ),
+                )),
+            };
+        }
+        least_halo_grid(size, p).ok_or_else(|| {
+            Error::invalid(
+                "grid",
+                format!("{nx}x{ny}x{nz} nodes for {p} ranks"),
+                format!(
+                    "a 1 x P_y x P_z grid of ranks with P_y P_z = {p}, n_y >= P_y and n_z >= P_z (at least one y \
+                     row and one z plane per rank: the populations stream one node per step); a larger box or \
+                     fewer ranks"
+                ),
+            )
+        })
+    }
+
+    /// [`Ranks::grid`] cut into slabs of whole z planes only, `1 x 1 x P` (what Lees-Edwards
+    /// faces need: their resampled rows run across y); refuses a grid asked for that splits y.
+    pub fn slab_grid(&self, size: [usize; 3]) -> Result<[usize; 3]> {
+        let slabs = [1, 1, self.count()];
+        match self.grid {
+            Some(g) if g != slabs => Err(Error::invalid(
+                "grid of ranks",
+                format!("{}x{}x{} with Lees-Edwards faces", g[0], g[1], g[2]),
+                format!("1x1x{}: slabs of whole z planes (the sheared faces' rows run across y)", self.count()),
+            )),
+            _ => self.clone().with_grid(slabs)?.grid(size),
+        }
+    }
+
+    /// The grid of ranks asked for ([`Ranks::with_grid`]), or slabs of z planes: what a fluid
+    /// holds once built (it asks for the grid it picked).
+    pub(crate) fn layout(&self) -> [usize; 3] {
+        self.grid.unwrap_or([1, 1, self.count()])
+    }
+
+    /// This rank's place `[0, r_y, r_z]` on `grid`: rank `r = r_y + P_y r_z`.
+    fn place(&self, grid: [usize; 3]) -> [usize; 3] {
+        let r = self.rank();
+        [0, r % grid[1], r / grid[1]]
+    }
+
+    /// The nodes of a box of `size` that rank `rank` owns along x, y and z: all of x, and along
+    /// y and z its share on [`Ranks::grid`], `n r / P .. n (r + 1) / P` for its place `r` of `P`
+    /// along the axis (shares differ by at most one node). Refused as [`Ranks::grid`] is.
+    pub fn brick_of(&self, rank: usize, size: [usize; 3]) -> Result<[Range<usize>; 3]> {
+        let g = self.grid(size)?;
+        let place = [0, rank % g[1], rank / g[1]];
+        Ok(std::array::from_fn(|a| size[a] * place[a] / g[a]..size[a] * (place[a] + 1) / g[a]))
+    }
+
+    /// The nodes of a box of `size` that this rank owns ([`Ranks::brick_of`]).
+    pub fn brick(&self, size: [usize; 3]) -> Result<[Range<usize>; 3]> {
+        self.brick_of(self.rank(), size)
+    }
+
+    /// The rank `step = [0, d_y, d_z]` (each -1, 0 or 1) away from this one on `grid`,
+    /// periodically.
+    pub(crate) fn neighbour(&self, grid: [usize; 3], step: [i32; 3]) -> usize {
+        let p = self.place(grid);
+        let at = |a: usize| (p[a] as i64 + step[a] as i64).rem_euclid(grid[a] as i64) as usize;
+        at(1) + grid[1] * at(2)
+    }
+
+    /// Sends `send[k]` to rank `to[k]` with tag `tags[k].0` and receives from the same rank the
+    /// message of tag `tags[k].1` into `recv[k]`, for every `k`, and runs `during` while the
     /// messages travel (non-blocking sends and receives). One rank: never called.
-    pub(crate) fn exchange(&self, send: [&[u8]; 2], recv: [&mut [u8]; 2], during: impl FnOnce()) {
+    pub(crate) fn exchange(
+        &self,
+        to: &[usize],
+        tags: &[(i32, i32)],
+        send: &[Vec<u8>],
+        recv: &mut [Vec<u8>],
+        during: impl FnOnce(),
+    ) {
         #[cfg(feature = "mpi")]
         if let Some(c) = &self.comm {
             use mpi::traits::{Communicator, Destination, Source};
-            let [below, above] = self.neighbours().map(|n| c.process_at_rank(n as i32));
-            let [recv_below, recv_above] = recv;
-            // Tag 0 travels down, tag 1 up: with two ranks both neighbours are the same rank.
             mpi::request::scope(|scope| {
-                let r0 = below.immediate_receive_into_with_tag(scope, recv_below, 1);
-                let r1 = above.immediate_receive_into_with_tag(scope, recv_above, 0);
-                let s0 = below.immediate_send_with_tag(scope, send[0], 0);
-                let s1 = above.immediate_send_with_tag(scope, send[1], 1);
+                let mut pending = Vec::with_capacity(2 * to.len());
+                for ((&r, &(_, tag)), buf) in to.iter().zip(tags).zip(recv.iter_mut()) {
+                    pending.push(c.process_at_rank(r as i32).immediate_receive_into_with_tag(scope, &mut buf[..], tag));
+                }
+                let sent: Vec<_> = to
+                    .iter()
+                    .zip(tags)
+                    .zip(send)
+                    .map(|((&r, &(tag, _)), buf)| {
+                        c.process_at_rank(r as i32).immediate_send_with_tag(scope, &buf[..], tag)
+                    })
+                    .collect();
                 during();
-                r0.wait();
-                r1.wait();
-                s0.wait();
-                s1.wait();
+                pending.into_iter().for_each(|r| {
+                    r.wait();
+                });
+                sent.into_iter().for_each(|r| {
+                    r.wait();
+                });
             });
             return;
         }
-        let _ = (send, recv, self.neighbours());
+        let _ = (to, tags, send, recv);
         during();
+    }
+
+    /// Runs `add` on `running`, the running values of a sum (or hash) over the nodes of this
+    /// rank's z planes, after the ranks before it along y on `grid` have added their rows (it
+    /// receives their `running`) and before those after it (it sends them its own): so the
+    /// values come out as if one process had gone through each plane node by node in the box's
+    /// order. Returns whether this rank holds the finished values (the last along y). Blocking
+    /// messages along y; nothing to send on a grid of one rank along y.
+    pub(crate) fn carry_along_y(&self, grid: [usize; 3], running: &mut [f64], add: impl FnOnce(&mut [f64])) -> bool {
+        let y = self.place(grid)[1];
+        #[cfg(feature = "mpi")]
+        if let Some(c) = self.comm.as_ref().filter(|_| grid[1] > 1) {
+            use mpi::traits::{Communicator, Destination, Source};
+            if y > 0 {
+                let mut bits = vec![0u64; running.len()];
+                c.process_at_rank(self.neighbour(grid, [0, -1, 0]) as i32).receive_into(&mut bits[..]);
+                running.iter_mut().zip(bits).for_each(|(v, b)| *v = f64::from_bits(b));
+            }
+            add(running);
+            if y + 1 < grid[1] {
+                let bits: Vec<u64> = running.iter().map(|v| v.to_bits()).collect();
+                c.process_at_rank(self.neighbour(grid, [0, 1, 0]) as i32).send(&bits[..]);
+                return false;
+            }
+            return true;
+        }
+        let _ = y;
+        add(running);
+        true
     }
 
     /// The lowest rank for which `failed` is true on that rank, on every rank (one small
@@ -216,6 +341,49 @@ impl Ranks {
     }
 }
 
+/// The `1 x P_y x P_z` grid of `ranks` ranks (`P_y P_z = ranks`, at least one y row and one z
+/// plane of a box of `size` per rank) whose bricks send the least halo: the populations crossing
+/// a z face scale with `n_x n_y / P_y`, a y face's with `n_x n_z / P_z`; slabs of z planes
+/// (`P_y = 1`) on a tie, then the larger `P_z`. `None` where no grid fits ([`Ranks::grid`]).
+///
+/// ```
+/// use lbmd::ranks::least_halo_grid;
+/// assert_eq!(least_halo_grid([64; 3], 4), Some([1, 1, 4])); // a tie: slabs
+/// assert_eq!(least_halo_grid([64; 3], 8), Some([1, 2, 4]));
+/// assert_eq!(least_halo_grid([256; 3], 1000), Some([1, 25, 40]));
+/// assert_eq!(least_halo_grid([4; 3], 5), None);
+/// ```
+pub fn least_halo_grid(size: [usize; 3], ranks: usize) -> Option<[usize; 3]> {
+    let [_, ny, nz] = size;
+    let halo = |g: &[usize; 3]| {
+        let z_faces = if g[2] > 1 { ny.div_ceil(g[1]) } else { 0 };
+        let y_faces = if g[1] > 1 { nz.div_ceil(g[2]) } else { 0 };
+        z_faces + y_faces
+    };
+    // Ties go to the larger P_z: slabs first (`min_by_key` keeps the first of equals).
+    (1..=ranks)
+        .rev()
+        .filter(|pz| ranks.is_multiple_of(*pz))
+        .map(|pz| [1, ranks / pz, pz])
+        .filter(|g| g[1] <= ny && g[2] <= nz)
+        .min_by_key(halo)
+}
+
+/// A grid of ranks written `AxBxC` (`1x2x2`), as a program's flag gives it
+/// ([`Ranks::with_grid`]).
+///
+/// ```
+/// assert_eq!(lbmd::ranks::parse_grid("1x2x3").unwrap(), [1, 2, 3]);
+/// assert!(lbmd::ranks::parse_grid("2x2").is_err());
+/// ```
+pub fn parse_grid(text: &str) -> Result<[usize; 3]> {
+    let parts: Vec<Option<usize>> = text.split('x').map(|p| p.trim().parse().ok()).collect();
+    match parts[..] {
+        [Some(a), Some(b), Some(c)] => Ok([a, b, c]),
+        _ => Err(Error::invalid("grid of ranks", text, "three counts written AxBxC, such as 1x2x2")),
+    }
+}
+
 /// MPI for the life of a program (the `mpi` feature): initialised by [`Mpi::init`], finalised
 /// when dropped, which must happen on every rank before it exits (hold it in `main`).
 ///
@@ -251,6 +419,6 @@ impl Mpi {
     }
     /// Every process of the job.
     pub fn world(&self) -> Ranks {
-        Ranks { comm: Some(std::sync::Arc::new(Comm(self.universe.world()))) }
+        Ranks { comm: Some(std::sync::Arc::new(Comm(self.universe.world()))), grid: None }
     }
 }

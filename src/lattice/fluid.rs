@@ -16,9 +16,9 @@ use super::layout;
 use super::noise::{Noise, Variates, relaxation};
 use super::sheared_faces::ShearedFaces;
 use super::storage::{Precision, Real, Store, load};
-use super::stream_collide::{self, FORCE_BLOCK, PlaneSummary, StepInput};
+use super::stream_collide::{self, Block, FORCE_BLOCK, PlaneSummary, StepInput};
 use super::walls::{NodeKind, Wall, Walls};
-use crate::domain::Domain;
+use crate::domain::{Domain, join_bricks};
 use crate::error::{Error, Result, check_non_negative, check_positive, significant};
 use crate::execution::Execution;
 use crate::lees_edwards::LeesEdwards;
@@ -290,18 +290,26 @@ impl<L: Lattice> Fluid<L> {
     }
 
     /// [`Fluid::new`] stepped with `execution`; shared over its ranks
-    /// ([`Execution::with_ranks`]), each process holds the z planes [`Ranks::slab`] gives it
-    /// between two ghost planes (refused with fewer planes than ranks). The node accessors
-    /// then take the nodes of this rank's planes and ghost planes, [`Fluid::total_mass`] and
+    /// ([`Execution::with_ranks`]), each process holds the brick [`Ranks::brick`] gives it
+    /// inside a ghost layer (refused with fewer rows or planes than ranks along an axis; with
+    /// Lees-Edwards faces the ranks cut z planes only, `1 x 1 x P`). The node accessors
+    /// then take the nodes of this rank's brick and ghost layers, [`Fluid::total_mass`] and
     /// [`Fluid::total_momentum`] are the whole box's on every rank (collective calls, as
     /// [`Fluid::step`] is), and everything is bit-identical to one process.
     pub fn with_execution(params: FluidParams, execution: Execution) -> Result<Self> {
         params.validate::<L>()?;
         let ranks = execution.ranks().clone();
-        let domain = Domain::slab(params.size, ranks.slab(params.size[2])?)?;
+        let grid = match params.lees_edwards {
+            Some(_) => ranks.slab_grid(params.size)?,
+            None => ranks.grid(params.size)?,
+        };
+        let ranks = ranks.with_grid(grid)?;
+        let execution = execution.with_ranks(ranks.clone());
+        let domain = Domain::brick(params.size, ranks.brick(params.size)?)?;
         let n = domain.len();
         check_memory::<L>(&params, n)?;
         let walls = Walls::new(&domain);
+        let halo = Halo::new(&domain, &ranks, grid);
         if let Some(le) = &params.lees_edwards {
             if le.max_velocity() > 0.0 {
                 check_flow::<L>(&params.collision, 0.5 * le.max_velocity(), execution.limits())?;
@@ -328,7 +336,7 @@ impl<L: Lattice> Fluid<L> {
             planes: vec![PlaneSummary::default(); domain.owned()[2].len()],
             steps: 0,
             ranks,
-            halo: Halo::default(),
+            halo,
             probe: Probe::default(),
             comm: CommTime::default(),
             domain,
@@ -371,24 +379,25 @@ impl<L: Lattice> Fluid<L> {
     }
 
     /// [`Fluid::state`] of the whole box on rank 0 (`None` on the others) when the box is
-    /// shared: each rank's owned nodes gathered in rank order, which is the box's z order (a
-    /// collective call). Every slot a rank owns holds what one process holds there, in either
+    /// shared: each rank's owned nodes gathered and put in their places by their global ids
+    /// (a collective call). Every slot a rank owns holds what one process holds there, in either
     /// phase of the AA pattern, so the result is the one process's state bit for bit.
     #[cfg(feature = "serde")]
     pub(crate) fn whole_state(&self) -> Option<FluidState<'static>> {
         use std::borrow::Cow;
         let (n, owned) = (self.n_nodes(), self.owned_nodes());
-        let part = |v: &[f64]| fields_part(v, n, 1, &owned);
+        let part = |v: &[f64]| fields_part(v, n, 1, owned.clone());
         use super::storage::StoredValues;
         let pops = match &self.pops {
-            Store::F64(v) => StoredValues::F64(Cow::Owned(fields_part(v, n, L::Q, &owned))),
-            Store::F32(v) => StoredValues::F32(Cow::Owned(fields_part(v, n, L::Q, &owned))),
+            Store::F64(v) => StoredValues::F64(Cow::Owned(fields_part(v, n, L::Q, owned.clone()))),
+            Store::F32(v) => StoredValues::F32(Cow::Owned(fields_part(v, n, L::Q, owned.clone()))),
         };
-        let nz = self.size()[2];
-        let mut walls = self.walls.with_kinds(Vec::new(), 0..nz);
+        let size = self.size();
+        let everything = size.map(|n| 0..n);
+        let mut walls = self.walls.with_kinds(Vec::new(), &everything);
         walls.merge_pending(&self.ranks);
         let slab = Slab {
-            kinds: self.walls.kinds()[owned.clone()].to_vec(),
+            kinds: owned.clone().map(|c| self.walls.kinds()[c]).collect(),
             pops,
             force: self.force.each_ref().map(|f| part(f)),
             flags: owned.clone().map(|c| self.forced_blocks[c / FORCE_BLOCK]).collect(),
@@ -404,23 +413,29 @@ impl<L: Lattice> Fluid<L> {
             .iter()
             .map(|b| postcard::from_bytes(b).expect("a rank's own encoding"))
             .collect();
-        let joined =
-            |f: &dyn Fn(&Slab) -> &[f64]| slabs.iter().flat_map(|s| f(s).iter().copied()).collect::<Vec<f64>>();
+        let bricks: Vec<_> =
+            (0..slabs.len()).map(|r| self.ranks.brick_of(r, size).expect("the grid this fluid was built on")).collect();
+        let joined = |f: &dyn Fn(&Slab) -> &[f64]| join_bricks(size, &bricks, slabs.iter().map(f), 1);
         let pops = match &self.pops {
-            Store::F64(_) => StoredValues::F64(Cow::Owned(planes_joined::<f64>(
-                slabs.iter().map(|s| if let StoredValues::F64(v) = &s.pops { &v[..] } else { &[][..] }).collect(),
+            Store::F64(_) => StoredValues::F64(Cow::Owned(join_bricks(
+                size,
+                &bricks,
+                slabs.iter().map(|s| if let StoredValues::F64(v) = &s.pops { &v[..] } else { &[][..] }),
                 L::Q,
             ))),
-            Store::F32(_) => StoredValues::F32(Cow::Owned(planes_joined::<f32>(
-                slabs.iter().map(|s| if let StoredValues::F32(v) = &s.pops { &v[..] } else { &[][..] }).collect(),
+            Store::F32(_) => StoredValues::F32(Cow::Owned(join_bricks(
+                size,
+                &bricks,
+                slabs.iter().map(|s| if let StoredValues::F32(v) = &s.pops { &v[..] } else { &[][..] }),
                 L::Q,
             ))),
         };
         let whole = self.domain.whole().len();
-        let flags: Vec<bool> = slabs.iter().flat_map(|s| s.flags.iter().copied()).collect();
+        let flags: Vec<bool> = join_bricks(size, &bricks, slabs.iter().map(|s| &s.flags[..]), 1);
         let forced_blocks = (0..whole.div_ceil(FORCE_BLOCK))
             .map(|b| flags[b * FORCE_BLOCK..whole.min((b + 1) * FORCE_BLOCK)].contains(&true))
             .collect();
+        let kinds = join_bricks(size, &bricks, slabs.iter().map(|s| &s.kinds[..]), 1);
         Some(FluidState {
             pops,
             after_even: self.after_even,
@@ -432,17 +447,17 @@ impl<L: Lattice> Fluid<L> {
                     [0, 1, 2].map(|a| Cow::Owned(joined(&|s: &Slab| s.field.as_ref().map_or(&[][..], |f| &f[a])))),
                 ),
             }),
-            walls: Cow::Owned(walls.with_kinds(slabs.iter().flat_map(|s| s.kinds.iter().copied()).collect(), 0..nz)),
+            walls: Cow::Owned(walls.with_kinds(kinds, &everything)),
             steps: self.steps,
         })
     }
 
-    /// Restores the whole box's [`Fluid::state`] into this rank's planes and ghost planes (the
-    /// box's planes `z_lo - 1 ..= z_hi`, periodically), whatever the rank count that wrote it.
+    /// Restores the whole box's [`Fluid::state`] into this rank's brick and ghost layers,
+    /// whatever the rank count that wrote it.
     #[cfg(feature = "serde")]
     fn set_shared_state(&mut self, state: FluidState<'_>) -> Result<()> {
         let whole = self.domain.whole().len();
-        let (n, plane) = (self.n_nodes(), self.domain.grid().stride()[2]);
+        let (n, nx) = (self.n_nodes(), self.size()[0]);
         let fits = state.pops.len() == L::Q * whole
             && state.force.iter().all(|f| f.len() == whole)
             && state.walls.kinds().len() == whole;
@@ -453,12 +468,12 @@ impl<L: Lattice> Fluid<L> {
                 format!("{whole} nodes of {} values", L::Q),
             ));
         }
-        let planes = self.domain.grid().size()[2];
-        // Array plane k holds the box's plane z: its rows in both numberings.
+        let rows = n / nx;
+        // Array row k (whole x rows) holds a row of the box: its nodes in both numberings.
         let rows = |k: usize| {
-            (k < planes).then(|| {
-                let z = self.domain.coords(k * plane)[2];
-                (k * plane..(k + 1) * plane, z * plane..(z + 1) * plane)
+            (k < rows).then(|| {
+                let at = self.domain.whole().index(self.domain.coords(k * nx));
+                (k * nx..(k + 1) * nx, at..at + nx)
             })
         };
         let copy = |to: &mut [f64], from: &[f64]| copy_rows(to, from, (n, whole), 1, rows);
@@ -495,7 +510,7 @@ impl<L: Lattice> Fluid<L> {
         // rank must not leave the others waiting).
         let periodic = state.walls.crossing::<L>(&Domain::new(self.size())?);
         self.domain.set_periodic(periodic);
-        self.walls = state.walls.with_kinds(kinds, self.domain.owned()[2].clone());
+        self.walls = state.walls.with_kinds(kinds, self.domain.owned());
         self.walls.relink::<L>(&self.domain, self.params.density);
         self.after_even = state.after_even;
         self.steps = state.steps;
@@ -569,15 +584,13 @@ impl<L: Lattice> Fluid<L> {
     pub fn n_nodes(&self) -> usize {
         self.domain.len()
     }
-    /// Bytes this process sends per step to the ranks next to its slab (0 on one process):
-    /// the populations that cross its two faces, 5 per node of a plane and face.
+    /// Bytes this process sends per step to the ranks next to its brick (0 on one process):
+    /// the populations that cross its faces and edges, 5 per node of a face and 1 per node of
+    /// an edge (D3Q19).
     pub fn halo_bytes(&self) -> usize {
-        if !self.domain.is_shared() {
-            return 0;
-        }
-        2 * match &self.pops {
-            Store::F64(_) => Halo::bytes_per_face::<L, f64>(&self.domain),
-            Store::F32(_) => Halo::bytes_per_face::<L, f32>(&self.domain),
+        match &self.pops {
+            Store::F64(_) => self.halo.bytes::<L, f64>(&self.domain),
+            Store::F32(_) => self.halo.bytes::<L, f32>(&self.domain),
         }
     }
     /// Where this rank's steps have spent their time talking to the others so far (all zero on
@@ -585,8 +598,9 @@ impl<L: Lattice> Fluid<L> {
     pub fn comm_time(&self) -> CommTime {
         self.comm
     }
-    /// The nodes this process owns and steps, in index order (all of them on one process).
-    pub fn owned_nodes(&self) -> std::ops::Range<usize> {
+    /// The nodes this process owns and steps, in index order (all of them on one process):
+    /// plane by plane, the owned rows of each.
+    pub fn owned_nodes(&self) -> impl Iterator<Item = usize> + Clone + '_ {
         self.domain.owned_nodes()
     }
     /// Steps taken so far.
@@ -619,17 +633,17 @@ impl<L: Lattice> Fluid<L> {
         self.domain.coords(node)
     }
 
-    /// [`Fluid::check_node`], and on a shared box a panic for a node of a ghost plane: its
+    /// [`Fluid::check_node`], and on a shared box a panic for a node of a ghost layer: its
     /// populations there are partial copies for the stream, its state is its owner's.
     #[inline]
     fn check_owned(&self, node: usize) {
         self.check_node(node);
-        if self.domain.is_shared() && !self.owned_nodes().contains(&node) {
+        if self.domain.is_shared() && !self.domain.is_owned(node) {
             let [x, y, z] = self.domain.coords(node);
+            let [_, ys, zs] = self.domain.owned();
             panic!(
-                "node {node} ({x}, {y}, {z}) is in a ghost plane of this rank, which owns the planes {:?}: its state is \
-                 its owner's",
-                self.domain.owned()[2]
+                "node {node} ({x}, {y}, {z}) is in a ghost layer of this rank, which owns the rows {ys:?} of the planes \
+                 {zs:?}: its state is its owner's"
             );
         }
     }
@@ -812,7 +826,8 @@ impl<L: Lattice> Fluid<L> {
             Ok(())
         };
         self.agree(check())?;
-        for node in self.owned_nodes() {
+        let owned: Vec<usize> = self.owned_nodes().collect();
+        for node in owned {
             let (rho, u) = match self.walls.solid_velocity(node) {
                 Some(u) => (self.params.density, u),
                 None => state(self.coords(node)),
@@ -830,15 +845,12 @@ impl<L: Lattice> Fluid<L> {
     /// stream).
     ///
     /// On ranks of a shared box every rank draws the whole box's stream and keeps its own nodes;
-    /// the projections are sums plane by plane: the same state as one process (a collective
-    /// call).
+    /// the projections are sums taken as one process takes them ([`Fluid::total_mass`]): the
+    /// same state as one process (a collective call).
     pub fn thermalize(&mut self, seed: u64) {
         let rho = self.params.density;
         let mu = self.params.kt / L::CS2;
         let whole = crate::domain::Grid::new(self.size());
-        let owned = self.owned_nodes();
-        // The owned nodes' ids are the contiguous run from `first` (whole planes).
-        let first = self.domain.global_id(owned.start) as usize;
         let draw = |rng: &mut Xoshiro256PlusPlus| {
             let mut m = [0.0f64; SLOTS];
             for mode in L::MODES {
@@ -866,11 +878,12 @@ impl<L: Lattice> Fluid<L> {
         let later: Vec<bool> = (0..projections.len()).map(second).collect();
         // The whole box's stream, of which this process keeps its own nodes' modes.
         let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
-        let mut kept = vec![[0.0f64; SLOTS]; owned.len()];
+        // Per node of this process's arrays (the ghost layers' entries unused).
+        let mut kept = vec![[0.0f64; SLOTS]; self.n_nodes()];
         for g in 0..whole.len() {
             let m = draw(&mut rng);
-            if (first..first + kept.len()).contains(&g) {
-                kept[g - first] = m;
+            if let Some(node) = self.domain.owned_node(g) {
+                kept[node] = m;
             }
         }
         // The first projection of each slot, then the second over the first's result: each a
@@ -882,7 +895,7 @@ impl<L: Lattice> Fluid<L> {
             }
             let sums = self.sums_by_plane(2 * chosen.len(), |node, acc| {
                 let c = self.coords(node);
-                let mut m = kept[node - owned.start];
+                let mut m = kept[node];
                 if round {
                     projections.iter().zip(&later).filter(|(_, l)| !**l).for_each(|(p, _)| p.apply(&c, &mut m));
                 }
@@ -896,13 +909,14 @@ impl<L: Lattice> Fluid<L> {
                 projections[k].along = sums[2 * i + 1] / sums[2 * i];
             }
         }
-        for (k, m) in kept.iter_mut().enumerate() {
-            let node = owned.start + k;
+        let owned: Vec<usize> = self.owned_nodes().collect();
+        for node in owned {
+            let m = &mut kept[node];
             if let Some(u) = self.walls.solid_velocity(node) {
                 self.set_populations(node, &equilibrium::<L>(rho, u));
                 continue;
             }
-            let c = whole.coords(first + k);
+            let c = self.domain.coords(node);
             projections.iter().for_each(|p| p.apply(&c, m));
             let mut p = equilibrium::<L>(rho, [0.0; 3]);
             for (i, v) in p.as_mut().iter_mut().enumerate() {
@@ -1159,18 +1173,13 @@ impl<L: Lattice> Fluid<L> {
     /// Two runs with the same fingerprint are in the same state, however their box was shared
     /// (on a shared box, a collective call that every rank returns the same value from).
     pub fn fingerprint(&self) -> u64 {
-        let plane = self.domain.grid().stride()[2];
-        let mut hashes = vec![0.0f64; self.size()[2]];
-        for k in self.domain.owned_planes() {
-            let mut h = Fnv::default();
-            for node in k * plane..(k + 1) * plane {
-                self.populations(node).as_ref().iter().for_each(|v| h.add(v.to_bits()));
+        let hashes = self.by_plane(1, f64::from_bits(Fnv::default().0), |k, h| {
+            let mut fnv = Fnv(h[0].to_bits());
+            for node in self.domain.owned_in_plane(k) {
+                self.populations(node).as_ref().iter().for_each(|v| fnv.add(v.to_bits()));
             }
-            hashes[self.domain.coords(k * plane)[2]] = f64::from_bits(h.0);
-        }
-        if self.domain.is_shared() {
-            self.ranks.merge(&mut hashes);
-        }
+            h[0] = f64::from_bits(fnv.0);
+        });
         let mut h = Fnv::default();
         hashes.iter().for_each(|p| h.add(p.to_bits()));
         h.add(self.steps);
@@ -1179,7 +1188,7 @@ impl<L: Lattice> Fluid<L> {
 
     /// `sum f(node)` over the fluid nodes of the box: node by node in index order within each z
     /// plane, then the planes in z order, so that the sum does not depend on how the box is
-    /// shared (the planes' sums meet on every rank bit for bit: [`Ranks::merge`]).
+    /// shared ([`Fluid::by_plane`]).
     fn sum_by_plane<const K: usize>(&self, f: impl Fn(usize) -> [f64; K]) -> [f64; K] {
         let total = self.sums_by_plane(K, |node, acc| {
             let v = f(node);
@@ -1190,22 +1199,40 @@ impl<L: Lattice> Fluid<L> {
 
     /// [`Fluid::sum_by_plane`] of `k` sums, which `add(node, sums)` adds each node to.
     fn sums_by_plane(&self, k: usize, add: impl Fn(usize, &mut [f64])) -> Vec<f64> {
-        let plane = self.domain.grid().stride()[2];
-        let nz = self.size()[2];
-        let mut sums = vec![0.0f64; k * nz];
-        for p in self.domain.owned_planes() {
-            let z = self.domain.coords(p * plane)[2];
-            let s = &mut sums[z * k..(z + 1) * k];
-            (p * plane..(p + 1) * plane)
+        let sums = self.by_plane(k, 0.0, |p, s| {
+            self.domain
+                .owned_in_plane(p)
                 .filter(|&c| self.walls.kind(c) == NodeKind::Fluid)
-                .for_each(|node| add(node, s));
-        }
-        if self.domain.is_shared() {
-            self.ranks.merge(&mut sums);
-        }
+                .for_each(|node| add(node, s))
+        });
         let mut total = vec![0.0; k];
         sums.chunks_exact(k).for_each(|s| (0..k).for_each(|a| total[a] += s[a]));
         total
+    }
+
+    /// `k` running values per z plane of the box, each started at `start` and passed through
+    /// `add(array plane, values)` for every plane of every rank in the box's order: on a shared
+    /// box the ranks along y add their rows of a plane one after the other
+    /// ([`Ranks::carry_along_y`]), and the planes' finished values meet on every rank bit for bit
+    /// ([`Ranks::merge`]), so they do not depend on how the box is shared (a collective call).
+    fn by_plane(&self, k: usize, start: f64, add: impl Fn(usize, &mut [f64])) -> Vec<f64> {
+        let planes = self.domain.owned_planes();
+        let mut running = vec![start; k * planes.len()];
+        let last = self.ranks.carry_along_y(self.ranks.layout(), &mut running, |running| {
+            for (p, s) in planes.clone().zip(running.chunks_exact_mut(k)) {
+                add(p, s);
+            }
+        });
+        if !self.domain.is_shared() {
+            return running;
+        }
+        let mut values = vec![0.0f64; k * self.size()[2]];
+        if last {
+            let z0 = self.domain.owned()[2].start;
+            values[k * z0..k * (z0 + planes.len())].copy_from_slice(&running);
+        }
+        self.ranks.merge(&mut values);
+        values
     }
 
     /// Adds `f` to the force density of node `node` for the next step (momentum per node per
@@ -1319,6 +1346,7 @@ impl<L: Lattice> Fluid<L> {
         let noise = self.params.noise.effective(self.params.kt);
         let (pops, planes) = (&mut self.pops, &mut self.planes);
         assert_eq!(planes.len(), self.domain.owned_planes().len(), "a summary per owned plane");
+        planes.fill(PlaneSummary::default());
         // The sheared faces' pass over some planes, once they are stepped (nothing in a box at rest).
         let (t, domain, rho) = (self.steps as f64, &self.domain, self.params.density);
         let mut sheared = self.sheared.as_mut();
@@ -1333,14 +1361,14 @@ impl<L: Lattice> Fluid<L> {
         } else {
             let all = 0..self.domain.grid().size()[2];
             self.execution.install(|| {
-                L::step(pops, even, noise, &input, 0, planes);
+                L::step(pops, even, noise, &input, Block { z0: 0, rows: 0..domain.grid().size()[1] }, planes);
                 shear(pops, all);
             });
         }
         if self.walls.any() {
             self.walls.bounce::<L>(&mut self.pops, !even, self.params.density);
             let clock = std::time::Instant::now();
-            self.walls.account(&self.ranks);
+            self.walls.account(&self.domain, &self.ranks, self.ranks.layout());
             if self.domain.is_shared() {
                 self.comm.collectives += clock.elapsed().as_secs_f64();
             }
@@ -1419,12 +1447,13 @@ impl<L: Lattice> Fluid<L> {
     /// pre-collision density (the collision conserves mass).
     fn find_in_plane(&self, flagged: impl Fn(&PlaneSummary) -> bool, key: impl Fn(f64) -> f64) -> usize {
         let grid = self.domain.grid();
-        let plane = grid.stride()[2];
         let z = self.planes.iter().position(flagged).unwrap_or(0) + self.domain.owned_planes().start;
         let collided = |node: usize| -> f64 {
             (0..L::Q).map(|q| self.pops.get(layout::written::<L>(grid, node, q, self.after_even), self.rest(q))).sum()
         };
-        (z * plane..(z + 1) * plane).min_by(|&a, &b| key(collided(a)).total_cmp(&key(collided(b)))).unwrap_or(z * plane)
+        let nodes = self.domain.owned_in_plane(z);
+        let first = nodes.start;
+        nodes.min_by(|&a, &b| key(collided(a)).total_cmp(&key(collided(b)))).unwrap_or(first)
     }
 
     /// `steps` steps; stops at the first non-finite state.
@@ -1500,10 +1529,12 @@ impl Projection {
     }
 }
 
-/// One step of a rank's slab ([`super::halo`]): its boundary planes, then its interior planes
-/// while the ghost planes' populations travel, then what arrived into its arrays. `shear`
-/// resamples the sheared faces' rows of the planes it is given ([`super::sheared_faces`]) once
-/// they are stepped, the boundary planes' before their values travel.
+/// One step of a rank's brick ([`super::halo`]): its boundary (its first and last planes, and
+/// the first and last rows of the planes between, where y is shared), then its interior while
+/// the ghost layers' populations travel, then what arrived into its arrays. `shear` resamples the
+/// sheared faces' rows of the planes it is given ([`super::sheared_faces`]) once they are
+/// stepped, the boundary planes' before their values travel (sheared boxes are cut into slabs of
+/// whole planes only).
 fn shared_step<L: Lattice>(
     pops: &mut Store,
     even: bool,
@@ -1516,17 +1547,28 @@ fn shared_step<L: Lattice>(
     let domain = input.domain;
     let clock = std::time::Instant::now();
     let mut interior = 0.0;
-    // The boundary planes first: what they produce travels while the interior steps.
-    let z0 = domain.owned_planes().start;
+    // The boundary first: what it produces travels while the interior steps.
+    let (z0, rows) = (domain.owned_planes().start, domain.owned_rows());
     let last = planes.len() - 1;
-    L::step(pops, even, noise, input, z0, &mut planes[..1]);
+    let all = |z0: usize| Block { z0, rows: rows.clone() };
+    L::step(pops, even, noise, input, all(z0), &mut planes[..1]);
     if last > 0 {
-        L::step(pops, even, noise, input, z0 + last, &mut planes[last..]);
+        L::step(pops, even, noise, input, all(z0 + last), &mut planes[last..]);
     }
     // The sheared faces' rows of the boundary planes before their values travel.
     shear(pops, z0..z0 + 1);
     if last > 0 {
         shear(pops, z0 + last..z0 + last + 1);
+    }
+    // Where y is shared, the first and last rows of the planes between are boundary too.
+    let shared_y = domain.shared_axes()[1];
+    let inner = if shared_y { rows.start + 1..(rows.end - 1).max(rows.start + 1) } else { rows.clone() };
+    if last > 1 && shared_y {
+        let between = &mut planes[1..last];
+        L::step(pops, even, noise, input, Block { z0: z0 + 1, rows: rows.start..rows.start + 1 }, between);
+        if rows.len() > 1 {
+            L::step(pops, even, noise, input, Block { z0: z0 + 1, rows: rows.end - 1..rows.end }, between);
+        }
     }
     let boundary = clock.elapsed().as_secs_f64();
     match pops {
@@ -1536,8 +1578,8 @@ fn shared_step<L: Lattice>(
     let mut interior_done = clock;
     halo.exchange(ranks, || {
         let start = std::time::Instant::now();
-        if last > 1 {
-            L::step(pops, even, noise, input, z0 + 1, &mut planes[1..last]);
+        if last > 1 && !inner.is_empty() {
+            L::step(pops, even, noise, input, Block { z0: z0 + 1, rows: inner.clone() }, &mut planes[1..last]);
             shear(pops, z0 + 1..z0 + last);
         }
         interior = start.elapsed().as_secs_f64();
@@ -1596,10 +1638,11 @@ struct Slab {
     field: Option<[Vec<f64>; 3]>,
 }
 
-/// The values `part` of each of `fields` fields of `n` values, one field after the other.
+/// The values at the nodes `part` of each of `fields` fields of `n` values, one field after
+/// the other.
 #[cfg(feature = "serde")]
-fn fields_part<T: Copy>(v: &[T], n: usize, fields: usize, part: &std::ops::Range<usize>) -> Vec<T> {
-    (0..fields).flat_map(|f| v[f * n..][part.clone()].iter().copied()).collect()
+fn fields_part<T: Copy>(v: &[T], n: usize, fields: usize, part: impl Iterator<Item = usize> + Clone) -> Vec<T> {
+    (0..fields).flat_map(|f| part.clone().map(move |i| v[f * n + i])).collect()
 }
 
 /// Copies, for each of `fields` fields of `len = (mine, box)` values each, the rows `rows(k)`
@@ -1617,16 +1660,6 @@ fn copy_rows<T: Copy>(
             to[f * mine..][to_rows].copy_from_slice(&from[f * whole..][from_rows]);
         }
     }
-}
-
-/// The ranks' population planes joined: `parts[r]` holds `planes` planes of its own length,
-/// one after the other; the result holds plane `p` of every part, in order, then plane `p + 1`.
-#[cfg(feature = "serde")]
-fn planes_joined<T: Copy>(parts: Vec<&[T]>, planes: usize) -> Vec<T> {
-    let len: Vec<usize> = parts.iter().map(|v| v.len() / planes).collect();
-    (0..planes)
-        .flat_map(|p| parts.iter().zip(&len).flat_map(move |(v, &l)| v[p * l..(p + 1) * l].iter().copied()))
-        .collect()
 }
 
 /// The fluid's state in a checkpoint ([`Fluid::state`]): borrowed when written, owned when read.

@@ -1,86 +1,153 @@
-//! The ghost planes of a fluid shared over ranks ([`crate::ranks`]): what crosses each slab face
-//! per step, in the AA pattern's two phases ([`super::layout`]).
+//! The ghost layers of a fluid shared over ranks ([`crate::ranks`]): what crosses each face and
+//! edge of a rank's brick per step, in the AA pattern's two phases ([`super::layout`]).
 //!
-//! A rank's arrays hold its slab between two ghost planes. Only the 5 populations per node whose
-//! velocity crosses a z face travel (of D3Q19's 19 and D3Q18's 18), one plane of nodes each:
+//! A rank's arrays hold its brick inside one ghost layer along each axis it shares (y, z). Per
+//! step it exchanges with each neighbour on the grid of ranks, across a face or an edge of the
+//! brick (up to 8 of them), only the populations that cross into that neighbour's nodes: along a
+//! face 5 per node (of D3Q19's 19 and D3Q18's 18), along an edge 1 per node. In terms of the
+//! population plane `p` of the arrays and its velocity `c_p`, the **ghost box** `G(e, p)` of the
+//! neighbour in direction `e` is the set of ghost nodes `n` of that side with `n - c_p` owned,
+//! and the **owned box** `O(e, p)` the set of owned nodes `m` with `m - c_p` in that side's
+//! ghost layer (each a box: whole x rows, a range of rows and of planes):
 //! - after an **even** step (local: each node's post-collision population `q` sits in plane
-//!   `opp(q)` at the node), the slab's top plane sends the populations moving up to the ghost
-//!   plane below the slab above, and its bottom plane those moving down to the ghost plane above
-//!   the slab below: the next odd step reads them there;
+//!   `opp(q)` at the node), each rank sends `O(e, p)` to the neighbour in direction `e`, which
+//!   receives it into its `G(-e, p)`: the next odd step reads it there;
 //! - after an **odd** step (which wrote each post-collision population `q` to plane `q` at
-//!   `x + c_q`), what the slab's boundary planes wrote into its ghost planes goes back to the
-//!   rank owning those nodes.
+//!   `x + c_q`), each rank sends what its boundary nodes wrote into `G(e, p)` back to the rank
+//!   owning those nodes, which receives it into its `O(-e, p)`.
 //!
-//! Either way a rank steps its two boundary planes first, starts the messages, steps its interior
-//! planes while they travel, and writes what arrived into planes the interior step does not
+//! Either way a rank steps its boundary planes and rows first, starts the messages, steps its
+//! interior while they travel, and writes what arrived into nodes the interior step does not
 //! touch (module docs of [`super::stream_collide`]: node-disjoint sets).
+
+use std::ops::Range;
 
 use super::Lattice;
 use super::storage::Real;
 use crate::domain::Domain;
 use crate::ranks::Ranks;
 
-/// The message buffers of one rank: `[to or from below, to or from above]`.
+/// The messages of one rank, one per neighbour across a face or an edge of its brick.
 #[derive(Debug, Clone, Default)]
 pub(crate) struct Halo {
-    send: [Vec<u8>; 2],
-    recv: [Vec<u8>; 2],
+    /// Per neighbour, its direction `[0, d_y, d_z]` on the grid of ranks.
+    dirs: Vec<[i32; 3]>,
+    /// Per neighbour, its rank.
+    to: Vec<usize>,
+    /// Per neighbour, the tags of what this rank sends it and of what it sends back: the
+    /// direction of the message (two neighbours may be one rank).
+    tags: Vec<(i32, i32)>,
+    send: Vec<Vec<u8>>,
+    recv: Vec<Vec<u8>>,
 }
 
-/// The population planes whose velocity has z component `cz`, in index order.
-fn crossing<L: Lattice>(cz: i32) -> impl Iterator<Item = usize> {
-    (0..L::Q).filter(move |&q| L::VELOCITIES[q][2] == cz)
+/// The tag of a message travelling in direction `e`.
+fn tag(e: [i32; 3]) -> i32 {
+    3 * (e[1] + 1) + e[2] + 1
 }
 
-/// Where each message of a step of parity `even` is read from and written to: per direction
-/// (below, above), the array plane sent and its population planes, then the array plane received
-/// into and its population planes.
-fn route(domain: &Domain, even: bool) -> [((usize, i32), (usize, i32)); 2] {
-    let planes = domain.owned_planes();
-    let (lo, hi) = (planes.start, planes.end - 1);
-    if even {
-        // The top plane's populations moving up sit in the planes of c_z = -1 (plane opp(q) at
-        // the node holds q), the bottom plane's moving down in those of c_z = +1.
-        [((lo, 1), (lo - 1, -1)), ((hi, -1), (hi + 1, 1))]
-    } else {
-        // The ghost planes hold what the boundary planes wrote: plane q of c_z = -1 below, of
-        // c_z = +1 above; they go back into the owner's boundary planes.
-        [((lo - 1, -1), (lo, 1)), ((hi + 1, 1), (hi, -1))]
+/// The array coordinates along `axis` of the nodes of a ghost box (`ghost`) or of an owned box
+/// of the side `e` (-1, 0 or 1 along the axis) for a velocity component `c` (module docs).
+fn span(domain: &Domain, axis: usize, e: i32, c: i32, ghost: bool) -> Option<Range<usize>> {
+    if !domain.shared_axes()[axis] {
+        return Some(0..domain.grid().size()[axis]);
     }
+    let r = domain.owned_range(axis);
+    let range = match (e, ghost) {
+        (0, _) => r.start + c.max(0) as usize..r.end - (-c).max(0) as usize,
+        (1, true) if c == 1 => r.end..r.end + 1,
+        (1, false) if c == -1 => r.end - 1..r.end,
+        (-1, true) if c == -1 => r.start - 1..r.start,
+        (-1, false) if c == 1 => r.start..r.start + 1,
+        _ => return None,
+    };
+    (!range.is_empty()).then_some(range)
+}
+
+/// The population planes of the box of side `e` and their rows and planes (module docs), in
+/// plane order: the ghost boxes, or the owned boxes.
+fn boxes<L: Lattice>(
+    domain: &Domain,
+    e: [i32; 3],
+    ghost: bool,
+) -> impl Iterator<Item = (usize, Range<usize>, Range<usize>)> + '_ {
+    (0..L::Q).filter_map(move |p| {
+        let c = L::VELOCITIES[p];
+        Some((p, span(domain, 1, e[1], c[1], ghost)?, span(domain, 2, e[2], c[2], ghost)?))
+    })
+}
+
+/// Nodes in the boxes of side `e`.
+fn box_nodes<L: Lattice>(domain: &Domain, e: [i32; 3], ghost: bool) -> usize {
+    let nx = domain.grid().size()[0];
+    boxes::<L>(domain, e, ghost).map(|(_, ys, zs)| nx * ys.len() * zs.len()).sum()
 }
 
 impl Halo {
-    /// Bytes sent per step to each neighbour: 5 population planes of one plane of nodes.
-    pub(crate) fn bytes_per_face<L: Lattice, T: Real>(domain: &Domain) -> usize {
-        crossing::<L>(1).count() * domain.grid().stride()[2] * std::mem::size_of::<T>()
+    /// The neighbours of this rank's brick of `domain` on the grid of ranks `grid`.
+    pub(crate) fn new(domain: &Domain, ranks: &Ranks, grid: [usize; 3]) -> Self {
+        let shared = domain.shared_axes();
+        let mut halo = Halo::default();
+        for dy in -1..=1 {
+            for dz in -1..=1 {
+                let e = [0, dy, dz];
+                if e == [0; 3] || (dy != 0 && !shared[1]) || (dz != 0 && !shared[2]) {
+                    continue;
+                }
+                halo.dirs.push(e);
+                halo.to.push(ranks.neighbour(grid, e));
+                halo.tags.push((tag(e), tag(e.map(|v| -v))));
+            }
+        }
+        halo.send = vec![Vec::new(); halo.dirs.len()];
+        halo.recv = vec![Vec::new(); halo.dirs.len()];
+        halo
+    }
+
+    /// Bytes sent per step to all neighbours, in either phase (the boxes of both phases hold
+    /// the same number of nodes).
+    pub(crate) fn bytes<L: Lattice, T: Real>(&self, domain: &Domain) -> usize {
+        self.dirs.iter().map(|&e| box_nodes::<L>(domain, e, true)).sum::<usize>() * std::mem::size_of::<T>()
+    }
+
+    /// The x rows of a box, as ranges of indices into `pops`.
+    fn rows(domain: &Domain, (p, ys, zs): (usize, Range<usize>, Range<usize>)) -> impl Iterator<Item = Range<usize>> {
+        let grid = *domain.grid();
+        let (n, nx) = (grid.len(), grid.size()[0]);
+        zs.flat_map(move |z| ys.clone().map(move |y| (z, y))).map(move |(z, y)| {
+            let at = p * n + grid.index([0, y, z]);
+            at..at + nx
+        })
     }
 
     /// Copies the populations this rank sends after a step of parity `even` into the buffers.
     pub(crate) fn pack<L: Lattice, T: Real>(&mut self, pops: &[T], domain: &Domain, even: bool) {
-        let (n, plane) = (domain.len(), domain.grid().stride()[2]);
-        for (buf, ((k, cz), _)) in self.send.iter_mut().zip(route(domain, even)) {
+        for (buf, &e) in self.send.iter_mut().zip(&self.dirs) {
             buf.clear();
-            for q in crossing::<L>(cz) {
-                buf.extend_from_slice(bytes(&pops[q * n + k * plane..q * n + (k + 1) * plane]));
+            for b in boxes::<L>(domain, e, !even) {
+                Self::rows(domain, b).for_each(|r| buf.extend_from_slice(bytes(&pops[r])));
             }
         }
-        let len = self.send[0].len();
-        self.recv.iter_mut().for_each(|r| r.resize(len, 0));
+        // What arrives fills the boxes it is unpacked into.
+        for (recv, &e) in self.recv.iter_mut().zip(&self.dirs) {
+            recv.resize(box_nodes::<L>(domain, e, even) * std::mem::size_of::<T>(), 0);
+        }
     }
 
     /// Sends the packed buffers, runs `during` while they travel, and waits for the neighbours'.
     pub(crate) fn exchange(&mut self, ranks: &Ranks, during: impl FnOnce()) {
-        let [below, above] = &mut self.recv;
-        ranks.exchange([&self.send[0], &self.send[1]], [below, above], during);
+        ranks.exchange(&self.to, &self.tags, &self.send, &mut self.recv, during);
     }
 
-    /// Writes what arrived after a step of parity `even` into its planes.
+    /// Writes what arrived after a step of parity `even` into its nodes.
     pub(crate) fn unpack<L: Lattice, T: Real>(&self, pops: &mut [T], domain: &Domain, even: bool) {
-        let (n, plane) = (domain.len(), domain.grid().stride()[2]);
-        let size = plane * std::mem::size_of::<T>();
-        for (buf, (_, (k, cz))) in self.recv.iter().zip(route(domain, even)) {
-            for (chunk, q) in buf.chunks_exact(size).zip(crossing::<L>(cz)) {
-                bytes_mut(&mut pops[q * n + k * plane..q * n + (k + 1) * plane]).copy_from_slice(chunk);
+        let size = domain.grid().size()[0] * std::mem::size_of::<T>();
+        for (buf, &e) in self.recv.iter().zip(&self.dirs) {
+            let mut chunks = buf.chunks_exact(size);
+            for b in boxes::<L>(domain, e, even) {
+                for r in Self::rows(domain, b) {
+                    bytes_mut(&mut pops[r]).copy_from_slice(chunks.next().expect("a row per row of the box"));
+                }
             }
         }
     }

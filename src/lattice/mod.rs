@@ -50,7 +50,7 @@ pub(crate) const VARIATES: usize = 16;
 
 pub(crate) mod sealed {
     use super::storage::{Real, Store};
-    use super::stream_collide::{PlaneSummary, StepInput};
+    use super::stream_collide::{Block, PlaneSummary, StepInput};
     use super::{Noise, SLOTS};
 
     /// The kernel's side of a lattice: the factorised mode transforms, and the whole step as a
@@ -58,7 +58,7 @@ pub(crate) mod sealed {
     /// program that steps a fluid: docs/architecture.md, "The step is compiled once").
     pub trait Kernel {
         /// One stream-and-collide step of `pops` ([`super::stream_collide`]).
-        fn step(pops: &mut Store, even: bool, noise: Noise, input: &StepInput, z0: usize, planes: &mut [PlaneSummary]);
+        fn step(pops: &mut Store, even: bool, noise: Noise, input: &StepInput, at: Block, planes: &mut [PlaneSummary]);
         /// Populations (first `Q` entries) -> the mode slots.
         fn to_modes<R: Real>(f: &[R; SLOTS]) -> [R; SLOTS];
         /// Mode slots -> populations (first `Q` entries); the ghost slots taken as zero

@@ -122,10 +122,25 @@ impl<T: Real> Shared<T> {
 
 /// What a step learns about each plane on the way: its pre-collision mass (summed in a fixed
 /// order, so it is identical for any thread count) and its smallest node density.
-#[derive(Debug, Clone, Copy, Default)]
+#[derive(Debug, Clone, Copy)]
 pub struct PlaneSummary {
     pub(crate) mass: f64,
     pub(crate) min_density: f64,
+}
+
+impl Default for PlaneSummary {
+    /// Nothing seen yet.
+    fn default() -> Self {
+        PlaneSummary { mass: 0.0, min_density: f64::INFINITY }
+    }
+}
+
+impl PlaneSummary {
+    /// Adds what a step saw in more rows of the plane.
+    fn add(&mut self, more: PlaneSummary) {
+        self.mass += more.mass;
+        self.min_density = self.min_density.min(more.min_density);
+    }
 }
 
 /// Per-lane running sums of a plane (independent lanes keep the adds off one dependency chain).
@@ -161,30 +176,38 @@ pub(crate) fn step_store<L: Lattice>(
     even: bool,
     noise: Noise,
     input: &StepInput,
-    z0: usize,
+    at: Block,
     planes: &mut [PlaneSummary],
 ) {
     match pops {
-        Store::F64(pops) => step::<L, f64>(pops, even, noise, input, z0, planes),
-        Store::F32(pops) => step::<L, f32>(pops, even, noise, input, z0, planes),
+        Store::F64(pops) => step::<L, f64>(pops, even, noise, input, at, planes),
+        Store::F32(pops) => step::<L, f32>(pops, even, noise, input, at, planes),
     }
 }
 
-/// One step of the planes `z0 .. z0 + planes.len()` of the arrays; `planes[k]` receives the
-/// summary of plane `z0 + k`.
+/// The part of the arrays a call of the kernel steps: the rows `rows` (y) of the planes
+/// `z0 ..` (as many as it is given summaries for).
+#[derive(Debug, Clone)]
+pub struct Block {
+    pub(crate) z0: usize,
+    pub(crate) rows: std::ops::Range<usize>,
+}
+
+/// One step of the rows `at.rows` of the planes `at.z0 .. at.z0 + planes.len()` of the arrays;
+/// `planes[k]` adds the summary of those rows of plane `at.z0 + k`.
 fn step<L: Lattice, T: Real>(
     pops: &mut [T],
     even: bool,
     noise: Noise,
     input: &StepInput,
-    z0: usize,
+    at: Block,
     planes: &mut [PlaneSummary],
 ) {
     // The kernel's `NOISE` (a const generic, so an integer): 0 none, 1 stress, 2 all modes.
     match noise {
-        Noise::None => run::<L, T, 0>(pops, even, input, z0, planes),
-        Noise::Stress => run::<L, T, 1>(pops, even, input, z0, planes),
-        Noise::AllModes => run::<L, T, 2>(pops, even, input, z0, planes),
+        Noise::None => run::<L, T, 0>(pops, even, input, at, planes),
+        Noise::Stress => run::<L, T, 1>(pops, even, input, at, planes),
+        Noise::AllModes => run::<L, T, 2>(pops, even, input, at, planes),
     }
 }
 
@@ -195,29 +218,31 @@ fn run<L: Lattice, T: Real, const NOISE: u8>(
     pops: &mut [T],
     even: bool,
     input: &StepInput,
-    z0: usize,
+    at: Block,
     planes: &mut [PlaneSummary],
 ) {
     assert_eq!(pops.len(), L::Q * input.domain.len());
-    assert!(z0 + planes.len() <= input.domain.grid().size()[2]);
+    let grid = input.domain.grid();
+    assert!(at.z0 + planes.len() <= grid.size()[2] && at.rows.end <= grid.size()[1]);
     let shared = Shared(pops.as_mut_ptr());
     let isa = input.simd;
+    let rows = &at.rows;
     let plane = |z: usize| {
         let sh = shared;
-        if input.plane_forced(z, input.domain.grid().stride()[2]) {
-            isa.plane::<L, T, NOISE, true>(even, sh, z, input)
+        if input.plane_forced(z, grid.stride()[2]) {
+            isa.plane::<L, T, NOISE, true>(even, sh, z, rows.clone(), input)
         } else {
-            isa.plane::<L, T, NOISE, false>(even, sh, z, input)
+            isa.plane::<L, T, NOISE, false>(even, sh, z, rows.clone(), input)
         }
     };
     #[cfg(feature = "parallel")]
-    if crate::parallel::worth_it(planes.len() * input.domain.grid().stride()[2], MIN_PARALLEL_NODES) {
+    if crate::parallel::worth_it(planes.len() * rows.len() * grid.stride()[1], MIN_PARALLEL_NODES) {
         use rayon::prelude::*;
-        planes.par_iter_mut().enumerate().for_each(|(k, m)| *m = plane(z0 + k));
+        planes.par_iter_mut().enumerate().for_each(|(k, m)| m.add(plane(at.z0 + k)));
         return;
     }
     for (k, m) in planes.iter_mut().enumerate() {
-        *m = plane(z0 + k);
+        m.add(plane(at.z0 + k));
     }
 }
 
@@ -277,28 +302,29 @@ impl Simd {
         even: bool,
         sh: Shared<T>,
         z: usize,
+        rows: std::ops::Range<usize>,
         input: &StepInput,
     ) -> PlaneSummary {
         // Checked and counted here, once per plane, not per chunk: in the test build a check
         // and a thread-local count per chunk cost a fifth of the thermal step in small boxes.
         #[cfg(debug_assertions)]
-        if NOISE > 0 {
-            let plane = input.domain.grid().stride()[2];
-            debug_assert!(input.domain.global_id((z + 1) * plane - 1) < 1 << 40, "node ids below 2^40");
-            rng::count_blocks((noise_blocks(NOISE) * plane) as u64);
+        if NOISE > 0 && !rows.is_empty() {
+            let [_, row, plane] = input.domain.grid().stride();
+            debug_assert!(input.domain.global_id(z * plane + rows.end * row - 1) < 1 << 40, "node ids below 2^40");
+            rng::count_blocks((noise_blocks(NOISE) * rows.len() * row) as u64);
         }
         match self {
             // SAFETY: `Simd::best` and `Execution::with_simd` choose only a variant this CPU runs.
             #[cfg(target_arch = "x86_64")]
-            Simd::Avx512 => unsafe { plane_avx512::<L, T, NOISE, FORCE>(even, sh, z, input) },
+            Simd::Avx512 => unsafe { plane_avx512::<L, T, NOISE, FORCE>(even, sh, z, rows, input) },
             #[cfg(target_arch = "x86_64")]
-            Simd::Avx2 => unsafe { plane_avx2::<L, T, NOISE, FORCE>(even, sh, z, input) },
-            _ => plane_baseline::<L, T, NOISE, FORCE>(even, sh, z, input),
+            Simd::Avx2 => unsafe { plane_avx2::<L, T, NOISE, FORCE>(even, sh, z, rows, input) },
+            _ => plane_baseline::<L, T, NOISE, FORCE>(even, sh, z, rows, input),
         }
     }
 }
 
-/// A plane of the even ([`even_plane`]) or odd ([`odd_plane`]) step as a function of its own,
+/// Rows of a plane of the even ([`even_plane`]) or odd ([`odd_plane`]) step as a function of its own,
 /// with the attributes given: the plane kernels are inlined into it, so they are compiled with
 /// its target features.
 macro_rules! plane_variant {
@@ -308,12 +334,13 @@ macro_rules! plane_variant {
             even: bool,
             sh: Shared<T>,
             z: usize,
+            rows: std::ops::Range<usize>,
             input: &StepInput,
         ) -> PlaneSummary {
             if even {
-                even_plane::<L, T, NOISE, FORCE>(sh, z, input)
+                even_plane::<L, T, NOISE, FORCE>(sh, z, rows, input)
             } else {
-                odd_plane::<L, T, NOISE, FORCE>(sh, z, input)
+                odd_plane::<L, T, NOISE, FORCE>(sh, z, rows, input)
             }
         }
     };
@@ -380,7 +407,8 @@ fn draw<R: Real, const NOISE: u8, const LANES: usize>(
     unit: impl Fn([u32; 4]) -> [f64; 4],
 ) -> [[R; W]; VARIATES] {
     let mut u = [[R::default(); W]; VARIATES];
-    // The chunk's nodes are consecutive in the whole box too (a process owns whole rows); their
+    // The chunk's nodes are consecutive in the whole box too (a process owns whole x rows, and
+    // its rows of a plane are consecutive there); their
     // ids are below 2^40 and the blocks counted, once per plane ([`Simd::plane`]).
     let id0 = input.domain.global_id(cell0);
     for b in 0..noise_blocks(NOISE) {
@@ -454,12 +482,13 @@ fn collide_cells<L: Lattice, R: Real, const NOISE: u8, const FORCE: bool, const 
 fn even_plane<L: Lattice, T: Real, const NOISE: u8, const FORCE: bool>(
     sh: Shared<T>,
     z: usize,
+    rows: std::ops::Range<usize>,
     input: &StepInput,
 ) -> PlaneSummary {
     let grid = *input.domain.grid();
     let n = grid.len();
-    let plane = grid.stride()[2];
-    let (start, end) = (z * plane, (z + 1) * plane);
+    let [_, row, plane] = grid.stride();
+    let (start, end) = (z * plane + rows.start * row, z * plane + rows.end * row);
     // The even step is local (its offsets are zero, layout test): node x reads plane
     // `from(q)` and writes plane `to(q)`, both at x, so a chunk may run across rows.
     let from = |q: usize| read::<L>(q, true).0 * n;
@@ -496,17 +525,18 @@ fn even_plane<L: Lattice, T: Real, const NOISE: u8, const FORCE: bool>(
 fn odd_plane<L: Lattice, T: Real, const NOISE: u8, const FORCE: bool>(
     sh: Shared<T>,
     z: usize,
+    rows: std::ops::Range<usize>,
     input: &StepInput,
 ) -> PlaneSummary {
     let grid = *input.domain.grid();
     let n = grid.len();
-    let [nx, ny, _] = grid.size();
+    let nx = grid.size()[0];
     // The x offsets of where node x reads (x - c_q) and writes (x + c_q) population q.
     let from_x = |q: usize| read::<L>(q, false).1[0] as isize;
     let to_x = |q: usize| write::<L>(q, false).1[0] as isize;
     let mut sum = Accumulator::new();
     let mut f = [[T::default(); W]; SLOTS];
-    for y in 0..ny {
+    for y in rows {
         // Row starts of the source and destination rows of every velocity.
         let row =
             |d: [i32; 3]| grid.index([0, grid.step_axis(1, y, d[1] as isize), grid.step_axis(2, z, d[2] as isize)]);

@@ -7,7 +7,7 @@ use super::SLOTS;
 use super::equilibrium::EquilibriumCoefficients;
 use super::modes::{Mode, ModeGroup, from_modes, to_modes};
 use super::storage::{Real, Store};
-use super::stream_collide::{self, PlaneSummary, StepInput};
+use super::stream_collide::{self, Block, PlaneSummary, StepInput};
 use super::{Lattice, Noise, sealed};
 
 /// The 18 moving velocities shared by both lattices, opposite pairs adjacent.
@@ -140,8 +140,8 @@ const Q18_MODES: [Mode; 18] = {
 
 impl sealed::Kernel for D3Q18 {
     #[inline(never)]
-    fn step(pops: &mut Store, even: bool, noise: Noise, input: &StepInput, z0: usize, planes: &mut [PlaneSummary]) {
-        stream_collide::step_store::<D3Q18>(pops, even, noise, input, z0, planes)
+    fn step(pops: &mut Store, even: bool, noise: Noise, input: &StepInput, at: Block, planes: &mut [PlaneSummary]) {
+        stream_collide::step_store::<D3Q18>(pops, even, noise, input, at, planes)
     }
     #[inline(always)]
     fn to_modes<R: Real>(f: &[R; SLOTS]) -> [R; SLOTS] {
@@ -155,8 +155,8 @@ impl sealed::Kernel for D3Q18 {
 
 impl sealed::Kernel for D3Q19 {
     #[inline(never)]
-    fn step(pops: &mut Store, even: bool, noise: Noise, input: &StepInput, z0: usize, planes: &mut [PlaneSummary]) {
-        stream_collide::step_store::<D3Q19>(pops, even, noise, input, z0, planes)
+    fn step(pops: &mut Store, even: bool, noise: Noise, input: &StepInput, at: Block, planes: &mut [PlaneSummary]) {
+        stream_collide::step_store::<D3Q19>(pops, even, noise, input, at, planes)
     }
     #[inline(always)]
     fn to_modes<R: Real>(f: &[R; SLOTS]) -> [R; SLOTS] {

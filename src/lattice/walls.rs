@@ -35,15 +35,17 @@ use std::ops::Range;
 ///
 /// The fluid's momentum changes at a boundary link by `-(2 f*_q + delta_q) c_q`; the wall
 /// receives that ([`super::Fluid::wall_impulse`]), so fluid + walls conserve momentum to round-off.
-/// The force is summed link by link within each z plane of fluid nodes, then the planes in z
-/// order, so that it does not depend on how the box is shared over ranks.
+/// The force is summed per x row of fluid nodes (what was deposited into the row's solid nodes,
+/// then its links one by one), the rows of a z plane in y order, then the planes in z order, so
+/// that it does not depend on how the box is shared over ranks.
 ///
-/// On a box shared over ranks ([`crate::ranks`]) each rank knows the kinds of its planes and of
-/// its two ghost planes (every rank applies every wall's shape to them). A link that crosses a
-/// slab face has its two values on both ranks once the ghost planes are exchanged (after an
-/// even step the outgoing populations are copied into the neighbour's ghost plane, after an odd
-/// step what was written into a ghost plane goes back to its owner): each rank swaps every link
-/// with an end it owns, and counts the wall force of the links whose fluid node it owns.
+/// On a box shared over ranks ([`crate::ranks`]) each rank knows the kinds of its brick and of
+/// its ghost layers (every rank applies every wall's shape to them). A link that crosses a face
+/// or an edge of a brick has its two values on both ranks once the ghost layers are exchanged
+/// (after an even step the outgoing populations are copied into the neighbour's ghost layer,
+/// after an odd step what was written into a ghost layer goes back to its owner): each rank
+/// swaps every link with an end it owns, and counts the wall force of the links whose fluid node
+/// it owns.
 ///
 /// ```
 /// use lbmd::lattice::{CollisionParams, D3Q19, Fluid, FluidParams, Wall};
@@ -100,10 +102,10 @@ struct Link {
     q: u8,
     /// The wall's index.
     wall: u8,
-    /// The box's z plane of the fluid node where this process owns it (the link's force is
-    /// counted there), `None` for a link that only reaches into this rank's planes from a ghost
-    /// plane (swapped here, counted by the fluid node's owner).
-    plane: Option<u32>,
+    /// The box's x row `y + n_y z` of the fluid node where this process owns it (the link's
+    /// force is counted there), `None` for a link that only reaches into this rank's nodes from
+    /// a ghost layer (swapped here, counted by the fluid node's owner).
+    row: Option<u32>,
     /// `2 w_q rho_0 (c_opp(q) . u_w) / c_s^2`.
     delta: f64,
 }
@@ -114,29 +116,30 @@ struct Link {
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub(crate) struct Walls {
     walls: Vec<Wall>,
-    /// Per node of this process's arrays (ghost planes included): 0 fluid, `k` solid of wall
+    /// Per node of this process's arrays (ghost layers included): 0 fluid, `k` solid of wall
     /// `k - 1`.
     kinds: Vec<u8>,
     #[cfg_attr(feature = "serde", serde(skip))]
     links: Vec<Link>,
     /// Fluid nodes of the whole box.
     fluid_nodes: usize,
-    /// The box's z planes.
-    planes: usize,
+    /// The box's y rows per plane and x rows, `n_y` and `n_y n_z`.
+    ny: usize,
+    rows: usize,
     /// Momentum each wall received in the last step (its force, `mu a / tau^2`).
     force: Vec<[f64; 3]>,
-    /// Momentum deposited into each wall's solid nodes since the last step, per wall and z
-    /// plane of the box (`planes * wall + z`).
+    /// Momentum deposited into each wall's solid nodes since the last step, per wall and x row
+    /// of the box (`rows * wall + y + n_y z`).
     pending: Vec<[f64; 3]>,
     /// Momentum each wall received since it was added.
     impulse: Vec<[f64; 3]>,
-    /// Scratch of [`Walls::bounce`]: per wall and velocity, the population a plane's links sent
+    /// Scratch of [`Walls::bounce`]: per wall and velocity, the population a row's links sent
     /// into it.
     #[cfg_attr(feature = "serde", serde(skip))]
     sent: Vec<[f64; SLOTS]>,
-    /// Scratch of [`Walls::bounce`]: per wall and z plane, the momentum it received there.
+    /// Scratch of [`Walls::bounce`]: per wall and x row, the momentum it received there.
     #[cfg_attr(feature = "serde", serde(skip))]
-    by_plane: Vec<f64>,
+    by_row: Vec<f64>,
 }
 
 impl Walls {
@@ -147,33 +150,42 @@ impl Walls {
             kinds: vec![0; domain.len()],
             links: Vec::new(),
             fluid_nodes: domain.whole().len(),
-            planes: domain.size()[2],
+            ny: domain.size()[1],
+            rows: domain.size()[1] * domain.size()[2],
             force: Vec::new(),
             pending: Vec::new(),
             impulse: Vec::new(),
             sent: Vec::new(),
-            by_plane: Vec::new(),
+            by_row: Vec::new(),
         }
     }
 
+    /// The box's x row of node `p`.
+    #[inline]
+    fn row_of(&self, p: [usize; 3]) -> usize {
+        p[1] + self.ny * p[2]
+    }
+
     /// These walls over other arrays: the node kinds `kinds` (the whole box's on rank 0 for a
-    /// checkpoint, a rank's planes on a restore), the pending deposits of the box's z planes
-    /// `owned` (none elsewhere), and no links yet ([`Walls::relink`]).
-    pub(crate) fn with_kinds(&self, kinds: Vec<u8>, owned: Range<usize>) -> Self {
+    /// checkpoint, a rank's brick on a restore), the pending deposits of the box's rows of the
+    /// brick `owned` (none elsewhere), and no links yet ([`Walls::relink`]).
+    pub(crate) fn with_kinds(&self, kinds: Vec<u8>, owned: &[Range<usize>; 3]) -> Self {
         let mut pending = self.pending.clone();
-        let planes = self.planes;
-        pending.iter_mut().enumerate().filter(|(i, _)| !owned.contains(&(i % planes))).for_each(|(_, p)| *p = [0.0; 3]);
+        let (ny, rows) = (self.ny, self.rows);
+        let mine = |i: usize| owned[1].contains(&(i % rows % ny)) && owned[2].contains(&(i % rows / ny));
+        pending.iter_mut().enumerate().filter(|(i, _)| !mine(*i)).for_each(|(_, p)| *p = [0.0; 3]);
         Walls {
             walls: self.walls.clone(),
             kinds,
             links: Vec::new(),
             fluid_nodes: self.fluid_nodes,
-            planes,
+            ny,
+            rows,
             force: self.force.clone(),
             pending,
             impulse: self.impulse.clone(),
             sent: Vec::new(),
-            by_plane: Vec::new(),
+            by_row: Vec::new(),
         }
     }
 
@@ -182,7 +194,7 @@ impl Walls {
         &self.kinds
     }
 
-    /// Merges every plane's pending deposits over the ranks of a shared box (a collective call):
+    /// Merges every row's pending deposits over the ranks of a shared box (a collective call):
     /// what rank 0 writes into a checkpoint.
     pub(crate) fn merge_pending(&mut self, ranks: &Ranks) {
         let mut flat: Vec<f64> = self.pending.iter().flatten().copied().collect();
@@ -208,7 +220,7 @@ impl Walls {
 
     /// Number of boundary links whose fluid node this process owns.
     pub(crate) fn n_links(&self) -> usize {
-        self.links.iter().filter(|l| l.plane.is_some()).count()
+        self.links.iter().filter(|l| l.row.is_some()).count()
     }
 
     /// The kind of node `node`.
@@ -243,7 +255,7 @@ impl Walls {
     /// keeps its wall), and works out the boundary links again. Refuses a wall that takes no
     /// node, that leaves no fluid node, or beyond [`MAX_WALLS`]; nothing is changed then.
     /// Returns the nodes it made solid among those this process owns. On a shared box every
-    /// rank gives its planes and ghost planes their kinds, and the counts that decide a refusal
+    /// rank gives its brick and ghost layers their kinds, and the counts that decide a refusal
     /// are the whole box's (a collective call).
     pub(crate) fn add<L: Lattice>(
         &mut self,
@@ -257,8 +269,7 @@ impl Walls {
             return Err(Error::invalid("walls", self.walls.len() + 1, format!("at most {MAX_WALLS} walls per fluid")));
         }
         let taken: Vec<usize> = (0..domain.len()).filter(|&i| self.kinds[i] == 0 && solid(domain.coords(i))).collect();
-        let owned = domain.owned_nodes();
-        let mine: Vec<usize> = taken.iter().copied().filter(|i| owned.contains(i)).collect();
+        let mine: Vec<usize> = taken.iter().copied().filter(|&i| domain.is_owned(i)).collect();
         let mut count = [mine.len() as u64];
         ranks.sum(&mut count);
         let count = count[0] as usize;
@@ -285,27 +296,26 @@ impl Walls {
         self.fluid_nodes -= count;
         self.walls.push(wall);
         self.force.push([0.0; 3]);
-        self.pending.extend(std::iter::repeat_n([0.0; 3], self.planes));
+        self.pending.extend(std::iter::repeat_n([0.0; 3], self.rows));
         self.impulse.push([0.0; 3]);
         self.relink::<L>(domain, rest_density);
         Ok(mine)
     }
 
     /// Works out the boundary links of the current node kinds, and the moving-wall term of each:
-    /// every link with an end this process owns, in the order of their fluid nodes (so plane by
-    /// plane), those of its own fluid nodes counted.
+    /// every link with an end this process owns, in the order of their fluid nodes (so row by
+    /// row), those of its own fluid nodes counted.
     pub(crate) fn relink<L: Lattice>(&mut self, domain: &Domain, rest_density: f64) {
         let grid = domain.grid();
-        let owned = domain.owned_nodes();
         self.links.clear();
         for x in (0..domain.len()).filter(|&x| self.kinds[x] == 0) {
-            let plane = owned.contains(&x).then(|| domain.coords(x)[2] as u32);
+            let row = domain.is_owned(x).then(|| self.row_of(domain.coords(x)) as u32);
             for q in 1..L::Q {
                 let c = L::VELOCITIES[q];
                 let s = grid.neighbour(x, c);
-                // From a ghost plane only a link into an owned node (the arrays' z wrap joins
-                // the two ghost planes, which are not neighbours in the box).
-                if self.kinds[s] == 0 || (plane.is_none() && !owned.contains(&s)) {
+                // From a ghost layer only a link into an owned node (the arrays' wrap joins
+                // the two ghost layers of an axis, which are not neighbours in the box).
+                if self.kinds[s] == 0 || (row.is_none() && !domain.is_owned(s)) {
                     continue;
                 }
                 let wall = self.kinds[s] - 1;
@@ -315,7 +325,7 @@ impl Walls {
                     (layout::slot::<L>(grid, x, L::OPPOSITE[q], next_even), layout::slot::<L>(grid, s, q, next_even))
                 });
                 let delta = 2.0 * L::WEIGHTS[q] * rest_density * c_u / L::CS2;
-                self.links.push(Link { at, q: q as u8, wall, plane, delta });
+                self.links.push(Link { at, q: q as u8, wall, row, delta });
             }
         }
     }
@@ -330,7 +340,7 @@ impl Walls {
     }
 
     /// Per axis, whether a link between two fluid nodes this process owns, or from one of them
-    /// to a ghost plane, crosses the box edge (for the whole box: these kinds over `domain`).
+    /// to a ghost layer, crosses the box edge (for the whole box: these kinds over `domain`).
     pub(crate) fn crossing<L: Lattice>(&self, domain: &Domain) -> [bool; 3] {
         let grid = domain.grid();
         let size = domain.size();
@@ -350,13 +360,14 @@ impl Walls {
     }
 
     /// Counts momentum `p` given to the solid node `node` (a coupling's deposit) to its wall, in
-    /// the node's z plane. Returns false for a fluid node.
+    /// the node's x row. Returns false for a fluid node.
     #[inline]
     pub(crate) fn absorb(&mut self, domain: &Domain, node: usize, p: [f64; 3]) -> bool {
         match self.kinds[node] {
             0 => false,
             k => {
-                let w = &mut self.pending[self.planes * (k as usize - 1) + domain.coords(node)[2]];
+                let row = self.row_of(domain.coords(node));
+                let w = &mut self.pending[self.rows * (k as usize - 1) + row];
                 (0..3).for_each(|a| w[a] += p[a]);
                 true
             }
@@ -364,7 +375,7 @@ impl Walls {
     }
 
     /// Half-way bounce-back after a step, before a step of parity `next_even`: the swap of
-    /// every boundary link's two values with the moving-wall term (module docs), and per plane
+    /// every boundary link's two values with the moving-wall term (module docs), and per row
     /// what each wall receives there ([`Walls::account`] sums it).
     pub(crate) fn bounce<L: Lattice>(&mut self, pops: &mut Store, next_even: bool, rest_density: f64) {
         match pops {
@@ -373,18 +384,43 @@ impl Walls {
         }
     }
 
-    /// The momentum each wall received in the step just bounced: its force is, plane by plane in
-    /// z order, what the links of the plane's fluid nodes gave it plus what was deposited into
-    /// its solid nodes of the plane since the last step (on a shared box the planes' sums meet
-    /// on every rank first: a collective call).
-    pub(crate) fn account(&mut self, ranks: &Ranks) {
-        ranks.merge(&mut self.by_plane);
-        let planes = self.planes;
-        for w in 0..self.walls.len() {
+    /// The momentum each wall received in the step just bounced: its force is, row by row in
+    /// y order within each z plane of `domain`, what was deposited into its solid nodes of the
+    /// row since the last step plus what the links of the row's fluid nodes gave it, and the
+    /// planes in z order (on a shared box the ranks along y carry a plane's sum from one to the
+    /// next, and the planes' sums meet on every rank: a collective call; `grid` is the grid of
+    /// ranks).
+    pub(crate) fn account(&mut self, domain: &Domain, ranks: &Ranks, grid: [usize; 3]) {
+        let (walls, rows, ny) = (self.walls.len(), self.rows, self.ny);
+        let [_, ys, zs] = domain.owned().clone();
+        let mut running = vec![0.0; 3 * walls * zs.len()];
+        let by_row = &self.by_row;
+        ranks.carry_along_y(grid, &mut running, |running| {
+            for (k, z) in zs.clone().enumerate() {
+                for w in 0..walls {
+                    let v = &mut running[3 * (walls * k + w)..][..3];
+                    for y in ys.clone() {
+                        let r = &by_row[3 * (rows * w + y + ny * z)..][..3];
+                        (0..3).for_each(|a| v[a] += r[a]);
+                    }
+                }
+            }
+        });
+        let nz = rows / ny;
+        let mut planes = vec![0.0; 3 * walls * nz];
+        if domain.is_shared() {
+            if ys.end == ny {
+                planes[3 * walls * zs.start..3 * walls * zs.end].copy_from_slice(&running);
+            }
+            ranks.merge(&mut planes);
+        } else {
+            planes = running;
+        }
+        for w in 0..walls {
             let f = &mut self.force[w];
             *f = [0.0; 3];
-            for z in 0..planes {
-                let v = &self.by_plane[3 * (planes * w + z)..][..3];
+            for z in 0..nz {
+                let v = &planes[3 * (walls * z + w)..][..3];
                 (0..3).for_each(|a| f[a] += v[a]);
             }
             (0..3).for_each(|a| self.impulse[w][a] += f[a]);
@@ -393,18 +429,18 @@ impl Walls {
 
     fn bounce_in<L: Lattice, T: Real>(&mut self, pops: &mut [T], next_even: bool, rest_density: f64) {
         let phase = next_even as usize;
-        let planes = self.planes;
-        // Per wall and plane, the deposits, then what the plane's links give (sized here: a
+        let rows = self.rows;
+        // Per wall and row, the deposits, then what the row's links give (sized here: a
         // restored checkpoint does not carry the scratch).
-        self.by_plane.clear();
-        self.by_plane.extend(self.pending.iter().flatten());
+        self.by_row.clear();
+        self.by_row.extend(self.pending.iter().flatten());
         self.pending.iter_mut().for_each(|p| *p = [0.0; 3]);
         self.sent.resize(self.walls.len(), [0.0; SLOTS]);
-        // What each wall receives along each velocity from one plane's links, `sum (2 f*_q +
-        // delta)`, turned into a vector once per plane.
-        let flush = |sent: &mut [[f64; SLOTS]], by_plane: &mut [f64], z: usize| {
+        // What each wall receives along each velocity from one row's links, `sum (2 f*_q +
+        // delta)`, turned into a vector once per row.
+        let flush = |sent: &mut [[f64; SLOTS]], by_row: &mut [f64], row: usize| {
             for (w, sent) in sent.iter_mut().enumerate() {
-                let v = &mut by_plane[3 * (planes * w + z)..][..3];
+                let v = &mut by_row[3 * (rows * w + row)..][..3];
                 for (q, s) in sent[..L::Q].iter().enumerate() {
                     let c = L::VELOCITIES[q];
                     (0..3).for_each(|a| v[a] += s * c[a] as f64);
@@ -422,17 +458,17 @@ impl Walls {
             let delta = T::of(link.delta);
             pops[fluid] = out + delta;
             pops[solid] = back - delta;
-            let Some(z) = link.plane else { continue };
-            if current != Some(z) {
+            let Some(row) = link.row else { continue };
+            if current != Some(row) {
                 if let Some(done) = current {
-                    flush(&mut self.sent, &mut self.by_plane, done as usize);
+                    flush(&mut self.sent, &mut self.by_row, done as usize);
                 }
-                current = Some(z);
+                current = Some(row);
             }
             self.sent[link.wall as usize][q] += 2.0 * load(out, L::WEIGHTS[q] * rest_density) + delta.to_f64();
         }
         if let Some(done) = current {
-            flush(&mut self.sent, &mut self.by_plane, done as usize);
+            flush(&mut self.sent, &mut self.by_row, done as usize);
         }
     }
 }

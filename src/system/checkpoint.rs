@@ -41,8 +41,10 @@ const MAGIC: &[u8; 8] = b"LBMDCKPT";
 /// node kinds, boundary links and wall impulses; 8: the walls' pending deposits per z plane, and
 /// the boundary links worked out again on a restore instead of stored, so that a box shared over
 /// ranks writes the one process's file; 9: the fluid's Lees-Edwards faces among its parameters, so
-/// that the offset, a function of the protocol and the step counter, carries over).
-pub const FORMAT_VERSION: u32 = 9;
+/// that the offset, a function of the protocol and the step counter, carries over; 10: the walls'
+/// pending deposits per x row, so that a box cut along y as well as z writes the one process's
+/// file).
+pub const FORMAT_VERSION: u32 = 10;
 /// Magic and version.
 const PREFIX: usize = 12;
 /// Payload length and CRC-32.

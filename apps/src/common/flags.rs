@@ -104,6 +104,29 @@ pub struct Output {
     threads: Option<usize>,
 }
 
+/// `--rank-grid`, in the programs that run under `mpirun`: how the fluid is cut over the ranks.
+#[derive(clap::Args, Debug, Clone)]
+pub struct RankGrid {
+    /// Grid of MPI ranks, 1xPYxPZ (default: the one of least halo per rank, slabs of z planes on a tie)
+    #[arg(long, value_name = "1xPYxPZ", value_parser = from_str_grid)]
+    rank_grid: Option<[usize; 3]>,
+}
+
+impl RankGrid {
+    /// `ranks` on the grid asked for, if any (refused, ending the program, where it does not
+    /// fit the rank count).
+    pub fn apply(&self, ranks: lbmd::ranks::Ranks) -> lbmd::ranks::Ranks {
+        match self.rank_grid {
+            Some(g) => ranks.with_grid(g).unwrap_or_else(|e| fail(format!("--rank-grid: {e}"))),
+            None => ranks,
+        }
+    }
+}
+
+fn from_str_grid(text: &str) -> Result<[usize; 3], String> {
+    lbmd::ranks::parse_grid(text).map_err(|e| e.to_string())
+}
+
 /// What moves the beads of a flow program: the fluid, or a Langevin friction towards the
 /// imposed flow (the control without hydrodynamic interactions).
 #[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]

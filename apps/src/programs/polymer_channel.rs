@@ -21,7 +21,8 @@
 //! largest `g` in `OUT/vtk/fluid.pvd` (lb).
 //!
 //! Built with `--features mpi` and started under `mpirun`, the LB runs share the fluid's z
-//! planes (across the slit: at most `width + 2` ranks) over the ranks, walls included, and
+//! planes (across the slit: at most `width + 2` ranks along z), or bricks cut along y and z
+//! (`--rank-grid`), over the ranks, walls included, and
 //! give the one process's numbers bit for bit (`fluid_fingerprint` in the summary); rank 0
 //! writes the files.
 //!
@@ -31,7 +32,7 @@
 
 use crate::common;
 
-use common::flags::{Output, SolventKind as Solvent, at_least, non_negative, parse, positive};
+use common::flags::{self, Output, SolventKind as Solvent, at_least, non_negative, parse, positive};
 use common::validation::walls::slit_walls;
 use common::{Curve, Scale, plot, write_csv};
 use lbmd::coupling::FdtFriction;
@@ -90,6 +91,8 @@ pub struct Flags {
     /// Seed of the chains, the noise and the random force
     #[arg(long, value_name = "SEED", default_value_t = 1)]
     seed: u64,
+    #[command(flatten)]
+    rank_grid: flags::RankGrid,
     #[command(flatten)]
     output: Output,
 }
@@ -224,6 +227,7 @@ pub fn main() {
 
 fn run(ranks: Ranks) {
     let (f, out, mut summary) = parse::<Flags>("polymer_channel", |f| f.output.clone());
+    let ranks = f.rank_grid.apply(ranks);
     let scene = Scene { grid: [f.grid, f.grid, f.width + 2], tau: f.tau, dt: f.tau, seed: f.seed, ..Scene::default() };
     let eta = scene.density * scene.viscosity;
     let h = f.width as f64;

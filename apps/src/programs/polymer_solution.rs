@@ -1,7 +1,7 @@
 //! Many Kremer-Grest chains in a thermal lattice-Boltzmann solvent (Lennard-Jones units, FDT
 //! friction): the scene worth sharing over MPI ranks. Built with `--features mpi` and started
-//! under `mpirun`, every rank owns a slab of the fluid's z planes and the run is the one
-//! process's bit for bit (`fluid_fingerprint` and `beads_fingerprint` in the summary say so).
+//! under `mpirun`, every rank owns a brick of the fluid (slabs of z planes, or bricks cut along
+//! y and z: `--rank-grid`) and the run is the one process's bit for bit (`fluid_fingerprint` and `beads_fingerprint` in the summary say so).
 //!
 //! The start: one self-avoiding walk of `chains * length` beads through the box, cut into
 //! `--chains` chains (no two beads closer than sigma), then `--equilibration`, then
@@ -75,6 +75,8 @@ pub struct Flags {
     #[arg(long, value_name = "PRECISION", default_value = "f64", value_parser = from_str::<Precision>)]
     precision: Precision,
     #[command(flatten)]
+    rank_grid: flags::RankGrid,
+    #[command(flatten)]
     run: Run,
 }
 
@@ -100,6 +102,7 @@ pub fn main() {
 
 fn run(ranks: Ranks) {
     let (f, out, mut summary) = parse::<Flags>("polymer_solution", |f| f.run.output());
+    let ranks = f.rank_grid.apply(ranks);
     let fail = |e: lbmd::Error| -> ! { common::fail(e) };
     let flags::Solvent { rho, nu, kt } = f.solvent;
     let (chains, length, every) = (f.chains, f.length, f.every);

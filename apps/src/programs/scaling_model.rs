@@ -1,24 +1,25 @@
-//! Strong and weak scaling of a shared fluid (slabs of z planes, `lbmd::ranks`) to
+//! Strong and weak scaling of a shared fluid (`lbmd::ranks`: bricks on the `1 x P_y x P_z`
+//! grid lbmd picks, `lbmd::ranks::least_halo_grid`, or slabs of z planes, `--slabs`) to
 //! `--max-ranks`, modelled from measured costs and a stated network: per LB step and rank,
 //!
 //! `T(P) = n / R + t_copy + max(0, t_msg - t_interior) + t_check + t_beads + t_gather`,
 //!
-//! with `n = nx ny ceil(nz / P)` owned nodes, `R` (`--mlups`) the measured node updates per second
-//! of one rank, `t_msg = alpha + b / beta` for the `b = 5 nx ny s` bytes crossing each face
-//! (`s` bytes per population; both faces at once), `t_copy = 4 b / copy` for packing and
-//! unpacking, `t_interior = (n - 2 nx ny) / R` the interior update that hides the messages,
+//! with `n = nx ceil(ny / P_y) ceil(nz / P_z)` owned nodes, `R` (`--mlups`) the measured node
+//! updates per second of one rank, `t_msg = alpha + b / beta` for the `b` bytes crossing the
+//! brick's faces and edges (5 populations per node of a face, 1 per node of an edge, `s` bytes
+//! each; all messages at once), `t_copy = 2 b / copy` for packing and unpacking, `t_interior` the
+//! update of the nodes off the brick's boundary planes and rows, which hides the messages,
 //! `t_check = alpha ceil(log2 P)` the step's failure check, `t_beads = N_b c_b` the beads (every
 //! rank steps every bead: `--bead-us`) and `t_gather` the reduction of the 27 nodes per bead
-//! (`2 * 27 N_b * 32 bytes / beta + alpha log2 P`). Slabs end at one plane per rank; the program
-//! prints, beside them, the halo a cubic brick of the same nodes would send (`6 x 5 n^(2/3) s`),
-//! which is where a 3D decomposition would take over.
+//! (`2 * 27 N_b * 32 bytes / beta + alpha log2 P`). A grid ends at one row and one plane per
+//! rank; slabs at one plane per rank.
 //!
 //! Strong scaling: a `--grid`^3 box. Weak scaling: `--grid`^3 nodes per rank, as a box of
-//! `grid x grid x (grid P)` (a channel: the slab halo stays constant) and as a cube of side
-//! `grid P^(1/3)` (the slab halo grows as `P^(2/3)`).
+//! `grid x grid x (grid P)` (a channel) and as a cube of side `grid P^(1/3)`.
 //!
 //! Output in `--out`: `scaling.csv` (`ranks,strong_ms,strong_efficiency,strong_exposed_ms,
-//! weak_channel_efficiency,weak_cube_efficiency,brick_halo_bytes,slab_halo_bytes`),
+//! weak_channel_efficiency,weak_cube_efficiency,halo_bytes,slab_halo_bytes,grid_y,grid_z`: the
+//! halo of the strong-scaling brick and of a slab of the same box, and the grid),
 //! `efficiency.png`, and `summary.json` with the efficiencies at 2, 64, 256 and 1000 ranks.
 //!
 //! `cargo run --release --bin scaling_model -- --mlups 17 --alpha-us 1.5 --beta-gbs 12.5`
@@ -58,6 +59,9 @@ pub struct Flags {
     /// Largest rank count modelled
     #[arg(long, value_name = "COUNT", default_value_t = 1000, value_parser = at_least::<usize, 1>)]
     max_ranks: usize,
+    /// Model slabs of z planes (1 x 1 x P) instead of the grid lbmd picks
+    #[arg(long)]
+    slabs: bool,
     #[command(flatten)]
     output: Output,
 }
@@ -68,26 +72,49 @@ struct Step {
     exposed: f64,
 }
 
+/// A rank's brick of a box on a grid of ranks: its owned nodes, the bytes per population it
+/// sends per step, and its nodes off the boundary planes and rows.
+struct Brick {
+    nodes: f64,
+    halo: f64,
+    interior: f64,
+}
+
+impl Brick {
+    fn new(size: [usize; 3], grid: [usize; 3]) -> Self {
+        let [nx, ny, nz] = [0, 1, 2].map(|a| size[a].div_ceil(grid[a]) as f64);
+        let (cut_y, cut_z) = (grid[1] > 1, grid[2] > 1);
+        let faces = if cut_z { 2.0 * nx * ny } else { 0.0 } + if cut_y { 2.0 * nx * nz } else { 0.0 };
+        let edges = if cut_y && cut_z { 4.0 * nx } else { 0.0 };
+        let inner = |n: f64, cut: bool| if cut { (n - 2.0).max(0.0) } else { n };
+        Brick { nodes: nx * ny * nz, halo: 5.0 * faces + edges, interior: nx * inner(ny, cut_y) * inner(nz, cut_z) }
+    }
+}
+
 impl Flags {
-    /// One LB step of a `[nx, ny, nz]` box on `p` ranks (`None` past one plane per rank).
-    fn step(&self, size: [usize; 3], p: usize) -> Option<Step> {
-        let [nx, ny, nz] = size.map(|n| n as f64);
-        if p > size[2] {
-            return None;
+    /// The grid of ranks a `[nx, ny, nz]` box is cut into on `p` ranks (`None` if none fits).
+    fn grid_of(&self, size: [usize; 3], p: usize) -> Option<[usize; 3]> {
+        match self.slabs {
+            true => (p <= size[2]).then_some([1, 1, p]),
+            false => lbmd::ranks::least_halo_grid(size, p),
         }
+    }
+
+    /// One LB step of a `[nx, ny, nz]` box on `p` ranks (`None` where no grid fits).
+    fn step(&self, size: [usize; 3], p: usize) -> Option<Step> {
+        let brick = Brick::new(size, self.grid_of(size, p)?);
         let rate = self.mlups * 1e6;
-        let n = nx * ny * (nz / p as f64).ceil();
+        let n = brick.nodes;
         let beads = self.beads as f64 * self.bead_us * 1e-6;
         if p == 1 {
             return Some(Step { seconds: n / rate + beads, exposed: 0.0 });
         }
         let (alpha, beta) = (self.alpha_us * 1e-6, self.beta_gbs * 1e9);
-        let b = 5.0 * nx * ny * self.bytes as f64;
+        let b = brick.halo * self.bytes as f64;
         let log_p = (p as f64).log2().ceil();
         let message = alpha + b / beta;
-        let interior = (n - 2.0 * nx * ny).max(0.0) / rate;
-        let exposed = (message - interior).max(0.0);
-        let copy = 4.0 * b / (self.copy_gbs * 1e9);
+        let exposed = (message - brick.interior / rate).max(0.0);
+        let copy = 2.0 * b / (self.copy_gbs * 1e9);
         let gather = if self.beads > 0 { 2.0 * 27.0 * self.beads as f64 * 32.0 / beta + alpha * log_p } else { 0.0 };
         Some(Step { seconds: n / rate + copy + exposed + alpha * log_p + beads + gather, exposed })
     }
@@ -109,7 +136,8 @@ pub fn main() {
         let channel = f.step([g, g, g * p], p).expect("one slab of g planes per rank");
         let side = (g as f64 * (p as f64).cbrt()).round() as usize;
         let cube = f.step([side; 3], p);
-        let brick = 6.0 * 5.0 * ((g as f64).powi(3) / p as f64).powf(2.0 / 3.0) * f.bytes as f64;
+        let grid = f.grid_of([g; 3], p);
+        let halo = grid.map_or(f64::NAN, |grid| Brick::new([g; 3], grid).halo * f.bytes as f64);
         let slab = 2.0 * 5.0 * (g * g) as f64 * f.bytes as f64;
         let nan = f64::NAN;
         rows.push(vec![
@@ -122,21 +150,26 @@ pub fn main() {
                 let nodes = (side as f64).powi(3) / p as f64;
                 one * nodes / (g as f64).powi(3) / s.seconds
             }),
-            brick,
+            halo,
             slab,
+            grid.map_or(nan, |g| g[1] as f64),
+            grid.map_or(nan, |g| g[2] as f64),
         ]);
     }
-    println!("ranks  strong ms/step  strong eff  exposed ms  weak channel eff  weak cube eff  halo B: brick / slab");
+    println!(
+        "ranks  grid        strong ms/step  strong eff  exposed ms  weak channel eff  weak cube eff  halo B: brick / slab"
+    );
     for r in &rows {
+        let grid = format!("1x{}x{}", r[8], r[9]);
         println!(
-            "{:5}  {:14.3}  {:10.3}  {:10.4}  {:16.3}  {:13.3}  {:.3e} / {:.3e}",
+            "{:5}  {grid:10}  {:14.3}  {:10.3}  {:10.4}  {:16.3}  {:13.3}  {:.3e} / {:.3e}",
             r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7]
         );
     }
     write_csv(
         &out.join("scaling.csv"),
         "ranks,strong_ms,strong_efficiency,strong_exposed_ms,weak_channel_efficiency,weak_cube_efficiency,\
-         brick_halo_bytes,slab_halo_bytes",
+         halo_bytes,slab_halo_bytes,grid_y,grid_z",
         rows.iter().cloned(),
     );
     let curve = |name: &str, k: usize| {
@@ -144,7 +177,7 @@ pub fn main() {
     };
     plot(
         &out.join("efficiency.png"),
-        &format!("slabs of z planes, {g}^3, {} MLUPS per rank", f.mlups),
+        &format!("{}, {g}^3, {} MLUPS per rank", if f.slabs { "slabs of z planes" } else { "bricks" }, f.mlups),
         "ranks",
         "parallel efficiency",
         &[curve("strong", 2), curve("weak, channel", 4), curve("weak, cube", 5)],

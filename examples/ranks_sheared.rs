@@ -3,7 +3,9 @@
 //! wrap) and one with the faces normal to y (a row of every slab), both with a body force along
 //! the third axis. The run prints both fluids' fingerprints and their momenta as bits (`.ci/mpi`
 //! compares 1 to 4 ranks, and a checkpoint written on 3 ranks and resumed on 2 and on 1; the
-//! lines must be equal), then the refusal of a shear axis along z on ranks.
+//! lines must be equal), then the refusal of a shear axis along z on ranks and, on 2 ranks or
+//! more, of a grid of ranks that cuts y (the faces' rows run across y: a sheared box is cut into
+//! slabs of z planes).
 //!
 //! `ranks_sheared [STEPS] [--checkpoint PREFIX | --resume PREFIX]`: `STEPS` LB steps (default 40)
 //! from a thermalised start, writing `PREFIX.z.ckpt` and `PREFIX.y.ckpt` at the end; or resuming
@@ -49,13 +51,23 @@ fn main() -> lbmd::Result<()> {
         let p = fluid.total_momentum().map(f64::to_bits);
         line.push(format!("{name}: {:016x} momentum {:016x} {:016x} {:016x}", fluid.fingerprint(), p[0], p[1], p[2]));
     }
-    let along_z = Fluid::<D3Q19>::with_execution(fluid.with_lees_edwards(LeesEdwards::steady(1, 2, 0.01)), execution);
+    let sheared = fluid.with_lees_edwards(LeesEdwards::steady(1, 2, 0.01));
+    let along_z = Fluid::<D3Q19>::with_execution(sheared, execution);
+    let cut_y = (ranks.count() > 1).then(|| {
+        let bricks = Execution::default().with_ranks(ranks.clone().with_grid([1, ranks.count(), 1])?);
+        Fluid::<D3Q19>::with_execution(fluid.with_lees_edwards(LeesEdwards::steady(2, 0, 0.01)), bricks).map(|_| ())
+    });
     if ranks.is_root() {
         println!("fingerprints {}", line.join("; "));
         match along_z {
             Err(e) if ranks.count() > 1 => println!("shear along z on {} ranks: refused: {e}", ranks.count()),
             Err(e) => println!("shear along z on one process: refused: {e}"),
             Ok(_) => println!("shear along z on {} rank: runs", ranks.count()),
+        }
+        match cut_y {
+            Some(Err(e)) => println!("sheared box on a 1x{}x1 grid: refused: {e}", ranks.count()),
+            Some(Ok(())) => println!("sheared box on a 1x{}x1 grid: runs", ranks.count()),
+            None => {}
         }
     }
     Ok(())

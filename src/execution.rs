@@ -115,7 +115,7 @@ impl Execution {
         Ok(Execution { simd, ..self })
     }
 
-    /// The same shared over `ranks` (a fluid built with it owns one slab per rank; with the
+    /// The same shared over `ranks` (a fluid built with it owns one brick per rank; with the
     /// `mpi` feature, `lbmd::ranks::Mpi::world`). Results are bit-identical for any count.
     #[must_use = "builder methods return the changed value"]
     pub fn with_ranks(self, ranks: Ranks) -> Self {

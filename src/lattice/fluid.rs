@@ -579,8 +579,8 @@ impl<L: Lattice> Fluid<L> {
     pub fn size(&self) -> [usize; 3] {
         self.params.size
     }
-    /// Number of nodes in this process's arrays: the box's on one process, its slab's and
-    /// ghost planes' on a rank of several ([`Fluid::domain`]).
+    /// Number of nodes in this process's arrays: the box's on one process, its brick's and
+    /// ghost layers' on a rank of several ([`Fluid::domain`]).
     pub fn n_nodes(&self) -> usize {
         self.domain.len()
     }

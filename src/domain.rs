@@ -156,6 +156,9 @@ pub struct Domain {
     /// Ghost layers on each side of the owned nodes along each axis: 0 where this process owns
     /// the whole axis, 1 where it shares it.
     ghost: [usize; 3],
+    /// Whether any axis is shared: `ghost` is not all zero (kept apart: the node accessors ask
+    /// it on every call).
+    shared: bool,
 }
 
 impl Domain {
@@ -171,7 +174,14 @@ impl Domain {
         if nodes.is_none_or(|c| c > MAX_NODES) {
             return Err(Error::invalid("nx*ny*nz", format!("{size:?}"), "at most 2^40 nodes"));
         }
-        Ok(Domain { grid: Grid::new(size), size, periodic: [true; 3], owned: size.map(|n| 0..n), ghost: [0; 3] })
+        Ok(Domain {
+            grid: Grid::new(size),
+            size,
+            periodic: [true; 3],
+            owned: size.map(|n| 0..n),
+            ghost: [0; 3],
+            shared: false,
+        })
     }
     /// The box of `size` nodes of which this process owns the brick `owned` (whole x rows, at
     /// least one node along y and z), held inside a ghost layer along each axis it does not own
@@ -189,6 +199,7 @@ impl Domain {
             }
         }
         d.ghost = std::array::from_fn(|a| usize::from(owned[a].len() < size[a]));
+        d.shared = d.ghost != [0; 3];
         d.grid = Grid::new(std::array::from_fn(|a| owned[a].len() + 2 * d.ghost[a]));
         d.owned = owned;
         Ok(d)
@@ -207,11 +218,17 @@ impl Domain {
     }
     /// The index in this process's arrays of the node with global id `id`, if it is one of
     /// the nodes this process owns.
-    #[inline]
+    #[inline(always)]
     pub fn owned_node(&self, id: usize) -> Option<usize> {
         if !self.is_shared() {
             return Some(id);
         }
+        self.owned_node_of_brick(id)
+    }
+    /// [`Domain::owned_node`] on a rank's brick, out of line: one process (the coupling's
+    /// deposits, per bead and corner) pays one compare.
+    #[inline(never)]
+    fn owned_node_of_brick(&self, id: usize) -> Option<usize> {
         let p = self.whole().coords(id);
         (0..3)
             .all(|a| self.owned[a].contains(&p[a]))
@@ -245,8 +262,9 @@ impl Domain {
         &self.owned
     }
     /// Whether this process holds only part of the box (a brick inside ghost layers).
+    #[inline(always)]
     pub fn is_shared(&self) -> bool {
-        self.ghost != [0; 3]
+        self.shared
     }
     /// Whether this process shares each axis with other ranks (holds ghost layers along it).
     pub(crate) fn shared_axes(&self) -> [bool; 3] {

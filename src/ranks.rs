@@ -168,19 +168,11 @@ impl Ranks {
         self.grid.unwrap_or([1, 1, self.count()])
     }
 
-    /// This rank's place `[0, r_y, r_z]` on `grid`: rank `r = r_y + P_y r_z`.
-    fn place(&self, grid: [usize; 3]) -> [usize; 3] {
-        let r = self.rank();
-        [0, r % grid[1], r / grid[1]]
-    }
-
     /// The nodes of a box of `size` that rank `rank` owns along x, y and z: all of x, and along
     /// y and z its share on [`Ranks::grid`], `n r / P .. n (r + 1) / P` for its place `r` of `P`
     /// along the axis (shares differ by at most one node). Refused as [`Ranks::grid`] is.
     pub fn brick_of(&self, rank: usize, size: [usize; 3]) -> Result<[Range<usize>; 3]> {
-        let g = self.grid(size)?;
-        let place = [0, rank % g[1], rank / g[1]];
-        Ok(std::array::from_fn(|a| size[a] * place[a] / g[a]..size[a] * (place[a] + 1) / g[a]))
+        Ok(brick_on(size, self.grid(size)?, rank))
     }
 
     /// The nodes of a box of `size` that this rank owns ([`Ranks::brick_of`]).
@@ -191,9 +183,7 @@ impl Ranks {
     /// The rank `step = [0, d_y, d_z]` (each -1, 0 or 1) away from this one on `grid`,
     /// periodically.
     pub(crate) fn neighbour(&self, grid: [usize; 3], step: [i32; 3]) -> usize {
-        let p = self.place(grid);
-        let at = |a: usize| (p[a] as i64 + step[a] as i64).rem_euclid(grid[a] as i64) as usize;
-        at(1) + grid[1] * at(2)
+        neighbour_on(grid, self.rank(), step)
     }
 
     /// Sends `send[k]` to rank `to[k]` with tag `tags[k].0` and receives from the same rank the
@@ -244,7 +234,7 @@ impl Ranks {
     /// order. Returns whether this rank holds the finished values (the last along y). Blocking
     /// messages along y; nothing to send on a grid of one rank along y.
     pub(crate) fn carry_along_y(&self, grid: [usize; 3], running: &mut [f64], add: impl FnOnce(&mut [f64])) -> bool {
-        let y = self.place(grid)[1];
+        let y = place_on(grid, self.rank())[1];
         #[cfg(feature = "mpi")]
         if let Some(c) = self.comm.as_ref().filter(|_| grid[1] > 1) {
             use mpi::traits::{Communicator, Destination, Source};
@@ -339,6 +329,24 @@ impl Ranks {
         }
         let _ = value;
     }
+}
+
+/// The place `[0, r_y, r_z]` of rank `r = r_y + P_y r_z` on `grid`.
+fn place_on(grid: [usize; 3], rank: usize) -> [usize; 3] {
+    [0, rank % grid[1], rank / grid[1]]
+}
+
+/// The brick of a box of `size` that rank `rank` owns on `grid` ([`Ranks::brick_of`]).
+pub(crate) fn brick_on(size: [usize; 3], grid: [usize; 3], rank: usize) -> [Range<usize>; 3] {
+    let place = place_on(grid, rank);
+    std::array::from_fn(|a| size[a] * place[a] / grid[a]..size[a] * (place[a] + 1) / grid[a])
+}
+
+/// The rank `step` away from rank `rank` on `grid`, periodically ([`Ranks::neighbour`]).
+pub(crate) fn neighbour_on(grid: [usize; 3], rank: usize, step: [i32; 3]) -> usize {
+    let p = place_on(grid, rank);
+    let at = |a: usize| (p[a] as i64 + step[a] as i64).rem_euclid(grid[a] as i64) as usize;
+    at(1) + grid[1] * at(2)
 }
 
 /// The `1 x P_y x P_z` grid of `ranks` ranks (`P_y P_z = ranks`, at least one y row and one z

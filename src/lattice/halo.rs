@@ -164,3 +164,104 @@ fn bytes_mut<T: Real>(v: &mut [T]) -> &mut [u8] {
     // SAFETY: as in `bytes`, and every byte pattern is an f64 or an f32.
     unsafe { std::slice::from_raw_parts_mut(v.as_mut_ptr().cast(), std::mem::size_of_val(v)) }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::lattice::{D3Q18, D3Q19};
+    use crate::ranks::{brick_on, neighbour_on};
+
+    /// The directions of the neighbours of a brick of `domain` (as [`Halo::new`] lists them).
+    fn directions(domain: &Domain) -> Vec<[i32; 3]> {
+        let shared = domain.shared_axes();
+        let mut dirs = Vec::new();
+        for dy in -1..=1 {
+            for dz in -1..=1 {
+                if (dy, dz) != (0, 0) && (dy == 0 || shared[1]) && (dz == 0 || shared[2]) {
+                    dirs.push([0, dy, dz]);
+                }
+            }
+        }
+        dirs
+    }
+
+    /// The population planes and global ids of the boxes of side `e`, in the order a message
+    /// carries them.
+    fn carried<L: Lattice>(domain: &Domain, e: [i32; 3], ghost: bool) -> Vec<(usize, u64)> {
+        let n = domain.len();
+        boxes::<L>(domain, e, ghost)
+            .flat_map(|b| Halo::rows(domain, b))
+            .flat_map(|r| r.map(|i| (i / n, domain.global_id(i % n))))
+            .collect()
+    }
+
+    /// The boxes are their definition (module docs): `G(e, p)` holds the ghost nodes `n` of side
+    /// `e` with `n - c_p` owned, `O(e, p)` the owned nodes `m` with `m - c_p` in side `e`'s ghost
+    /// layer; and what each rank sends a neighbour lands, node for node and in order, in the
+    /// nodes of the same global ids that the neighbour unpacks it into, in both phases. On
+    /// slabs, bricks cut along y, and bricks cut along both, with uneven and one-node shares.
+    fn boxes_pair_up<L: Lattice>() {
+        let size = [3, 5, 7];
+        for grid in [[1, 1, 3], [1, 2, 1], [1, 5, 1], [1, 2, 2], [1, 3, 2], [1, 2, 7]] {
+            let count = grid[1] * grid[2];
+            let domains: Vec<Domain> =
+                (0..count).map(|r| Domain::brick(size, brick_on(size, grid, r)).unwrap()).collect();
+            for (r, d) in domains.iter().enumerate() {
+                let g = *d.grid();
+                let side = |k: [usize; 3], a: usize| -> i32 {
+                    let owned = d.owned_range(a);
+                    if !d.shared_axes()[a] || owned.contains(&k[a]) {
+                        0
+                    } else if k[a] < owned.start {
+                        -1
+                    } else {
+                        1
+                    }
+                };
+                for e in directions(d) {
+                    for p in 0..L::Q {
+                        let c = L::VELOCITIES[p];
+                        let mut ghost = Vec::new();
+                        let mut owned = Vec::new();
+                        for i in 0..d.len() {
+                            let k = g.coords(i);
+                            let back = g.neighbour(i, c.map(|v| -v));
+                            let of = |j: usize| [0, side(g.coords(j), 1), side(g.coords(j), 2)];
+                            if of(i) == e && d.is_owned(back) {
+                                ghost.push(i);
+                            }
+                            if d.is_owned(i) && of(back) == e && (1..3).all(|a| side(k, a) == 0) {
+                                owned.push(i);
+                            }
+                        }
+                        let listed = |ghost: bool| -> Vec<usize> {
+                            boxes::<L>(d, e, ghost)
+                                .filter(|b| b.0 == p)
+                                .flat_map(|b| Halo::rows(d, b))
+                                .flat_map(|r| r.map(|i| i % d.len()))
+                                .collect()
+                        };
+                        assert_eq!(listed(true), ghost, "G({e:?}, {p}) of rank {r} on {grid:?}");
+                        assert_eq!(listed(false), owned, "O({e:?}, {p}) of rank {r} on {grid:?}");
+                    }
+                    let to = neighbour_on(grid, r, e);
+                    let back = e.map(|v| -v);
+                    // Even: O(e) leaves, lands in the neighbour's G(-e); odd: G(e) leaves, lands
+                    // in the neighbour's O(-e).
+                    assert_eq!(carried::<L>(d, e, false), carried::<L>(&domains[to], back, true));
+                    assert_eq!(carried::<L>(d, e, true), carried::<L>(&domains[to], back, false));
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn boxes_pair_up_d3q19() {
+        boxes_pair_up::<D3Q19>();
+    }
+
+    #[test]
+    fn boxes_pair_up_d3q18() {
+        boxes_pair_up::<D3Q18>();
+    }
+}

@@ -150,7 +150,7 @@ impl Ranks {
 
     /// [`Ranks::grid`] cut into slabs of whole z planes only, `1 x 1 x P` (what Lees-Edwards
     /// faces need: their resampled rows run across y); refuses a grid asked for that splits y.
-    pub fn slab_grid(&self, size: [usize; 3]) -> Result<[usize; 3]> {
+    pub(crate) fn slab_grid(&self, size: [usize; 3]) -> Result<[usize; 3]> {
         let slabs = [1, 1, self.count()];
         match self.grid {
             Some(g) if g != slabs => Err(Error::invalid(

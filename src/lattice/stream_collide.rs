@@ -186,7 +186,8 @@ pub(crate) fn step_store<L: Lattice>(
 }
 
 /// The part of the arrays a call of the kernel steps: the rows `rows` (y) of the planes
-/// `z0 ..` (as many as it is given summaries for).
+/// `z0 ..` (as many as it is given summaries for). `pub` only to appear in the sealed kernel
+/// trait, as [`StepInput`].
 #[derive(Debug, Clone)]
 pub struct Block {
     pub(crate) z0: usize,

@@ -171,20 +171,6 @@ mod tests {
     use crate::lattice::{D3Q18, D3Q19};
     use crate::ranks::{brick_on, neighbour_on};
 
-    /// The directions of the neighbours of a brick of `domain` (as [`Halo::new`] lists them).
-    fn directions(domain: &Domain) -> Vec<[i32; 3]> {
-        let shared = domain.shared_axes();
-        let mut dirs = Vec::new();
-        for dy in -1..=1 {
-            for dz in -1..=1 {
-                if (dy, dz) != (0, 0) && (dy == 0 || shared[1]) && (dz == 0 || shared[2]) {
-                    dirs.push([0, dy, dz]);
-                }
-            }
-        }
-        dirs
-    }
-
     /// The population planes and global ids of the boxes of side `e`, in the order a message
     /// carries them.
     fn carried<L: Lattice>(domain: &Domain, e: [i32; 3], ghost: bool) -> Vec<(usize, u64)> {
@@ -218,7 +204,8 @@ mod tests {
                         1
                     }
                 };
-                for e in directions(d) {
+                // Halo::new's directions (its neighbours' ranks are those of rank 0: unused).
+                for e in Halo::new(d, &Ranks::single(), grid).dirs {
                     for p in 0..L::Q {
                         let c = L::VELOCITIES[p];
                         let mut ghost = Vec::new();

@@ -140,6 +140,10 @@ pub(crate) struct Walls {
     /// Scratch of [`Walls::bounce`]: per wall and x row, the momentum it received there.
     #[cfg_attr(feature = "serde", serde(skip))]
     by_row: Vec<f64>,
+    /// Scratch of [`Walls::account`]: per owned z plane and wall, the running sum of its rows;
+    /// then per z plane of the box and wall, the planes' sums (on a shared box).
+    #[cfg_attr(feature = "serde", serde(skip))]
+    by_plane: [Vec<f64>; 2],
 }
 
 impl Walls {
@@ -157,6 +161,7 @@ impl Walls {
             impulse: Vec::new(),
             sent: Vec::new(),
             by_row: Vec::new(),
+            by_plane: Default::default(),
         }
     }
 
@@ -186,6 +191,7 @@ impl Walls {
             impulse: self.impulse.clone(),
             sent: Vec::new(),
             by_row: Vec::new(),
+            by_plane: Default::default(),
         }
     }
 
@@ -392,10 +398,14 @@ impl Walls {
     /// ranks).
     pub(crate) fn account(&mut self, domain: &Domain, ranks: &Ranks, grid: [usize; 3]) {
         let (walls, rows, ny) = (self.walls.len(), self.rows, self.ny);
-        let [_, ys, zs] = domain.owned().clone();
-        let mut running = vec![0.0; 3 * walls * zs.len()];
+        let [_, ys, zs] = domain.owned();
+        // Sized here (a restored checkpoint does not carry the scratch); no allocation after the
+        // first step.
+        let [running, planes] = &mut self.by_plane;
+        running.clear();
+        running.resize(3 * walls * zs.len(), 0.0);
         let by_row = &self.by_row;
-        ranks.carry_along_y(grid, &mut running, |running| {
+        ranks.carry_along_y(grid, running, |running| {
             for (k, z) in zs.clone().enumerate() {
                 for w in 0..walls {
                     let v = &mut running[3 * (walls * k + w)..][..3];
@@ -406,21 +416,21 @@ impl Walls {
                 }
             }
         });
-        let nz = rows / ny;
-        let mut planes = vec![0.0; 3 * walls * nz];
-        if domain.is_shared() {
+        let planes: &[f64] = if domain.is_shared() {
+            planes.clear();
+            planes.resize(3 * walls * (rows / ny), 0.0);
             if ys.end == ny {
-                planes[3 * walls * zs.start..3 * walls * zs.end].copy_from_slice(&running);
+                planes[3 * walls * zs.start..3 * walls * zs.end].copy_from_slice(running);
             }
-            ranks.merge(&mut planes);
+            ranks.merge(planes);
+            planes
         } else {
-            planes = running;
-        }
+            running
+        };
         for w in 0..walls {
             let f = &mut self.force[w];
             *f = [0.0; 3];
-            for z in 0..nz {
-                let v = &planes[3 * (walls * z + w)..][..3];
+            for v in planes.chunks_exact(3 * walls).map(|p| &p[3 * w..3 * w + 3]) {
                 (0..3).for_each(|a| f[a] += v[a]);
             }
             (0..3).for_each(|a| self.impulse[w][a] += f[a]);

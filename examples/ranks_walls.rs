@@ -66,7 +66,7 @@ fn main() -> lbmd::Result<()> {
         system.write_checkpoint(path)?;
     }
     let fluid = system.fluid().expect("a fluid");
-    let (fluid_print, beads_print) = (fluid.fingerprint(), system.particles().expect("beads").fingerprint());
+    let (fluid_print, beads_print) = (fluid.fingerprint(), system.gather_particles().expect("beads").fingerprint());
     let impulses: Vec<String> =
         (0..fluid.walls().len()).map(|w| format!("{:016x}", fluid.wall_impulse(w)[1].to_bits())).collect();
     let p = system.total_momentum();

@@ -9,7 +9,9 @@
 //! result is bit-identical to one process's (docs/user-guide.md, "Several processes"): the noise
 //! is keyed by global node ids and the step, each node's arithmetic is the same, and every sum
 //! over nodes is taken node by node in the box's order within a z plane (carried from rank to
-//! rank along y), then plane by plane in z order.
+//! rank along y), then plane by plane in z order. Beads are cut with the bricks: each belongs to
+//! the rank of its brick and migrates, with ghosts across the faces
+//! (`src/particles/decomposition.rs`).
 //!
 //! Without the `mpi` feature there is one rank, and nothing here costs anything.
 //!
@@ -270,6 +272,52 @@ impl Ranks {
         failed.then_some(0)
     }
 
+    /// `checked`, this rank's verdict on a step, made every rank's (a collective call on more
+    /// than one rank): the failing rank returns its error, the others [`Error::OtherRank`] naming
+    /// the lowest failing rank and `step`.
+    pub(crate) fn agree<T>(&self, checked: Result<T>, step: u64) -> Result<T> {
+        if self.count() > 1 {
+            let failing = self.first_failing(checked.is_err());
+            if let Some(rank) = failing.filter(|&r| r != self.rank()) {
+                return Err(Error::OtherRank { rank, step });
+            }
+        }
+        checked
+    }
+
+    /// Sends `send[r]` to every rank `r` and returns what every rank sent this one, in rank
+    /// order (`MPI_Alltoallv` of bytes: a collective call). One rank: its own message back.
+    pub(crate) fn all_to_all(&self, send: &[Vec<u8>]) -> Vec<Vec<u8>> {
+        #[cfg(feature = "mpi")]
+        if let Some(c) = self.comm.as_ref().filter(|_| self.count() > 1) {
+            use mpi::collective::CommunicatorCollectives;
+            use mpi::datatype::{Partition, PartitionMut};
+            let counts: Vec<i32> = send.iter().map(|b| b.len() as i32).collect();
+            let mut got = vec![0i32; counts.len()];
+            c.all_to_all_into(&counts[..], &mut got[..]);
+            let starts =
+                |n: &[i32]| n.iter().scan(0, |at, &k| Some(std::mem::replace(at, *at + k))).collect::<Vec<i32>>();
+            let (sent_at, got_at) = (starts(&counts), starts(&got));
+            // One spare byte each: the buffer of an empty Vec<u8> sits at address 1, which OpenMPI
+            // reads as MPI_IN_PLACE.
+            let mut flat = send.concat();
+            flat.push(0);
+            let mut all = vec![0u8; got.iter().map(|&k| k as usize).sum::<usize>() + 1];
+            {
+                let out = Partition::new(&flat[..], &counts[..], &sent_at[..]);
+                let mut into = PartitionMut::new(&mut all[..], &got[..], &got_at[..]);
+                c.all_to_all_varcount_into(&out, &mut into);
+            }
+            return got_at.iter().zip(&got).map(|(&at, &k)| all[at as usize..(at + k) as usize].to_vec()).collect();
+        }
+        send.to_vec()
+    }
+
+    /// Every rank's `local` bytes, in rank order, on every rank (a collective call).
+    pub(crate) fn all_gather(&self, local: &[u8]) -> Vec<Vec<u8>> {
+        self.all_to_all(&vec![local.to_vec(); self.count()])
+    }
+
     /// Merges `values`, each of which is set on one rank only and zero (all bits clear) on the
     /// others, so that every rank holds every value bit for bit (a bitwise-or reduction: no
     /// rounding, whatever the order). Nothing to do for one rank.
@@ -340,6 +388,13 @@ fn place_on(grid: [usize; 3], rank: usize) -> [usize; 3] {
 pub(crate) fn brick_on(size: [usize; 3], grid: [usize; 3], rank: usize) -> [Range<usize>; 3] {
     let place = place_on(grid, rank);
     std::array::from_fn(|a| size[a] * place[a] / grid[a]..size[a] * (place[a] + 1) / grid[a])
+}
+
+/// The rank that owns the node at `coords` of a box of `size` on `grid`: along each axis the
+/// place `r` with `size r / P <= c < size (r + 1) / P` ([`brick_on`]).
+pub(crate) fn owner_on(size: [usize; 3], grid: [usize; 3], coords: [usize; 3]) -> usize {
+    let place = |a: usize| ((coords[a] + 1) * grid[a] - 1) / size[a];
+    place(1) + grid[1] * place(2)
 }
 
 /// The rank `step` away from rank `rank` on `grid`, periodically ([`Ranks::neighbour`]).

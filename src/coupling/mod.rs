@@ -133,6 +133,12 @@ impl SubStep {
 /// and [`Deposit::add`] for other stencils), [`SubStep::units`] for the seam between scene and
 /// lattice units, and [`crate::rng::Stream::User`] for random numbers. A coupling must be
 /// `Clone` (a [`crate::system::System`] clones with it).
+///
+/// On a fluid shared over ranks, [`Coupling::couple`] sees a rank's own beads and its ghosts
+/// (beads of other ranks near its brick, in id order), and the rank keeps the deposits into its
+/// own nodes: every bead that touches a rank's nodes is coupled there, from the same state. The
+/// beads may change between two sub-steps of an LB step: key any per-bead state by
+/// [`Particles::ids`], and draw random numbers by bead id and step.
 pub trait Coupling<L: Lattice>: CloneCoupling<L> + Send {
     /// Adds the fluid's force on every bead to `particles`' forces, and the opposite impulse
     /// (force times `step.dt`) to `deposit`. The fluid is read, not changed.

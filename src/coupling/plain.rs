@@ -283,6 +283,12 @@ impl Default for BeadScratch {
 /// order: neighbouring beads then read and write neighbouring memory, where bead order (a melt's
 /// chains after they have mixed) jumps across the lattice at every bead. The order depends only
 /// on the positions, so a result does not depend on where a run was restarted.
+///
+/// **Beads that change within an LB step.** On ranks ([`crate::particles::decomposition`]) a
+/// rank's beads and ghosts may change at any sub-step. The scratch then follows each bead by its
+/// id, and the order keeps each bead's corner at the LB step's start (a bead new to the rank is
+/// placed by its cell now): every bead whose deposits reach the rank's nodes was there from the
+/// start of the LB step, so the rank visits them in the one process's order.
 #[derive(Debug, Clone, Default)]
 struct WithinStep {
     /// The LB step and the last MD step served.
@@ -291,6 +297,10 @@ struct WithinStep {
     order: Vec<(usize, usize)>,
     /// The scratch of bead `order[k].1` in slot `k`.
     beads: Vec<BeadScratch>,
+    /// The generation of the beads ([`Particles::generation`]) and their ids by index, when
+    /// last served.
+    generation: u64,
+    ids: Vec<u64>,
 }
 
 impl WithinStep {
@@ -305,7 +315,11 @@ impl WithinStep {
     ) -> (&Order, bool, &mut [BeadScratch]) {
         let (lb_step, md_step) = (fluid.steps(), step.md_step);
         let current = self.at.is_some_and(|(lb, md)| lb == lb_step && md < md_step);
-        let fresh = !current || self.beads.len() != p.len();
+        let fresh = !current || (self.beads.len() != p.len() && p.generation() == self.generation);
+        let corner = |r| Cell::of(fluid.domain().whole(), step.units.position_to_lattice(r).into()).node([0; 3]);
+        if !fresh && p.generation() != self.generation {
+            self.follow(p, corner);
+        }
         if fresh {
             self.beads.clear();
             self.beads.resize(p.len(), BeadScratch::default());
@@ -314,12 +328,34 @@ impl WithinStep {
             }
             // Last step's order with this step's cells: nearly sorted, and the sorted result is the
             // same from any start (the keys are unique).
-            let corner = |r| Cell::of(fluid.domain().whole(), step.units.position_to_lattice(r).into()).node([0; 3]);
             self.order.iter_mut().for_each(|(node, i)| *node = corner(p.positions()[*i]));
             self.order.sort_unstable();
         }
+        if p.generation() != self.generation {
+            self.generation = p.generation();
+            self.ids.clear();
+            self.ids.extend_from_slice(p.ids());
+        }
         self.at = Some((lb_step, md_step));
         (&self.order, fresh, &mut self.beads)
+    }
+
+    /// The order and scratch for beads `p` that replaced those last served within the LB step
+    /// (struct documentation): each bead keeps its corner and scratch by id, a new one is
+    /// placed by `corner` of its position and starts afresh.
+    fn follow(&mut self, p: &Particles, corner: impl Fn(Vector3<f64>) -> usize) {
+        let mut kept: Vec<(u64, usize, BeadScratch)> =
+            self.order.iter().zip(&self.beads).map(|(&(node, i), b)| (self.ids[i], node, *b)).collect();
+        kept.sort_unstable_by_key(|k| k.0);
+        let found = |id: u64| kept.binary_search_by_key(&id, |k| k.0).ok().map(|k| &kept[k]);
+        self.order.clear();
+        self.order.extend(
+            p.ids().iter().enumerate().map(|(i, &id)| (found(id).map_or_else(|| corner(p.positions()[i]), |k| k.1), i)),
+        );
+        self.order.sort_unstable();
+        self.beads.clear();
+        self.beads
+            .extend(self.order.iter().map(|&(_, i)| found(p.ids()[i]).map_or_else(BeadScratch::default, |k| k.2)));
     }
     /// Adds this sub-step's forces times `dt` to the beads' impulses (the midpoint update only).
     fn record(&mut self, update: Update, forces: &Forces, dt: f64) {

@@ -566,6 +566,10 @@ impl<L: Lattice> Fluid<L> {
     pub fn domain(&self) -> &Domain {
         &self.domain
     }
+    /// The ranks sharing it, on the grid it was cut into.
+    pub(crate) fn ranks(&self) -> &Ranks {
+        &self.ranks
+    }
     /// The threads and kernel variant it steps with.
     pub fn execution(&self) -> &Execution {
         &self.execution
@@ -1084,12 +1088,13 @@ impl<L: Lattice> Fluid<L> {
         out
     }
 
-    /// On a shared box, gathers onto every rank the density and velocity (and with walls
-    /// whether it is solid) of the nodes a bead may read in this LB step ([`Fluid::cell_nodes`]): for each bead at `positions` (lattice
-    /// units), the nodes of every cell within half a spacing of it along each axis (3 x 3 x 3),
-    /// which it does not leave unless it moves half a spacing in one LB step, at Mach 0.87,
-    /// faster than any flow the lattice keeps stable. Each value is its owner's, bit for bit (a
-    /// collective call).
+    /// On a shared box, gathers the density and velocity (and with walls whether it is solid)
+    /// of the nodes this rank's beads at `positions` (lattice units: its own and its ghosts) may
+    /// read in this LB step ([`Fluid::cell_nodes`]): for each bead, the nodes of every cell
+    /// within half a spacing of it along each axis (3 x 3 x 3), which it does not leave unless
+    /// it moves half a spacing in one LB step, at Mach 0.87, faster than any flow the lattice
+    /// keeps stable. Each rank asks the owners of the nodes it lacks, and each value is its
+    /// owner's, bit for bit (a collective call).
     pub(crate) fn gather_probe(&mut self, positions: impl Iterator<Item = [f64; 3]>) {
         let whole = self.domain.whole();
         let mut ids = std::mem::take(&mut self.probe.ids);
@@ -1104,25 +1109,57 @@ impl<L: Lattice> Fluid<L> {
         ids.sort_unstable();
         ids.dedup();
         let stride = if self.walls.any() { 5 } else { 4 };
+        let value = |fluid: &Self, node: usize| {
+            let (rho, u) = fluid.density_velocity(node);
+            let solid = if fluid.walls.solid_velocity(node).is_some() { 1.0 } else { 0.0 };
+            [rho, u[0], u[1], u[2], solid]
+        };
         let mut values = std::mem::take(&mut self.probe.values);
         values.clear();
         values.resize(stride * ids.len(), 0.0);
+        // What this rank lacks, asked of each owner: (place in `ids`, id) per rank.
+        let (size, grid) = (self.size(), self.ranks.layout());
+        let mut asked: Vec<Vec<usize>> = vec![vec![]; self.ranks.count()];
+        let mut ask: Vec<Vec<u8>> = vec![vec![]; self.ranks.count()];
         for (k, &id) in ids.iter().enumerate() {
-            if let Some(node) = self.domain.owned_node(id) {
-                let (rho, u) = self.density_velocity(node);
-                let solid = if self.walls.solid_velocity(node).is_some() { 1.0 } else { 0.0 };
-                values[stride * k..stride * (k + 1)].copy_from_slice(&[rho, u[0], u[1], u[2], solid][..stride]);
+            match self.domain.owned_node(id) {
+                Some(node) => values[stride * k..stride * (k + 1)].copy_from_slice(&value(self, node)[..stride]),
+                None => {
+                    let owner = crate::ranks::owner_on(size, grid, whole.coords(id));
+                    asked[owner].push(k);
+                    ask[owner].extend_from_slice(&(id as u64).to_le_bytes());
+                }
             }
         }
         let clock = std::time::Instant::now();
-        self.ranks.merge(&mut values);
+        let wanted = self.ranks.all_to_all(&ask);
+        let answers: Vec<Vec<u8>> = wanted
+            .iter()
+            .map(|bytes| {
+                let mut out = Vec::with_capacity(bytes.len() / 8 * stride * 8);
+                for id in bytes.chunks_exact(8).map(|b| u64::from_le_bytes(b.try_into().expect("8 bytes")) as usize) {
+                    let node = self.domain.owned_node(id).expect("asked of the node's owner");
+                    value(self, node)[..stride].iter().for_each(|v| out.extend_from_slice(&v.to_le_bytes()));
+                }
+                out
+            })
+            .collect();
+        let answered = self.ranks.all_to_all(&answers);
         self.comm.collectives += clock.elapsed().as_secs_f64();
+        for (places, bytes) in asked.iter().zip(&answered) {
+            let mut got = bytes.chunks_exact(8).map(|b| f64::from_le_bytes(b.try_into().expect("8 bytes")));
+            for &k in places {
+                values[stride * k..stride * (k + 1)]
+                    .iter_mut()
+                    .for_each(|v| *v = got.next().expect("an answer per node"));
+            }
+        }
         self.probe = Probe { ids, values, stride };
     }
 
     /// Adds `f` to the force density of the node with global id `id` if this process owns
     /// it ([`Fluid::add_force_density`]): a coupling's deposit, which every rank of a shared box
-    /// computes for every bead.
+    /// computes for every bead it holds whose cell touches its nodes (its own and its ghosts).
     pub(crate) fn deposit_force(&mut self, id: usize, f: [f64; 3]) {
         if let Some(node) = self.domain.owned_node(id) {
             self.add_force_density(node, f);
@@ -1280,10 +1317,7 @@ impl<L: Lattice> Fluid<L> {
     /// collective call): the failing rank returns its error, the others [`Error::OtherRank`].
     pub(crate) fn agree(&self, checked: Result<()>) -> Result<()> {
         if self.domain.is_shared() {
-            let failing = self.ranks.first_failing(checked.is_err());
-            if let Some(rank) = failing.filter(|&r| r != self.ranks.rank()) {
-                return Err(Error::OtherRank { rank, step: self.steps });
-            }
+            return self.ranks.agree(checked, self.steps);
         }
         checked
     }

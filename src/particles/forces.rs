@@ -282,32 +282,158 @@ impl<P: PairPotential, B: BondPotential> ForceField<P, B> {
             energy += self.pair_forces(particles, step)?;
         }
         if !self.walls.is_empty() {
-            energy += self.wall_potential_forces(particles, step)?;
+            energy += self.wall_potential_forces(particles, step, None)?;
         }
         if let (Some(bond), false) = (&self.bond, self.topology.is_empty()) {
             self.stats.bond_loops += 1;
             let simbox = *particles.simbox();
             let (pos, forces, ids) = particles.positions_forces_ids();
-            let bonds = (self.topology.bonds(), bond);
+            let bonds = (self.topology.bonds().iter().enumerate(), bond);
+            let mut bond_energy = 0.0;
+            let add = |_: usize, u: f64| bond_energy += u;
             // Bonds name bead ids; before any removal they are the indices (no lookup per bond).
-            energy += match ids.identity() {
-                Some(n) => bond_forces(bonds, (&simbox, pos, forces), step, |id| (id < n).then_some(id as usize))?,
-                None => bond_forces(bonds, (&simbox, pos, forces), step, |id| ids.index_of(id))?,
+            match ids.identity() {
+                Some(n) => bond_forces(bonds, (&simbox, pos, forces), step, |id| (id < n).then_some(id as usize), add)?,
+                None => bond_forces(bonds, (&simbox, pos, forces), step, |id| ids.index_of(id), add)?,
             };
+            energy += bond_energy;
         }
         Ok(energy)
     }
 
+    /// [`ForceField::compute`] for one rank's share of a box's beads
+    /// ([`crate::particles::decomposition`]): `particles` holds its own beads (`owned`) and its
+    /// ghosts in id order, `bonds` the bonds with an own bead. Sets the forces of the own beads
+    /// (those of ghosts are partial), and leaves in `shares` what they add to the sums over the
+    /// box's beads: each own bead's pair energy, its wall potentials' energy and force, and the
+    /// energy of each bond whose first bead it is. Errors as `compute`'s.
+    pub(crate) fn compute_shared(
+        &mut self,
+        particles: &mut Particles,
+        step: u64,
+        (owned, bonds): (&[bool], &[usize]),
+        shares: &mut Shares,
+    ) -> Result<()> {
+        if let Some(e) = &self.invalid {
+            return Err(e.clone());
+        }
+        particles.forces_mut().iter_mut().for_each(|f| *f = Vector3::zeros());
+        shares.pair.clear();
+        shares.wall.clear();
+        shares.bond.clear();
+        if self.pairs.iter().any(Option::is_some) {
+            self.pair_forces(particles, step)?;
+            let ids = particles.ids();
+            shares.pair.extend((0..ids.len()).filter(|&i| owned[i]).map(|i| (ids[i], [self.energy[i]])));
+        }
+        if !self.walls.is_empty() {
+            self.wall_potential_forces(particles, step, Some((owned, &mut shares.wall)))?;
+        }
+        if let (Some(bond), false) = (&self.bond, self.topology.is_empty()) {
+            self.stats.bond_loops += 1;
+            let simbox = *particles.simbox();
+            let (pos, forces, ids) = particles.positions_forces_ids();
+            let topology = self.topology.bonds();
+            let first_here = |k: usize| ids.index_of(topology[k].i).is_some_and(|i| owned[i]);
+            let add = |k: usize, u: f64| {
+                if first_here(k) {
+                    shares.bond.push((k as u64, [u]));
+                }
+            };
+            let mine = (bonds.iter().map(|&k| (k, &topology[k])), bond);
+            bond_forces(mine, (&simbox, pos, forces), step, |id| ids.index_of(id), add)?;
+        }
+        Ok(())
+    }
+
+    /// The potential energy of a box's beads from its terms in the one process's order (pair
+    /// energy per bead, wall potentials' energy per wall and bead, bond energy per bond):
+    /// [`ForceField::compute`]'s sum, bit for bit.
+    pub(crate) fn energy_of(
+        &self,
+        pair: impl Iterator<Item = f64>,
+        wall: impl Iterator<Item = f64>,
+        bond: impl Iterator<Item = f64>,
+    ) -> f64 {
+        let mut energy = 0.0;
+        if self.pairs.iter().any(Option::is_some) {
+            let per_bead: Vec<f64> = pair.collect();
+            energy += per_bead.iter().sum::<f64>();
+        }
+        if !self.walls.is_empty() {
+            energy += wall.fold(0.0, |e, u| e + u);
+        }
+        if self.bond.is_some() && !self.topology.is_empty() {
+            energy += bond.fold(0.0, |e, u| e + u);
+        }
+        energy
+    }
+
+    /// The neighbour list, built for `pos` (the positions at the last build of a rank's share of
+    /// the beads, [`crate::particles::decomposition`]) and counting `builds` builds; `count`:
+    /// whether this is a build of the box's list (the force statistics count it).
+    pub(crate) fn build_list_at(
+        &mut self,
+        simbox: &SimBox,
+        pos: &[Vector3<f64>],
+        builds: Option<u64>,
+        count: bool,
+    ) -> Result<()> {
+        if !self.pairs.iter().any(Option::is_some) {
+            return Ok(());
+        }
+        if self.neighbors.is_none() {
+            self.neighbors = Some(VerletList::new(simbox, self.cutoff, self.skin)?);
+        }
+        let Some(list) = self.neighbors.as_mut() else { unreachable!("built above") };
+        let before = list.builds();
+        list.build(pos, simbox);
+        list.set_builds(builds.unwrap_or(before + 1));
+        self.stats.neighbor_builds += count as u64;
+        Ok(())
+    }
+
+    /// Whether the neighbour list is still valid for `pos` (`None` without pair potentials or
+    /// before the first build).
+    pub(crate) fn list_is_fresh(&self, pos: &[Vector3<f64>], simbox: &SimBox) -> Option<bool> {
+        self.neighbors.as_ref().filter(|_| self.pairs.iter().any(Option::is_some)).map(|l| l.is_fresh(pos, simbox))
+    }
+
+    /// The neighbour list, if built.
+    pub(crate) fn list(&self) -> Option<&VerletList> {
+        self.neighbors.as_ref()
+    }
+
+    /// The skin of the neighbour list.
+    pub(crate) fn skin(&self) -> f64 {
+        self.skin
+    }
+
+    /// The wall potentials.
+    pub(crate) fn wall_count(&self) -> usize {
+        self.walls.len()
+    }
+
     /// The wall potentials' forces (added) and energy; each wall's total kept for
     /// [`ForceField::wall_forces`].
-    fn wall_potential_forces(&mut self, particles: &mut Particles, step: u64) -> Result<f64> {
+    /// On a rank's share of the beads (`share`: which are its own, and where their terms go,
+    /// [`Shares::wall`]), only the own beads.
+    fn wall_potential_forces(
+        &mut self,
+        particles: &mut Particles,
+        step: u64,
+        mut share: Option<(&[bool], &mut Vec<WallTerm>)>,
+    ) -> Result<f64> {
         let mut energy = 0.0;
-        let (pos, forces, _) = particles.positions_forces_ids();
+        let (pos, ids, forces) = particles.positions_ids_forces();
         let mut inside = None;
         'walls: for (w, (shape, potential)) in self.walls.iter().enumerate() {
             let cutoff = potential.cutoff();
             let mut total = Vector3::zeros();
             for (i, r) in pos.iter().enumerate() {
+                if share.as_ref().is_some_and(|(owned, _)| !owned[i]) {
+                    continue;
+                }
                 let d = shape.signed_distance([r.x, r.y, r.z]);
                 if d >= cutoff {
                     continue;
@@ -322,6 +448,9 @@ impl<P: PairPotential, B: BondPotential> ForceField<P, B> {
                 energy += u;
                 forces[i] += f;
                 total += f;
+                if let Some((_, terms)) = share.as_mut() {
+                    terms.push(((w as u64) << WALL_KEY | ids[i], [u, f.x, f.y, f.z]));
+                }
             }
             self.wall_forces[w] = total;
         }
@@ -409,14 +538,14 @@ impl<P: PairPotential, B: BondPotential> ForceField<P, B> {
 
 /// The bond forces (added to `forces`) and their energy, the bonds' beads found by `index` from
 /// their ids.
-fn bond_forces<B: BondPotential>(
-    (bonds, bond): (&[Bond], &B),
+fn bond_forces<'a, B: BondPotential>(
+    (bonds, bond): (impl Iterator<Item = (usize, &'a Bond)>, &B),
     (simbox, pos, forces): (&SimBox, &[Vector3<f64>], &mut [Vector3<f64>]),
     step: u64,
     index: impl Fn(u64) -> Option<usize>,
-) -> Result<f64> {
-    let mut energy = 0.0;
-    for (k, b) in bonds.iter().enumerate() {
+    mut energy: impl FnMut(usize, f64),
+) -> Result<()> {
+    for (k, b) in bonds {
         let (Some(i), Some(j)) = (index(b.i), index(b.j)) else {
             return Err(Error::invalid(
                 "bond",
@@ -429,12 +558,31 @@ fn bond_forces<B: BondPotential>(
         let Some((u, fr)) = bond.energy_force(r2) else {
             return Err(Error::BondBroken { step, bond: k, i: b.i, j: b.j, length: r2.sqrt() });
         };
-        energy += u;
+        energy(k, u);
         let f = r * fr;
         forces[i] += f;
         forces[j] -= f;
     }
-    Ok(energy)
+    Ok(())
+}
+
+/// `(wall << WALL_KEY | id, [energy, force])`: a bead's term of a wall potential ([`Shares::wall`]).
+pub(crate) type WallTerm = (u64, [f64; 4]);
+
+/// Bits of a bead id in a key of [`Shares::wall`] (the wall's index above them).
+pub(crate) const WALL_KEY: u32 = 48;
+
+/// What a rank's own beads add to the sums over a box's beads shared over ranks
+/// ([`ForceField::compute_shared`]), keyed so that sorting the keys of every rank gives the one
+/// process's order of each sum.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Shares {
+    /// `(id, [pair energy])` of each own bead.
+    pub pair: Vec<(u64, [f64; 1])>,
+    /// Each own bead's term of each wall potential it is within reach of.
+    pub wall: Vec<WallTerm>,
+    /// `(bond index, [energy])` of each bond whose first bead is here.
+    pub bond: Vec<(u64, [f64; 1])>,
 }
 
 /// The force on bead `i` from its list entry `e`, and the pair's energy (zero for both beyond

@@ -40,6 +40,23 @@ pub fn step_with<P: PairPotential, B: BondPotential>(
     step: u64,
     extra: impl FnOnce(&mut Particles) -> Result<()>,
 ) -> Result<f64> {
+    step_around(p, dt, thermostat, step, |p| {
+        let energy = ff.compute(p, step + 1)?;
+        extra(p)?;
+        Ok(energy)
+    })
+}
+
+/// [`step_with`] with every force (conservative and extra) set by `forces`, which returns the
+/// potential energy: the step of beads shared over ranks, whose forces need their ghosts
+/// ([`crate::particles::decomposition`]).
+pub(crate) fn step_around(
+    p: &mut Particles,
+    dt: f64,
+    thermostat: Option<&Langevin>,
+    step: u64,
+    forces: impl FnOnce(&mut Particles) -> Result<f64>,
+) -> Result<f64> {
     if let Some(t) = thermostat {
         t.half_step(p, dt, 2 * step);
     }
@@ -48,8 +65,7 @@ pub fn step_with<P: PairPotential, B: BondPotential>(
         p.set_time((step + 1) as f64 * dt);
     }
     p.drift(dt);
-    let energy = ff.compute(p, step + 1)?;
-    extra(p)?;
+    let energy = forces(p)?;
     half_kick(p, dt);
     if let Some(t) = thermostat {
         t.half_step(p, dt, 2 * step + 1);

@@ -9,6 +9,7 @@
 //! - velocity Verlet (eq. 8) split into half-kick / drift / force / half-kick
 //!   ([`integrator`]), and a Langevin thermostat for scenes without a fluid.
 
+pub(crate) mod decomposition;
 mod forces;
 pub mod integrator;
 mod neighbors;
@@ -18,6 +19,8 @@ mod store;
 mod thermostat;
 mod topology;
 
+pub(crate) use decomposition::{Decomposition, Part};
+pub(crate) use forces::Shares;
 pub use forces::{DEFAULT_SKIN, ForceField, ForceStats};
 pub use neighbors::{BinList, VerletList};
 pub use potentials::{BondPotential, Fene, Harmonic, LennardJones, PairPotential};

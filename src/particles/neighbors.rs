@@ -230,6 +230,9 @@ pub struct VerletList {
     scratch: Vec<u32>,
     #[cfg_attr(feature = "serde", serde(skip))]
     count: Vec<usize>,
+    /// Not in a checkpoint either (it follows from the builds, and a list built for the same
+    /// positions on another rank count may have grown it otherwise).
+    #[cfg_attr(feature = "serde", serde(skip, default = "first_capacity"))]
     capacity: usize,
     /// Positions at the last build.
     reference: Vec<Vector3<f64>>,
@@ -237,6 +240,11 @@ pub struct VerletList {
     #[cfg_attr(feature = "serde", serde(default))]
     reference_offset: f64,
     builds: u64,
+}
+
+/// The scratch stride a list starts with.
+fn first_capacity() -> usize {
+    16
 }
 
 impl VerletList {
@@ -268,7 +276,7 @@ impl VerletList {
             partners: vec![],
             scratch: vec![],
             count: vec![],
-            capacity: 16,
+            capacity: first_capacity(),
             reference: vec![],
             reference_offset: 0.0,
             builds: 0,
@@ -293,6 +301,16 @@ impl VerletList {
     /// the number of beads changed; in a sheared box, less the skin the offset's change used
     /// up). Returns whether it rebuilt.
     pub fn update(&mut self, pos: &[Vector3<f64>], simbox: &SimBox) -> bool {
+        if self.is_fresh(pos, simbox) {
+            return false;
+        }
+        self.build(pos, simbox);
+        true
+    }
+
+    /// Whether the list is still valid for `pos` ([`VerletList::update`]'s test): built before,
+    /// for as many beads, none of which moved by more than half the (spare) skin since.
+    pub(crate) fn is_fresh(&self, pos: &[Vector3<f64>], simbox: &SimBox) -> bool {
         // A sheared box's pairs across the face slide by the offset's change: it uses up skin,
         // three times over (once for the pair, twice in the displacements of beads that crossed
         // the face since, which are measured with today's offset).
@@ -303,12 +321,13 @@ impl VerletList {
         });
         let spare = (self.skin - 3.0 * offset).max(0.0);
         let limit = 0.25 * spare * spare;
-        let fresh = self.reference.len() == pos.len()
+        self.reference.len() == pos.len()
             && self.builds > 0
-            && pos.iter().zip(&self.reference).all(|(x, r)| simbox.minimum_image_in_box(x, r).norm_squared() <= limit);
-        if fresh {
-            return false;
-        }
+            && pos.iter().zip(&self.reference).all(|(x, r)| simbox.minimum_image_in_box(x, r).norm_squared() <= limit)
+    }
+
+    /// Builds the list for `pos` (which become the reference positions).
+    pub(crate) fn build(&mut self, pos: &[Vector3<f64>], simbox: &SimBox) {
         self.bins.build(pos, simbox);
         self.count.resize(pos.len(), 0);
         loop {
@@ -366,7 +385,26 @@ impl VerletList {
             self.pairs.len(),
             self.builds
         );
-        true
+    }
+
+    /// A list of the same cut-off, skin and build count, built for `reference` (the positions
+    /// of its last build, for all beads where this list holds a rank's share).
+    pub(crate) fn rebuilt_for(&self, reference: &[Vector3<f64>], simbox: &SimBox) -> Result<VerletList> {
+        let mut list = VerletList::new(simbox, self.cutoff, self.skin)?;
+        list.build(reference, simbox);
+        list.builds = self.builds;
+        Ok(list)
+    }
+
+    /// The positions at the last build.
+    pub(crate) fn reference(&self) -> &[Vector3<f64>] {
+        &self.reference
+    }
+
+    /// Sets how many builds the list counts ([`VerletList::builds`]): a rank's list built for its
+    /// share of the beads counts the builds of the whole box's.
+    pub(crate) fn set_builds(&mut self, builds: u64) {
+        self.builds = builds;
     }
 
     /// Fills the transpose of `pairs` (a counting sort by partner, in entry order).

@@ -62,6 +62,29 @@ pub struct Particles {
     /// `index[id]`: the index of the bead of that id, `usize::MAX` once removed (as long as no
     /// bead was removed, every id is its index: `index.len() == pos.len()`).
     index: Vec<usize>,
+    /// Which beads these are: a new number whenever beads are added, removed or replaced (so a
+    /// coupling that keeps per-bead scratch within an LB step sees a rank's beads change).
+    #[cfg_attr(feature = "serde", serde(skip, default = "next_generation"))]
+    generation: u64,
+}
+
+/// A number no store has had: [`Particles`]'s `generation`.
+fn next_generation() -> u64 {
+    static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+    NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed)
+}
+
+/// One bead's state, id and type: a record of [`Particles`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Bead {
+    pub id: u64,
+    pub kind: u32,
+    pub mass: f64,
+    /// Folded position and its image counts.
+    pub pos: Vector3<f64>,
+    pub image: [i32; 3],
+    pub vel: Vector3<f64>,
+    pub force: Vector3<f64>,
 }
 
 /// Positions, velocities (to change), masses and ids: what a thermostat in a flow reads.
@@ -80,6 +103,7 @@ impl Particles {
             kind: vec![],
             id: vec![],
             index: vec![],
+            generation: next_generation(),
         }
     }
 
@@ -107,6 +131,7 @@ impl Particles {
         self.kind.push(kind);
         self.id.push(self.index.len() as u64);
         self.index.push(self.pos.len() - 1);
+        self.generation = next_generation();
         Ok(self.pos.len() - 1)
     }
 
@@ -123,10 +148,68 @@ impl Particles {
         self.kind.remove(i);
         let id = self.id.remove(i);
         self.index[id as usize] = usize::MAX;
+        self.generation = next_generation();
         for &later in &self.id[i..] {
             self.index[later as usize] -= 1;
         }
         Ok(id)
+    }
+
+    /// Bead `i` as one record (what a rank sends when the bead moves to another,
+    /// [`crate::particles::decomposition`]).
+    pub(crate) fn bead(&self, i: usize) -> Bead {
+        Bead {
+            id: self.id[i],
+            kind: self.kind[i],
+            mass: self.mass[i],
+            pos: self.pos[i],
+            image: self.image[i],
+            vel: self.vel[i],
+            force: self.force[i],
+        }
+    }
+
+    /// Replaces the beads by `beads` (in increasing id order) out of `ids` ids given in all: a
+    /// rank's share of a box's beads, each keeping its id.
+    pub(crate) fn set_beads(&mut self, beads: &[Bead], ids: usize) {
+        self.pos.clear();
+        self.image.clear();
+        self.vel.clear();
+        self.force.clear();
+        self.mass.clear();
+        self.kind.clear();
+        self.id.clear();
+        self.index.clear();
+        self.index.resize(ids, usize::MAX);
+        self.generation = next_generation();
+        for (i, b) in beads.iter().enumerate() {
+            self.pos.push(b.pos);
+            self.image.push(b.image);
+            self.vel.push(b.vel);
+            self.force.push(b.force);
+            self.mass.push(b.mass);
+            self.kind.push(b.kind);
+            self.id.push(b.id);
+            self.index[b.id as usize] = i;
+        }
+    }
+
+    /// Which beads these are ([`Particles`]'s `generation`): equal for two calls exactly when
+    /// no bead was added, removed or replaced in between.
+    pub(crate) fn generation(&self) -> u64 {
+        self.generation
+    }
+
+    /// How many ids were ever given (the next bead's id).
+    pub(crate) fn ids_given(&self) -> usize {
+        self.index.len()
+    }
+
+    /// Sets bead `i`'s folded position and velocity (a ghost's, from its owner).
+    #[inline]
+    pub(crate) fn set_position_velocity(&mut self, i: usize, pos: Vector3<f64>, vel: Vector3<f64>) {
+        self.pos[i] = pos;
+        self.vel[i] = vel;
     }
 
     /// The beads' ids, by index.
@@ -141,6 +224,11 @@ impl Particles {
     /// Positions to read and forces to write with the id -> index map, at once (bond loops).
     pub(crate) fn positions_forces_ids(&mut self) -> (&[Vector3<f64>], &mut [Vector3<f64>], IdMap<'_>) {
         (&self.pos, &mut self.force, IdMap { index: &self.index, len: self.pos.len() })
+    }
+
+    /// Positions and ids to read and forces to write, at once (wall potential loops).
+    pub(crate) fn positions_ids_forces(&mut self) -> (&[Vector3<f64>], &[u64], &mut [Vector3<f64>]) {
+        (&self.pos, &self.id, &mut self.force)
     }
 
     /// Number of beads.

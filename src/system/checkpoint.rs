@@ -43,8 +43,9 @@ const MAGIC: &[u8; 8] = b"LBMDCKPT";
 /// ranks writes the one process's file; 9: the fluid's Lees-Edwards faces among its parameters, so
 /// that the offset, a function of the protocol and the step counter, carries over; 10: the walls'
 /// pending deposits per x row, so that a box cut along y as well as z writes the one process's
-/// file).
-pub const FORMAT_VERSION: u32 = 10;
+/// file; 11: the neighbour list without its scratch stride, so that beads shared over ranks write
+/// the one process's list).
+pub const FORMAT_VERSION: u32 = 11;
 /// Magic and version.
 const PREFIX: usize = 12;
 /// Payload length and CRC-32.
@@ -84,6 +85,9 @@ struct Saved<'a> {
     wall_potential_impulse: [f64; 3],
 }
 
+/// The beads, their neighbour list and force statistics of a checkpoint.
+type CarriedBeads<'a> = (Option<Cow<'a, Particles>>, Option<Cow<'a, VerletList>>, ForceStats);
+
 /// A writer that counts and checksums what passes through it.
 struct Checksummed<W> {
     inner: W,
@@ -113,7 +117,7 @@ impl<L: Lattice, P: PairPotential + Serialize, B: BondPotential + Serialize> Sys
             walls: self.fluid.as_ref().map_or(vec![], |f| f.walls().to_vec()),
             units: self.units,
             substeps: self.substeps,
-            beads: self.beads.as_ref().map(|b| b.particles.len()),
+            beads: self.beads.as_ref().map(|_| self.bead_count()),
             force_field: self.beads.as_ref().map(|b| b.force_field.parameter_json()),
             thermostat: self.thermostat,
             coupling: self.coupling.as_ref().map(|c| (c.describe(), c.parameter_bytes())),
@@ -128,12 +132,18 @@ impl<L: Lattice, P: PairPotential + Serialize, B: BondPotential + Serialize> Sys
     /// every rank returns rank 0's result.
     pub fn write_checkpoint(&self, path: impl AsRef<Path>) -> Result<()> {
         let Some(f) = self.fluid.as_ref().filter(|f| f.domain().is_shared()) else {
-            return self.write_checkpoint_with(path.as_ref(), self.fluid.as_ref().map(|f| f.state()));
+            let beads = self.carried_beads()?;
+            let fluid = self.fluid.as_ref().map(|f| f.state());
+            return self.write_checkpoint_with(path.as_ref(), fluid, beads, self.potential_energy());
         };
         let ranks = f.execution().ranks().clone();
-        let written = match f.whole_state() {
-            Some(state) => self.write_checkpoint_with(path.as_ref(), Some(state)),
-            None => Ok(()),
+        // The collective parts first, on every rank: the beads and their sums, then the fluid.
+        let beads = self.carried_beads();
+        let energy = self.potential_energy();
+        let written = match (f.whole_state(), beads) {
+            (Some(state), Ok(beads)) => self.write_checkpoint_with(path.as_ref(), Some(state), beads, energy),
+            (Some(_), Err(e)) => Err(e),
+            (None, _) => Ok(()),
         };
         // Rank 0's error, as text, reaches every rank.
         let mut message = written.as_ref().err().map_or(vec![], |e| e.to_string().into_bytes());
@@ -148,23 +158,39 @@ impl<L: Lattice, P: PairPotential + Serialize, B: BondPotential + Serialize> Sys
         }
     }
 
-    /// [`System::write_checkpoint`] with the fluid's state given.
-    fn write_checkpoint_with(&self, path: &Path, fluid: Option<FluidState<'_>>) -> Result<()> {
-        let start = std::time::Instant::now();
-        let (neighbors, force_stats) = match &self.beads {
-            Some(b) => b.force_field.carried(),
-            None => (None, ForceStats::default()),
+    /// The beads, their neighbour list and force statistics as one process holds them: on a
+    /// fluid shared over ranks gathered from every rank (a collective call).
+    fn carried_beads(&self) -> Result<CarriedBeads<'_>> {
+        let Some(b) = &self.beads else { return Ok((None, None, ForceStats::default())) };
+        let (list, stats) = b.force_field.carried();
+        let Some(shared) = &b.shared else {
+            return Ok((Some(Cow::Borrowed(&b.particles)), list.map(Cow::Borrowed), stats));
         };
+        let simbox = b.particles.simbox();
+        let list = list.map(|l| shared.gather_list(l, simbox)).transpose()?;
+        Ok((Some(Cow::Owned(shared.gather(&b.particles))), list.map(Cow::Owned), stats))
+    }
+
+    /// [`System::write_checkpoint`] with the fluid's state, the beads' and the potential
+    /// energy given.
+    fn write_checkpoint_with(
+        &self,
+        path: &Path,
+        fluid: Option<FluidState<'_>>,
+        (particles, neighbors, force_stats): CarriedBeads<'_>,
+        potential_energy: f64,
+    ) -> Result<()> {
+        let start = std::time::Instant::now();
         let saved = Saved {
             crate_version: Cow::Borrowed(env!("CARGO_PKG_VERSION")),
             parameters: self.parameters(),
             fluid,
-            particles: self.beads.as_ref().map(|b| Cow::Borrowed(&b.particles)),
-            neighbors: neighbors.map(Cow::Borrowed),
+            particles,
+            neighbors,
             force_stats,
             md_steps: self.md_steps,
             lb_steps: self.lb_steps,
-            potential_energy: self.potential_energy,
+            potential_energy,
             wall_potential_impulse: self.wall_potential_impulse.into(),
         };
         let mut tmp_name = path.as_os_str().to_owned();
@@ -250,10 +276,13 @@ impl<L: Lattice, P: PairPotential + Serialize, B: BondPotential + Serialize> Sys
             beads.particles = particles.into_owned();
             let simbox = *beads.particles.simbox();
             beads.force_field.set_carried(saved.neighbors.map(Cow::into_owned), saved.force_stats, &simbox)?;
+            if let Some(shared) = beads.shared.as_mut() {
+                super::redistribute_everywhere(shared, &mut beads.particles, &mut beads.force_field)?;
+            }
         }
         self.md_steps = saved.md_steps;
         self.lb_steps = saved.lb_steps;
-        self.potential_energy = saved.potential_energy;
+        self.potential_energy = Some(saved.potential_energy);
         self.wall_potential_impulse = saved.wall_potential_impulse.into();
         log::info!("restored {} (written by lbmd {}): step {}", path.display(), saved.crate_version, self.lb_steps);
         Ok(())

@@ -28,7 +28,9 @@ use crate::error::{Error, Result, significant};
 use crate::execution::Execution;
 use crate::lattice::{D3Q19, Fluid, FluidParams, Lattice, POISEUILLE_EXACT, Wall};
 use crate::lees_edwards::{LeesEdwards, ShearProtocol};
-use crate::particles::{BondPotential, Fene, ForceField, Langevin, LennardJones, PairPotential, Particles, integrator};
+use crate::particles::{
+    BondPotential, Decomposition, Fene, ForceField, Langevin, LennardJones, PairPotential, Part, Particles, integrator,
+};
 use crate::units::Units;
 #[cfg(feature = "serde")]
 pub use checkpoint::FORMAT_VERSION;
@@ -352,12 +354,18 @@ impl<L: Lattice, P: PairPotential, B: BondPotential> SystemBuilder<L, P, B> {
                 ));
             }
         }
+        let shared = match (&fluid, beads.as_mut().filter(|b| !b.0.is_empty())) {
+            (Some(f), Some((particles, force_field))) if f.domain().is_shared() => {
+                Some(distribute_beads(f, particles, force_field, &units)?)
+            }
+            _ => None,
+        };
         let previous = self.keep_previous.then(|| {
             Box::new(Previous { fluid: fluid.clone(), particles: beads.as_ref().map(|b| b.0.clone()), steps: (0, 0) })
         });
         Ok(System {
             fluid,
-            beads: beads.map(|(particles, force_field)| Beads { particles, force_field }),
+            beads: beads.map(|(particles, force_field)| Beads { particles, force_field, shared }),
             coupling: self.coupling,
             thermostat: self.thermostat,
             units,
@@ -366,7 +374,7 @@ impl<L: Lattice, P: PairPotential, B: BondPotential> SystemBuilder<L, P, B> {
             deposit: Deposit::default(),
             md_steps: 0,
             lb_steps: 0,
-            potential_energy,
+            potential_energy: Some(potential_energy),
             wall_potential_impulse: Vector3::zeros(),
             previous,
             execution: self.execution,
@@ -435,8 +443,96 @@ fn check_first_step(p: &Particles, cutoff: f64, dt: f64) -> Result<()> {
 /// Beads and the force field between them.
 #[derive(Clone)]
 struct Beads<P, B> {
+    /// On a fluid shared over ranks, this rank's own beads.
     particles: Particles,
     force_field: ForceField<P, B>,
+    /// On a fluid shared over ranks: this rank's beads and ghosts.
+    shared: Option<Decomposition>,
+}
+
+/// `particles` (every bead, on every rank) shared over the ranks of `fluid`: each rank keeps the
+/// beads of its brick and holds their ghosts ([`crate::particles::decomposition`]), by the
+/// positions of the neighbour list's last build, for which its share of the list is built again.
+fn distribute_beads<L: Lattice, P: PairPotential, B: BondPotential>(
+    fluid: &Fluid<L>,
+    particles: &mut Particles,
+    force_field: &mut ForceField<P, B>,
+    units: &Units,
+) -> Result<Decomposition> {
+    let ranks = fluid.ranks().clone();
+    let grid = ranks.layout();
+    let (cutoff, skin) = match force_field.list() {
+        Some(_) => (force_field.cutoff(), force_field.skin()),
+        // Without pair potentials the skin only times the distributions: one spacing.
+        None => (0.0, units.a),
+    };
+    let mut shared = Decomposition::new(ranks, fluid.size(), grid, units.a, cutoff, skin);
+    redistribute_everywhere(&mut shared, particles, force_field)?;
+    Ok(shared)
+}
+
+/// [`Decomposition::distribute`] of every bead (held on every rank: a new system or a restore),
+/// owned by its position at the neighbour list's last build, and this rank's share of the list
+/// built again for those positions (so that it holds the one process's pairs in its order).
+fn redistribute_everywhere<P: PairPotential, B: BondPotential>(
+    shared: &mut Decomposition,
+    particles: &mut Particles,
+    force_field: &mut ForceField<P, B>,
+) -> Result<()> {
+    let simbox = *particles.simbox();
+    let (reference, builds) = match force_field.list() {
+        Some(list) => (list.reference().to_vec(), Some(list.builds())),
+        None => (particles.positions().to_vec(), None),
+    };
+    let local = shared.distribute(particles, &reference, true, force_field.topology());
+    force_field.build_list_at(&simbox, &local, builds, false)
+}
+
+/// What the shared beads' forces reach of the fluid: the fluid, the coupling and its deposit.
+type FluidSide<'a, L> = (&'a mut Option<Fluid<L>>, &'a mut Option<Box<dyn Coupling<L>>>, &'a mut Deposit);
+
+/// The forces of one MD step `step` on this rank's beads `own` of a box shared over ranks
+/// ([`crate::particles::decomposition`]): the ghosts' motion from their owners, the beads
+/// distributed again where one process rebuilds its neighbour list (and the fluid's nodes they
+/// read gathered again), the conservative forces, then the coupling on the own beads and the
+/// ghosts (with the ghosts' forces from their owners), each rank keeping the deposits into its
+/// nodes. Every error stops every rank.
+fn shared_forces<L: Lattice, P: PairPotential, B: BondPotential>(
+    own: &mut Particles,
+    (force_field, shared): (&mut ForceField<P, B>, &mut Decomposition),
+    (fluid, coupling, deposit): FluidSide<'_, L>,
+    sub: SubStep,
+) -> Result<()> {
+    let step = sub.md_step + 1;
+    let ranks = shared.ranks().clone();
+    let simbox = *own.simbox();
+    let mut due = shared.is_stale();
+    if !due {
+        ranks.agree(shared.check_own(own), step)?;
+        shared.refresh(own, Part::Motion);
+        due = match force_field.list_is_fresh(shared.local().positions(), &simbox) {
+            Some(fresh) => !fresh,
+            None => shared.moved(own),
+        };
+    }
+    if shared.due_anywhere(due) {
+        let reference = own.positions().to_vec();
+        let local = shared.distribute(own, &reference, false, force_field.topology());
+        ranks.agree(force_field.build_list_at(&simbox, &local, None, true), step)?;
+        if let (Some(f), Some(_)) = (fluid.as_mut(), coupling.as_ref()) {
+            let units = sub.units;
+            f.gather_probe(shared.local().positions().iter().map(|r| units.position_to_lattice(*r).into()));
+        }
+    }
+    let computed = shared.compute(force_field, step);
+    ranks.agree(computed, step)?;
+    if let (Some(c), Some(f)) = (coupling.as_mut(), fluid.as_ref()) {
+        shared.refresh(own, Part::Forces);
+        let coupled = c.couple(f, shared.local_mut(), deposit, sub);
+        ranks.agree(coupled, step)?;
+    }
+    shared.forces_into(own);
+    Ok(())
 }
 
 /// The state a failing step returns to ([`SystemBuilder::keep_previous_state`]).
@@ -462,7 +558,9 @@ pub struct System<L: Lattice = D3Q19, P = LennardJones, B = Fene> {
     deposit: Deposit,
     md_steps: u64,
     lb_steps: u64,
-    potential_energy: f64,
+    /// The potential energy of the last force evaluation (`None`: beads shared over ranks hold
+    /// its terms, [`System::potential_energy`] sums them).
+    potential_energy: Option<f64>,
     /// The momentum the force field's wall potentials gave the beads so far (scene units; the
     /// walls received the opposite): `dt` times the wall force of every MD step.
     wall_potential_impulse: Vector3<f64>,
@@ -490,11 +588,34 @@ impl<L: Lattice, P: PairPotential, B: BondPotential> System<L, P, B> {
     pub fn fluid_mut(&mut self) -> Option<&mut Fluid<L>> {
         self.fluid.as_mut()
     }
-    /// The beads (scene units), if the scene has them.
+    /// The beads (scene units), if the scene has them. On a fluid shared over ranks, this rank's
+    /// own beads (those of its brick, in id order); [`System::gather_particles`] gives all.
     pub fn particles(&self) -> Option<&Particles> {
         self.beads.as_ref().map(|b| &b.particles)
     }
-    /// The beads, to change (velocities of a kicked bead, for example).
+    /// Every bead of the scene (scene units) in id order, if it has beads: on a fluid shared over
+    /// ranks gathered from every rank onto every rank (a collective call: every rank calls it),
+    /// otherwise [`System::particles`] itself. What observables over all beads read.
+    pub fn gather_particles(&self) -> Option<std::borrow::Cow<'_, Particles>> {
+        let b = self.beads.as_ref()?;
+        Some(match &b.shared {
+            Some(shared) => std::borrow::Cow::Owned(shared.gather(&b.particles)),
+            None => std::borrow::Cow::Borrowed(&b.particles),
+        })
+    }
+    /// Seconds this rank has spent exchanging beads with the others (on a fluid shared over
+    /// ranks: the ghosts' positions, velocities and forces every MD step, the reduction that
+    /// decides a distribution, the distributions); 0 on one process. The fluid's own are
+    /// [`Fluid::comm_time`].
+    pub fn bead_comm_time(&self) -> f64 {
+        self.beads.as_ref().and_then(|b| b.shared.as_ref()).map_or(0.0, Decomposition::comm_time)
+    }
+    /// The number of beads in the scene (all ranks'), 0 without beads.
+    pub fn bead_count(&self) -> usize {
+        self.beads.as_ref().map_or(0, |b| b.shared.as_ref().map_or(b.particles.len(), Decomposition::total))
+    }
+    /// The beads, to change (velocities of a kicked bead, for example). On a fluid shared over
+    /// ranks, this rank's own beads: change their state, not their number.
     pub fn particles_mut(&mut self) -> Option<&mut Particles> {
         self.beads.as_mut().map(|b| &mut b.particles)
     }
@@ -531,8 +652,14 @@ impl<L: Lattice, P: PairPotential, B: BondPotential> System<L, P, B> {
         self.kt
     }
     /// The beads' potential energy at the last force evaluation (scene units; 0 without beads).
+    /// On a fluid shared over ranks, a collective call: the sum over every rank's beads, in the
+    /// one process's order (bit for bit its value).
     pub fn potential_energy(&self) -> f64 {
-        self.potential_energy
+        match (self.potential_energy, &self.beads) {
+            (Some(e), _) => e,
+            (None, Some(Beads { force_field, shared: Some(shared), .. })) => shared.potential_energy(force_field),
+            (None, _) => 0.0,
+        }
     }
 
     /// A uniform body force on the fluid, `force_density` in scene units (force per volume: a
@@ -598,6 +725,9 @@ impl<L: Lattice, P: PairPotential, B: BondPotential> System<L, P, B> {
             }
             if let (Some(b), Some(kept)) = (self.beads.as_mut(), &previous.particles) {
                 b.particles.clone_from(kept);
+                if let Some(shared) = b.shared.as_mut() {
+                    shared.mark_stale();
+                }
             }
             (self.md_steps, self.lb_steps) = previous.steps;
             self.deposit = Deposit::default();
@@ -608,17 +738,14 @@ impl<L: Lattice, P: PairPotential, B: BondPotential> System<L, P, B> {
     /// [`System::step`] without the copy of the previous state.
     fn advance(&mut self) -> Result<()> {
         let dt = self.dt();
-        if let Some(beads) = self.beads.as_mut().filter(|b| !b.particles.is_empty()) {
-            if let (Some(f), Some(_)) = (self.fluid.as_mut().filter(|f| f.domain().is_shared()), &self.coupling) {
-                // Every rank steps every bead; the fluid nodes they read come from their owners.
-                let units = self.units;
-                f.gather_probe(beads.particles.positions().iter().map(|r| units.position_to_lattice(*r).into()));
-            }
+        if self.beads.as_ref().is_some_and(|b| b.shared.is_some()) {
+            self.advance_shared_beads()?;
+        } else if let Some(beads) = self.beads.as_mut().filter(|b| !b.particles.is_empty()) {
             for _ in 0..self.substeps {
                 let md = self.md_steps;
                 let (coupling, fluid, deposit) = (&mut self.coupling, &self.fluid, &mut self.deposit);
                 let sub = SubStep::new(dt, md, self.units, self.kt);
-                self.potential_energy = integrator::step_with(
+                self.potential_energy = Some(integrator::step_with(
                     &mut beads.particles,
                     &mut beads.force_field,
                     dt,
@@ -628,7 +755,7 @@ impl<L: Lattice, P: PairPotential, B: BondPotential> System<L, P, B> {
                         (Some(c), Some(f)) => c.couple(f, p, deposit, sub),
                         _ => Ok(()),
                     },
-                )?;
+                )?);
                 for f in beads.force_field.wall_forces() {
                     self.wall_potential_impulse += f * dt;
                 }
@@ -648,6 +775,48 @@ impl<L: Lattice, P: PairPotential, B: BondPotential> System<L, P, B> {
         }
         self.lb_steps += 1;
         Ok(())
+    }
+
+    /// The MD sub-steps of one LB step for beads shared over ranks ([`shared_forces`]): the
+    /// probe of the nodes this rank's beads and ghosts read, then per sub-step velocity Verlet of
+    /// the own beads around the shared forces, the wall potentials' forces summed over every
+    /// rank's beads; a bead velocity that is no longer finite on any rank stops every rank.
+    fn advance_shared_beads(&mut self) -> Result<()> {
+        let dt = self.dt();
+        let Some(Beads { particles, force_field, shared: Some(shared) }) = self.beads.as_mut() else {
+            unreachable!("called for shared beads")
+        };
+        if let (Some(f), Some(_), false) = (self.fluid.as_mut(), &self.coupling, shared.is_stale()) {
+            let units = self.units;
+            f.gather_probe(shared.local().positions().iter().map(|r| units.position_to_lattice(*r).into()));
+        }
+        for _ in 0..self.substeps {
+            let md = self.md_steps;
+            let sub = SubStep::new(dt, md, self.units, self.kt);
+            let parts = (&mut self.fluid, &mut self.coupling, &mut self.deposit);
+            integrator::step_around(particles, dt, self.thermostat.as_ref(), md, |own| {
+                shared_forces(own, (force_field, shared), parts, sub).map(|()| 0.0)
+            })?;
+            self.potential_energy = None;
+            if force_field.wall_count() > 0 {
+                for f in shared.wall_forces(force_field.wall_count()) {
+                    self.wall_potential_impulse += f * dt;
+                }
+            }
+            self.md_steps += 1;
+        }
+        let velocities = particles.velocities();
+        let bad = velocities.iter().position(|v| v.iter().any(|c| !c.is_finite()));
+        let checked = match bad {
+            Some(i) => Err(Error::NonFinite {
+                step: self.md_steps,
+                field: "velocity",
+                part: "bead",
+                index: particles.ids()[i],
+            }),
+            None => Ok(()),
+        };
+        shared.ranks().agree(checked, self.md_steps)
     }
 
     /// A fluid's [`Error::NegativeDensity`] with what drove the node there, in scene units: the
@@ -726,7 +895,7 @@ impl<L: Lattice, P: PairPotential, B: BondPotential> System<L, P, B> {
         lattice += Vector3::from(self.deposit.total());
         let mut total = lattice.map(|p| self.units.momentum_from_lattice(p)) - self.wall_potential_impulse;
         let half = 0.5 * self.dt();
-        if let Some(p) = self.particles() {
+        if let Some(p) = self.gather_particles() {
             for i in 0..p.len() {
                 total += p.velocities()[i] * p.masses()[i] + p.forces()[i] * half;
             }
@@ -737,8 +906,8 @@ impl<L: Lattice, P: PairPotential, B: BondPotential> System<L, P, B> {
 
 /// The fluid's parameters sheared as the scene is (`beads`: the beads' box's or the scene's
 /// shear, scene units, converted with `units`): set where the fluid has no Lees-Edwards faces,
-/// compared where it has; refused on ranks with beads (`coupled`: the beads' probe of nodes does
-/// not reach across a sheared face yet).
+/// compared where it has; refused on ranks with beads (`coupled`: their ghosts and probe of
+/// nodes do not follow the sheared images yet).
 fn sheared_like_the_beads(
     mut p: FluidParams,
     beads: Option<LeesEdwards>,
@@ -751,7 +920,8 @@ fn sheared_like_the_beads(
         return Err(Error::invalid(
             "Lees-Edwards beads",
             format!("beads in a sheared box on {} ranks", execution.ranks().count()),
-            "one process for beads coupled across a sheared face (a sheared fluid alone runs on ranks)",
+            "one process for beads in a sheared box (a sheared fluid alone runs on ranks; beads are distributed \
+             over ranks in a plain box)",
         ));
     }
     let protocol = match le.protocol {

@@ -193,7 +193,7 @@ fn measure(f: &Flags, s: &mut System, vtk: Option<&mut VtkSeries>, steps: u64, w
         if let (Some(v), true) = (vtk.as_deref_mut(), f.vtk_every > 0 && sampled.is_multiple_of(f.vtk_every)) {
             v.write(s.fluid().expect("lb"), &s.units(), s.time())?;
         }
-        let p = s.particles().expect("beads");
+        let p = s.gather_particles().expect("beads");
         for c in 0..f.chains {
             let r = p.unwrapped_positions(c * f.beads..(c + 1) * f.beads)?;
             let com = r.iter().sum::<Vector3<f64>>() / f.beads as f64;

@@ -12,7 +12,8 @@
 //! chains' means, with `_err`), `kinetic_temperature`, the speed (`seconds_per_lb_step`,
 //! `mlups`: fluid nodes updated per second over all ranks), the communication of rank 0
 //! (`halo_bytes_per_step`, and the shares of the run spent in the halo exchange, waiting for
-//! it, and in the small collectives), and the fingerprints of the final state.
+//! it, in the small collectives, and exchanging beads: `bead_exchange_share`), and the
+//! fingerprints of the final state.
 //!
 //! `cargo run --release --bin polymer_solution -- --chains 64 --grid 32`, or
 //! `cargo build --release --features mpi --bin polymer_solution` and
@@ -76,6 +77,12 @@ pub struct Flags {
     precision: Precision,
     #[command(flatten)]
     rank_grid: flags::RankGrid,
+    /// The friction's time discretisation
+    #[arg(long, value_enum, default_value_t = flags::UpdateKind::Explicit)]
+    update: flags::UpdateKind,
+    /// How a bead's reaction reaches the fluid
+    #[arg(long, value_enum, default_value_t = flags::DepositKind::Trilinear)]
+    deposit: flags::DepositKind,
     #[command(flatten)]
     run: Run,
 }
@@ -123,7 +130,8 @@ fn run(ranks: Ranks) {
     let mut system = scene
         .system_on::<D3Q19, _, _>()
         .and_then(|b| {
-            let coupling = FdtFriction::new(f.zeta, f.seed + 1)?;
+            let coupling =
+                FdtFriction::new(f.zeta, f.seed + 1)?.with_update(f.update.into()).with_spreading(f.deposit.into());
             let force_field = KremerGrest::force_field(topology).with_skin(0.4);
             b.beads(beads, force_field)
                 .coupling(coupling)
@@ -143,11 +151,12 @@ fn run(ranks: Ranks) {
     let (mut rows, mut rg2, mut re2, mut temp) = (vec![], vec![], vec![], vec![]);
     let clock = std::time::Instant::now();
     let comm0 = system.fluid().expect("a fluid").comm_time();
+    let beads0 = system.bead_comm_time();
     let first = system.steps();
     while system.steps() < warm + measured {
         system.run(every.min(warm + measured - system.steps())).unwrap_or_else(|e| fail(e));
         bar.set_position(system.steps());
-        let p = system.particles().expect("beads");
+        let p = system.gather_particles().expect("beads");
         let (mut g, mut e) = (0.0, 0.0);
         for c in 0..chains {
             let chain = p.unwrapped_positions(c * length..(c + 1) * length).unwrap_or_else(|e| fail(e));
@@ -164,7 +173,8 @@ fn run(ranks: Ranks) {
     let seconds = clock.elapsed().as_secs_f64();
     let fluid = system.fluid().expect("a fluid");
     let comm = fluid.comm_time();
-    let (fluid_print, beads_print) = (fluid.fingerprint(), system.particles().expect("beads").fingerprint());
+    let bead_comm = system.bead_comm_time() - beads0;
+    let (fluid_print, beads_print) = (fluid.fingerprint(), system.gather_particles().expect("beads").fingerprint());
     if let Some(path) = &f.checkpoint {
         system.write_checkpoint(path).unwrap_or_else(|e| fail(e));
     }
@@ -206,6 +216,7 @@ fn run(ranks: Ranks) {
         ("halo_share", (comm.halo - comm0.halo) / seconds),
         ("halo_waiting_share", (comm.waiting - comm0.waiting) / seconds),
         ("collectives_share", (comm.collectives - comm0.collectives) / seconds),
+        ("bead_exchange_share", bead_comm / seconds),
     ] {
         summary.report(key, value);
     }

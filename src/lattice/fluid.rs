@@ -723,8 +723,11 @@ impl<L: Lattice> Fluid<L> {
             return 0;
         }
         let solid = |k: usize| match self.domain.is_shared() {
-            // The cell's corners are global ids there, gathered with their kinds.
-            true => self.probe.is_solid(cell.corner_node(k)),
+            // The cell's corners are global ids there: its own, or gathered with their kinds.
+            true => match self.domain.owned_node(cell.corner_node(k)) {
+                Some(node) => self.walls.solid_velocity(node).is_some(),
+                None => self.probe.is_solid(cell.corner_node(k)),
+            },
             false => self.walls.solid_velocity(cell.corner_node(k)).is_some(),
         };
         (0..8).filter(|&k| solid(k)).fold(0, |m, k| m | 1 << k)
@@ -976,12 +979,18 @@ impl<L: Lattice> Fluid<L> {
     /// `density_velocity`, from one pass that computes each population's storage index from the
     /// 4 coordinates `lo - 1 ..= lo + 2` per axis instead of from a node index.
     pub(crate) fn cell_nodes(&self, lo: [usize; 3]) -> [(f64, [f64; 3]); 8] {
+        let mut lo = lo;
         if self.domain.is_shared() {
             let whole = self.domain.whole();
-            return std::array::from_fn(|k| {
-                let at: [i64; 3] = std::array::from_fn(|a| (lo[a] + ((k >> a) & 1)) as i64);
-                self.probe.get(whole.wrap(at))
-            });
+            let (owned, size) = (self.domain.owned(), whole.size());
+            let inside = |a: usize| owned[a].len() == size[a] || (lo[a] >= owned[a].start && lo[a] + 1 < owned[a].end);
+            if (0..3).all(inside) {
+                // The whole cell is this rank's: the one pass below, in the brick's coordinates.
+                let node = self.domain.owned_node(whole.index(lo)).expect("an owned corner");
+                lo = self.domain.grid().coords(node);
+            } else {
+                return self.cell_nodes_across(lo);
+            }
         }
         // Precision and phase decided once per call, not per population.
         match (&self.pops, self.after_even) {
@@ -989,6 +998,23 @@ impl<L: Lattice> Fluid<L> {
             (Store::F64(v), true) => self.cell_nodes_in::<f64, true>(v, lo),
             (Store::F32(v), false) => self.cell_nodes_in::<f32, false>(v, lo),
             (Store::F32(v), true) => self.cell_nodes_in::<f32, true>(v, lo),
+        }
+    }
+
+    /// [`Fluid::cell_nodes`] of a cell of a shared box that reaches past this rank's nodes:
+    /// each corner its own or gathered ([`Fluid::gather_probe`]).
+    #[inline(never)]
+    fn cell_nodes_across(&self, lo: [usize; 3]) -> [(f64, [f64; 3]); 8] {
+        {
+            let whole = self.domain.whole();
+            std::array::from_fn(|k| {
+                let at: [i64; 3] = std::array::from_fn(|a| (lo[a] + ((k >> a) & 1)) as i64);
+                let id = whole.wrap(at);
+                match self.domain.owned_node(id) {
+                    Some(node) => self.density_velocity(node),
+                    None => self.probe.get(id),
+                }
+            })
         }
     }
 
@@ -1089,21 +1115,34 @@ impl<L: Lattice> Fluid<L> {
     }
 
     /// On a shared box, gathers the density and velocity (and with walls whether it is solid)
-    /// of the nodes this rank's beads at `positions` (lattice units: its own and its ghosts) may
-    /// read in this LB step ([`Fluid::cell_nodes`]): for each bead, the nodes of every cell
-    /// within half a spacing of it along each axis (3 x 3 x 3), which it does not leave unless
-    /// it moves half a spacing in one LB step, at Mach 0.87, faster than any flow the lattice
-    /// keeps stable. Each rank asks the owners of the nodes it lacks, and each value is its
-    /// owner's, bit for bit (a collective call).
+    /// of the nodes of other ranks that this rank's beads at `positions` (lattice units: its own
+    /// and its ghosts) may read in this LB step ([`Fluid::cell_nodes`], which reads its own
+    /// nodes directly): for each bead, the nodes of every cell within half a spacing of it along
+    /// each axis (3 x 3 x 3), which it does not leave unless it moves half a spacing in one LB
+    /// step, at Mach 0.87, faster than any flow the lattice keeps stable. Each rank asks the
+    /// owners of the nodes it lacks, and each value is its owner's, bit for bit (a collective
+    /// call).
     pub(crate) fn gather_probe(&mut self, positions: impl Iterator<Item = [f64; 3]>) {
         let whole = self.domain.whole();
         let mut ids = std::mem::take(&mut self.probe.ids);
         ids.clear();
+        let owned = self.domain.owned().clone();
+        let size = whole.size();
         for r in positions {
             let lo: [i64; 3] = r.map(|x| (x - PROBE_REACH).floor() as i64);
+            // A bead whose 27 nodes are all this rank's asks for nothing.
+            let inside = |a: usize| {
+                owned[a].len() == size[a] || (lo[a] >= owned[a].start as i64 && lo[a] + 2 < owned[a].end as i64)
+            };
+            if (0..3).all(inside) {
+                continue;
+            }
             for d in 0..27 {
                 let at: [i64; 3] = std::array::from_fn(|a| lo[a] + (d / [1, 3, 9][a] % 3) as i64);
-                ids.push(whole.wrap(at));
+                let id = whole.wrap(at);
+                if self.domain.owned_node(id).is_none() {
+                    ids.push(id);
+                }
             }
         }
         ids.sort_unstable();
@@ -1117,19 +1156,14 @@ impl<L: Lattice> Fluid<L> {
         let mut values = std::mem::take(&mut self.probe.values);
         values.clear();
         values.resize(stride * ids.len(), 0.0);
-        // What this rank lacks, asked of each owner: (place in `ids`, id) per rank.
-        let (size, grid) = (self.size(), self.ranks.layout());
+        // Asked of each owner: (place in `ids`, id) per rank.
+        let grid = self.ranks.layout();
         let mut asked: Vec<Vec<usize>> = vec![vec![]; self.ranks.count()];
         let mut ask: Vec<Vec<u8>> = vec![vec![]; self.ranks.count()];
         for (k, &id) in ids.iter().enumerate() {
-            match self.domain.owned_node(id) {
-                Some(node) => values[stride * k..stride * (k + 1)].copy_from_slice(&value(self, node)[..stride]),
-                None => {
-                    let owner = crate::ranks::owner_on(size, grid, whole.coords(id));
-                    asked[owner].push(k);
-                    ask[owner].extend_from_slice(&(id as u64).to_le_bytes());
-                }
-            }
+            let owner = crate::ranks::owner_on(size, grid, whole.coords(id));
+            asked[owner].push(k);
+            ask[owner].extend_from_slice(&(id as u64).to_le_bytes());
         }
         let clock = std::time::Instant::now();
         let wanted = self.ranks.all_to_all(&ask);
@@ -1500,8 +1534,8 @@ impl<L: Lattice> Fluid<L> {
 /// ([`Fluid::gather_probe`]).
 const PROBE_REACH: f64 = 0.5;
 
-/// The nodes a shared box's beads may read in one LB step ([`Fluid::gather_probe`]): global
-/// ids, sorted, and `[rho, u_x, u_y, u_z]` of each, followed with walls by whether it is solid.
+/// The nodes of other ranks a shared box's beads may read in one LB step
+/// ([`Fluid::gather_probe`]): global ids, sorted, and `[rho, u_x, u_y, u_z]` of each, followed with walls by whether it is solid.
 #[derive(Debug, Clone, Default)]
 struct Probe {
     ids: Vec<usize>,

@@ -9,10 +9,14 @@
 //! brick's faces and edges (5 populations per node of a face, 1 per node of an edge, `s` bytes
 //! each; all messages at once), `t_copy = 2 b / copy` for packing and unpacking, `t_interior` the
 //! update of the nodes off the brick's boundary planes and rows, which hides the messages,
-//! `t_check = alpha ceil(log2 P)` the step's failure check, `t_beads = N_b c_b` the beads (every
-//! rank steps every bead: `--bead-us`) and `t_gather` the reduction of the 27 nodes per bead
-//! (`2 * 27 N_b * 32 bytes / beta + alpha log2 P`). A grid ends at one row and one plane per
-//! rank; slabs at one plane per rank.
+//! `t_check = alpha ceil(log2 P)` the step's failure check, `t_beads = rho_b (n + g) c_b` the
+//! beads a rank holds (`--beads` in the `--grid`^3 box at density `rho_b` per node, `c_b` per
+//! bead and LB step: `--bead-us`): its own, `rho_b n`, and its ghosts, `rho_b g`, with `g` the
+//! nodes within `--reach` of the brick across its cut faces; and `t_gather` what the beads send:
+//! the ghosts' motion and forces (72 bytes per ghost) to the neighbours, the nodes the beads
+//! read off the brick asked of their owners (40 bytes per node: the nodes within `reach + 3/2`,
+//! at most 27 per ghost), three latencies and three reductions, `3 alpha (1 + log2 P)`. A grid
+//! ends at one row and one plane per rank; slabs at one plane per rank.
 //!
 //! Strong scaling: a `--grid`^3 box. Weak scaling: `--grid`^3 nodes per rank, as a box of
 //! `grid x grid x (grid P)` (a channel) and as a cube of side `grid P^(1/3)`.
@@ -56,6 +60,10 @@ pub struct Flags {
     /// Cost of one bead per LB step on one rank (measured)
     #[arg(long, value_name = "US", default_value_t = 6.0, value_parser = non_negative)]
     bead_us: f64,
+    /// How far outside its brick a rank holds ghosts, in lattice spacings
+    /// (`max(cut-off + skin, 3a/2 + skin/2) / a`: 1.7 for WCA beads, skin 0.4 sigma, a = sigma)
+    #[arg(long, value_name = "SPACINGS", default_value_t = 1.7, value_parser = non_negative)]
+    reach: f64,
     /// Largest rank count modelled
     #[arg(long, value_name = "COUNT", default_value_t = 1000, value_parser = at_least::<usize, 1>)]
     max_ranks: usize,
@@ -78,6 +86,9 @@ struct Brick {
     nodes: f64,
     halo: f64,
     interior: f64,
+    /// The brick's extent `[nx, ny, nz]` and whether y and z are cut.
+    extent: [f64; 3],
+    cut: [bool; 2],
 }
 
 impl Brick {
@@ -87,7 +98,20 @@ impl Brick {
         let faces = if cut_z { 2.0 * nx * ny } else { 0.0 } + if cut_y { 2.0 * nx * nz } else { 0.0 };
         let edges = if cut_y && cut_z { 4.0 * nx } else { 0.0 };
         let inner = |n: f64, cut: bool| if cut { (n - 2.0).max(0.0) } else { n };
-        Brick { nodes: nx * ny * nz, halo: 5.0 * faces + edges, interior: nx * inner(ny, cut_y) * inner(nz, cut_z) }
+        Brick {
+            nodes: nx * ny * nz,
+            halo: 5.0 * faces + edges,
+            interior: nx * inner(ny, cut_y) * inner(nz, cut_z),
+            extent: [nx, ny, nz],
+            cut: [cut_y, cut_z],
+        }
+    }
+
+    /// The nodes within `reach` of the brick across its cut faces (and edges).
+    fn shell(&self, reach: f64) -> f64 {
+        let [nx, ny, nz] = self.extent;
+        let grow = |n: f64, cut: bool| if cut { n + 2.0 * reach } else { n };
+        nx * grow(ny, self.cut[0]) * grow(nz, self.cut[1]) - self.nodes
     }
 }
 
@@ -105,17 +129,25 @@ impl Flags {
         let brick = Brick::new(size, self.grid_of(size, p)?);
         let rate = self.mlups * 1e6;
         let n = brick.nodes;
-        let beads = self.beads as f64 * self.bead_us * 1e-6;
+        let density = self.beads as f64 / (self.grid as f64).powi(3);
+        let per_bead = self.bead_us * 1e-6;
         if p == 1 {
-            return Some(Step { seconds: n / rate + beads, exposed: 0.0 });
+            return Some(Step { seconds: n / rate + density * n * per_bead, exposed: 0.0 });
         }
+        let ghosts = density * brick.shell(self.reach);
+        let beads = density * n * per_bead + ghosts * per_bead;
         let (alpha, beta) = (self.alpha_us * 1e-6, self.beta_gbs * 1e9);
         let b = brick.halo * self.bytes as f64;
         let log_p = (p as f64).log2().ceil();
         let message = alpha + b / beta;
         let exposed = (message - brick.interior / rate).max(0.0);
         let copy = 2.0 * b / (self.copy_gbs * 1e9);
-        let gather = if self.beads > 0 { 2.0 * 27.0 * self.beads as f64 * 32.0 / beta + alpha * log_p } else { 0.0 };
+        let gather = if self.beads > 0 {
+            let nodes = (density * brick.shell(self.reach + 1.5) * 27.0).min(brick.shell(self.reach + 1.5));
+            (72.0 * ghosts + 40.0 * nodes) / beta + 3.0 * alpha * (1.0 + log_p)
+        } else {
+            0.0
+        };
         Some(Step { seconds: n / rate + copy + exposed + alpha * log_p + beads + gather, exposed })
     }
 }

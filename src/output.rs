@@ -224,7 +224,9 @@ impl XyzWriter {
         Ok(XyzWriter { path, out, positions })
     }
 
-    /// Appends a frame of `particles` at simulated time `time`.
+    /// Appends a frame of `particles` at simulated time `time`. On a fluid shared over ranks a
+    /// system's [`crate::system::System::particles`] are one rank's beads: write its
+    /// [`crate::system::System::gather_particles`] on rank 0 instead.
     pub fn write(&mut self, particles: &Particles, time: f64) -> Result<()> {
         check_time(time)?;
         let [lx, ly, lz] = particles.simbox().length();

@@ -297,9 +297,7 @@ struct WithinStep {
     order: Vec<(usize, usize)>,
     /// The scratch of bead `order[k].1` in slot `k`.
     beads: Vec<BeadScratch>,
-    /// The generation of the beads ([`Particles::generation`]) and their ids by index, when
-    /// last served.
-    generation: u64,
+    /// The beads' ids by index, when last served.
     ids: Vec<u64>,
 }
 
@@ -315,9 +313,11 @@ impl WithinStep {
     ) -> (&Order, bool, &mut [BeadScratch]) {
         let (lb_step, md_step) = (fluid.steps(), step.md_step);
         let current = self.at.is_some_and(|(lb, md)| lb == lb_step && md < md_step);
-        let fresh = !current || (self.beads.len() != p.len() && p.generation() == self.generation);
+        let fresh = !current;
         let corner = |r| Cell::of(fluid.domain().whole(), step.units.position_to_lattice(r).into()).node([0; 3]);
-        if !fresh && p.generation() != self.generation {
+        // Other beads within the LB step (a rank's, on ranks): one compare of the ids per sub-step.
+        let changed = !fresh && self.ids != p.ids();
+        if changed {
             self.follow(p, corner);
         }
         if fresh {
@@ -331,8 +331,7 @@ impl WithinStep {
             self.order.iter_mut().for_each(|(node, i)| *node = corner(p.positions()[*i]));
             self.order.sort_unstable();
         }
-        if p.generation() != self.generation {
-            self.generation = p.generation();
+        if fresh || changed {
             self.ids.clear();
             self.ids.extend_from_slice(p.ids());
         }

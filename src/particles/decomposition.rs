@@ -72,6 +72,12 @@ pub(crate) struct Decomposition {
     /// and of the ghosts it sends this rank, in the order received.
     send: Vec<Vec<usize>>,
     recv: Vec<Vec<usize>>,
+    /// The ranks this one sends ghosts to or receives them from (both sides know the sizes
+    /// since the distribution), their messages' tags, and the messages (kept between steps).
+    partners: Vec<usize>,
+    tags: Vec<(i32, i32)>,
+    out: Vec<Vec<u8>>,
+    got: Vec<Vec<u8>>,
     /// The bonds (indices into the topology) with an own bead at either end, increasing.
     bonds: Vec<usize>,
     /// Own beads' positions at the last distribution.
@@ -114,6 +120,10 @@ impl Decomposition {
             owned: vec![],
             send: vec![],
             recv: vec![],
+            partners: vec![],
+            tags: vec![],
+            out: vec![],
+            got: vec![],
             bonds: vec![],
             reference: vec![],
             stale: false,
@@ -284,12 +294,7 @@ impl Decomposition {
             }
         }
         let mut ghosts: Vec<(Bead, Vector3<f64>, usize)> = vec![];
-        for (from, bytes) in self.ranks.all_to_all(&out).iter().enumerate() {
-            ghosts.extend(bytes.chunks_exact(BEAD_BYTES).map(|c| {
-                let (b, r) = decode(c);
-                (b, r, from)
-            }));
-        }
+        receive(&mut ghosts, &self.ranks.all_to_all(&out));
         // 3. Bond partners of own beads beyond that reach, asked of every rank.
         let is_mine = |id: u64| mine.binary_search_by_key(&id, |(b, _)| b.id).is_ok();
         let mut ghost_ids: Vec<u64> = ghosts.iter().map(|g| g.0.id).collect();
@@ -317,12 +322,7 @@ impl Decomposition {
                     }
                 }
             }
-            for (from, bytes) in self.ranks.all_to_all(&out).iter().enumerate() {
-                ghosts.extend(bytes.chunks_exact(BEAD_BYTES).map(|c| {
-                    let (b, r) = decode(c);
-                    (b, r, from)
-                }));
-            }
+            receive(&mut ghosts, &self.ranks.all_to_all(&out));
         }
         // 4. Own beads and ghosts merged in id order; who sends what to whom.
         let mut order: Vec<(u64, usize)> = (0..mine.len()).map(|k| (mine[k].0.id, k)).collect();
@@ -349,6 +349,10 @@ impl Decomposition {
         for (g, ghost) in ghosts.iter().enumerate() {
             self.recv[ghost.2].push(place[mine.len() + g]);
         }
+        self.partners = (0..count).filter(|&r| !self.send[r].is_empty() || !self.recv[r].is_empty()).collect();
+        self.tags = vec![(GHOST_TAG, GHOST_TAG); self.partners.len()];
+        self.out.resize(self.partners.len(), vec![]);
+        self.got.resize(self.partners.len(), vec![]);
         let own_beads: Vec<Bead> = mine.iter().map(|(b, _)| *b).collect();
         own.set_beads(&own_beads, own.ids_given());
         self.reference = mine.iter().map(|(b, _)| b.pos).collect();
@@ -382,30 +386,23 @@ impl Decomposition {
             Part::Forces => [p.forces()[i], Vector3::zeros()],
         };
         let width = if part == Part::Motion { 2 } else { 1 };
-        // Only the ranks this one sends ghosts to or receives them from, with sizes both sides
-        // know since the distribution (a spare byte each, so that no buffer is empty).
-        let partners: Vec<usize> =
-            (0..self.send.len()).filter(|&r| !self.send[r].is_empty() || !self.recv[r].is_empty()).collect();
-        let out: Vec<Vec<u8>> = partners
-            .iter()
-            .map(|&r| {
-                let mut bytes = Vec::with_capacity(self.send[r].len() * 24 * width + 1);
-                for &i in &self.send[r] {
-                    vectors(&self.local, i)[..width]
-                        .iter()
-                        .flat_map(|v| v.iter())
-                        .for_each(|x| bytes.extend(x.to_le_bytes()));
-                }
-                bytes.push(0);
-                bytes
-            })
-            .collect();
-        let mut got: Vec<Vec<u8>> = partners.iter().map(|&r| vec![0; self.recv[r].len() * 24 * width + 1]).collect();
-        let tags = vec![(GHOST_TAG, GHOST_TAG); partners.len()];
+        for (k, &r) in self.partners.iter().enumerate() {
+            let bytes = &mut self.out[k];
+            bytes.clear();
+            for &i in &self.send[r] {
+                vectors(&self.local, i)[..width]
+                    .iter()
+                    .flat_map(|v| v.iter())
+                    .for_each(|x| bytes.extend(x.to_le_bytes()));
+            }
+            // A spare byte, so that no buffer is empty.
+            bytes.push(0);
+            self.got[k].resize(self.recv[r].len() * 24 * width + 1, 0);
+        }
         let clock = std::time::Instant::now();
-        self.ranks.exchange(&partners, &tags, &out, &mut got, || {});
+        self.ranks.exchange(&self.partners, &self.tags, &self.out, &mut self.got, || {});
         self.comm += clock.elapsed().as_secs_f64();
-        for (list, bytes) in partners.iter().map(|&r| &self.recv[r]).zip(&got) {
+        for (list, bytes) in self.partners.iter().map(|&r| &self.recv[r]).zip(&self.got) {
             let mut x = bytes.chunks_exact(8).map(|b| f64::from_le_bytes(b.try_into().expect("8 bytes")));
             let mut vector = || Vector3::from_fn(|_, _| x.next().expect("a ghost's values"));
             for &i in list {
@@ -460,6 +457,17 @@ impl Decomposition {
         }
         all.sort_unstable_by_key(|(key, _)| *key);
         all
+    }
+}
+
+/// Appends to `ghosts` the beads every rank sent (`got[rank]`, records of [`encode`]), each with
+/// its reference position and sender.
+fn receive(ghosts: &mut Vec<(Bead, Vector3<f64>, usize)>, got: &[Vec<u8>]) {
+    for (from, bytes) in got.iter().enumerate() {
+        ghosts.extend(bytes.chunks_exact(BEAD_BYTES).map(|c| {
+            let (b, r) = decode(c);
+            (b, r, from)
+        }));
     }
 }
 

@@ -273,32 +273,7 @@ impl<P: PairPotential, B: BondPotential> ForceField<P, B> {
     /// so close that its force is not finite ([`Error::Overlap`]), a box below twice the
     /// cut-off, a bead type without an entry, or an invalid setting of the builder methods.
     pub fn compute(&mut self, particles: &mut Particles, step: u64) -> Result<f64> {
-        if let Some(e) = &self.invalid {
-            return Err(e.clone());
-        }
-        particles.forces_mut().iter_mut().for_each(|f| *f = Vector3::zeros());
-        let mut energy = 0.0;
-        if self.pairs.iter().any(Option::is_some) {
-            energy += self.pair_forces(particles, step)?;
-        }
-        if !self.walls.is_empty() {
-            energy += self.wall_potential_forces(particles, step, None)?;
-        }
-        if let (Some(bond), false) = (&self.bond, self.topology.is_empty()) {
-            self.stats.bond_loops += 1;
-            let simbox = *particles.simbox();
-            let (pos, forces, ids) = particles.positions_forces_ids();
-            let bonds = (self.topology.bonds().iter().enumerate(), bond);
-            let mut bond_energy = 0.0;
-            let add = |_: usize, u: f64| bond_energy += u;
-            // Bonds name bead ids; before any removal they are the indices (no lookup per bond).
-            match ids.identity() {
-                Some(n) => bond_forces(bonds, (&simbox, pos, forces), step, |id| (id < n).then_some(id as usize), add)?,
-                None => bond_forces(bonds, (&simbox, pos, forces), step, |id| ids.index_of(id), add)?,
-            };
-            energy += bond_energy;
-        }
-        Ok(energy)
+        self.compute_in(particles, step, None)
     }
 
     /// [`ForceField::compute`] for one rank's share of a box's beads
@@ -314,36 +289,64 @@ impl<P: PairPotential, B: BondPotential> ForceField<P, B> {
         (owned, bonds): (&[bool], &[usize]),
         shares: &mut Shares,
     ) -> Result<()> {
+        self.compute_in(particles, step, Some(Share { owned, bonds, shares })).map(|_| ())
+    }
+
+    /// [`ForceField::compute`] of every bead, or of a rank's share ([`ForceField::compute_shared`]).
+    fn compute_in(&mut self, particles: &mut Particles, step: u64, mut share: Option<Share<'_>>) -> Result<f64> {
         if let Some(e) = &self.invalid {
             return Err(e.clone());
         }
         particles.forces_mut().iter_mut().for_each(|f| *f = Vector3::zeros());
-        shares.pair.clear();
-        shares.wall.clear();
-        shares.bond.clear();
+        if let Some(s) = share.as_mut() {
+            s.shares.pair.clear();
+            s.shares.wall.clear();
+            s.shares.bond.clear();
+        }
+        let mut energy = 0.0;
         if self.pairs.iter().any(Option::is_some) {
-            self.pair_forces(particles, step)?;
-            let ids = particles.ids();
-            shares.pair.extend((0..ids.len()).filter(|&i| owned[i]).map(|i| (ids[i], [self.energy[i]])));
+            energy += self.pair_forces(particles, step)?;
+            if let Some(s) = share.as_mut() {
+                let ids = particles.ids();
+                s.shares.pair.extend((0..ids.len()).filter(|&i| s.owned[i]).map(|i| (ids[i], [self.energy[i]])));
+            }
         }
         if !self.walls.is_empty() {
-            self.wall_potential_forces(particles, step, Some((owned, &mut shares.wall)))?;
+            let terms = share.as_mut().map(|s| (s.owned, &mut s.shares.wall));
+            energy += self.wall_potential_forces(particles, step, terms)?;
         }
         if let (Some(bond), false) = (&self.bond, self.topology.is_empty()) {
             self.stats.bond_loops += 1;
             let simbox = *particles.simbox();
             let (pos, forces, ids) = particles.positions_forces_ids();
             let topology = self.topology.bonds();
-            let first_here = |k: usize| ids.index_of(topology[k].i).is_some_and(|i| owned[i]);
-            let add = |k: usize, u: f64| {
-                if first_here(k) {
-                    shares.bond.push((k as u64, [u]));
+            let mut bond_energy = 0.0;
+            match share {
+                // Bonds name bead ids; before any removal they are the indices (no lookup per bond).
+                None => {
+                    let (all, add) = ((topology.iter().enumerate(), bond), |_: usize, u: f64| bond_energy += u);
+                    match ids.identity() {
+                        Some(n) => {
+                            bond_forces(all, (&simbox, pos, forces), step, |id| (id < n).then_some(id as usize), add)?
+                        }
+                        None => bond_forces(all, (&simbox, pos, forces), step, |id| ids.index_of(id), add)?,
+                    }
                 }
-            };
-            let mine = (bonds.iter().map(|&k| (k, &topology[k])), bond);
-            bond_forces(mine, (&simbox, pos, forces), step, |id| ids.index_of(id), add)?;
+                // Each bond's energy counted by the rank of its first bead.
+                Some(s) => {
+                    let first_here = |k: usize| ids.index_of(topology[k].i).is_some_and(|i| s.owned[i]);
+                    let add = |k: usize, u: f64| {
+                        if first_here(k) {
+                            s.shares.bond.push((k as u64, [u]));
+                        }
+                    };
+                    let mine = (s.bonds.iter().map(|&k| (k, &topology[k])), bond);
+                    bond_forces(mine, (&simbox, pos, forces), step, |id| ids.index_of(id), add)?;
+                }
+            }
+            energy += bond_energy;
         }
-        Ok(())
+        Ok(energy)
     }
 
     /// The potential energy of a box's beads from its terms in the one process's order (pair
@@ -407,11 +410,6 @@ impl<P: PairPotential, B: BondPotential> ForceField<P, B> {
     /// The skin of the neighbour list.
     pub(crate) fn skin(&self) -> f64 {
         self.skin
-    }
-
-    /// The wall potentials.
-    pub(crate) fn wall_count(&self) -> usize {
-        self.walls.len()
     }
 
     /// The wall potentials' forces (added) and energy; each wall's total kept for
@@ -568,6 +566,14 @@ fn bond_forces<'a, B: BondPotential>(
 
 /// `(wall << WALL_KEY | id, [energy, force])`: a bead's term of a wall potential ([`Shares::wall`]).
 pub(crate) type WallTerm = (u64, [f64; 4]);
+
+/// A rank's share of the beads in a force evaluation: which are its own, the bonds with an own
+/// bead, and where the own beads' terms go.
+struct Share<'a> {
+    owned: &'a [bool],
+    bonds: &'a [usize],
+    shares: &'a mut Shares,
+}
 
 /// Bits of a bead id in a key of [`Shares::wall`] (the wall's index above them).
 pub(crate) const WALL_KEY: u32 = 48;

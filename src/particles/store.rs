@@ -62,16 +62,6 @@ pub struct Particles {
     /// `index[id]`: the index of the bead of that id, `usize::MAX` once removed (as long as no
     /// bead was removed, every id is its index: `index.len() == pos.len()`).
     index: Vec<usize>,
-    /// Which beads these are: a new number whenever beads are added, removed or replaced (so a
-    /// coupling that keeps per-bead scratch within an LB step sees a rank's beads change).
-    #[cfg_attr(feature = "serde", serde(skip, default = "next_generation"))]
-    generation: u64,
-}
-
-/// A number no store has had: [`Particles`]'s `generation`.
-fn next_generation() -> u64 {
-    static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
-    NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed)
 }
 
 /// One bead's state, id and type: a record of [`Particles`].
@@ -103,7 +93,6 @@ impl Particles {
             kind: vec![],
             id: vec![],
             index: vec![],
-            generation: next_generation(),
         }
     }
 
@@ -131,7 +120,6 @@ impl Particles {
         self.kind.push(kind);
         self.id.push(self.index.len() as u64);
         self.index.push(self.pos.len() - 1);
-        self.generation = next_generation();
         Ok(self.pos.len() - 1)
     }
 
@@ -148,7 +136,6 @@ impl Particles {
         self.kind.remove(i);
         let id = self.id.remove(i);
         self.index[id as usize] = usize::MAX;
-        self.generation = next_generation();
         for &later in &self.id[i..] {
             self.index[later as usize] -= 1;
         }
@@ -181,7 +168,6 @@ impl Particles {
         self.id.clear();
         self.index.clear();
         self.index.resize(ids, usize::MAX);
-        self.generation = next_generation();
         for (i, b) in beads.iter().enumerate() {
             self.pos.push(b.pos);
             self.image.push(b.image);
@@ -192,12 +178,6 @@ impl Particles {
             self.id.push(b.id);
             self.index[b.id as usize] = i;
         }
-    }
-
-    /// Which beads these are ([`Particles`]'s `generation`): equal for two calls exactly when
-    /// no bead was added, removed or replaced in between.
-    pub(crate) fn generation(&self) -> u64 {
-        self.generation
     }
 
     /// How many ids were ever given (the next bead's id).

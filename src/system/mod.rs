@@ -488,6 +488,15 @@ fn redistribute_everywhere<P: PairPotential, B: BondPotential>(
     force_field.build_list_at(&simbox, &local, builds, false)
 }
 
+/// Refuses a bead velocity that is no longer finite after MD step `step` ([`Error::NonFinite`],
+/// naming the bead's id).
+fn finite_velocities(p: &Particles, step: u64) -> Result<()> {
+    match p.velocities().iter().position(|v| v.iter().any(|c| !c.is_finite())) {
+        Some(i) => Err(Error::NonFinite { step, field: "velocity", part: "bead", index: p.ids()[i] }),
+        None => Ok(()),
+    }
+}
+
 /// What the shared beads' forces reach of the fluid: the fluid, the coupling and its deposit.
 type FluidSide<'a, L> = (&'a mut Option<Fluid<L>>, &'a mut Option<Box<dyn Coupling<L>>>, &'a mut Deposit);
 
@@ -761,11 +770,7 @@ impl<L: Lattice, P: PairPotential, B: BondPotential> System<L, P, B> {
                 }
                 self.md_steps += 1;
             }
-            let velocities = beads.particles.velocities();
-            if let Some(i) = velocities.iter().position(|v| v.iter().any(|c| !c.is_finite())) {
-                let index = beads.particles.ids()[i];
-                return Err(Error::NonFinite { step: self.md_steps, field: "velocity", part: "bead", index });
-            }
+            finite_velocities(&beads.particles, self.md_steps)?;
         }
         if let Some(f) = self.fluid.as_mut() {
             self.deposit.apply(f);
@@ -798,25 +803,15 @@ impl<L: Lattice, P: PairPotential, B: BondPotential> System<L, P, B> {
                 shared_forces(own, (force_field, shared), parts, sub).map(|()| 0.0)
             })?;
             self.potential_energy = None;
-            if force_field.wall_count() > 0 {
-                for f in shared.wall_forces(force_field.wall_count()) {
+            let walls = force_field.wall_forces().len();
+            if walls > 0 {
+                for f in shared.wall_forces(walls) {
                     self.wall_potential_impulse += f * dt;
                 }
             }
             self.md_steps += 1;
         }
-        let velocities = particles.velocities();
-        let bad = velocities.iter().position(|v| v.iter().any(|c| !c.is_finite()));
-        let checked = match bad {
-            Some(i) => Err(Error::NonFinite {
-                step: self.md_steps,
-                field: "velocity",
-                part: "bead",
-                index: particles.ids()[i],
-            }),
-            None => Ok(()),
-        };
-        shared.ranks().agree(checked, self.md_steps)
+        shared.ranks().agree(finite_velocities(particles, self.md_steps), self.md_steps)
     }
 
     /// A fluid's [`Error::NegativeDensity`] with what drove the node there, in scene units: the

@@ -465,6 +465,7 @@ impl<P: PairPotential, B: BondPotential> ForceField<P, B> {
     /// that lists it (increasing `k`), then `+F` of its own entries. Both add the same numbers
     /// in the same order, so the forces are bit-identical for any thread count; the energy is
     /// summed per bead and then in bead order, the same way in both.
+    #[inline(never)]
     fn pair_forces(&mut self, particles: &mut Particles, step: u64) -> Result<f64> {
         self.check_kinds(particles)?;
         let simbox = *particles.simbox();
